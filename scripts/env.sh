@@ -1,0 +1,12 @@
+# Source this file (". scripts/env.sh") to use the project's .venv with DDS kept on loopback.
+# Sets FASTRTPS_DEFAULT_PROFILES_FILE to the shipped loopback profile (DEVELOPERS.md network rule),
+# selects Fast DDS, and keeps ROS logs out of ~/.ros unless ROS_LOG_DIR is already set.
+_tcs_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)"
+export FASTRTPS_DEFAULT_PROFILES_FILE="$_tcs_root/config/dds/loopback.xml"
+export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
+unset ROS_AUTOMATIC_DISCOVERY_RANGE ROS_STATIC_PEERS
+export ROS_LOG_DIR="${ROS_LOG_DIR:-$_tcs_root/log/ros}"
+# Console scripts install to lib/tcs_identifier (the ament_python layout that ros2 run uses).
+export PATH="$_tcs_root/.venv/lib/tcs_identifier:$_tcs_root/.venv/bin:$PATH"
+export VIRTUAL_ENV="$_tcs_root/.venv"
+unset _tcs_root

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Create (or reuse) the project's virtual environment at .venv and install tcs_identifier
+# into it with every dependency pinned to ROS 2 Jazzy (constraints.txt).
+# Usage: bash scripts/setup.sh [--test]     (--test also installs the test and lint tools)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+python="${PYTHON:-python3}"
+if [ ! -x .venv/bin/python ]; then
+  echo "[setup] creating .venv with $($python --version 2>&1)"
+  "$python" -m venv .venv
+fi
+touch .venv/COLCON_IGNORE   # keep colcon from crawling the venv
+reqs=(-r requirements.txt)
+[ "${1:-}" = "--test" ] && reqs+=(-r requirements-test.txt)
+# Re-install only when the requirement files, the pins or setup.py changed.
+stamp=".venv/.tcs_stamp$( [ "${1:-}" = "--test" ] && echo -test )"
+want="$(cat requirements.txt requirements-test.txt constraints.txt setup.py | sha256sum | cut -c1-16)"
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  echo "[setup] installing dependencies into .venv (pinned by constraints.txt)"
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check -c constraints.txt setuptools wheel
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check -c constraints.txt "${reqs[@]}"
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+  echo "$want" > "$stamp"
+else
+  echo "[setup] .venv is up to date"
+fi

@@ -1,0 +1,43 @@
+"""ament_python package setup for tcs_identifier (builds with colcon or pip)."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'tcs_identifier'
+
+
+def _files(pattern):
+    return sorted(f for f in glob(pattern) if os.path.isfile(f))
+
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', _files('config/*.yaml')),
+        ('share/' + package_name + '/config/models', _files('config/models/*.yaml')),
+        ('share/' + package_name + '/config/dds', _files('config/dds/*.xml')),
+        ('share/' + package_name + '/bags', _files('bags/*.md')),
+    ],
+    package_data={package_name: ['models/*.yaml']},
+    include_package_data=True,
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='tcs_identifier developers',
+    maintainer_email='tcs-identifier@example.com',
+    description='Online adaptive identification of two-channel and interconnected systems.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'tcs-identify = tcs_identifier.cli.identify:main',
+            'tcs-simulate = tcs_identifier.cli.simulate:main',
+            'tcs-demo = tcs_identifier.cli.demo:main',
+        ],
+    },
+)

@@ -1,0 +1,6 @@
+"""Placeholder."""
+
+
+def main():
+    """Run."""
+    print('demo')

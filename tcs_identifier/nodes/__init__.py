@@ -1,0 +1,1 @@
+"""tcs_identifier.nodes."""
