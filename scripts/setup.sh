@@ -12,9 +12,12 @@ if [ ! -x .venv/bin/python ]; then
 fi
 touch .venv/COLCON_IGNORE   # keep colcon from crawling the venv
 reqs=(-r requirements.txt)
-[ "${1:-}" = "--test" ] && reqs+=(-r requirements-test.txt)
+stamp=.venv/.tcs_stamp
+if [ "${1:-}" = "--test" ]; then
+  reqs+=(-r requirements-test.txt)
+  stamp=.venv/.tcs_stamp-test
+fi
 # Re-install only when the requirement files, the pins or setup.py changed.
-stamp=".venv/.tcs_stamp$( [ "${1:-}" = "--test" ] && echo -test )"
 want="$(cat requirements.txt requirements-test.txt constraints.txt setup.py | sha256sum | cut -c1-16)"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[setup] installing dependencies into .venv (pinned by constraints.txt)"
