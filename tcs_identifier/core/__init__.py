@@ -1,4 +1,5 @@
-"""ROS-free numeric core: signals, plants, filters, expressions, models, laws, identifier.
+"""
+ROS-free numeric core: signals, plants, filters, expressions, models, laws, identifier.
 
 Nothing in this package imports rclpy or reads files in a ROS-specific format.
 """

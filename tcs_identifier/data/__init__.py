@@ -1,0 +1,1 @@
+"""Data files: CSV and rosbag2 readers and writers, signal-name mapping."""

@@ -1,1 +1,0 @@
-"""tcs_identifier.io."""
