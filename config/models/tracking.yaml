@@ -1,0 +1,45 @@
+# Example 1 of the paper: the two-channel tracking system (31)-(34), identified with
+# models (36.1) and (36.2) and the filters (35).  Identical channels: channel 1 only (Note 4).
+# Format: docs/models.md.  Measured signals: g g1 x x1 y y1 (tcs-simulate tracking).
+name: tracking
+system: tracking
+description: >-
+  Two-channel tracking system, eqs (31)-(34): model (36.1) for x, model (36.2) for y
+  with filters (35) at mu1; physical a_x b_x a_y b_y k.
+signals: [g, g1, x, x1, y, y1]
+constants:
+  mu1: 1.5          # filter pole of (35) (paper: mu_1 = 1.5)
+law:
+  type: gradient
+  gamma: 1.0        # normalised adaptation gain (gain_scaling: power)
+  gain_scaling: power
+  power_window: 20.0
+excitation:
+  window: 50.0
+  threshold: 1.0e-6
+equations:
+  - name: '36.1'
+    description: x' = -a_x x + b_x (g - y)   (eq 31)
+    output: x
+    chi: 1.5          # chi_x (paper: 1.5)
+    regressors:
+      ahat_x: x
+      bhat_x: g - y
+  - name: '36.2'
+    description: >-
+      y' = th1 y + th2 p_y + th3 p_theta + th4 p_upsilon with theta = x - g1 + y1,
+      upsilon = (g1 - y1)'; th1 = mu1 - a_y, th2 = mu1 (a_y - mu1), th3 = b_y, th4 = -b_y k
+    output: y
+    chi: 2.0          # chi_y (paper: 2)
+    regressors:
+      ahat_y: y
+      ahat_py: filt(y, mu1)
+      ahat_theta: filt(x - g1 + y1, mu1)
+      ahat_upsilon: dfilt(g1 - y1, mu1)
+initial: {}         # all estimates start at 0
+parameters:
+  a_x: -ahat_x
+  b_x: bhat_x
+  a_y: mu1 - ahat_y
+  b_y: ahat_theta
+  k: -ahat_upsilon / ahat_theta

@@ -1,0 +1,52 @@
+"""
+First-order filters p' = -mu p + s (eq 35) stepped exactly between samples.
+
+Between two samples the identifier knows the filter input only at the segment ends; it
+takes the input as linear in time in between (first-order hold).  For that input the
+filter has the exact solution
+
+    p_b = E p_a + c0 s_a + c1 s_b,   E = exp(-mu h),
+    c1 = (mu h - 1 + E) / (mu^2 h),  c0 = (1 - E) / mu - c1,
+
+so the discrete filter adds no error of its own: what is left is the interpolation of
+the measured signals (second order in h).  A zero-order hold (s held at s_a) would
+add a first-order error, which biases the estimates (method notes, "the hold matters").
+"""
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def foh_coefficients(mu, h):
+    """Return (E, c0, c1) of the exact first-order-hold step of p' = -mu p + s."""
+    x = mu * h
+    if x < 1e-2:
+        # Series: avoids the cancellation in (x - 1 + e^-x) for small x.
+        e = np.exp(-x)
+        c1 = h * (0.5 - x / 6.0 + x * x / 24.0 - x * x * x / 120.0 + x ** 4 / 720.0)
+        c0 = h * (0.5 - x / 3.0 + x * x / 8.0 - x * x * x / 30.0 + x ** 4 / 144.0)
+        return e, c0, c1
+    e = np.exp(-x)
+    one_minus_e = -np.expm1(-x)
+    c1 = (x - one_minus_e) / (mu * x)
+    c0 = one_minus_e / mu - c1
+    return e, c0, c1
+
+
+@numba.njit(cache=True)
+def run_filter(p0, mu, h, s_a, s_b, p_a, p_b):
+    """
+    Step one filter over consecutive segments.
+
+    ``p0`` is the state at the start of the first segment; ``h``, ``s_a``, ``s_b`` are
+    the segment lengths and the input at each segment's ends.  Writes the state at each
+    segment's start and end into ``p_a`` and ``p_b`` and returns the final state.
+    """
+    p = p0
+    for j in range(h.shape[0]):
+        e, c0, c1 = foh_coefficients(mu, h[j])
+        p_a[j] = p
+        p = e * p + c0 * s_a[j] + c1 * s_b[j]
+        p_b[j] = p
+    return p

@@ -1,0 +1,314 @@
+"""
+Identification models declared as data (YAML), compiled for the identifier.
+
+A model file lists equations z_o' = theta^T phi_o (the noncanonical identification
+representations (13)-(17), instances (36.1), (36.2), (39)-(41)): for each, the output
+``z_o``, the regressors ``phi_o`` as expressions of measured signals (grammar:
+:mod:`tcs_identifier.core.expressions`), the reference-model gain ``chi_o``, and then
+initial estimates, adaptation gains, and the map from model parameters to physical
+parameters.  See ``docs/models.md`` for the format and ``config/models/`` for the
+shipped Examples 1 and 2.
+"""
+
+from dataclasses import dataclass, field
+import math
+import os
+from pathlib import Path
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+
+import yaml
+
+from . import expressions as ex
+
+MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
+              'equations', 'initial', 'gamma', 'parameters', 'references'}
+EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
+LAW_DEFAULTS = {'type': 'gradient', 'gamma': 1.0, 'gain_scaling': 'power',
+                'power_window': 20.0}
+EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-6, 'direction_tolerance': 0.01}
+
+
+class ModelError(ValueError):
+    """A model file is malformed; the message names the file, the model and the field."""
+
+
+@dataclass
+class Equation:
+    """One output equation z' = sum_i theta_i phi_i with its observer gain chi."""
+
+    name: str
+    output_text: str
+    output: ex.Node
+    chi: float
+    params: Tuple[str, ...]
+    regressors: Tuple[ex.Node, ...]
+    regressor_texts: Tuple[str, ...]
+
+
+@dataclass
+class Model:
+    """A compiled identification model (see module docstring)."""
+
+    name: str
+    source: str
+    description: str
+    system: str
+    signals: Tuple[str, ...]
+    constants: Dict[str, float]
+    equations: Tuple[Equation, ...]
+    params: Tuple[str, ...]
+    initial: Dict[str, float]
+    gamma: Dict[str, float]
+    law: Dict[str, object]
+    excitation: Dict[str, float]
+    physical: Dict[str, ex.Node]
+    physical_texts: Dict[str, str]
+    filters: List[ex.Filter] = field(default_factory=list)
+    switching: List[ex.Node] = field(default_factory=list)
+    raw: Dict[str, object] = field(default_factory=dict)
+
+    @property
+    def output_names(self) -> Tuple[str, ...]:
+        """Outputs by equation name (the paper's equation numbers for the shipped models)."""
+        return tuple(e.name for e in self.equations)
+
+    def physical_dependencies(self) -> Dict[str, Tuple[str, ...]]:
+        """Model parameters each physical parameter is computed from."""
+        return {k: tuple(sorted(v.names())) for k, v in self.physical.items()}
+
+
+def model_search_path() -> List[Path]:
+    """Folders searched for a model given by name, in order."""
+    out = []
+    for p in os.environ.get('TCS_MODEL_PATH', '').split(os.pathsep):
+        if p:
+            out.append(Path(p))
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        out.append(Path(get_package_share_directory('tcs_identifier')) / 'config' / 'models')
+    except Exception:  # noqa: B902 - not installed through ament: fall through
+        pass
+    out.append(Path(__file__).resolve().parents[2] / 'config' / 'models')
+    return out
+
+
+def find_model(name_or_path: str) -> Path:
+    """Resolve a shipped model name (``tracking``, ``corrector``) or a path to a file."""
+    p = Path(name_or_path)
+    if p.suffix in ('.yaml', '.yml') or os.sep in str(name_or_path) or p.exists():
+        if not p.is_file():
+            raise ModelError('%s: model file not found' % name_or_path)
+        return p
+    for d in model_search_path():
+        cand = d / ('%s.yaml' % name_or_path)
+        if cand.is_file():
+            return cand
+    names = sorted({f.stem for d in model_search_path() if d.is_dir()
+                    for f in d.glob('*.yaml')})
+    raise ModelError("unknown model '%s' (shipped models: %s; or give a path to a .yaml file)"
+                     % (name_or_path, ', '.join(names) or 'none found'))
+
+
+def load_model(name_or_path, overrides: Optional[Mapping[str, object]] = None) -> Model:
+    """Read, validate and compile a model file; ``overrides`` replace top-level keys."""
+    if isinstance(name_or_path, Mapping):
+        return compile_model(dict(name_or_path), '<dict>')
+    path = find_model(str(name_or_path))
+    try:
+        with open(path, encoding='utf-8') as f:
+            data = yaml.safe_load(f)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, 'problem_mark', None)
+        where = ' line %d' % (mark.line + 1) if mark is not None else ''
+        raise ModelError('%s:%s: not valid YAML: %s' % (path, where,
+                                                        getattr(exc, 'problem', exc))) from None
+    except OSError as exc:
+        raise ModelError('%s: cannot read: %s' % (path, exc.strerror)) from None
+    if overrides:
+        data = dict(data or {})
+        data.update(overrides)
+    return compile_model(data, str(path))
+
+
+def _number(value, where, positive=False, nonneg=False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ModelError('%s: must be a number, got %r' % (where, value))
+    v = float(value)
+    if not math.isfinite(v):
+        raise ModelError('%s: must be finite, got %r' % (where, value))
+    if positive and v <= 0:
+        raise ModelError('%s: must be > 0, got %r' % (where, value))
+    if nonneg and v < 0:
+        raise ModelError('%s: must be >= 0, got %r' % (where, value))
+    return v
+
+
+def _mapping(value, where) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ModelError('%s: must be a mapping (key: value), got %r' % (where, value))
+    return dict(value)
+
+
+def _check_keys(d, allowed, where):
+    extra = sorted(set(d) - set(allowed))
+    if extra:
+        raise ModelError("%s: unknown key '%s' (allowed: %s)"
+                         % (where, extra[0], ', '.join(sorted(allowed))))
+
+
+def compile_model(data, source: str) -> Model:
+    """Validate a parsed model file and compile its expressions (see :func:`load_model`)."""
+    if not isinstance(data, Mapping):
+        raise ModelError('%s: a model file must be a YAML mapping' % source)
+    _check_keys(data, MODEL_KEYS, source)
+    name = str(data.get('name') or Path(source).stem)
+    where0 = '%s: model %r' % (source, name)
+    constants = {}
+    for k, v in _mapping(data.get('constants'), where0 + ': constants').items():
+        if not str(k).isidentifier():
+            raise ModelError("%s: constants: '%s' is not a valid name" % (where0, k))
+        constants[str(k)] = _number(v, '%s: constants: %s' % (where0, k))
+    signals = data.get('signals')
+    if signals is not None:
+        if not isinstance(signals, list) or not all(isinstance(s, str) and s.isidentifier()
+                                                    for s in signals):
+            raise ModelError('%s: signals: must be a list of names' % where0)
+        for s in signals:
+            if s in constants or s in ex.FUNCTIONS:
+                raise ModelError("%s: signals: '%s' clashes with a constant or function"
+                                 % (where0, s))
+    eqs_raw = data.get('equations')
+    if not isinstance(eqs_raw, list) or not eqs_raw:
+        raise ModelError('%s: equations: must be a non-empty list' % where0)
+
+    law = dict(LAW_DEFAULTS)
+    law.update(_mapping(data.get('law'), where0 + ': law'))
+    _check_keys(law, set(LAW_DEFAULTS), where0 + ': law')
+    from .laws import LAWS
+    if law['type'] not in LAWS:
+        raise ModelError("%s: law: type '%s' is not known (known: %s)"
+                         % (where0, law['type'], ', '.join(sorted(LAWS))))
+    law['gamma'] = _number(law['gamma'], where0 + ': law: gamma', positive=True)
+    if law['gain_scaling'] not in ('power', 'none'):
+        raise ModelError("%s: law: gain_scaling must be 'power' or 'none', got %r"
+                         % (where0, law['gain_scaling']))
+    law['power_window'] = _number(law['power_window'], where0 + ': law: power_window',
+                                  positive=True)
+    exc = dict(EXCITATION_DEFAULTS)
+    exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
+    _check_keys(exc, set(EXCITATION_DEFAULTS), where0 + ': excitation')
+    exc['window'] = _number(exc['window'], where0 + ': excitation: window', positive=True)
+    exc['threshold'] = _number(exc['threshold'], where0 + ': excitation: threshold',
+                               positive=True)
+    exc['direction_tolerance'] = _number(exc['direction_tolerance'],
+                                         where0 + ': excitation: direction_tolerance',
+                                         positive=True)
+
+    used_signals: List[str] = []
+    params: List[str] = []
+    equations = []
+    seen_eq = set()
+    for i, e in enumerate(eqs_raw):
+        if not isinstance(e, Mapping):
+            raise ModelError('%s: equations[%d]: must be a mapping' % (where0, i))
+        ename = str(e.get('name', i + 1))
+        where = "%s: equation '%s'" % (where0, ename)
+        _check_keys(e, EQUATION_KEYS, where)
+        if ename in seen_eq:
+            raise ModelError('%s: duplicate equation name' % where)
+        seen_eq.add(ename)
+        if 'output' not in e:
+            raise ModelError('%s: output: missing' % where)
+        chi = _number(e.get('chi', 1.0), where + ': chi', positive=True)
+        sig_names = signals if signals is not None else _free_names(e, constants)
+        out_node = ex.parse(e['output'], where + ': output', sig_names, constants)
+        regs = _mapping(e.get('regressors'), where + ': regressors')
+        if not regs:
+            raise ModelError('%s: regressors: at least one is needed' % where)
+        pnames, nodes, texts = [], [], []
+        for pname, text in regs.items():
+            pname = str(pname)
+            if not pname.isidentifier() or pname in constants or pname in sig_names:
+                raise ModelError("%s: regressors: '%s' is not a valid parameter name"
+                                 % (where, pname))
+            node = ex.parse(text, "%s: regressor '%s'" % (where, pname), sig_names, constants)
+            pnames.append(pname)
+            nodes.append(node)
+            texts.append(str(text))
+            if pname not in params:
+                params.append(pname)
+        for n in [out_node] + nodes:
+            for s in sorted(n.names()):
+                if s not in used_signals:
+                    used_signals.append(s)
+        equations.append(Equation(ename, str(e['output']), out_node, chi, tuple(pnames),
+                                  tuple(nodes), tuple(texts)))
+
+    if signals is not None:
+        used_signals = [s for s in signals if s in used_signals]
+    initial = {p: 0.0 for p in params}
+    for k, v in _mapping(data.get('initial'), where0 + ': initial').items():
+        if k not in initial:
+            raise ModelError("%s: initial: '%s' is not a model parameter (parameters: %s)"
+                             % (where0, k, ', '.join(params)))
+        initial[k] = _number(v, '%s: initial: %s' % (where0, k))
+    gamma = {p: law['gamma'] for p in params}
+    for k, v in _mapping(data.get('gamma'), where0 + ': gamma').items():
+        if k not in gamma:
+            raise ModelError("%s: gamma: '%s' is not a model parameter (parameters: %s)"
+                             % (where0, k, ', '.join(params)))
+        gamma[k] = _number(v, '%s: gamma: %s' % (where0, k), positive=True)
+
+    physical, physical_texts = {}, {}
+    for k, v in _mapping(data.get('parameters'), where0 + ': parameters').items():
+        node = ex.parse(v, "%s: parameters: '%s'" % (where0, k), (), constants, params,
+                        allow_filters=False)
+        physical[str(k)] = node
+        physical_texts[str(k)] = str(v)
+
+    model = Model(name=name, source=source, description=str(data.get('description', '')),
+                  system=str(data.get('system', name)), signals=tuple(used_signals),
+                  constants=constants, equations=tuple(equations), params=tuple(params),
+                  initial=initial, gamma=gamma, law=law, excitation=exc, physical=physical,
+                  physical_texts=physical_texts, raw=dict(data))
+    _index_filters(model)
+    return model
+
+
+def _free_names(eq, constants) -> Sequence[str]:
+    """Without a ``signals`` list, every unknown name in an equation is a signal."""
+    import ast
+    names = set()
+    texts = [eq.get('output', '')] + list(_mapping(eq.get('regressors'), 'regressors').values())
+    for t in texts:
+        try:
+            tree = ast.parse(str(t).strip(), mode='eval')
+        except SyntaxError:
+            continue   # reported by the parser with its position
+        for n in ast.walk(tree):
+            if isinstance(n, ast.Name) and n.id not in constants and n.id not in ex.FUNCTIONS:
+                names.add(n.id)
+    return tuple(sorted(names))
+
+
+def _index_filters(model: Model) -> None:
+    """Give every distinct filter one state slot, inner filters first; find switch points."""
+    slots: Dict[str, int] = {}
+    ordered: List[ex.Filter] = []
+    switching: Dict[str, ex.Node] = {}
+    roots = []
+    for e in model.equations:
+        roots.append(e.output)
+        roots.extend(e.regressors)
+    for root in roots:
+        for f in ex.filters_in(root):
+            if f.key not in slots:
+                slots[f.key] = len(ordered)
+                ordered.append(f)
+            f.index = slots[f.key]
+        for arg in ex.switching_arguments(root):
+            switching.setdefault(arg.key, arg)
+    model.filters = ordered
+    model.switching = list(switching.values())
