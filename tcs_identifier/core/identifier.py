@@ -127,7 +127,11 @@ class Identifier:
             new_gamma[self._pindex[k]] = float(v)
         opts = dict(self._options)
         for k, v in (law_options or {}).items():
-            if k in ('power_window', 'excitation_window'):
+            if k == 'warmup':
+                if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                    raise ValueError('warmup must be a number >= 0, got %r' % v)
+                opts[k] = float(v)
+            elif k in ('power_window', 'excitation_window'):
                 if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                     raise ValueError('%s must be a positive number, got %r' % (k, v))
                 opts[k] = float(v)

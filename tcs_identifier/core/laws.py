@@ -11,10 +11,17 @@ Parameters shared by several outputs (two identical channels, Note 4) get the su
 their gradients.  With ``gain_scaling: power`` each gain is normalised by the power of
 its regressor,
 
-    Gamma_i = gamma_i chi_i / (P_i + phi_i^2),    P_i = EWMA of phi_i^2 (window tau_P),
+    Gamma_i = gamma_i chi_i / max(P_i, phi_i^2 / 10),  P_i = EWMA of phi_i^2 (window tau_P),
 
-which makes the law invariant to signal scale (a user's plant has other signal levels)
-and keeps Gamma_i phi_i^2 <= gamma_i chi_i; the true parameter stays an equilibrium.
+which makes the law invariant to signal scale (a user's plant has other signal levels).
+P_i varies slowly, so Gamma is nearly constant over a signal period and the Lyapunov
+argument of the constant-gain law carries over; the max() only acts when a regressor
+jumps far above its recent power (a signal that was silent), capping
+Gamma_i phi_i^2 <= 10 gamma_i chi_i.  The true parameter stays an equilibrium.
+The estimates are held for the first ``warmup`` seconds (default: ``power_window``)
+while P_i settles: during start-up the regressors are orders of magnitude below their
+steady-state power, and gains normalised by that tiny power throw the estimates far
+off before the data says anything (a decision of ours; the paper is silent).
 
 The law runs in continuous time; between samples a Heun (trapezoidal) step uses the
 regressors at both ends of each segment (method notes: hold-and-Euler biases the
@@ -42,10 +49,15 @@ class LawState:
     power_w: np.ndarray   # (1,) EWMA weight (bias correction)
     gram: np.ndarray      # (n, n) EWMA numerator of sum_o phi_o phi_o^T
     gram_w: np.ndarray    # (1,) EWMA weight of the Gram window
+    clock: np.ndarray     # (1,) time since the first sample
 
     def copy(self) -> 'LawState':
         return LawState(*(a.copy() for a in (self.zhat, self.theta, self.power_s,
-                                             self.power_w, self.gram, self.gram_w)))
+                                             self.power_w, self.gram, self.gram_w,
+                                             self.clock)))
+
+
+PEAK_RATIO_INV = 0.1
 
 
 @numba.njit(cache=True)
@@ -59,7 +71,7 @@ def _gains(gamma, chi_p, scaling, s, w, phi):
             for o in range(m):
                 inst += phi[o, i] * phi[o, i]
             p = s[i] / w if w > 0.0 else 0.0
-            d = p + inst
+            d = max(p, inst * PEAK_RATIO_INV)
             g[i] = gamma[i] * chi_p[i] / d if d > 1e-300 else 0.0
         else:
             g[i] = gamma[i]
@@ -68,7 +80,8 @@ def _gains(gamma, chi_p, scaling, s, w, phi):
 
 @numba.njit(cache=True)
 def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling, adapt,
-                     tau_p, tau_g, zhat, theta, ps, pw, gram, gw, out_theta, out_e, out_zhat):
+                     tau_p, tau_g, warmup, zhat, theta, ps, pw, gram, gw, clock, out_theta,
+                     out_e, out_zhat):
     m = zhat.shape[0]
     n = theta.shape[0]
     k = 0
@@ -103,6 +116,8 @@ def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling,
                 gram[i, l] = lam_g * gram[i, l] + 0.5 * hj * (lam_g * ga + gb)
         gw[0] = lam_g * gw[0] + 0.5 * hj * (lam_g + 1.0)
         g_b = _gains(gamma, chi_p, scaling, ps, pw[0], pb)
+        live = adapt and clock[0] >= warmup
+        clock[0] += hj
         # Heun step of (zhat, theta) with the regressors at both segment ends.
         for o in range(m):
             e1[o] = zhat[o] - z_a[j, o]
@@ -113,7 +128,7 @@ def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling,
             zs[o] = zhat[o] + hj * acc
         for i in range(n):
             acc = 0.0
-            if adapt:
+            if live:
                 for o in range(m):
                     acc += e1[o] * pa[o, i]
                 acc *= -g_a[i]
@@ -128,7 +143,7 @@ def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling,
             e1[o] = e2
         for i in range(n):
             acc = 0.0
-            if adapt:
+            if live:
                 for o in range(m):
                     acc += e1[o] * pb[o, i]
                 acc *= -g_b[i]
@@ -165,7 +180,7 @@ class Law:
     def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> LawState:
         n = self.n
         return LawState(np.array(zhat0, dtype=float), np.array(theta0, dtype=float),
-                        np.zeros(n), np.zeros(1), np.zeros((n, n)), np.zeros(1))
+                        np.zeros(n), np.zeros(1), np.zeros((n, n)), np.zeros(1), np.zeros(1))
 
     def run(self, state, h, phi_a, phi_b, z_a, z_b, rec, adapt, out_theta, out_e, out_zhat):
         raise NotImplementedError
@@ -181,8 +196,9 @@ class GradientLaw(Law):
         return _gradient_kernel(
             h, phi_a, phi_b, z_a, z_b, rec, self.chi, self.gamma, self.chi_p,
             o['gain_scaling'] == 'power', bool(adapt), float(o['power_window']),
-            float(o['excitation_window']), state.zhat, state.theta, state.power_s,
-            state.power_w, state.gram, state.gram_w, out_theta, out_e, out_zhat)
+            float(o['excitation_window']), float(o['warmup']), state.zhat, state.theta,
+            state.power_s, state.power_w, state.gram, state.gram_w, state.clock, out_theta,
+            out_e, out_zhat)
 
 
 LAWS: Dict[str, Type[Law]] = {GradientLaw.name: GradientLaw}

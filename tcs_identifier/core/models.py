@@ -24,7 +24,7 @@ MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'e
               'equations', 'initial', 'gamma', 'parameters', 'references'}
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 LAW_DEFAULTS = {'type': 'gradient', 'gamma': 1.0, 'gain_scaling': 'power',
-                'power_window': 20.0}
+                'power_window': 20.0, 'warmup': None}
 EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-6, 'direction_tolerance': 0.01}
 
 
@@ -196,6 +196,9 @@ def compile_model(data, source: str) -> Model:
                          % (where0, law['gain_scaling']))
     law['power_window'] = _number(law['power_window'], where0 + ': law: power_window',
                                   positive=True)
+    if law['warmup'] is None:
+        law['warmup'] = law['power_window'] if law['gain_scaling'] == 'power' else 0.0
+    law['warmup'] = _number(law['warmup'], where0 + ': law: warmup', nonneg=True)
     exc = dict(EXCITATION_DEFAULTS)
     exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
     _check_keys(exc, set(EXCITATION_DEFAULTS), where0 + ': excitation')

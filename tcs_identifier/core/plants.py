@@ -1,0 +1,754 @@
+"""
+Simulated plants: the paper's two examples and the general layered two-channel system.
+
+Systems (equation numbers are the paper's):
+
+* ``tracking`` -- the two-channel target-angle tracking system, eqs (31)-(34);
+* ``corrector`` -- the pseudo-linear two-channel corrector, eq (38);
+* ``layered`` -- the n-layer two-channel system with cross-connections, eqs (1)-(2).
+
+Integration is classic fixed-step RK4 with equal internal substeps no larger than
+``max_step``; the stepping loops are compiled with numba. Inputs enter only through their
+values: the derivative terms of the equations ((g1 - y1)' in (32), (g - x6)' in (38), the
+differentiating cross-connections of (2)) are removed by a state transformation, so square and
+PRBS inputs are handled exactly (no impulses are lost). Every plant starts at rest (all
+original states 0) at t = 0 with its inputs switched on at t = 0; where a derivative term
+sees a nonzero g(0), the affected states jump at t = 0 (see ``docs/signals_and_plants.md``).
+"""
+
+from collections.abc import Mapping
+import math
+import numbers
+
+import numba
+import numpy as np
+
+from tcs_identifier.core.signals import make_signal, PAPER_EXAMPLE1_G, PAPER_EXAMPLE1_G1
+from tcs_identifier.core.signals import PAPER_EXAMPLE2_G, Signal, SignalSpecError
+
+__all__ = ['MeasurementNoise', 'Plant', 'PlantConfigError', 'SYSTEMS', 'make_plant',
+           'simulate']
+
+SYSTEMS = ('tracking', 'corrector', 'layered')
+DEFAULT_MAX_STEP = 1e-3
+_STAGE_POINTS_PER_CHUNK = 200000
+
+
+class PlantConfigError(ValueError):
+    """An invalid plant configuration; the one-line message names the offending field."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Compiled RK4 kernels. U[k, j, :] holds the inputs at t_k + j h_k / 2 (j = 0 .. 2 nsub) for
+# interval k, whose nsub substeps have length h[k]; the state after interval k goes to out[k].
+
+@numba.njit(cache=True)
+def _linear_rhs(m, nmat, z, u, dz):
+    nz = z.size
+    for r in range(nz):
+        acc = 0.0
+        for c in range(nz):
+            acc += m[r, c] * z[c]
+        for c in range(u.size):
+            acc += nmat[r, c] * u[c]
+        dz[r] = acc
+
+
+@numba.njit(cache=True)
+def _rk4_linear(z, m, nmat, u_stages, h, out):
+    n_int, n_stage, _ = u_stages.shape
+    nsub = (n_stage - 1) // 2
+    nz = z.size
+    k1 = np.empty(nz)
+    k2 = np.empty(nz)
+    k3 = np.empty(nz)
+    k4 = np.empty(nz)
+    tmp = np.empty(nz)
+    for k in range(n_int):
+        hk = h[k]
+        for s in range(nsub):
+            u0 = u_stages[k, 2 * s]
+            u1 = u_stages[k, 2 * s + 1]
+            u2 = u_stages[k, 2 * s + 2]
+            _linear_rhs(m, nmat, z, u0, k1)
+            for r in range(nz):
+                tmp[r] = z[r] + 0.5 * hk * k1[r]
+            _linear_rhs(m, nmat, tmp, u1, k2)
+            for r in range(nz):
+                tmp[r] = z[r] + 0.5 * hk * k2[r]
+            _linear_rhs(m, nmat, tmp, u1, k3)
+            for r in range(nz):
+                tmp[r] = z[r] + hk * k3[r]
+            _linear_rhs(m, nmat, tmp, u2, k4)
+            for r in range(nz):
+                z[r] += hk / 6.0 * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r])
+        out[k, :] = z
+
+
+@numba.njit(cache=True)
+def _corrector_rhs(p, z, g, dz):
+    # z = (x1, q2, x6, x7) with q2 = x2 - mu2 (g - x6); p as _CORRECTOR_PARAMS.
+    alpha1, beta1, alpha2, mu2, beta2, alpha01, alpha02, beta0 = (
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
+    e = g - z[2]
+    x2 = z[1] + mu2 * e
+    u = abs(z[0]) * np.sign(x2)
+    dz[0] = -alpha1 * z[0] + beta1 * e
+    dz[1] = -alpha2 * x2 + beta2 * e
+    dz[2] = z[3]
+    dz[3] = -alpha01 * z[3] - alpha02 * z[2] + beta0 * u
+
+
+@numba.njit(cache=True)
+def _rk4_corrector(z, p, u_stages, h, out):
+    n_int, n_stage, _ = u_stages.shape
+    nsub = (n_stage - 1) // 2
+    k1 = np.empty(4)
+    k2 = np.empty(4)
+    k3 = np.empty(4)
+    k4 = np.empty(4)
+    tmp = np.empty(4)
+    for k in range(n_int):
+        hk = h[k]
+        for s in range(nsub):
+            g0 = u_stages[k, 2 * s, 0]
+            g1 = u_stages[k, 2 * s + 1, 0]
+            g2 = u_stages[k, 2 * s + 2, 0]
+            _corrector_rhs(p, z, g0, k1)
+            for r in range(4):
+                tmp[r] = z[r] + 0.5 * hk * k1[r]
+            _corrector_rhs(p, tmp, g1, k2)
+            for r in range(4):
+                tmp[r] = z[r] + 0.5 * hk * k2[r]
+            _corrector_rhs(p, tmp, g1, k3)
+            for r in range(4):
+                tmp[r] = z[r] + hk * k3[r]
+            _corrector_rhs(p, tmp, g2, k4)
+            for r in range(4):
+                z[r] += hk / 6.0 * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r])
+        out[k, :] = z
+
+
+# ---------------------------------------------------------------------------------------------
+# The plant base class.
+
+class Plant:
+    """
+    A simulated plant: integrate with ``advance``, read the noise-free outputs with ``sample``.
+
+    Attributes: ``system`` ('tracking', 'corrector' or 'layered'), ``signal_names`` (measured
+    signals in output order), ``parameters`` (true physical parameters by name), ``inputs``
+    (input name -> Signal), ``max_step`` and ``t`` (current simulated time).
+    """
+
+    system = ''
+    signal_names = ()
+    input_names = ()
+
+    def __init__(self, parameters, inputs, max_step, n_state):
+        self.parameters = dict(parameters)
+        self.inputs = dict(inputs)
+        self.max_step = max_step
+        self._n_state = n_state
+        self.reset()
+
+    @property
+    def config(self):
+        """Return the parameters in the form make_plant accepts (flat dict; layered: structured)."""
+        return dict(self.parameters)
+
+    def reset(self):
+        """Go back to the initial state (at rest) at t = 0."""
+        self.t = 0.0
+        self._z = np.zeros(self._n_state)
+
+    def advance(self, dt):
+        """Integrate over dt >= 0 with equal RK4 substeps no longer than max_step."""
+        dt = _positive_or_zero(dt, 'dt')
+        self.advance_to(self.t + dt)
+
+    def advance_to(self, t_end):
+        """Integrate up to the absolute time t_end >= t; afterwards ``t == t_end`` exactly."""
+        t_end = float(t_end)
+        if not math.isfinite(t_end) or t_end < self.t:
+            raise ValueError('t_end must be a finite time >= t = %r, got %r' % (self.t, t_end))
+        if t_end > self.t:
+            self._integrate(np.array([self.t, t_end]))
+
+    def sample(self):
+        """Return the noise-free measured values at t, in ``signal_names`` order."""
+        u = self._input_values(np.array([self.t]))
+        return self._outputs(self._z[None, :], u)[0]
+
+    def run(self, times, progress=None):
+        """
+        Integrate through the increasing absolute times (times[0] == t) and sample at each.
+
+        Returns an array (len(times), len(signal_names)); the plant ends at times[-1].
+        ``progress(fraction)`` is called after each chunk of work if given.
+        """
+        times = np.asarray(times, dtype=float)
+        if times.ndim != 1 or times.size == 0 or times[0] != self.t:
+            raise ValueError('times must be a 1-D array starting at t = %r' % self.t)
+        if times.size > 1 and not np.all(np.diff(times) > 0):
+            raise ValueError('times must be strictly increasing')
+        values = np.empty((times.size, len(self.signal_names)))
+        values[0] = self.sample()
+        self._integrate(times, values, progress)
+        return values
+
+    # -- internals ----------------------------------------------------------------------------
+
+    def _integrate(self, times, values=None, progress=None):
+        n_int = times.size - 1
+        if n_int == 0:
+            return
+        widest = float(np.max(np.diff(times)))
+        nsub = max(1, int(math.ceil(widest / self.max_step * (1.0 - 1e-12))))
+        frac = np.arange(2 * nsub + 1) / (2.0 * nsub)
+        chunk = max(1, min(_STAGE_POINTS_PER_CHUNK // (2 * nsub + 1), -(-n_int // 20)))
+        for k0 in range(0, n_int, chunk):
+            k1 = min(n_int, k0 + chunk)
+            a = times[k0:k1]
+            b = times[k0 + 1:k1 + 1]
+            stage_t = a[:, None] + (b - a)[:, None] * frac[None, :]
+            stage_t[:, 0] = a
+            stage_t[:, -1] = b
+            u = self._input_values(stage_t)
+            states = np.empty((k1 - k0, self._n_state))
+            self._kernel(self._z, u, (b - a) / nsub, states)
+            self.t = float(b[-1])
+            if values is not None:
+                values[k0 + 1:k1 + 1] = self._outputs(states, u[:, -1, :])
+            if progress is not None:
+                progress(k1 / n_int)
+
+    def _input_values(self, t):
+        u = np.empty(t.shape + (len(self.input_names),))
+        for j, name in enumerate(self.input_names):
+            u[..., j] = self.inputs[name].value(t)
+        return u
+
+    def _kernel(self, z, u_stages, h, out):
+        raise NotImplementedError
+
+    def _outputs(self, states, u):
+        raise NotImplementedError
+
+
+class _LinearPlant(Plant):
+    """
+    A linear plant X' = M X + N G + P G' with measured values Cx X + Dx G.
+
+    It is integrated in Z = X - P G (Z' = M Z + (M P + N) G), so G' is never needed; Z(0) = 0
+    means X(0) = P G(0): at rest before t = 0, the input switched on at t = 0.
+    """
+
+    def __init__(self, parameters, inputs, max_step, m, n, p, cx, dx):
+        self.state_matrix = np.array(m, dtype=float)
+        self._nz = self.state_matrix @ p + n
+        self._p = np.array(p, dtype=float)
+        self._cz = np.array(cx, dtype=float)
+        self._dz = self._cz @ p + dx
+        super().__init__(parameters, inputs, max_step, self.state_matrix.shape[0])
+
+    def state(self):
+        """Return the original state X at t (X = Z + P G)."""
+        return self._z + self._p @ self._input_values(np.array([self.t]))[0]
+
+    def _kernel(self, z, u_stages, h, out):
+        _rk4_linear(z, self.state_matrix, self._nz, u_stages, h, out)
+
+    def _outputs(self, states, u):
+        return states @ self._cz.T + u @ self._dz.T
+
+
+# ---------------------------------------------------------------------------------------------
+# Example 1: the tracking system, eqs (31)-(34).
+
+_TRACKING_DEFAULTS = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
+
+
+class TrackingPlant(_LinearPlant):
+    """
+    Two-channel target-angle tracking system, eqs (31)-(34) (a_r, b_r in (31) mean a_x, b_x).
+
+        x'   = -a_x x  + b_x (g - y)                                  (31)
+        y''  = -a_y y' + b_y (x  - (g1 - y1) - k (g1 - y1)')          (32)
+        x1'  = -a_x x1 + b_x (g1 - y1)                                (33)
+        y1'' = -a_y y1' + b_y (x1 + (g - y) + k (g - y)')             (34)
+
+    Original state X = (x, y, y', x1, y1, y1'); the k g1' and k g' terms are absorbed by
+    q = y' + b_y k g1 and q1 = y1' - b_y k g (the ``_LinearPlant`` transformation). At rest at
+    t = 0 with the inputs switched on then, y'(0+) = -b_y k g1(0) and y1'(0+) = b_y k g(0).
+    """
+
+    system = 'tracking'
+    signal_names = ('g', 'g1', 'x', 'x1', 'y', 'y1')
+    input_names = ('g', 'g1')
+    state_names = ('x', 'y', 'dy', 'x1', 'y1', 'dy1')
+
+    def __init__(self, parameters, inputs, max_step):
+        ax, bx, ay, by, k = (parameters[n] for n in ('a_x', 'b_x', 'a_y', 'b_y', 'k'))
+        m = np.zeros((6, 6))
+        n = np.zeros((6, 2))
+        p = np.zeros((6, 2))
+        m[0, 0], m[0, 1], n[0, 0] = -ax, -bx, bx
+        m[1, 2] = 1.0
+        m[2, 2], m[2, 0], m[2, 4], m[2, 5] = -ay, by, by, by * k
+        n[2, 1], p[2, 1] = -by, -by * k
+        m[3, 3], m[3, 4], n[3, 1] = -ax, -bx, bx
+        m[4, 5] = 1.0
+        m[5, 5], m[5, 3], m[5, 1], m[5, 2] = -ay, by, -by, -by * k
+        n[5, 0], p[5, 0] = by, by * k
+        cx = np.zeros((6, 6))
+        dx = np.zeros((6, 2))
+        dx[0, 0] = dx[1, 1] = 1.0
+        for row, col in enumerate((0, 3, 1, 4), start=2):
+            cx[row, col] = 1.0
+        super().__init__(parameters, inputs, max_step, m, n, p, cx, dx)
+
+
+# ---------------------------------------------------------------------------------------------
+# Example 2: the pseudo-linear corrector, eq (38).
+
+_CORRECTOR_PARAMS = ('alpha1', 'beta1', 'alpha2', 'mu2', 'beta2', 'alpha01', 'alpha02', 'beta0')
+_CORRECTOR_DEFAULTS = {'alpha1': 1.05, 'beta1': 3.5, 'alpha2': 2.2, 'mu2': 2.7, 'beta2': 2.2,
+                       'alpha01': 3.0, 'alpha02': 5.03, 'beta0': 5.2}
+
+
+class CorrectorPlant(Plant):
+    """
+    Pseudo-linear two-channel corrector, eq (38), with u = |x1| sign(x2) (x1 sign(x1) = |x1|).
+
+        x1' = -alpha1 x1 + beta1 (g - x6)
+        x2' = -alpha2 x2 + mu2 (g - x6)' + beta2 (g - x6)
+        x6' = x7,   x7' = -alpha01 x7 - alpha02 x6 + beta0 |x1| sign(x2)
+
+    Integrated in (x1, q2, x6, x7) with q2 = x2 - mu2 (g - x6), q2' = -alpha2 x2 + beta2 (g - x6),
+    so g' is never needed; x2(0+) = mu2 g(0). sign(0) = 0. The paper does not give mu2: the
+    default 2.7 reproduces its 0.94 correlation between x1 and x2 (mu2 = 1 is degenerate).
+    """
+
+    system = 'corrector'
+    signal_names = ('g', 'x1', 'x2', 'x6')
+    input_names = ('g',)
+    state_names = ('x1', 'q2', 'x6', 'x7')
+
+    def __init__(self, parameters, inputs, max_step):
+        self._p = np.array([parameters[n] for n in _CORRECTOR_PARAMS])
+        super().__init__(parameters, inputs, max_step, 4)
+
+    def _kernel(self, z, u_stages, h, out):
+        _rk4_corrector(z, self._p, u_stages, h, out)
+
+    def _outputs(self, states, u):
+        g = u[:, 0]
+        x2 = states[:, 1] + self.parameters['mu2'] * (g - states[:, 2])
+        return np.column_stack([g, states[:, 0], x2, states[:, 2]])
+
+
+# ---------------------------------------------------------------------------------------------
+# The general layered two-channel system, eqs (1)-(2).
+
+_LAYERED_DEFAULT = {
+    'layers': [
+        {'A': [[-1.0]], 'B': [1.0], 'C': [1.0]},
+        {'A': [[0.0, 1.0], [-2.0, -3.0]], 'B': [0.0, 1.0], 'C': [2.0, 0.0]},
+    ],
+    'cross': [{'type': 'constant', 'gain': 0.5}],
+}
+
+
+class LayeredPlant(_LinearPlant):
+    """
+    The n-layer two-channel system with cross-connections, eqs (1)-(2).
+
+    Per channel i and layer k: X_ik' = A_ik X_ik + B_ik u_ik, y_ik = C_ik^T X_ik, with
+    u_i1 = v_i1 = g_i - y_in (eq 1) and, for k > 1 (eq 2, j the other channel),
+    u_ik = y_i,k-1 + v_i,k-1,  v_i,k-1 = d_k-1[y_j,k-1 + d_k-2[v_j,k-2]],
+    where the nested term is absent for k = 2 and d_k-1, d_k-2 are channel i's operators.
+    Every signal is kept as a linear functional of (X, G, G'); derivatives are exact
+    (y' = C^T (A X + B u)). A configuration needing G'' or a derivative of a state whose
+    equation is not yet formed (an algebraic loop) raises PlantConfigError.
+    """
+
+    system = 'layered'
+    input_names = ('g1', 'g2')
+
+    def __init__(self, config, inputs, max_step):
+        self._config = config
+        n_layers = len(config['layers'][1])
+        self.signal_names = ('g1', 'g2') + tuple(
+            'y%d_%d' % (i, k) for k in range(1, n_layers + 1) for i in (1, 2))
+        m, n, p, cx, dx = _layered_matrices(config)
+        super().__init__(_layered_parameters(config), inputs, max_step, m, n, p, cx, dx)
+
+    @property
+    def config(self):
+        """Return the normalised structured parameters (per channel, see docs)."""
+        return _layered_config_json(self._config)
+
+
+def _layered_matrices(cfg):
+    layers, cross = cfg['layers'], cfg['cross']
+    n_layers = len(layers[1])
+    offset = {}
+    nx = 0
+    for k in range(n_layers):
+        for i in (1, 2):
+            offset[i, k] = nx
+            nx += layers[i][k][0].shape[0]
+    width = nx + 4  # functional coefficients over (X, g1, g2, g1', g2')
+    xdot = np.zeros((nx, width))
+    known = np.zeros(nx, dtype=bool)
+
+    def output(i, k):
+        f = np.zeros(width)
+        c = layers[i][k][2]
+        f[offset[i, k]:offset[i, k] + c.size] = c
+        return f
+
+    def deriv(f, where):
+        if np.any(f[nx + 2:] != 0):
+            raise PlantConfigError('%s: needs the second derivative of an input (a derivative '
+                                   'of a derivative), which cannot be computed exactly' % where)
+        if np.any((f[:nx] != 0) & ~known):
+            raise PlantConfigError('%s: needs the derivative of a layer whose input depends on '
+                                   'it (an algebraic loop through C^T B != 0)' % where)
+        out = f[:nx] @ xdot
+        out[nx + 2:] += f[nx:nx + 2]
+        return out
+
+    def apply(d, f, where):
+        gain, kd = d
+        return gain * f + (kd * deriv(f, where) if kd != 0 else 0.0)
+
+    received = {}
+    for k in range(n_layers):
+        for i in (1, 2):
+            j = 3 - i
+            if k == 0:
+                u = -output(i, n_layers - 1)
+                u[nx + i - 1] += 1.0
+            else:
+                where = 'cross[%d] of channel %d' % (k, i)
+                s = output(j, k - 1)
+                if k >= 2:
+                    s = s + apply(cross[i][k - 2], received[j, k - 1], where)
+                received[i, k] = apply(cross[i][k - 1], s, where)
+                u = output(i, k - 1) + received[i, k]
+            a, b, _ = layers[i][k]
+            o = offset[i, k]
+            rows = np.outer(b, u)
+            rows[:, o:o + a.shape[0]] += a
+            xdot[o:o + a.shape[0]] = rows
+        for i in (1, 2):
+            o = offset[i, k]
+            known[o:o + layers[i][k][0].shape[0]] = True
+    cx = np.zeros((2 + 2 * n_layers, nx))
+    dx = np.zeros((2 + 2 * n_layers, 2))
+    dx[0, 0] = dx[1, 1] = 1.0
+    for k in range(n_layers):
+        for i in (1, 2):
+            cx[2 + 2 * k + i - 1] = output(i, k)[:nx]
+    return xdot[:, :nx], xdot[:, nx:nx + 2], xdot[:, nx + 2:], cx, dx
+
+
+def _layered_parameters(cfg):
+    out = {}
+    layers, cross = cfg['layers'], cfg['cross']
+    for k in range(len(layers[1])):
+        same = all(np.array_equal(x, y) for x, y in zip(layers[1][k], layers[2][k]))
+        for i in ((0,) if same else (1, 2)):
+            a, b, c = layers[i or 1][k]
+            sfx = '' if same else '_ch%d' % i
+            for r in range(a.shape[0]):
+                for col in range(a.shape[1]):
+                    out['A%d_%d_%d%s' % (k + 1, r, col, sfx)] = float(a[r, col])
+            for r in range(b.size):
+                out['B%d_%d%s' % (k + 1, r, sfx)] = float(b[r])
+            for r in range(c.size):
+                out['C%d_%d%s' % (k + 1, r, sfx)] = float(c[r])
+    for k in range(len(cross[1])):
+        same = cross[1][k] == cross[2][k]
+        for i in ((0,) if same else (1, 2)):
+            gain, kd = cross[i or 1][k]
+            sfx = '' if same else '_ch%d' % i
+            out['d%d%s' % (k + 1, sfx)] = float(gain)
+            if kd != 0:
+                out['d%d_kd%s' % (k + 1, sfx)] = float(kd)
+    return out
+
+
+def _layered_config_json(cfg):
+    def layer(abc):
+        return {'A': abc[0].tolist(), 'B': abc[1].tolist(), 'C': abc[2].tolist()}
+
+    def op(d):
+        if d[1] == 0:
+            return {'type': 'constant', 'gain': d[0]}
+        return {'type': 'derivative', 'gain': d[0], 'kd': d[1]}
+
+    return {'channels': {i: {'layers': [layer(x) for x in cfg['layers'][i]],
+                             'cross': [op(d) for d in cfg['cross'][i]]} for i in (1, 2)}}
+
+
+def _matrix(x, where, shape):
+    try:
+        arr = np.array(x, dtype=float)
+    except (TypeError, ValueError):
+        raise PlantConfigError('parameter %r must be numeric, got %r' % (where, x)) from None
+    if any(isinstance(v, (bool, str)) for v in np.array(x, dtype=object).reshape(-1)):
+        raise PlantConfigError('parameter %r must be numeric, got %r' % (where, x))
+    if shape == 'square':
+        if arr.ndim == 0:
+            arr = arr.reshape(1, 1)
+        if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+            raise PlantConfigError('parameter %r must be a square matrix (list of rows), got '
+                                   'shape %s' % (where, arr.shape))
+    else:
+        arr = arr.reshape(-1) if arr.ndim == 0 else arr
+        if arr.ndim != 1 or arr.size != shape:
+            raise PlantConfigError('parameter %r must be a vector of length %d to match A, got '
+                                   'shape %s' % (where, shape, arr.shape))
+    if not np.all(np.isfinite(arr)):
+        raise PlantConfigError('parameter %r must be finite, got %r' % (where, x))
+    return arr
+
+
+def _check_keys(d, allowed, where):
+    if not isinstance(d, Mapping):
+        raise PlantConfigError('parameter %r must be a mapping, got %r' % (where, d))
+    for key in d:
+        if key not in allowed:
+            raise PlantConfigError('unknown parameter %r (allowed: %s)'
+                                   % ('%s.%s' % (where, key) if where else key,
+                                      ', '.join(allowed)))
+
+
+def _layer(entry, where, base=None):
+    _check_keys(entry, ('A', 'B', 'C'), where)
+    if base is None:
+        for key in ('A', 'B', 'C'):
+            if key not in entry:
+                raise PlantConfigError('parameter %r is missing' % ('%s.%s' % (where, key)))
+        base = (None, None, None)
+    a = _matrix(entry['A'], where + '.A', 'square') if 'A' in entry else base[0]
+    q = a.shape[0]
+    b = _matrix(entry['B'], where + '.B', q) if 'B' in entry else base[1]
+    c = _matrix(entry['C'], where + '.C', q) if 'C' in entry else base[2]
+    if b.size != q or c.size != q:
+        raise PlantConfigError('parameter %r: B and C must have length %d to match A'
+                               % (where, q))
+    eig = np.linalg.eigvals(a)
+    if np.max(eig.real) >= 0:
+        raise PlantConfigError('parameter %r is not Hurwitz (eigenvalue %s has real part >= 0)'
+                               % (where + '.A', np.round(eig[np.argmax(eig.real)], 6)))
+    return a, b, c
+
+
+def _operator(d, where):
+    if _is_number(d):
+        d = {'type': 'constant', 'gain': d}
+    _check_keys(d, ('type', 'gain', 'kd'), where)
+    kind = d.get('type', 'constant')
+    if kind not in ('constant', 'derivative'):
+        raise PlantConfigError("parameter %r must be 'constant' or 'derivative', got %r"
+                               % (where + '.type', kind))
+    if kind == 'constant' and 'kd' in d:
+        raise PlantConfigError('parameter %r is only allowed with type derivative'
+                               % (where + '.kd'))
+    if kind == 'derivative' and 'kd' not in d:
+        raise PlantConfigError('parameter %r is missing (type derivative)' % (where + '.kd'))
+    gain = _finite(d.get('gain'), where + '.gain')
+    kd = _finite(d['kd'], where + '.kd') if kind == 'derivative' else 0.0
+    return gain, kd
+
+
+def _layer_list(value, where, base):
+    """Parse a full list of layers, or (with base) a list/mapping of per-layer overrides."""
+    n = None if base is None else len(base)
+    if isinstance(value, Mapping) and base is not None:
+        out = list(base)
+        for key, entry in value.items():
+            k = _index(key, n, where)
+            out[k - 1] = _layer(entry, '%s[%d]' % (where, k), base[k - 1])
+        return out
+    if not isinstance(value, (list, tuple)) or not value:
+        raise PlantConfigError('parameter %r must be a non-empty list of layers' % where)
+    if n is not None and len(value) != n:
+        raise PlantConfigError('parameter %r must list %d layers, got %d'
+                               % (where, n, len(value)))
+    return [_layer(e, '%s[%d]' % (where, k), None if base is None else base[k - 1])
+            for k, e in enumerate(value, start=1)]
+
+
+def _index(key, n, where):
+    try:
+        k = int(key)
+    except (TypeError, ValueError):
+        k = 0
+    if isinstance(key, bool) or k < 1 or k > n or str(k) != str(key).strip():
+        raise PlantConfigError('parameter %r: key %r must be a layer number 1..%d'
+                               % (where, key, n))
+    return k
+
+
+def _cross_list(value, where, n_cross):
+    if value is None:
+        value = []
+    if not isinstance(value, (list, tuple)) or len(value) != n_cross:
+        raise PlantConfigError('parameter %r must list %d cross-connection operator(s) '
+                               'd_1..d_%d (one per layer after the first), got %r'
+                               % (where, n_cross, n_cross, value))
+    return [_operator(d, '%s[%d]' % (where, k)) for k, d in enumerate(value, start=1)]
+
+
+def _layered_config(params):
+    params = _LAYERED_DEFAULT if params is None else params
+    _check_keys(params, ('layers', 'cross', 'channels'), '')
+    if 'layers' not in params:
+        raise PlantConfigError("parameter 'layers' is missing")
+    shared = _layer_list(params['layers'], 'layers', None)
+    n_cross = len(shared) - 1
+    shared_cross = _cross_list(params.get('cross'), 'cross', n_cross)
+    layers = {1: shared, 2: shared}
+    cross = {1: shared_cross, 2: shared_cross}
+    channels = params.get('channels') or {}
+    _check_keys(channels, (1, 2, '1', '2'), 'channels')
+    for key, over in channels.items():
+        i = int(key)
+        where = 'channels.%d' % i
+        _check_keys(over, ('layers', 'cross'), where)
+        if 'layers' in over:
+            layers[i] = _layer_list(over['layers'], where + '.layers', shared)
+        if 'cross' in over:
+            cross[i] = _cross_list(over['cross'], where + '.cross', n_cross)
+    return {'layers': layers, 'cross': cross}
+
+
+# ---------------------------------------------------------------------------------------------
+# Construction.
+
+def _is_number(x):
+    return isinstance(x, numbers.Real) and not isinstance(x, bool)
+
+
+def _finite(x, where):
+    if not _is_number(x):
+        raise PlantConfigError('parameter %r must be a number, got %r' % (where, x))
+    if not math.isfinite(x):
+        raise PlantConfigError('parameter %r must be finite, got %r' % (where, x))
+    return float(x)
+
+
+def _positive_or_zero(x, where):
+    if not _is_number(x) or not math.isfinite(x) or x < 0:
+        raise ValueError('%s must be a finite number >= 0, got %r' % (where, x))
+    return float(x)
+
+
+def _flat_parameters(defaults, given):
+    out = dict(defaults)
+    if given is None:
+        return out
+    _check_keys(given, tuple(defaults), '')
+    for key, value in given.items():
+        out[key] = _finite(value, key)
+    return out
+
+
+_DEFAULT_INPUTS = {
+    'tracking': {'g': PAPER_EXAMPLE1_G, 'g1': PAPER_EXAMPLE1_G1},
+    'corrector': {'g': PAPER_EXAMPLE2_G},
+    'layered': {'g1': PAPER_EXAMPLE1_G, 'g2': PAPER_EXAMPLE1_G1},
+}
+
+
+def _inputs(system, given):
+    specs = dict(_DEFAULT_INPUTS[system])
+    if given is not None:
+        if not isinstance(given, Mapping):
+            raise PlantConfigError('inputs must be a mapping of input name to signal spec')
+        for name, spec in given.items():
+            if name not in specs:
+                raise PlantConfigError('unknown input %r for system %r (inputs: %s)'
+                                       % (name, system, ', '.join(specs)))
+            specs[name] = spec
+    out = {}
+    for name, spec in specs.items():
+        try:
+            out[name] = spec if isinstance(spec, Signal) else make_signal(spec, name)
+        except SignalSpecError as exc:
+            raise PlantConfigError(str(exc)) from None
+    return out
+
+
+def make_plant(system, parameters=None, inputs=None, max_step=None):
+    """
+    Build a plant: 'tracking' (eqs 31-34), 'corrector' (eq 38) or 'layered' (eqs 1-2).
+
+    ``parameters`` overrides the defaults by name for 'tracking' (a_x b_x a_y b_y k) and
+    'corrector' (alpha1 beta1 alpha2 mu2 beta2 alpha01 alpha02 beta0); for 'layered' it is
+    the structured mapping {layers, cross, channels} (see docs/signals_and_plants.md).
+    ``inputs`` maps input names to signal specs or Signals; ``max_step`` (default 1e-3 s)
+    bounds the RK4 substep. Raises PlantConfigError naming the offending field.
+    """
+    if system not in SYSTEMS:
+        raise PlantConfigError('unknown system %r (one of: %s)' % (system, ', '.join(SYSTEMS)))
+    if max_step is None:
+        max_step = DEFAULT_MAX_STEP
+    if not _is_number(max_step) or not math.isfinite(max_step) or not max_step > 0:
+        raise PlantConfigError('max_step must be a positive number, got %r' % (max_step,))
+    signals = _inputs(system, inputs)
+    if system == 'tracking':
+        return TrackingPlant(_flat_parameters(_TRACKING_DEFAULTS, parameters), signals,
+                             float(max_step))
+    if system == 'corrector':
+        return CorrectorPlant(_flat_parameters(_CORRECTOR_DEFAULTS, parameters), signals,
+                              float(max_step))
+    return LayeredPlant(_layered_config(parameters), signals, float(max_step))
+
+
+# ---------------------------------------------------------------------------------------------
+# Sampling.
+
+class MeasurementNoise:
+    """
+    Additive Gaussian measurement noise N(0, std^2), reproducible from ``seed``.
+
+    ``apply(values)`` returns values plus fresh noise of the same shape; the draws come from
+    one stream in row-major order, so applying it sample by sample gives the same noise as
+    applying it once to the whole (N, m) array.
+    """
+
+    def __init__(self, std=0.0, seed=None):
+        self.std = _positive_or_zero(std, 'noise std')
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+
+    def apply(self, values):
+        """Return values + noise (a new float array; unchanged copy when std == 0)."""
+        values = np.array(values, dtype=float)
+        if self.std == 0.0:
+            return values
+        return values + self.std * self._rng.standard_normal(values.shape)
+
+
+def simulate(plant, duration, rate, noise_std=0.0, seed=None, progress=None):
+    """
+    Reset the plant and sample it at t_k = k / rate, k = 0 .. round(duration * rate).
+
+    Returns (t, values): t of shape (N,), values of shape (N, len(plant.signal_names)), with
+    Gaussian measurement noise of ``noise_std`` (seeded by ``seed``) added to every measured
+    signal. ``progress(fraction)`` is called as the integration proceeds, if given.
+    """
+    duration = _positive_or_zero(duration, 'duration')
+    if not _is_number(rate) or not math.isfinite(rate) or not rate > 0:
+        raise ValueError('rate must be a positive number, got %r' % (rate,))
+    noise = MeasurementNoise(noise_std, seed)
+    plant.reset()
+    t = np.arange(int(round(duration * rate)) + 1) / float(rate)
+    values = plant.run(t, progress)
+    return t, noise.apply(values)
