@@ -38,6 +38,8 @@ setup(
             'tcs-identify = tcs_identifier.cli.identify:main',
             'tcs-simulate = tcs_identifier.cli.simulate:main',
             'tcs-demo = tcs_identifier.cli.demo:main',
+            'plant_node = tcs_identifier.nodes.plant_node:main',
+            'identifier_node = tcs_identifier.nodes.identifier_node:main',
         ],
     },
 )

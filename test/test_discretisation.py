@@ -74,8 +74,8 @@ def samples(reference, rate):
     t, y = reference
     stride = int(round(1000.0 / rate))
     ts = t[::stride]
-    cols = dict(g=g(ts), g1=g1(ts), x=y[0, ::stride], x1=y[1, ::stride], y=y[2, ::stride],
-                y1=y[4, ::stride])
+    cols = {'g': g(ts), 'g1': g1(ts), 'x': y[0, ::stride], 'x1': y[1, ::stride],
+            'y': y[2, ::stride], 'y1': y[4, ::stride]}
     return ts, cols
 
 

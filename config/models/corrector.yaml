@@ -25,7 +25,7 @@ law:
   power_window: 20.0
 excitation:
   window: 50.0
-  threshold: 1.0e-6
+  threshold: 1.0e-4
 equations:
   - name: '39'
     description: x1' = -alpha1 x1 + beta1 (g - x6)

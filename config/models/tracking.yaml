@@ -16,7 +16,7 @@ law:
   power_window: 20.0
 excitation:
   window: 50.0
-  threshold: 1.0e-6
+  threshold: 1.0e-4
 equations:
   - name: '36.1'
     description: x' = -a_x x + b_x (g - y)   (eq 31)

@@ -15,12 +15,13 @@ over each piece.  dt comes from the stamps and may vary from sample to sample.
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Sequence, Union
+from typing import Dict, Mapping, Optional, Union
 
 import numpy as np
 
 from . import expressions as ex
 from .filters import run_filter
+from .identifiability import assess, GramWindow, Identifiability
 from .laws import LAWS, LawState
 from .models import load_model, Model
 
@@ -41,16 +42,6 @@ class History:
     theta: np.ndarray    # (K, n) model parameter estimates
     errors: np.ndarray   # (K, m) prediction errors e_o = zhat_o - z_o
     zhat: np.ndarray     # (K, m) model outputs
-
-
-@dataclass
-class Identifiability:
-    """Excitation of the windowed regressor Gram matrix and what it lets us identify."""
-
-    identifiable: Dict[str, bool]
-    min_eigenvalue: float           # smallest eigenvalue of the windowed Gram matrix
-    relative_eigenvalues: np.ndarray  # eigenvalues of the normalised Gram, / largest
-    window: float
 
 
 _CHUNK = 20000
@@ -74,9 +65,8 @@ class Identifier:
         self.physical_names = tuple(m.physical)
         self._sig_index = {s: i for i, s in enumerate(m.signals)}
         self._pindex = {p: i for i, p in enumerate(m.params)}
-        self._phys_fns = {k: v for k, v in m.physical.items()}
+        self._phys_fns = dict(m.physical)
         self._options = dict(m.law)
-        self._options['excitation_window'] = m.excitation['window']
         if law_options:
             self._options.update(law_options)
         self.gamma = np.array([m.gamma[p] for p in m.params])
@@ -131,7 +121,7 @@ class Identifier:
                 if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                     raise ValueError('warmup must be a number >= 0, got %r' % v)
                 opts[k] = float(v)
-            elif k in ('power_window', 'excitation_window'):
+            elif k == 'power_window':
                 if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                     raise ValueError('%s must be a positive number, got %r' % (k, v))
                 opts[k] = float(v)
@@ -155,13 +145,14 @@ class Identifier:
         self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
         self.state: LawState = self.law.new_state(np.zeros(len(self.output_names)),
                                                   self._theta0)
+        self.window = GramWindow.new(len(self.parameter_names), self.model.excitation['window'])
         self.errors = np.zeros(len(self.output_names))
         self.regressors = np.zeros((len(self.output_names), len(self.parameter_names)))
         self.outputs = np.zeros(len(self.output_names))
 
     @property
     def estimates(self) -> np.ndarray:
-        """Current model parameter estimates thetahat, in :attr:`parameter_names` order."""
+        """Return the model parameter estimates thetahat, in :attr:`parameter_names` order."""
         return self.state.theta.copy()
 
     def estimates_dict(self) -> Dict[str, float]:
@@ -364,6 +355,7 @@ class Identifier:
         if out is None:
             out = (np.empty((k, n)), np.empty((k, m)), np.empty((k, m)))
         self.law.run(self.state, h, phi_a, phi_b, z_a, z_b, rec, self.adaptation, *out)
+        self.window.add(h, phi_a, phi_b)
         self._pstate = new_p
         self.t = float(t[-1])
         self._last = v[-1].copy()
@@ -388,6 +380,7 @@ class Identifier:
             o = tuple(a[:kk] for a in o)
             self.law.run(self.state, h[sl], phi_a[sl], phi_b[sl], z_a[sl], z_b[sl], rec[sl],
                          self.adaptation, *o)
+            self.window.add(h[sl], phi_a[sl], phi_b[sl])
             for idx, (pa, _) in filters.items():
                 self._pstate[idx] = pa[first]
             self.t = float(t[done])
@@ -401,36 +394,11 @@ class Identifier:
     # -- identifiability -------------------------------------------------------------------
 
     def gram(self) -> np.ndarray:
-        """Windowed (EWMA, ``excitation.window``) Gram matrix (1/T) int sum_o phi_o phi_o^T."""
-        w = self.state.gram_w[0]
-        return self.state.gram / w if w > 0 else self.state.gram * 0.0
+        """Sliding-window Gram matrix (1/T) int sum_o phi_o phi_o^T over ``excitation.window``."""
+        return self.window.gram()
 
     def identifiability(self) -> Identifiability:
-        """
-        Which parameters the data excited, from the windowed regressor Gram matrix.
-
-        The Gram matrix is normalised to unit diagonal; eigenvalues below
-        ``excitation.threshold`` times the largest span unexcited directions, and a
-        parameter whose unit vector has more than ``direction_tolerance`` of its weight in
-        that subspace is not identifiable (Theorem 4: the estimate is biased there).
-        """
+        """Which parameters the data excited (:func:`.identifiability.assess`)."""
         exc = self.model.excitation
-        g = self.gram()
-        n = g.shape[0]
-        d = np.diag(g).copy()
-        scale = d.max() if n and d.max() > 0 else 0.0
-        excited = d > 1e-12 * scale if scale > 0 else np.zeros(n, dtype=bool)
-        ident = np.zeros(n, dtype=bool)
-        rel = np.zeros(0)
-        min_eig = float(np.linalg.eigvalsh(g)[0]) if n else 0.0
-        if excited.any():
-            sub = np.nonzero(excited)[0]
-            dn = np.sqrt(d[sub])
-            c = g[np.ix_(sub, sub)] / np.outer(dn, dn)
-            lam, vec = np.linalg.eigh(c)
-            rel = lam / lam[-1]
-            null = vec[:, rel < exc['threshold']]
-            weight = np.sum(null ** 2, axis=1)
-            ident[sub] = weight < exc['direction_tolerance']
-        return Identifiability(dict(zip(self.parameter_names, ident.tolist())), min_eig, rel,
-                               exc['window'])
+        return assess(self.window.gram(), self.parameter_names, exc['threshold'],
+                      exc['direction_tolerance'], self.window.span)

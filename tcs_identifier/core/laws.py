@@ -41,20 +41,17 @@ import numpy as np
 
 @dataclass
 class LawState:
-    """Everything a law integrates: observer outputs, estimates, power and Gram windows."""
+    """Everything the gradient law integrates: observer outputs, estimates, power window."""
 
     zhat: np.ndarray      # (m,) model outputs
     theta: np.ndarray     # (n,) parameter estimates
     power_s: np.ndarray   # (n,) EWMA numerator of phi_i^2
     power_w: np.ndarray   # (1,) EWMA weight (bias correction)
-    gram: np.ndarray      # (n, n) EWMA numerator of sum_o phi_o phi_o^T
-    gram_w: np.ndarray    # (1,) EWMA weight of the Gram window
     clock: np.ndarray     # (1,) time since the first sample
 
     def copy(self) -> 'LawState':
         return LawState(*(a.copy() for a in (self.zhat, self.theta, self.power_s,
-                                             self.power_w, self.gram, self.gram_w,
-                                             self.clock)))
+                                             self.power_w, self.clock)))
 
 
 PEAK_RATIO_INV = 0.1
@@ -80,8 +77,7 @@ def _gains(gamma, chi_p, scaling, s, w, phi):
 
 @numba.njit(cache=True)
 def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling, adapt,
-                     tau_p, tau_g, warmup, zhat, theta, ps, pw, gram, gw, clock, out_theta,
-                     out_e, out_zhat):
+                     tau_p, warmup, zhat, theta, ps, pw, clock, out_theta, out_e, out_zhat):
     m = zhat.shape[0]
     n = theta.shape[0]
     k = 0
@@ -94,9 +90,8 @@ def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling,
         hj = h[j]
         pa = phi_a[j]
         pb = phi_b[j]
-        # Power and Gram windows: trapezoidal EWMA, exact decay.
+        # Power window: trapezoidal EWMA with exact decay.
         lam_p = np.exp(-hj / tau_p)
-        lam_g = np.exp(-hj / tau_g)
         g_a = _gains(gamma, chi_p, scaling, ps, pw[0], pa)
         for i in range(n):
             qa = 0.0
@@ -106,15 +101,6 @@ def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling,
                 qb += pb[o, i] * pb[o, i]
             ps[i] = lam_p * ps[i] + 0.5 * hj * (lam_p * qa + qb)
         pw[0] = lam_p * pw[0] + 0.5 * hj * (lam_p + 1.0)
-        for i in range(n):
-            for l in range(n):
-                ga = 0.0
-                gb = 0.0
-                for o in range(m):
-                    ga += pa[o, i] * pa[o, l]
-                    gb += pb[o, i] * pb[o, l]
-                gram[i, l] = lam_g * gram[i, l] + 0.5 * hj * (lam_g * ga + gb)
-        gw[0] = lam_g * gw[0] + 0.5 * hj * (lam_g + 1.0)
         g_b = _gains(gamma, chi_p, scaling, ps, pw[0], pb)
         live = adapt and clock[0] >= warmup
         clock[0] += hj
@@ -180,7 +166,7 @@ class Law:
     def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> LawState:
         n = self.n
         return LawState(np.array(zhat0, dtype=float), np.array(theta0, dtype=float),
-                        np.zeros(n), np.zeros(1), np.zeros((n, n)), np.zeros(1), np.zeros(1))
+                        np.zeros(n), np.zeros(1), np.zeros(1))
 
     def run(self, state, h, phi_a, phi_b, z_a, z_b, rec, adapt, out_theta, out_e, out_zhat):
         raise NotImplementedError
@@ -196,9 +182,8 @@ class GradientLaw(Law):
         return _gradient_kernel(
             h, phi_a, phi_b, z_a, z_b, rec, self.chi, self.gamma, self.chi_p,
             o['gain_scaling'] == 'power', bool(adapt), float(o['power_window']),
-            float(o['excitation_window']), float(o['warmup']), state.zhat, state.theta,
-            state.power_s, state.power_w, state.gram, state.gram_w, state.clock, out_theta,
-            out_e, out_zhat)
+            float(o['warmup']), state.zhat, state.theta, state.power_s, state.power_w,
+            state.clock, out_theta, out_e, out_zhat)
 
 
 LAWS: Dict[str, Type[Law]] = {GradientLaw.name: GradientLaw}

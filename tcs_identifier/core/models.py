@@ -25,7 +25,7 @@ MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'e
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 LAW_DEFAULTS = {'type': 'gradient', 'gamma': 1.0, 'gain_scaling': 'power',
                 'power_window': 20.0, 'warmup': None}
-EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-6, 'direction_tolerance': 0.01}
+EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-4, 'direction_tolerance': 0.01}
 
 
 class ModelError(ValueError):
@@ -69,7 +69,7 @@ class Model:
 
     @property
     def output_names(self) -> Tuple[str, ...]:
-        """Outputs by equation name (the paper's equation numbers for the shipped models)."""
+        """Return the equation names (the paper's equation numbers for the shipped models)."""
         return tuple(e.name for e in self.equations)
 
     def physical_dependencies(self) -> Dict[str, Tuple[str, ...]]:
@@ -251,7 +251,7 @@ def compile_model(data, source: str) -> Model:
 
     if signals is not None:
         used_signals = [s for s in signals if s in used_signals]
-    initial = {p: 0.0 for p in params}
+    initial = dict.fromkeys(params, 0.0)
     for k, v in _mapping(data.get('initial'), where0 + ': initial').items():
         if k not in initial:
             raise ModelError("%s: initial: '%s' is not a model parameter (parameters: %s)"

@@ -1,0 +1,53 @@
+"""Shared pieces of the command-line tools: one-line errors, KEY=VALUE options, progress."""
+
+import sys
+import time
+
+
+class CliError(Exception):
+    """A user-facing error: printed as one line, exit status 2."""
+
+
+def fail(prog: str, message: str, status: int = 2) -> int:
+    """Print ``prog: error: message`` (one line) to stderr and return ``status``."""
+    text = ' '.join(str(message).split())
+    print('%s: error: %s' % (prog, text), file=sys.stderr)
+    return status
+
+
+def key_values(items, what: str, numeric: bool = True) -> dict:
+    """Parse repeated ``NAME=VALUE`` options."""
+    out = {}
+    for item in items or ():
+        name, sep, value = item.partition('=')
+        if not sep or not name:
+            raise CliError('%s: expected NAME=VALUE, got %r' % (what, item))
+        if numeric:
+            try:
+                out[name] = float(value)
+            except ValueError:
+                raise CliError('%s: %s: not a number: %r' % (what, name, value)) from None
+        else:
+            out[name] = value
+    return out
+
+
+class Progress:
+    """Report progress to stderr at most every ``every`` seconds, once a run takes > 1 s."""
+
+    def __init__(self, prog: str, label: str, enabled: bool = True, every: float = 2.0):
+        self.prog = prog
+        self.label = label
+        self.enabled = enabled
+        self.every = every
+        self.start = time.monotonic()
+        self.last = self.start
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.monotonic()
+        if not self.enabled or now - self.last < self.every or now - self.start < 1.0:
+            return
+        self.last = now
+        print('%s: %s %d/%d samples (%.0f %%), %.1f s' % (
+            self.prog, self.label, done, total, 100.0 * done / max(total, 1), now - self.start),
+            file=sys.stderr, flush=True)

@@ -1,0 +1,120 @@
+"""
+tcs-identify: identify a model from recorded data (CSV or rosbag2), offline.
+
+Runs the same :class:`~tcs_identifier.core.identifier.Identifier` as the ROS node over
+every sample, as fast as the machine allows, and prints a table or, with ``--json``,
+one JSON object (see :func:`tcs_identifier.core.summary.summarize`).
+"""
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from .common import CliError, fail, key_values, Progress
+from .table import format_result
+from ..core.expressions import ExpressionError
+from ..core.identifier import Identifier, SampleError
+from ..core.models import load_model, ModelError
+from ..core.summary import summarize
+from ..data import DataError, read_data, SampleStream, write_csv
+
+PROG = 'tcs-identify'
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog=PROG, description='Identify an interconnected system from recorded samples '
+        '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
+    p.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
+    p.add_argument('--model', '-m', help="model: 'tracking', 'corrector' (shipped) or a path "
+                   "to a model file; default: the data's recorded system")
+    p.add_argument('--json', action='store_true', help='print one JSON object instead of tables')
+    p.add_argument('--topic', default='signals', help='JointState topic of a bag (default: '
+                   'signals)')
+    p.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
+                   help='take model signal MODEL from data column/name DATA (repeatable)')
+    p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
+                   help='true physical parameter for the error column (repeatable; default: '
+                   'the true parameters recorded in the data, if any)')
+    p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
+    p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
+                   help='override a model constant, e.g. mu1=2.0 (repeatable)')
+    p.add_argument('--out-csv', metavar='FILE', help='write t, estimates, physical parameters '
+                   'and prediction errors per sample to a CSV file')
+    p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+    return p
+
+
+def _load(args, stream: SampleStream):
+    name = args.model or stream.meta.get('system')
+    if not name:
+        raise CliError('no --model given and the data records no system')
+    model = load_model(str(name))
+    overrides = {}
+    consts = key_values(args.constant, '--constant')
+    if consts:
+        unknown = sorted(set(consts) - set(model.constants))
+        if unknown:
+            raise CliError("--constant: model '%s' has no constant '%s' (constants: %s)"
+                           % (model.name, unknown[0], ', '.join(model.constants) or 'none'))
+        overrides['constants'] = dict(model.raw.get('constants') or {}, **consts)
+    if args.gamma is not None:
+        if not args.gamma > 0:
+            raise CliError('--gamma must be > 0, got %r' % args.gamma)
+        overrides['law'] = dict(model.raw.get('law') or {}, gamma=args.gamma)
+    if overrides:
+        model = load_model(model.source, overrides)
+    return model
+
+
+def _write_history(path, ident, hist):
+    names = (tuple('est_' + p for p in ident.parameter_names)
+             + tuple('par_' + p for p in ident.physical_names)
+             + tuple('err_' + o for o in ident.output_names))
+    values = np.hstack([hist.theta, ident.physical(hist.theta), hist.errors])
+    write_csv(path, SampleStream(hist.t, names, values,
+                                 meta={'model': ident.model.name, 'system': ident.model.system}))
+
+
+def run(args) -> int:
+    stream = read_data(args.data, args.topic)
+    model = _load(args, stream)
+    ident = Identifier(model)
+    values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
+    truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
+    progress = Progress(PROG, 'identified', enabled=not args.quiet)
+    error = None
+    try:
+        hist = ident.run(stream.t, values, progress=progress)
+    except SampleError as exc:
+        hist = getattr(exc, 'history', None)
+        error = str(exc)
+    if args.out_csv and hist is not None:
+        _write_history(args.out_csv, ident, hist)
+    res = summarize(ident, hist, truth)
+    if error:
+        res['error'] = error
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(format_result(res))
+    if error:
+        return fail(PROG, '%s: stopped: %s (results above are up to the previous sample)'
+                    % (args.data, error))
+    return 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except (CliError, DataError, ModelError, ExpressionError) as exc:
+        return fail(PROG, exc)
+    except KeyboardInterrupt:
+        return fail(PROG, 'interrupted', 130)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""Human-readable tables of identification results (from :func:`core.summary.summarize`)."""
+
+from typing import List
+
+
+def _fmt(x, spec='%.6g') -> str:
+    return '-' if x is None else spec % x
+
+
+def format_result(res: dict) -> str:
+    """
+    Format a result object as the tables ``tcs-identify`` and ``tcs-demo`` print.
+
+    Estimates of parameters that the data did not excite are not shown as numbers: the
+    law's value there is the initial guess plus a projection (Theorem 4), not a result.
+    """
+    lines: List[str] = []
+    lines.append('%s model on %s data: %d samples, t_end = %s s'
+                 % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g')))
+    ident = res['identifiable']
+    lines.append('')
+    lines.append('Model parameters')
+    lines.append('  %-16s %14s  %s' % ('name', 'estimate', 'identifiable'))
+    for k, v in res['estimates'].items():
+        ok = ident.get(k, False)
+        lines.append('  %-16s %14s  %s' % (k, _fmt(v, '%.6g') if ok else 'n/a', 'yes' if ok
+                                           else 'NO (not excited)'))
+    truth = res.get('true_parameters') or {}
+    rel = res.get('relative_errors') or {}
+    pid = res['parameters_identifiable']
+    lines.append('')
+    lines.append('Physical parameters')
+    if truth:
+        lines.append('  %-10s %12s %12s %12s  %s' % ('name', 'true', 'estimate', 'error',
+                                                     'identifiable'))
+    else:
+        lines.append('  %-10s %12s  %s' % ('name', 'estimate', 'identifiable'))
+    for k, v in res['parameters'].items():
+        ok = pid.get(k, False)
+        est = _fmt(v, '%.6g') if ok else 'n/a'
+        flag = 'yes' if ok else 'NO'
+        if truth:
+            err = ('%+.3f %%' % (100 * rel[k]) if ok and rel.get(k) is not None else '-')
+            lines.append('  %-10s %12s %12s %12s  %s' % (k, _fmt(truth.get(k)), est, err, flag))
+        else:
+            lines.append('  %-10s %12s  %s' % (k, est, flag))
+    lines.append('')
+    lines.append('Prediction error RMS (last 10 %% of the run): %s' % ', '.join(
+        '%s: %s' % (k, _fmt(v, '%.3g')) for k, v in res['prediction_error_rms'].items()))
+    exc = res['excitation']
+    lines.append('Excitation (windowed Gram, %g s): min eigenvalue %s, min relative %s '
+                 '(threshold %g)' % (exc['window'], _fmt(exc['min_eigenvalue'], '%.3g'),
+                                     _fmt(exc['min_relative_eigenvalue'], '%.3g'),
+                                     exc['threshold']))
+    bad = [k for k, ok in ident.items() if not ok]
+    if bad:
+        lines.append('')
+        lines.append('NOT IDENTIFIABLE from these data: %s. The regressor Gram matrix is '
+                     'rank-deficient in their directions, so their estimates (and %s) are not '
+                     'results: a small prediction error proves nothing here. Use a richer '
+                     'input (several frequencies per channel).'
+                     % (', '.join(bad), ', '.join(k for k, ok in pid.items() if not ok)
+                        or 'no physical parameter'))
+    return '\n'.join(lines)

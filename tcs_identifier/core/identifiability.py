@@ -1,0 +1,121 @@
+"""
+Excitation of the regressors and what it lets the law identify.
+
+The law (21) converges to the true parameters only in the directions the regressor
+excites (the EC condition (8) on P; otherwise Theorem 4's "biased estimates").  This
+module keeps a sliding-window Gram matrix
+
+    G = (1/T) int_{t-T}^{t} sum_o phi_o phi_o^T dt
+
+over the last ``window`` seconds (ring of blocks, trapezoidal sums over the same
+segments the law integrates) and judges each parameter from it.  A sliding window,
+unlike the whole record, forgets the start-up transient, which on noise-free data
+slightly excites directions a single sinusoid leaves unexcited (method notes).
+"""
+
+from dataclasses import dataclass
+from typing import Dict, Sequence
+
+import numba
+import numpy as np
+
+BLOCKS = 10
+
+
+@dataclass
+class GramWindow:
+    """Ring of ``BLOCKS`` partial Gram sums, each over about window / BLOCKS seconds."""
+
+    blocks: np.ndarray      # (BLOCKS, n, n)
+    durations: np.ndarray   # (BLOCKS,)
+    cursor: np.ndarray      # (1,) int: block being filled
+    block_length: float
+
+    @classmethod
+    def new(cls, n: int, window: float) -> 'GramWindow':
+        return cls(np.zeros((BLOCKS, n, n)), np.zeros(BLOCKS), np.zeros(1, dtype=np.int64),
+                   float(window) / BLOCKS)
+
+    def copy(self) -> 'GramWindow':
+        return GramWindow(self.blocks.copy(), self.durations.copy(), self.cursor.copy(),
+                          self.block_length)
+
+    def add(self, h, phi_a, phi_b) -> None:
+        """Accumulate segments (lengths ``h``, regressors (S, m, n) at both ends)."""
+        _accumulate(h, phi_a, phi_b, self.blocks, self.durations, self.cursor,
+                    self.block_length)
+
+    @property
+    def span(self) -> float:
+        """Seconds of data in the window."""
+        return float(self.durations.sum())
+
+    def gram(self) -> np.ndarray:
+        t = self.durations.sum()
+        g = self.blocks.sum(axis=0)
+        return g / t if t > 0 else g
+
+
+@numba.njit(cache=True)
+def _accumulate(h, phi_a, phi_b, blocks, durations, cursor, block_length):
+    nb = blocks.shape[0]
+    n = blocks.shape[1]
+    m = phi_a.shape[1]
+    c = cursor[0]
+    for j in range(h.shape[0]):
+        hj = 0.5 * h[j]
+        for i in range(n):
+            for k in range(i, n):
+                acc = 0.0
+                for o in range(m):
+                    acc += phi_a[j, o, i] * phi_a[j, o, k] + phi_b[j, o, i] * phi_b[j, o, k]
+                blocks[c, i, k] += hj * acc
+                if k != i:
+                    blocks[c, k, i] += hj * acc
+        durations[c] += h[j]
+        if durations[c] >= block_length:
+            c = (c + 1) % nb
+            durations[c] = 0.0
+            for i in range(n):
+                for k in range(n):
+                    blocks[c, i, k] = 0.0
+    cursor[0] = c
+
+
+@dataclass
+class Identifiability:
+    """Excitation of the windowed regressor Gram matrix and what it lets us identify."""
+
+    identifiable: Dict[str, bool]
+    min_eigenvalue: float             # smallest eigenvalue of the windowed Gram matrix
+    relative_eigenvalues: np.ndarray  # eigenvalues of the unit-diagonal Gram, / largest
+    window: float                     # seconds of data the Gram matrix covers
+
+
+def assess(gram: np.ndarray, names: Sequence[str], threshold: float, tolerance: float,
+           window: float) -> Identifiability:
+    """
+    Judge each parameter from a Gram matrix.
+
+    The Gram matrix is scaled to unit diagonal (so regressors of any size compare);
+    eigenvalues below ``threshold`` times the largest span the unexcited subspace, and a
+    parameter whose unit vector has more than ``tolerance`` of its squared length in
+    that subspace is not identifiable.  A regressor that is identically zero in the
+    window is not identifiable either.
+    """
+    n = gram.shape[0]
+    d = np.diag(gram).copy()
+    scale = d.max() if n else 0.0
+    ident = np.zeros(n, dtype=bool)
+    rel = np.zeros(0)
+    min_eig = float(np.linalg.eigvalsh(gram)[0]) if n else 0.0
+    excited = d > 1e-12 * scale if scale > 0 else np.zeros(n, dtype=bool)
+    if excited.any():
+        sub = np.nonzero(excited)[0]
+        dn = np.sqrt(d[sub])
+        c = gram[np.ix_(sub, sub)] / np.outer(dn, dn)
+        lam, vec = np.linalg.eigh(c)
+        rel = lam / lam[-1]
+        null = vec[:, rel < threshold]
+        ident[sub] = np.sum(null ** 2, axis=1) < tolerance
+    return Identifiability(dict(zip(names, ident.tolist())), min_eig, rel, window)

@@ -1,0 +1,76 @@
+"""
+The result of an identification run as plain data (what ``tcs-identify --json`` prints).
+
+One function builds it from an :class:`~tcs_identifier.core.identifier.Identifier` and
+its :class:`~tcs_identifier.core.identifier.History`, so the offline command, the live
+main job and the tests report the same figures.
+"""
+
+import math
+from typing import Dict, Mapping, Optional
+
+import numpy as np
+
+from .identifier import History, Identifier
+
+RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
+
+
+def _num(x) -> Optional[float]:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def physical_identifiable(ident: Identifier, identifiable: Mapping[str, bool]) -> Dict[str, bool]:
+    """Return, per physical parameter, whether every model parameter it uses is identifiable."""
+    deps = ident.model.physical_dependencies()
+    return {k: all(identifiable.get(p, False) for p in deps[k]) for k in ident.physical_names}
+
+
+def summarize(ident: Identifier, history: Optional[History],
+              truth: Optional[Mapping[str, float]] = None) -> dict:
+    """
+    Build the result object of a run.
+
+    Keys: ``system``, ``model``, ``samples``, ``t_end``, ``estimates`` (model parameters),
+    ``parameters`` (physical), ``prediction_error_rms`` (per output, last 10 % of the
+    run), ``identifiable`` (per model parameter), ``parameters_identifiable`` (per
+    physical parameter), ``excitation`` (windowed Gram figures) and, when ``truth`` is
+    given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
+    """
+    idf = ident.identifiability()
+    rms = {}
+    if history is not None and history.t.shape[0]:
+        t = history.t
+        t0, t1 = t[0], t[-1]
+        tail = t >= t1 - RMS_TAIL * (t1 - t0)
+        for o, name in enumerate(ident.output_names):
+            rms[name] = _num(np.sqrt(np.mean(history.errors[tail, o] ** 2)))
+    else:
+        rms = dict.fromkeys(ident.output_names)
+    phys = ident.physical_dict()
+    out = {
+        'system': ident.model.system,
+        'model': ident.model.name,
+        'samples': int(ident.samples),
+        't_end': _num(ident.t) if ident.t is not None else None,
+        'estimates': {k: _num(v) for k, v in ident.estimates_dict().items()},
+        'parameters': {k: _num(v) for k, v in phys.items()},
+        'prediction_error_rms': rms,
+        'identifiable': dict(idf.identifiable),
+        'parameters_identifiable': physical_identifiable(ident, idf.identifiable),
+        'excitation': {
+            'window': idf.window,
+            'min_eigenvalue': _num(idf.min_eigenvalue),
+            'min_relative_eigenvalue': (_num(idf.relative_eigenvalues[0])
+                                        if idf.relative_eigenvalues.size else None),
+            'threshold': ident.model.excitation['threshold'],
+        },
+    }
+    if truth:
+        known = {k: float(v) for k, v in truth.items() if k in phys}
+        out['true_parameters'] = known
+        out['relative_errors'] = {
+            k: (_num((phys[k] - v) / v) if v != 0 else _num(phys[k] - v))
+            for k, v in known.items()}
+    return out
