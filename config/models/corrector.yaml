@@ -15,12 +15,14 @@ description: >-
   Pseudo-linear corrector, eq (38): model (39) for x1, filtered (40) for x2, (41) for x6;
   physical alpha1 beta1 alpha2 mu2 beta2 alpha01 alpha02 beta0.
 signals: [g, x1, x2, x6]
+interpolation:      # between samples: inputs may be switched (PRBS, steps) at sample instants
+  g: auto
 constants:
   lam: 1.0          # filter pole of the filtered (40)
   mu6: 1.5          # filter pole of (41)
 law:
   type: gradient
-  gamma: 1.0
+  gamma: 3.0
   gain_scaling: power
   power_window: 20.0
 excitation:

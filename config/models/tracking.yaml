@@ -7,11 +7,14 @@ description: >-
   Two-channel tracking system, eqs (31)-(34): model (36.1) for x, model (36.2) for y
   with filters (35) at mu1; physical a_x b_x a_y b_y k.
 signals: [g, g1, x, x1, y, y1]
+interpolation:      # between samples: inputs may be switched (PRBS, steps) at sample instants
+  g: auto
+  g1: auto
 constants:
   mu1: 1.5          # filter pole of (35) (paper: mu_1 = 1.5)
 law:
   type: gradient
-  gamma: 1.0        # normalised adaptation gain (gain_scaling: power)
+  gamma: 3.0        # normalised adaptation gain (gain_scaling: power)
   gain_scaling: power
   power_window: 20.0
 excitation:

@@ -64,6 +64,8 @@ class Identifier:
         self.output_names = m.output_names
         self.physical_names = tuple(m.physical)
         self._sig_index = {s: i for i, s in enumerate(m.signals)}
+        self._holds = [(self._sig_index[s], mode) for s, mode in m.interpolation.items()
+                       if mode != 'linear' and s in self._sig_index]
         self._pindex = {p: i for i, p in enumerate(m.params)}
         self._phys_fns = dict(m.physical)
         self._options = dict(m.law)
@@ -141,6 +143,7 @@ class Identifier:
         self.t = None
         self.samples = 0
         self._last = None
+        self._prev = None
         self._pstate = np.zeros(len(self.model.filters))
         self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
         self.state: LawState = self.law.new_state(np.zeros(len(self.output_names)),
@@ -301,7 +304,9 @@ class Identifier:
                         idx.append(cross[ok])
                         frac.append(f[ok])
         if len(idx) == 1:
-            return t, v, np.ones(k, dtype=np.bool_)
+            i_all = idx[0]
+            return t, self._held(v, i_all[:-1], v[:-1]), self._held(v, i_all[:-1], v[1:]), \
+                np.ones(k, dtype=np.bool_)
         i_all = np.concatenate(idx)
         f_all = np.concatenate(frac)
         order = np.lexsort((f_all, i_all))
@@ -315,14 +320,40 @@ class Identifier:
         base = f_all == 0.0
         tp[base] = t[i_all[base]]
         vp[base] = v[i_all[base]]
-        return tp, vp, base[1:]
+        seg = i_all[:-1]
+        return tp, self._held(v, seg, vp[:-1]), self._held(v, seg, vp[1:]), base[1:]
+
+    def _held(self, v: np.ndarray, seg: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """
+        Apply each signal's interpolation to segment-end values.
+
+        ``linear``: as interpolated.  ``hold``: the value of the sample that starts the
+        interval, up to the next sample (zero-order hold, a DAC output).  ``auto``: hold
+        a change that follows an interval over which the signal did not change (PRBS,
+        square waves, steps switched at sample instants), linear otherwise.
+        """
+        if not self._holds:
+            return ends
+        out = ends.copy()
+        k = v.shape[0] - 1
+        for c, mode in self._holds:
+            if mode == 'hold':
+                flag = np.ones(k, dtype=bool)
+            else:
+                before = np.empty(k)
+                before[0] = self._prev[c] if self._prev is not None else np.nan
+                before[1:] = v[:-2, c]
+                flag = (v[:-1, c] != v[1:, c]) & (before == v[:-1, c])
+            f = flag[seg]
+            out[f, c] = v[seg[f], c]
+        return out
 
     def _advance(self, t: np.ndarray, v: np.ndarray, out) -> None:
-        tp, vp, rec = self._segments(t, v)
+        tp, va, vb, rec = self._segments(t, v)
         h = np.diff(tp)
         s = h.shape[0]
         filters: Dict[int, tuple] = {}
-        ev = self._evaluator(vp[:-1], vp[1:], filters)
+        ev = self._evaluator(va, vb, filters)
         new_p = self._pstate.copy()
         with np.errstate(all='ignore'):
             for f in self.model.filters:
@@ -358,6 +389,7 @@ class Identifier:
         self.window.add(h, phi_a, phi_b)
         self._pstate = new_p
         self.t = float(t[-1])
+        self._prev = v[-2].copy()
         self._last = v[-1].copy()
         self.samples += k
         self.errors = out[1][-1].copy()
@@ -384,6 +416,7 @@ class Identifier:
             for idx, (pa, _) in filters.items():
                 self._pstate[idx] = pa[first]
             self.t = float(t[done])
+            self._prev = v[done - 1].copy()
             self._last = v[done].copy()
             self.samples += done
             self.errors = o[1][-1].copy()

@@ -21,7 +21,8 @@ import yaml
 from . import expressions as ex
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
-              'equations', 'initial', 'gamma', 'parameters', 'references'}
+              'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
+INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 LAW_DEFAULTS = {'type': 'gradient', 'gamma': 1.0, 'gain_scaling': 'power',
                 'power_window': 20.0, 'warmup': None}
@@ -63,6 +64,7 @@ class Model:
     excitation: Dict[str, float]
     physical: Dict[str, ex.Node]
     physical_texts: Dict[str, str]
+    interpolation: Dict[str, str] = field(default_factory=dict)
     filters: List[ex.Filter] = field(default_factory=list)
     switching: List[ex.Node] = field(default_factory=list)
     raw: Dict[str, object] = field(default_factory=dict)
@@ -264,6 +266,16 @@ def compile_model(data, source: str) -> Model:
                              % (where0, k, ', '.join(params)))
         gamma[k] = _number(v, '%s: gamma: %s' % (where0, k), positive=True)
 
+    interpolation = {}
+    for k, v in _mapping(data.get('interpolation'), where0 + ': interpolation').items():
+        if k not in used_signals:
+            raise ModelError("%s: interpolation: '%s' is not a signal the model uses (signals: %s)"
+                             % (where0, k, ', '.join(used_signals)))
+        if v not in INTERPOLATIONS:
+            raise ModelError("%s: interpolation: %s: must be one of %s, got %r"
+                             % (where0, k, ', '.join(INTERPOLATIONS), v))
+        interpolation[str(k)] = v
+
     physical, physical_texts = {}, {}
     for k, v in _mapping(data.get('parameters'), where0 + ': parameters').items():
         node = ex.parse(v, "%s: parameters: '%s'" % (where0, k), (), constants, params,
@@ -275,7 +287,7 @@ def compile_model(data, source: str) -> Model:
                   system=str(data.get('system', name)), signals=tuple(used_signals),
                   constants=constants, equations=tuple(equations), params=tuple(params),
                   initial=initial, gamma=gamma, law=law, excitation=exc, physical=physical,
-                  physical_texts=physical_texts, raw=dict(data))
+                  physical_texts=physical_texts, interpolation=interpolation, raw=dict(data))
     _index_filters(model)
     return model
 

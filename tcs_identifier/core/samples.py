@@ -1,0 +1,246 @@
+"""
+Classify stamped samples before they reach :meth:`Identifier.step`.
+
+A live system (or a bag) sends samples the identifier must not integrate: a NaN or Inf
+value, a message without one of the model's signals, a stamp that repeats or goes back.
+:class:`SampleGate` sorts every sample into one of these cases and counts each:
+
+=========================  ==========  ================================================
+reason                     action      meaning
+=========================  ==========  ================================================
+``ok``                     process     newer than the last accepted sample
+``gap``                    process     newer, but more than ``gap_factor`` nominal
+                                       periods after the last one (counted, processed)
+``loop``                   reset       the stamp jumped back by more than
+                                       ``loop_threshold`` s (a bag replayed in a loop):
+                                       the identifier starts afresh from this sample
+``missing``                drop        a signal the model needs is not in the sample
+``non_finite``             drop        a value or the stamp is NaN or Inf
+``duplicate``              drop        the same stamp as the last accepted sample
+``older``                  drop        older than the last accepted sample, by no more
+                                       than ``loop_threshold`` s
+``non_finite_regressor``   drop        accepted here, rejected by the identifier (the
+                                       model divides by zero on this sample)
+=========================  ==========  ================================================
+
+The nominal sample period is the median of the last stamp differences (or given).
+:meth:`SampleGate.feed` runs one sample through the gate and an identifier; it is the one
+call the ROS node and the offline tools make per sample.  numpy only.
+"""
+
+from collections import deque
+from collections.abc import Mapping
+import math
+from typing import Dict, Optional, Sequence
+
+import numpy as np
+
+from .identifier import SampleError
+
+__all__ = ['DROP', 'PROCESS', 'REASONS', 'REJECTED', 'RESET', 'SampleGate', 'Verdict']
+
+PROCESS = 'process'
+DROP = 'drop'
+RESET = 'reset'
+
+REASONS = ('ok', 'gap', 'loop', 'missing', 'non_finite', 'duplicate', 'older',
+           'non_finite_regressor')
+REJECTED = ('missing', 'non_finite', 'duplicate', 'older', 'non_finite_regressor')
+
+_PERIOD_HISTORY = 31
+
+
+class Verdict:
+    """
+    What the gate decided about one sample.
+
+    ``reason`` is one of :data:`REASONS`, ``action`` one of :data:`PROCESS`, :data:`DROP`,
+    :data:`RESET`; ``values`` holds the sample in the gate's signal order (None when it
+    could not be read); ``message`` says what happened in one line; ``first`` is True the
+    first time the gate counted this reason (log it once; later ones are only counted).
+    """
+
+    __slots__ = ('reason', 'action', 'values', 'message', 'first')
+
+    def __init__(self, reason: str, action: str, values: Optional[np.ndarray] = None,
+                 message: str = ''):
+        self.reason = reason
+        self.action = action
+        self.values = values
+        self.message = message
+        self.first = False
+
+    @property
+    def processed(self) -> bool:
+        """Return True if the sample reached the identifier and was integrated."""
+        return self.action != DROP
+
+    def __repr__(self):
+        return 'Verdict(%r, %r, first=%r)' % (self.reason, self.action, self.first)
+
+
+class SampleGate:
+    """
+    Sort stamped samples into the cases of the module docstring and count them.
+
+    ``signal_names`` are the names a sample must provide (``Identifier.signal_names``).
+    ``loop_threshold`` (s): a stamp further back than this resets instead of being dropped.
+    ``gap_factor``: a step longer than this many nominal periods is counted as a gap.
+    ``nominal_period`` (s): the expected sample period; None estimates it from the stamps.
+    """
+
+    def __init__(self, signal_names: Sequence[str], loop_threshold: float = 1.0,
+                 gap_factor: float = 3.0, nominal_period: Optional[float] = None):
+        self.signal_names = tuple(signal_names)
+        self.loop_threshold = _positive(loop_threshold, 'loop_threshold')
+        self.gap_factor = _positive(gap_factor, 'gap_factor')
+        if gap_factor <= 1.0:
+            raise ValueError('gap_factor must be > 1, got %r' % (gap_factor,))
+        self._given_period = (None if nominal_period is None
+                              else _positive(nominal_period, 'nominal_period'))
+        self.clear()
+
+    def clear(self) -> None:
+        """Forget the last stamp, the period estimate and all counts."""
+        self.last_t: Optional[float] = None
+        self.counts: Dict[str, int] = dict.fromkeys(REASONS, 0)
+        self._dts = deque(maxlen=_PERIOD_HISTORY)
+        self._commits = 0
+        self._period = self._given_period
+
+    # -- counts -----------------------------------------------------------------------------
+
+    @property
+    def received(self) -> int:
+        """Samples seen (every reason)."""
+        return sum(self.counts.values())
+
+    @property
+    def processed(self) -> int:
+        """Samples integrated by the identifier (ok, gap and loop)."""
+        return self.counts['ok'] + self.counts['gap'] + self.counts['loop']
+
+    @property
+    def rejected(self) -> int:
+        """Samples dropped (every reason in :data:`REJECTED`)."""
+        return sum(self.counts[r] for r in REJECTED)
+
+    @property
+    def nominal_period(self) -> Optional[float]:
+        """Expected sample period in s (given, or the median of recent steps), or None."""
+        return self._period
+
+    # -- classification ---------------------------------------------------------------------
+
+    def check(self, t: float, values) -> Verdict:
+        """
+        Classify one sample; changes nothing (see :meth:`record` and :meth:`commit`).
+
+        ``values`` is a mapping by name or a sequence in :attr:`signal_names` order.
+        """
+        names = self.signal_names
+        if isinstance(values, Mapping):
+            missing = [s for s in names if s not in values]
+            if missing:
+                return Verdict('missing', DROP, None,
+                               'sample at t=%s lacks %s (needs %s)'
+                               % (_fmt(t), ', '.join(missing), ', '.join(names)))
+            raw = [values[s] for s in names]
+        else:
+            raw = values
+        try:
+            v = np.array(raw, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            return Verdict('non_finite', DROP, None,
+                           'sample at t=%s has a value that is not a number' % _fmt(t))
+        if v.shape[0] != len(names):
+            return Verdict('missing', DROP, None,
+                           'sample at t=%s has %d values, needs %d (%s)'
+                           % (_fmt(t), v.shape[0], len(names), ', '.join(names)))
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            t = math.nan
+        if not math.isfinite(t):
+            return Verdict('non_finite', DROP, None, 'sample stamp %r is not finite' % t)
+        finite = np.isfinite(v)
+        if not finite.all():
+            bad = [n for n, ok in zip(names, finite) if not ok]
+            return Verdict('non_finite', DROP, None,
+                           'sample at t=%s has NaN or Inf in %s'
+                           % (_fmt(t), ', '.join(bad)))
+        last = self.last_t
+        if last is None or t > last:
+            period = self._period
+            if last is not None and period is not None and t - last > self.gap_factor * period:
+                return Verdict('gap', PROCESS, v,
+                               'gap of %s s (%.1f nominal periods of %s s) before t=%s; '
+                               'processed' % (_fmt(t - last), (t - last) / period,
+                                              _fmt(period), _fmt(t)))
+            return Verdict('ok', PROCESS, v)
+        if t == last:
+            return Verdict('duplicate', DROP, None,
+                           'sample at t=%s repeats the last stamp; dropped' % _fmt(t))
+        if last - t <= self.loop_threshold:
+            return Verdict('older', DROP, None,
+                           'sample at t=%s is older than the last one (t=%s); dropped'
+                           % (_fmt(t), _fmt(last)))
+        return Verdict('loop', RESET, v,
+                       'stamp jumped back from t=%s to t=%s (more than loop_threshold = %s s):'
+                       ' the stream restarted (a bag replayed in a loop?); identifier reset'
+                       % (_fmt(last), _fmt(t), _fmt(self.loop_threshold)))
+
+    def record(self, verdict: Verdict) -> Verdict:
+        """Count a verdict; sets ``verdict.first`` if its reason had not been counted yet."""
+        n = self.counts[verdict.reason]
+        verdict.first = n == 0
+        self.counts[verdict.reason] = n + 1
+        return verdict
+
+    def commit(self, t: float) -> None:
+        """Take ``t`` as the stamp of the last processed sample (updates the period)."""
+        t = float(t)
+        last = self.last_t
+        self.last_t = t
+        if last is None or t <= last:
+            return
+        self._dts.append(t - last)
+        self._commits += 1
+        if self._given_period is None and (self._commits <= 8 or self._commits % 16 == 0):
+            s = sorted(self._dts)
+            self._period = s[len(s) // 2]
+
+    def feed(self, identifier, t: float, values) -> Verdict:
+        """
+        Run one sample through the gate and into ``identifier`` (an ``Identifier``).
+
+        Dropped samples never reach the identifier; on a ``loop`` the identifier is reset
+        first; a :class:`SampleError` from the identifier (which then changed nothing) is
+        counted under its reason.  Returns the counted :class:`Verdict`.
+        """
+        verdict = self.check(t, values)
+        if verdict.action == DROP:
+            return self.record(verdict)
+        if verdict.action == RESET:
+            identifier.reset()
+        try:
+            identifier.step(t, verdict.values)
+        except SampleError as exc:
+            reason = exc.reason if exc.reason in REJECTED else 'non_finite'
+            return self.record(Verdict(reason, DROP, None, '%s; dropped' % exc))
+        self.commit(t)
+        return self.record(verdict)
+
+
+def _positive(x, name) -> float:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        v = math.nan
+    if isinstance(x, bool) or not (math.isfinite(v) and v > 0):
+        raise ValueError('%s must be a positive number, got %r' % (name, x))
+    return v
+
+
+def _fmt(x) -> str:
+    return '%.9g' % x
