@@ -173,10 +173,15 @@ class _Parser:
         try:
             tree = ast.parse(self.text.strip(), mode='eval')
         except SyntaxError as exc:
-            off = (exc.offset or 1) - 1
-            token = self.text.strip()[off:off + 10] or 'end of expression'
-            raise ExpressionError("%s: syntax error at '%s' (in %r)"
-                                  % (self.where, token, self.text)) from None
+            text = self.text.strip()
+            off = (exc.offset or 0) - 1
+            if off < 0 or off >= len(text):
+                token = 'end of expression'
+            else:
+                token = text[off:off + 10]
+            detail = '' if exc.msg == 'invalid syntax' else ' (%s)' % exc.msg
+            raise ExpressionError("%s: syntax error at '%s'%s (in %r)"
+                                  % (self.where, token, detail, self.text)) from None
         self.text = self.text.strip()
         return self.node(tree.body)
 

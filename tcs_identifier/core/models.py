@@ -164,9 +164,9 @@ def compile_model(data, source: str) -> Model:
     """Validate a parsed model file and compile its expressions (see :func:`load_model`)."""
     if not isinstance(data, Mapping):
         raise ModelError('%s: a model file must be a YAML mapping' % source)
-    _check_keys(data, MODEL_KEYS, source)
     name = str(data.get('name') or Path(source).stem)
     where0 = '%s: model %r' % (source, name)
+    _check_keys(data, MODEL_KEYS, where0)
     constants = {}
     for k, v in _mapping(data.get('constants'), where0 + ': constants').items():
         if not str(k).isidentifier():

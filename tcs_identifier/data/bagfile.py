@@ -1,0 +1,456 @@
+"""
+rosbag2 sample bags: sensor_msgs/msg/JointState messages, read and written with rosbags.
+
+One JointState message is one sample: header.stamp is t, name the signal
+names and position the values.  Metadata (system, true parameters, inputs)
+travels on the topic ``/tcs/meta`` as one std_msgs/msg/String holding a
+JSON object ``{"<topic>": {<meta>}}``.  See docs/data_formats.md.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from dataclasses import dataclass
+import gc
+from itertools import islice
+import json
+import os
+from pathlib import Path
+import re
+import shutil
+from typing import Any, NamedTuple, TYPE_CHECKING
+import warnings
+
+import numpy as np
+from rosbags.interfaces import (
+    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+
+from .errors import DataError, PartialDataError
+from .jointstate import Decoder, encode, JOINT_STATE, split_stamps, STRING, typestore
+from .mcapscan import scan_mcap
+from .streams import check_writable, first_bad_sample, json_default, meta_json, SampleStream
+
+if TYPE_CHECKING:
+    from collections.abc import Collection, Iterator, Mapping
+
+#: Topic carrying the JSON metadata of the sample topics.
+META_TOPIC = '/tcs/meta'
+#: Messages decoded at a time.
+BATCH = 65536
+_INFINITE = QosTime(9223372036, 854775807)
+#: Offered QoS of a sample topic: an rclpy default (reliable) publisher.
+SAMPLES_QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE,
+                  _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
+#: Offered QoS of the metadata topic: latched, so late subscribers of a playback get it.
+META_QOS = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
+               _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
+STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+
+
+def _one_line(err: object) -> str:
+    text = ' '.join(str(err).split())
+    return text or type(err).__name__
+
+
+def topic_name(topic: str) -> str:
+    """Return the absolute topic name: 'signals' -> '/signals'."""
+    return topic if topic.startswith('/') else f'/{topic}'
+
+
+class _Bag:
+    """An opened bag: its topics, message iteration and, if damaged, what is wrong."""
+
+    def __init__(self, topics: dict[str, set[str]], damage: str = '') -> None:
+        self.topics = topics
+        self.damage = damage
+
+    def messages(self, topics: Collection[str]) -> Iterator[tuple[Any, int, bytes]]:
+        """Iterate over (channel, recording time in ns, raw CDR); channel.topic is the topic."""
+        raise NotImplementedError
+
+    def count(self, topic: str) -> int:
+        """Return the number of messages the bag's index lists for a topic (0: unknown)."""
+        return 0
+
+    def mcap_files(self) -> list[Path]:
+        """Return the uncompressed MCAP files of the bag, for a strict scan."""
+        return []
+
+
+class _ReaderBag(_Bag):
+    """A bag rosbags could open."""
+
+    def __init__(self, reader: Reader, damage: str = '') -> None:
+        self.reader = reader
+        topics: dict[str, set[str]] = {}
+        for conn in reader.connections:
+            topics.setdefault(conn.topic, set()).add(conn.msgtype)
+        super().__init__(topics, damage)
+
+    def messages(self, topics: Collection[str]) -> Iterator[tuple[Any, int, bytes]]:
+        """Iterate over (connection, recording time in ns, raw CDR) of some topics."""
+        conns = [x for x in self.reader.connections if x.topic in topics]
+        return self.reader.messages(conns) if conns else iter(())
+
+    def count(self, topic: str) -> int:
+        """Return the number of messages the bag's index lists for a topic."""
+        return sum(x.msgcount for x in self.reader.connections if x.topic == topic)
+
+    def mcap_files(self) -> list[Path]:
+        """Return the uncompressed MCAP files of the bag, for a strict scan."""
+        path = Path(self.reader.path)
+        if path.is_dir():
+            return sorted(path.glob('*.mcap'), key=_natural)
+        return [path] if path.suffix == '.mcap' else []
+
+
+class _Channel(NamedTuple):
+    """The channel of a salvaged message."""
+
+    topic: str
+
+
+class _ScanBag(_Bag):
+    """The readable part of damaged MCAP files."""
+
+    def __init__(self, paths: list[Path]) -> None:
+        topics: dict[str, set[str]] = {}
+        self.found: list[tuple[_Channel, int, bytes]] = []
+        damage = ''
+        for path in paths:
+            scan = scan_mcap(path)
+            channels = {}
+            for key, (topic, msgtype) in scan.topics.items():
+                topics.setdefault(topic, set()).add(msgtype)
+                channels[key] = _Channel(topic)
+            self.found.extend((channels[channel], stamp, raw)
+                              for channel, stamp, raw in scan.messages if channel in channels)
+            damage = scan.damage
+            if damage:
+                break
+        self.found.sort(key=lambda x: x[1])
+        super().__init__(topics, damage)
+
+    def messages(self, topics: Collection[str]) -> Iterator[tuple[Any, int, bytes]]:
+        """Iterate over (channel, recording time in ns, raw CDR) of some topics."""
+        return (x for x in self.found if x[0].topic in topics)
+
+
+def _natural(path: Path) -> list[int | str]:
+    """Sort key putting name_2.mcap before name_10.mcap."""
+    return [int(x) if x.isdigit() else x for x in re.split(r'(\d+)', path.name)]
+
+
+def _try_reader(path: Path) -> tuple[_ReaderBag | None, str]:
+    """Open a bag with rosbags; return it, or None and why it failed."""
+    try:
+        reader = Reader(path)
+        reader.open()
+    except Exception as err:  # noqa: B902 - rosbags raises several kinds
+        return None, _one_line(err)
+    return _ReaderBag(reader), ''
+
+
+def _salvage(path: Path, reason: str) -> _Bag:
+    """Open what is readable of a bag rosbags refused, or raise DataError."""
+    if path.is_dir():
+        files = sorted(path.glob('*.mcap'), key=_natural)
+        dbs = sorted(path.glob('*.db3'), key=_natural)
+        if not files and len(dbs) == 1 and not (path / 'metadata.yaml').exists():
+            bag, why = _try_reader(dbs[0])
+            if bag:
+                bag.damage = f'{path}: metadata.yaml is missing (recording not closed cleanly?)'
+                return bag
+            reason = why
+    else:
+        files = [path] if path.suffix == '.mcap' else []
+    if not files:
+        raise DataError(f'{path}: not a readable rosbag2 bag ({reason})')
+    scanned = _ScanBag(files)
+    if not scanned.topics:
+        raise DataError(f'{path}: not a readable rosbag2 bag ({scanned.damage or reason})')
+    if path.is_dir() and not (path / 'metadata.yaml').exists():
+        scanned.damage = scanned.damage or f'{path}: metadata.yaml is missing'
+    scanned.damage = scanned.damage or reason
+    return scanned
+
+
+@contextmanager
+def _open(path: Path) -> Iterator[_Bag]:
+    """Open a bag, or the readable part of a damaged one; raise DataError if neither."""
+    if not path.exists():
+        raise DataError(f'{path}: no such file or directory')
+    if not path.is_dir() and path.suffix not in ('.mcap', '.db3'):
+        raise DataError(f'{path}: not a rosbag2 bag (expected a bag directory, '
+                        'a .mcap or a .db3 file)')
+    opened, reason = _try_reader(path)
+    bag = opened or _salvage(path, reason)
+    try:
+        yield bag
+    finally:
+        if isinstance(bag, _ReaderBag):
+            bag.reader.close()
+
+
+def _guarded(messages: Iterator[tuple[Any, int, bytes]],
+             errors: list[Exception]) -> Iterator[tuple[Any, int, bytes]]:
+    """Yield the messages; on a storage error, record it and stop."""
+    try:
+        yield from messages
+    except Exception as err:  # noqa: B902 - storage errors part way through
+        errors.append(err)
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """
+    Pause the cyclic garbage collector.
+
+    Collecting 10^5 messages into lists otherwise triggers collections that
+    scan them again and again (about a third of the read time).
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def bag_topics(path: str | os.PathLike[str]) -> dict[str, str]:
+    """Return the topics of a bag and their message types."""
+    path = Path(path)
+    with _open(path) as bag:
+        if bag.damage:
+            raise DataError(f'damaged bag: {bag.damage}')
+        return {topic: ', '.join(sorted(types)) for topic, types in sorted(bag.topics.items())}
+
+
+def _find_topic(path: Path, bag: _Bag, topic: str) -> str:
+    name = topic_name(topic)
+    key = name if name in bag.topics else topic
+    if key not in bag.topics:
+        listed = ', '.join(f'{t} ({", ".join(sorted(v))})' for t, v in sorted(bag.topics.items()))
+        raise DataError(f'{path}: no topic {name!r}; '
+                        + (f'the bag has: {listed}' if listed else 'the bag has no topics'))
+    types = bag.topics[key]
+    if types != {JOINT_STATE}:
+        raise DataError(f'{path}: topic {key!r} has type {", ".join(sorted(types))}, '
+                        f'expected {JOINT_STATE}')
+    return key
+
+
+def _read_meta(path: Path, raws: list[bytes], topic: str) -> dict[str, Any]:
+    """Return the metadata of ``topic`` from /tcs/meta messages; warn about bad ones."""
+    meta: dict[str, Any] = {}
+    for i, raw in enumerate(raws):
+        try:
+            text = typestore().deserialize_cdr(raw, STRING).data
+            found = json.loads(text)
+            if not isinstance(found, dict):
+                raise ValueError('not a JSON object')
+        except Exception as err:  # noqa: B902 - bad metadata must not cost the data
+            warnings.warn(f'{path}: {META_TOPIC} message {i} ignored ({_one_line(err)})',
+                          stacklevel=3)
+            continue
+        if isinstance(found.get(topic), dict):
+            meta.update(found[topic])
+    return meta
+
+
+def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
+             start: float | None = None, stop: float | None = None, *,
+             fast: bool = True) -> SampleStream:
+    """
+    Read the JointState samples of ``topic`` from a rosbag2 bag.
+
+    ``path`` is a bag directory, or one .mcap or .db3 file.  t is
+    header.stamp (sec + nanosec * 1e-9), the names come from msg.name (the
+    same in every message) and the values from msg.position.  ``start`` and
+    ``stop`` (seconds, on t) keep the samples with start <= t < stop.
+    ``fast=False`` deserializes every message with the rosbags typestore
+    instead of reading the shared layout with numpy; the results are equal.
+
+    Raises DataError for a missing path, something that is not a bag, a
+    missing topic (the message lists the bag's topics and types), a topic
+    of another type, messages without names, and fewer than 2 samples.  If
+    reading stops part way (damaged or truncated bag, a message that cannot
+    be decoded, names that change, NaN or Inf, a stamp that does not
+    increase) it raises PartialDataError, whose ``stream`` holds the good
+    samples before the problem.
+    """
+    path = Path(path)
+    if start is not None and stop is not None and not start < stop:
+        raise DataError(f'{path}: empty time window start={start!r} >= stop={stop!r}')
+    with _open(path) as bag:
+        key = _find_topic(path, bag, topic)
+        read = _collect(bag, key, fast)
+        damage = bag.damage
+        expected = bag.count(key)
+        if not read.failure and read.count < expected:
+            # Without chunk CRCs (rosbags writes none) rosbags may skip damaged records
+            # silently; a strict scan of the MCAP files finds where the damage starts.
+            damage = (f'its index lists {expected} messages on {key!r} but only '
+                      f'{read.count} can be read')
+            files = bag.mcap_files()
+            if files:
+                rescan = _ScanBag(files)
+                if key in rescan.topics:
+                    read = _collect(rescan, key, fast)
+                    damage = rescan.damage or (damage if read.count < expected else '')
+    meta = _read_meta(path, read.meta, key)
+    return _assemble(path, key, read, meta, damage, start, stop)
+
+
+@dataclass
+class _Read:
+    """Decoded batches of one topic and why reading stopped early, if it did."""
+
+    names: tuple[str, ...]
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]
+    meta: list[bytes]
+    count: int
+    failure: str
+
+
+def _collect(bag: _Bag, key: str, fast: bool) -> _Read:
+    """Read and decode the messages of ``key`` (and of /tcs/meta) in batches."""
+    decoder = Decoder(fast)
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    errors: list[Exception] = []
+    meta_raws: list[bytes] = []
+    topics = (key, META_TOPIC) if META_TOPIC in bag.topics else (key,)
+    messages = _guarded(bag.messages(topics), errors)
+    count = 0
+    failure = ''
+    while not failure:
+        with _gc_paused():
+            items = list(islice(messages, BATCH))
+            if not items:
+                break
+            if len(topics) > 1:
+                meta_raws.extend(x[2] for x in items if x[0].topic != key)
+                items = [x for x in items if x[0].topic == key]
+        sec, nsec, values, bad = decoder.decode([x[2] for x in items])
+        parts.append((sec, nsec, values))
+        count += len(sec)
+        if bad:
+            index, reason = bad
+            failure = f'message {count} (recorded at {items[index][1] / 1e9:.9f} s) {reason}'
+    if errors and not failure:
+        failure = f'reading stopped at message {count} ({_one_line(errors[0])})'
+    return _Read(decoder.names or (), parts, meta_raws, count, failure)
+
+
+def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: str,
+              start: float | None, stop: float | None) -> SampleStream:
+    """Build the stream from decoded batches and raise for whatever stopped it early."""
+    names, parts, failure = read.names, read.parts, read.failure
+    sec = np.concatenate([x[0] for x in parts]) if parts else np.zeros(0, np.int64)
+    nsec = np.concatenate([x[1] for x in parts]) if parts else np.zeros(0, np.int64)
+    values = (np.concatenate([x[2] for x in parts]) if parts and names
+              else np.zeros((len(sec), len(names))))
+    t = sec + nsec / 1e9
+    problem = first_bad_sample(t, values, names)
+    if problem:
+        t, values = t[:problem.index], values[:problem.index]
+        failure = f'message {problem.index}: {problem.reason}'
+    elif not failure and damage:
+        failure = f'damaged bag ({damage})'
+    keep = np.ones(len(t), bool)
+    if start is not None:
+        keep &= t >= start
+    if stop is not None:
+        keep &= t < stop
+        if failure and len(t) and t[-1] >= stop:
+            failure = ''
+    stream = SampleStream(t[keep], names, values[keep], meta, f'{path} topic {key}')
+    window = '' if start is None and stop is None else f' in [{start}, {stop})'
+    if failure:
+        text = f'{path}: topic {key!r} {failure}'
+        if not len(stream):
+            raise DataError(f'{text}; no samples before it{window}')
+        raise PartialDataError(f'{text}; kept the {len(stream)} samples before it{window}, '
+                               f'up to t={float(stream.t[-1])!r} s', stream)
+    if len(stream) < 2:
+        raise DataError(f'{path}: topic {key!r} has {len(stream)} samples{window}, '
+                        'need at least 2')
+    return stream
+
+
+def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] | SampleStream,
+              topic: str = 'signals', storage: str = 'mcap',
+              meta: Mapping[str, Any] | None = None) -> None:
+    """
+    Write sample streams to a new rosbag2 bag (metadata version 9).
+
+    ``streams`` maps topic names to streams; a single stream goes to
+    ``topic``.  Each sample becomes one sensor_msgs/msg/JointState message
+    (header.stamp from t rounded to the nanosecond, frame_id '', name,
+    position; velocity and effort empty), recorded at its stamp.  ``storage``
+    is 'mcap' or 'sqlite3'.  Each stream's meta, updated with ``meta``, is
+    written to /tcs/meta.  An existing path is never overwritten.
+    """
+    path = Path(path)
+    if isinstance(streams, SampleStream):
+        streams = {topic: streams}
+    if storage not in STORAGES:
+        raise DataError(f'{path}: unknown storage {storage!r}; use {" or ".join(STORAGES)}')
+    if path.exists() or path.is_symlink():
+        raise DataError(f'{path}: already exists; not overwriting')
+    if not streams:
+        raise DataError(f'{path}: no streams to write')
+    prepared = {}
+    metas: dict[str, dict[str, Any]] = {}
+    for name, stream in streams.items():
+        key = topic_name(name)
+        where = f'{path}: topic {key!r}'
+        if key in prepared or key == META_TOPIC:
+            raise DataError(f'{where} is given twice or is reserved')
+        check_writable(stream, where)
+        sec, nsec = split_stamps(stream.t)
+        if sec[0] < 0 or sec[-1] >= 2**31:
+            raise DataError(f'{where}: stamps must lie in [0, 2**31) s, got '
+                            f'{stream.t[0]!r} .. {stream.t[-1]!r}')
+        stamps = sec * 1_000_000_000 + nsec
+        same = np.flatnonzero(np.diff(stamps) <= 0)
+        if same.size:
+            i = int(same[0]) + 1
+            raise DataError(f'{where}: samples {i - 1} and {i} (t={float(stream.t[i])!r}) '
+                            'fall on the same nanosecond')
+        prepared[key] = (stream.names, stamps, encode(stream.names, sec, nsec, stream.values))
+        merged = {**stream.meta, **(meta or {})}
+        meta_json(merged, where)
+        if merged:
+            metas[key] = merged
+    try:
+        _write(path, STORAGES[storage], prepared, metas)
+    except Exception as err:  # noqa: B902 - leave no half-written bag behind
+        shutil.rmtree(path, ignore_errors=True)
+        raise DataError(f'{path}: cannot write bag ({_one_line(err)})') from None
+
+
+def _write(path: Path, plugin: StoragePlugin,
+           prepared: dict[str, tuple[tuple[str, ...], np.ndarray, list[bytes]]],
+           metas: dict[str, dict[str, Any]]) -> None:
+    store = typestore()
+    keys = list(prepared)
+    stamps = np.concatenate([prepared[k][1] for k in keys])
+    which = np.concatenate([np.full(len(prepared[k][1]), i) for i, k in enumerate(keys)])
+    index = np.concatenate([np.arange(len(prepared[k][1])) for k in keys])
+    order = np.lexsort((index, which, stamps)) if len(keys) > 1 else index
+    with Writer(path, version=9, storage_plugin=plugin) as writer:
+        if metas:
+            conn = writer.add_connection(META_TOPIC, STRING, typestore=store,
+                                         offered_qos_profiles=[META_QOS])
+            text = json.dumps(metas, default=json_default)
+            msg = store.types[STRING](data=text)
+            writer.write(conn, int(stamps.min()), bytes(store.serialize_cdr(msg, STRING)))
+        conns = [writer.add_connection(k, JOINT_STATE, typestore=store,
+                                       offered_qos_profiles=[SAMPLES_QOS]) for k in keys]
+        raws = [prepared[k][2] for k in keys]
+        for stamp, i, j in zip(stamps[order].tolist(), which[order].tolist(),
+                               index[order].tolist()):
+            writer.write(conns[i], stamp, raws[i][j])

@@ -1,0 +1,136 @@
+"""
+The plant node's sample stream, without ROS: step counter, stamps, pacing.
+
+Sample k (k = 0, 1, ...) has the stamp ``start + k / rate``, computed in integer
+nanoseconds from the step counter, never from a clock.  :class:`Pacer` says which k are
+due after some wall time at a ``time_scale``; :class:`PlantSampler` produces the values
+of samples k..k_end from the core plant with measurement noise.  A stream from a fresh
+``PlantSampler`` equals ``core.plants.simulate(plant, duration, rate, noise_std, seed)``
+sample for sample.  numpy only (rclpy stays in the node).
+"""
+
+from fractions import Fraction
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+
+from tcs_identifier.core.plants import MeasurementNoise
+
+NS_PER_S = 1_000_000_000
+
+
+class StampSchedule:
+    """Stamps ``start_ns + round(k * 1e9 / rate)`` ns, exact in integers for any rate."""
+
+    def __init__(self, rate: float, start_ns: int):
+        self.rate = float(rate)
+        self._r = Fraction(self.rate)
+        self.start_ns = int(start_ns)
+
+    def stamp_ns(self, k: int) -> int:
+        """Return the stamp of sample k in integer nanoseconds."""
+        num = k * NS_PER_S * self._r.denominator
+        den = self._r.numerator
+        return self.start_ns + (2 * num + den) // (2 * den)
+
+
+class Pacer:
+    """
+    Which sample indices are due: k_anchor + floor(elapsed wall s x time_scale x rate).
+
+    :meth:`rescale` changes ``time_scale`` from now on without skipping or repeating k.
+    """
+
+    def __init__(self, rate: float, time_scale: float, wall0: float, k0: int = 0):
+        self.rate = float(rate)
+        self.time_scale = float(time_scale)
+        self._wall0 = float(wall0)
+        self._k0 = int(k0)
+
+    def due(self, wall: float) -> int:
+        """Return the last sample index due at wall time ``wall`` (s, monotonic)."""
+        steps = (wall - self._wall0) * self.time_scale * self.rate
+        return self._k0 + int(math.floor(steps + 1e-9))
+
+    def lag(self, wall: float, next_k: int) -> float:
+        """Return how far behind (simulated s) the next sample to publish is at ``wall``."""
+        return max(0.0, (self.due(wall) - next_k + 1) / self.rate)
+
+    def rescale(self, time_scale: float, wall: float) -> None:
+        """Continue at ``time_scale`` from wall time ``wall``."""
+        k = self.due(wall)
+        self._wall0 = float(wall)
+        self._k0 = k
+        self.time_scale = float(time_scale)
+
+
+class PlantSampler:
+    """
+    Values of samples k = 0, 1, ... of a core plant, with Gaussian measurement noise.
+
+    Sample k is the plant at plant time (k - k_restart) / rate: :meth:`restart` (the node's
+    ``~/reset``) and :meth:`replace_plant` put the plant back at rest at the next k, while
+    the counter, hence the stamps, keep increasing.  ``last_k`` (None: unbounded) is the
+    final sample: ``round(duration * rate)``.
+    """
+
+    def __init__(self, plant, rate: float, noise_std: float = 0.0, seed: Optional[int] = None,
+                 last_k: Optional[int] = None):
+        self.plant = plant
+        self.rate = float(rate)
+        self.last_k = last_k
+        self.next_k = 0
+        self._noise_args = (float(noise_std), seed)
+        self.noise = MeasurementNoise(*self._noise_args)
+        self._k_restart = 0
+        plant.reset()
+
+    @staticmethod
+    def last_index(duration: float, rate: float) -> Optional[int]:
+        """Return the final k for ``duration`` s (0 = forever: None), as ``simulate`` does."""
+        return None if duration <= 0 else int(round(duration * rate))
+
+    @property
+    def done(self) -> bool:
+        """Return True once the final sample was produced."""
+        return self.last_k is not None and self.next_k > self.last_k
+
+    def plant_time(self, k: int) -> float:
+        """Return the plant's own time of sample k (s since its last restart)."""
+        return (k - self._k_restart) / self.rate
+
+    def take(self, k_end: int) -> Tuple[int, np.ndarray]:
+        """
+        Produce samples next_k .. k_end (clipped to last_k); return (first k, values).
+
+        ``values`` has shape (n, len(plant.signal_names)); n may be 0.
+        """
+        if self.last_k is not None:
+            k_end = min(k_end, self.last_k)
+        k0 = self.next_k
+        if k_end < k0:
+            return k0, np.empty((0, len(self.plant.signal_names)))
+        times = np.arange(k0 - self._k_restart, k_end - self._k_restart + 1) / self.rate
+        if times[0] == self.plant.t:
+            values = self.plant.run(times)
+        else:
+            values = self.plant.run(np.concatenate([[self.plant.t], times]))[1:]
+        self.next_k = k_end + 1
+        return k0, self.noise.apply(values)
+
+    def restart(self) -> None:
+        """Put the plant at rest at the next sample and restart the noise stream."""
+        self.plant.reset()
+        self._k_restart = self.next_k
+        self.noise = MeasurementNoise(*self._noise_args)
+
+    def replace_plant(self, plant) -> None:
+        """Continue with another plant, at rest from the next sample."""
+        self.plant = plant
+        self.restart()
+
+    def set_noise(self, noise_std: float, seed: Optional[int]) -> None:
+        """Use a fresh noise stream of ``noise_std`` seeded by ``seed`` from now on."""
+        self._noise_args = (float(noise_std), seed)
+        self.noise = MeasurementNoise(*self._noise_args)
