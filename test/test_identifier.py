@@ -54,7 +54,7 @@ def test_mapping_samples_and_signal_order():
     names = ident.signal_names
     ident.step(0.0, dict.fromkeys(names, 0.0))
     with pytest.raises(SampleError) as info:
-        ident.step(0.01, {n: 0.0 for n in names[1:]})
+        ident.step(0.01, dict.fromkeys(names[1:], 0.0))
     assert info.value.reason == 'missing' and names[0] in str(info.value)
 
 

@@ -3,10 +3,9 @@
 """Model files: the shipped Examples 1 and 2 load as documented; bad files are refused clearly."""
 
 import pytest
-import yaml
-
 from tcs_identifier.core.expressions import ExpressionError
 from tcs_identifier.core.models import find_model, load_model, ModelError
+import yaml
 
 
 def test_tracking_model_matches_the_paper():

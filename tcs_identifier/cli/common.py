@@ -1,5 +1,6 @@
 """Shared pieces of the command-line tools: one-line errors, KEY=VALUE options, progress."""
 
+import os
 import sys
 import time
 
@@ -51,3 +52,10 @@ class Progress:
         print('%s: %s %d/%d samples (%.0f %%), %.1f s' % (
             self.prog, self.label, done, total, 100.0 * done / max(total, 1), now - self.start),
             file=sys.stderr, flush=True)
+
+
+def quiet_broken_pipe() -> int:
+    """Exit quietly when stdout was closed early (``tcs-identify ... | head``)."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    return 0

@@ -12,13 +12,13 @@ import sys
 
 import numpy as np
 
-from .common import CliError, fail, key_values, Progress
+from .common import CliError, fail, key_values, Progress, quiet_broken_pipe
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier, SampleError
 from ..core.models import load_model, ModelError
 from ..core.summary import summarize
-from ..data import DataError, read_data, SampleStream, write_csv
+from ..data import DataError, read_data, SampleStream
 
 PROG = 'tcs-identify'
 
@@ -69,13 +69,26 @@ def _load(args, stream: SampleStream):
     return model
 
 
-def _write_history(path, ident, hist):
-    names = (tuple('est_' + p for p in ident.parameter_names)
-             + tuple('par_' + p for p in ident.physical_names)
-             + tuple('err_' + o for o in ident.output_names))
-    values = np.hstack([hist.theta, ident.physical(hist.theta), hist.errors])
-    write_csv(path, SampleStream(hist.t, names, values,
-                                 meta={'model': ident.model.name, 'system': ident.model.system}))
+def write_history(path, ident, hist) -> None:
+    """
+    Write the per-sample results as CSV: ``t, est_<param>..., par_<physical>..., err_<eq>...``.
+
+    A physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
+    is written as ``nan``.
+    """
+    names = (['t'] + ['est_' + p for p in ident.parameter_names]
+             + ['par_' + p for p in ident.physical_names]
+             + ['err_' + o for o in ident.output_names])
+    values = np.hstack([hist.t[:, None], hist.theta, ident.physical(hist.theta), hist.errors])
+    try:
+        with open(path, 'w', encoding='utf-8', newline='') as f:
+            f.write('# model: %s\n' % json.dumps(ident.model.name))
+            f.write('# system: %s\n' % json.dumps(ident.model.system))
+            f.write(','.join(names) + '\n')
+            for row in values.tolist():
+                f.write(','.join(map(repr, row)) + '\n')
+    except OSError as exc:
+        raise CliError('%s: cannot write: %s' % (path, exc.strerror)) from None
 
 
 def run(args) -> int:
@@ -92,7 +105,7 @@ def run(args) -> int:
         hist = getattr(exc, 'history', None)
         error = str(exc)
     if args.out_csv and hist is not None:
-        _write_history(args.out_csv, ident, hist)
+        write_history(args.out_csv, ident, hist)
     res = summarize(ident, hist, truth)
     if error:
         res['error'] = error
@@ -114,6 +127,8 @@ def main(argv=None) -> int:
         return fail(PROG, exc)
     except KeyboardInterrupt:
         return fail(PROG, 'interrupted', 130)
+    except BrokenPipeError:     # output piped into head & co.
+        return quiet_broken_pipe()
 
 
 if __name__ == '__main__':

@@ -272,7 +272,7 @@ def compile_model(data, source: str) -> Model:
             raise ModelError("%s: interpolation: '%s' is not a signal the model uses (signals: %s)"
                              % (where0, k, ', '.join(used_signals)))
         if v not in INTERPOLATIONS:
-            raise ModelError("%s: interpolation: %s: must be one of %s, got %r"
+            raise ModelError('%s: interpolation: %s: must be one of %s, got %r'
                              % (where0, k, ', '.join(INTERPOLATIONS), v))
         interpolation[str(k)] = v
 
