@@ -75,13 +75,3 @@ def test_parameter_maps_may_not_use_filters_or_signals():
         ex.parse('a + x', 'where', (), {}, ('a',), allow_filters=False)
     node = ex.parse('-b / a', 'where', (), {}, ('a', 'b'), allow_filters=False)
     assert ex.evaluate_scalar(node, {'a': 2.0, 'b': 5.0}) == -2.5
-
-
-def test_segment_evaluator_keeps_one_branch_per_segment():
-    node = parse('abs(x) * sign(y)')
-    sa = {'x': np.array([-1.0, 2.0]), 'y': np.array([1e-9, -3.0]), 'g': np.zeros(2)}
-    sb = {'x': np.array([-2.0, 1.0]), 'y': np.array([2.0, -1e-9]), 'g': np.zeros(2)}
-    a, b = ex.SegmentEvaluator(sa, sb, {})(node)
-    # Segment 0: y > 0 throughout, x < 0: |x| = -x, sign = +1.  Segment 1: y < 0, x > 0.
-    np.testing.assert_array_equal(a, [1.0, -2.0])
-    np.testing.assert_array_equal(b, [2.0, -1.0])

@@ -144,3 +144,26 @@ def test_hold_interpolation_is_exact_for_inputs_switched_at_samples():
     for k in range(t.shape[0] - 1):
         p = p * np.exp(-2 * 0.05) + u[k] * (1 - np.exp(-2 * 0.05)) / 2
     assert ident.outputs[0] == pytest.approx(p, abs=1e-13)
+
+
+def test_relay_output_is_integrated_piecewise_between_samples():
+    """filt(|u| sign(w)) with u, w linear between samples crossing zero inside an interval."""
+    model = load_model({'name': 'relay', 'signals': ['u', 'w', 'z'], 'equations': [
+        {'name': 'e', 'output': 'filt(abs(u) * sign(w), 1.0)', 'regressors': {'a': 'z'}}]})
+    ident = Identifier(model)
+    # u goes 1 -> -1 (zero at t = 0.5), w goes -1 -> 3 (zero at t = 0.25) over one interval.
+    ident.run(np.array([0.0, 1.0]), np.array([[1.0, -1.0, 0.0], [-1.0, 3.0, 0.0]]))
+
+    def rhs_integral(a, b, f):     # int_a^b e^{-(1 - s)} f(s) ds for linear pieces, by quadrature
+        s = np.linspace(a, b, 200001)
+        y = np.exp(-(1.0 - s)) * f(s)
+        return float(np.sum((y[1:] + y[:-1]) * 0.5 * np.diff(s)))
+
+    def u_sw(s):
+        u = 1.0 - 2.0 * s
+        w = -1.0 + 4.0 * s
+        return np.abs(u) * np.sign(w)
+
+    exact = rhs_integral(0.0, 0.25, u_sw) + rhs_integral(0.25, 0.5, u_sw) + \
+        rhs_integral(0.5, 1.0, u_sw)
+    assert ident.outputs[0] == pytest.approx(exact, abs=1e-9)

@@ -24,7 +24,7 @@ can never execute code.  Allowed:
 import ast
 from dataclasses import dataclass, field
 import math
-from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple
+from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -304,59 +304,6 @@ def _apply_binary(op, a, b):
         return np.divide(a, b)
 
 
-class SegmentEvaluator:
-    """
-    Evaluate expressions at both ends of integration segments, vectorised.
-
-    The identifier integrates over segments [t_a, t_b] on which every ``abs``/``sign``
-    keeps one branch.  Each node therefore yields a pair (value at a, value at b);
-    ``abs``/``sign`` take their branch from sign(arg_a + arg_b), so the pair is the
-    left/right limit of a piecewise-smooth signal rather than a value across a jump.
-
-    ``signals_a``/``signals_b`` map signal names to arrays of shape (S,), ``filters``
-    maps a filter index to its (p_a, p_b) arrays (filled in by the identifier in
-    dependency order).
-    """
-
-    def __init__(self, signals_a: Dict[str, np.ndarray], signals_b: Dict[str, np.ndarray],
-                 filters: Dict[int, Tuple[np.ndarray, np.ndarray]]):
-        self.sa = signals_a
-        self.sb = signals_b
-        self.filters = filters
-        self.cache: Dict[str, Tuple[np.ndarray, np.ndarray]] = {}
-
-    def __call__(self, node: Node):
-        hit = self.cache.get(node.key)
-        if hit is None:
-            hit = self._eval(node)
-            self.cache[node.key] = hit
-        return hit
-
-    def _eval(self, node: Node):
-        if isinstance(node, Const):
-            return node.value, node.value
-        if isinstance(node, Var):
-            return self.sa[node.name], self.sb[node.name]
-        if isinstance(node, Filter):
-            return self.filters[node.index]
-        if isinstance(node, Unary):
-            a, b = self(node.arg)
-            if node.op == 'neg':
-                return -a, -b
-            if node.op in ('abs', 'sign'):
-                branch = np.sign(a + b)
-                if node.op == 'sign':
-                    return branch, branch
-                return branch * a, branch * b
-            f = _smooth(node.op)
-            return f(a), f(b)
-        if isinstance(node, Binary):
-            la, lb = self(node.left)
-            ra, rb = self(node.right)
-            return _apply_binary(node.op, la, ra), _apply_binary(node.op, lb, rb)
-        raise TypeError(node)
-
-
 def walk(node: Node):
     """Yield every node of a tree, children before parents."""
     for c in node.children():
@@ -382,17 +329,6 @@ def switching_arguments(node: Node):
 def filters_in(node: Node):
     """Every :class:`Filter` of a tree, inner filters first."""
     return [n for n in walk(node) if isinstance(n, Filter)]
-
-
-def compile_scalar(node: Node, names: Sequence[str]) -> Callable[[np.ndarray], np.ndarray]:
-    """Return f(values) for a filter-free expression; ``values[..., i]`` is ``names[i]``."""
-    index = {n: i for i, n in enumerate(names)}
-
-    def f(values: np.ndarray):
-        values = np.asarray(values, dtype=float)
-        return evaluate_point(node, {n: values[..., i] for n, i in index.items()})
-
-    return f
 
 
 def to_text(node: Optional[Node]) -> str:

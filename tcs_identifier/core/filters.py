@@ -32,21 +32,3 @@ def foh_coefficients(mu, h):
     c1 = (x - one_minus_e) / (mu * x)
     c0 = one_minus_e / mu - c1
     return e, c0, c1
-
-
-@numba.njit(cache=True)
-def run_filter(p0, mu, h, s_a, s_b, p_a, p_b):
-    """
-    Step one filter over consecutive segments.
-
-    ``p0`` is the state at the start of the first segment; ``h``, ``s_a``, ``s_b`` are
-    the segment lengths and the input at each segment's ends.  Writes the state at each
-    segment's start and end into ``p_a`` and ``p_b`` and returns the final state.
-    """
-    p = p0
-    for j in range(h.shape[0]):
-        e, c0, c1 = foh_coefficients(mu, h[j])
-        p_a[j] = p
-        p = e * p + c0 * s_a[j] + c1 * s_b[j]
-        p_b[j] = p
-    return p

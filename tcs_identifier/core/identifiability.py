@@ -40,11 +40,6 @@ class GramWindow:
         return GramWindow(self.blocks.copy(), self.durations.copy(), self.cursor.copy(),
                           self.block_length)
 
-    def add(self, h, phi_a, phi_b) -> None:
-        """Accumulate segments (lengths ``h``, regressors (S, m, n) at both ends)."""
-        _accumulate(h, phi_a, phi_b, self.blocks, self.durations, self.cursor,
-                    self.block_length)
-
     @property
     def span(self) -> float:
         """Seconds of data in the window."""
@@ -57,28 +52,28 @@ class GramWindow:
 
 
 @numba.njit(cache=True)
-def _accumulate(h, phi_a, phi_b, blocks, durations, cursor, block_length):
+def gram_piece(h, pa, pb, blocks, durations, cursor, block_length):
+    """Add one piece (regressors (m, n) at both ends) to the ring of Gram blocks."""
     nb = blocks.shape[0]
     n = blocks.shape[1]
-    m = phi_a.shape[1]
+    m = pa.shape[0]
     c = cursor[0]
-    for j in range(h.shape[0]):
-        hj = 0.5 * h[j]
+    hh = 0.5 * h
+    for i in range(n):
+        for k in range(i, n):
+            acc = 0.0
+            for o in range(m):
+                acc += pa[o, i] * pa[o, k] + pb[o, i] * pb[o, k]
+            blocks[c, i, k] += hh * acc
+            if k != i:
+                blocks[c, k, i] += hh * acc
+    durations[c] += h
+    if durations[c] >= block_length:
+        c = (c + 1) % nb
+        durations[c] = 0.0
         for i in range(n):
-            for k in range(i, n):
-                acc = 0.0
-                for o in range(m):
-                    acc += phi_a[j, o, i] * phi_a[j, o, k] + phi_b[j, o, i] * phi_b[j, o, k]
-                blocks[c, i, k] += hj * acc
-                if k != i:
-                    blocks[c, k, i] += hj * acc
-        durations[c] += h[j]
-        if durations[c] >= block_length:
-            c = (c + 1) % nb
-            durations[c] = 0.0
-            for i in range(n):
-                for k in range(n):
-                    blocks[c, i, k] = 0.0
+            for k in range(n):
+                blocks[c, i, k] = 0.0
     cursor[0] = c
 
 

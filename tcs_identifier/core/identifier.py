@@ -6,11 +6,12 @@ calls :meth:`Identifier.step` per message, ``tcs-identify`` calls
 :meth:`Identifier.run` on a CSV or a bag, and both produce the same numbers because
 ``run`` is ``step`` applied to many samples at once (same segments, same arithmetic).
 
-Between two samples the measured signals are taken as linear in time.  The interval
-is split where the argument of an ``abs``/``sign`` crosses zero (so relay outputs such
-as u = |x1| sign(x2) of eq (38) are integrated piecewise), filters (35) are stepped
-exactly for that input (:mod:`.filters`), and the law (:mod:`.laws`) takes a Heun step
-over each piece.  dt comes from the stamps and may vary from sample to sample.
+Between two samples the measured signals are taken as linear in time (or held, per
+the model's ``interpolation``).  The interval is split where the argument of an
+``abs``/``sign`` crosses zero (so relay outputs such as u = |x1| sign(x2) of eq (38) are
+integrated piecewise), filters (35) are stepped exactly for that input (:mod:`.filters`),
+and the law (:mod:`.laws`) takes a Heun step over each piece; all of it runs in one
+kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may vary.
 """
 
 from dataclasses import dataclass
@@ -20,9 +21,9 @@ from typing import Dict, Mapping, Optional, Union
 import numpy as np
 
 from . import expressions as ex
-from .filters import run_filter
 from .identifiability import assess, GramWindow, Identifiability
-from .laws import LAWS, LawState
+from .kernel import compile_kernel
+from .laws import LAWS
 from .models import load_model, Model
 
 
@@ -64,8 +65,6 @@ class Identifier:
         self.output_names = m.output_names
         self.physical_names = tuple(m.physical)
         self._sig_index = {s: i for i, s in enumerate(m.signals)}
-        self._holds = [(self._sig_index[s], mode) for s, mode in m.interpolation.items()
-                       if mode != 'linear' and s in self._sig_index]
         self._pindex = {p: i for i, p in enumerate(m.params)}
         self._phys_fns = dict(m.physical)
         self._options = dict(m.law)
@@ -90,6 +89,8 @@ class Identifier:
         chi_p /= np.maximum(count, 1)
         self.law = LAWS[self._options['type']](len(m.params), len(m.equations), self.chi,
                                                self.gamma, chi_p, self._options)
+        self._kernel = compile_kernel(m, 'tcs_identifier.core.laws', self.law.step_function)
+        self._lp = self.law.params()
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,
@@ -144,26 +145,32 @@ class Identifier:
         self.samples = 0
         self._last = None
         self._prev = None
-        self._pstate = np.zeros(len(self.model.filters))
+        n, m = len(self.parameter_names), len(self.output_names)
+        self._pstate = np.zeros(max(len(self.model.filters), 1))
         self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
-        self.state: LawState = self.law.new_state(np.zeros(len(self.output_names)),
-                                                  self._theta0)
-        self.window = GramWindow.new(len(self.parameter_names), self.model.excitation['window'])
-        self.errors = np.zeros(len(self.output_names))
-        self.regressors = np.zeros((len(self.output_names), len(self.parameter_names)))
-        self.outputs = np.zeros(len(self.output_names))
+        self._ls = self.law.new_state(np.zeros(m), self._theta0)
+        self.window = GramWindow.new(n, self.model.excitation['window'])
+        self.errors = np.zeros(m)
+        self.regressors = np.zeros((m, n))
+        self.outputs = np.zeros(m)
 
     @property
     def estimates(self) -> np.ndarray:
         """Return the model parameter estimates thetahat, in :attr:`parameter_names` order."""
-        return self.state.theta.copy()
+        return self._ls[:len(self.parameter_names)].copy()
+
+    @property
+    def zhat(self) -> np.ndarray:
+        """Return the model outputs zhat, one per equation."""
+        n = len(self.parameter_names)
+        return self._ls[n:n + len(self.output_names)].copy()
 
     def estimates_dict(self) -> Dict[str, float]:
-        return dict(zip(self.parameter_names, self.state.theta.tolist()))
+        return dict(zip(self.parameter_names, self.estimates.tolist()))
 
     def physical(self, theta: Optional[np.ndarray] = None) -> np.ndarray:
         """Physical parameters from the model parameters (the model file's ``parameters``)."""
-        th = self.state.theta if theta is None else np.asarray(theta, dtype=float)
+        th = self.estimates if theta is None else np.asarray(theta, dtype=float)
         values = {p: th[..., i] for p, i in self._pindex.items()}
         with np.errstate(all='ignore'):
             out = [np.asarray(ex.evaluate_point(n, values), dtype=float) * np.ones(th.shape[:-1])
@@ -228,29 +235,37 @@ class Identifier:
         bad |= ~(steps > 0)
         stop = int(np.argmax(bad)) if bad.any() else t.shape[0]
         k = 0
-        if stop > 0 and self._last is None:
-            self._initialize(t[0], values[0])
-            if record:
-                hist.theta[0], hist.errors[0], hist.zhat[0] = (self.state.theta, self.errors,
-                                                               self.state.zhat)
-            k = 1
-        while k < stop:
-            j = min(stop, k + _CHUNK)
-            tt = np.concatenate([[self.t], t[k:j]])
-            vv = np.vstack([self._last[None, :], values[k:j]])
-            out = (hist.theta[k:j], hist.errors[k:j], hist.zhat[k:j]) if record else None
-            self._advance(tt, vv, out)
-            k = j
-            if progress is not None:
-                progress(k, t.shape[0])
+        reason = None
+        try:
+            if stop > 0 and self._last is None:
+                self._initialize(t[0], values[0])
+                if record:
+                    hist.theta[0], hist.errors[0], hist.zhat[0] = (self.estimates, self.errors,
+                                                                   self.zhat)
+                k = 1
+            while k < stop:
+                j = min(stop, k + _CHUNK)
+                tt = np.concatenate([[self.t], t[k:j]])
+                vv = np.vstack([self._last[None, :], values[k:j]])
+                out = (hist.theta[k:j], hist.errors[k:j], hist.zhat[k:j]) if record else None
+                self._advance(tt, vv, out)
+                k = j
+                if progress is not None:
+                    progress(k, t.shape[0])
+        except SampleError as exc:
+            stop = k + getattr(exc, 'done', 0)
+            reason = exc.reason
         if stop < t.shape[0]:
             if record:
                 hist = History(hist.t[:stop], hist.theta[:stop], hist.errors[:stop],
                                hist.zhat[:stop])
-            reason = 'non_finite' if not (np.isfinite(t[stop])
-                                          and np.all(np.isfinite(values[stop]))) else 'not_newer'
-            what = ('has a NaN or Inf value' if reason == 'non_finite'
-                    else 'is not after the previous stamp')
+            if reason is None:
+                reason = 'non_finite' if not (np.isfinite(t[stop]) and
+                                              np.all(np.isfinite(values[stop]))) else 'not_newer'
+            what = {'non_finite': 'has a NaN or Inf value',
+                    'not_newer': 'is not after the previous stamp'}.get(
+                        reason, 'gives a non-finite regressor or output (division by zero '
+                        'in the model?)')
             err = SampleError(reason, 'sample %d (t=%r) %s' % (stop, t[stop], what))
             err.history = hist
             raise err
@@ -258,171 +273,50 @@ class Identifier:
 
     # -- numerics --------------------------------------------------------------------------
 
-    def _evaluator(self, sa: np.ndarray, sb: np.ndarray, filters):
-        return ex.SegmentEvaluator({s: sa[:, i] for s, i in self._sig_index.items()},
-                                   {s: sb[:, i] for s, i in self._sig_index.items()}, filters)
-
     def _initialize(self, t0: float, v0: np.ndarray) -> None:
-        v = v0[None, :]
-        filters: Dict[int, tuple] = {}
-        ev = self._evaluator(v, v, filters)
-        for f in self.model.filters:
-            if f.init_input:
-                a, _ = ev(f.arg)
-                p0 = float(np.broadcast_to(a, (1,))[0]) / f.mu
-            else:
-                p0 = 0.0
-            self._pstate[f.index] = p0
-            filters[f.index] = (np.array([p0]), np.array([p0]))
-        z = np.array([float(np.broadcast_to(ev(e.output)[0], (1,))[0])
-                      for e in self.model.equations])
-        if not np.all(np.isfinite(z)) or not np.all(np.isfinite(self._pstate)):
-            raise SampleError('non_finite', 'first sample at t=%r gives a non-finite model '
-                              'output or filter state' % t0)
-        self.state = self.law.new_state(z, self._theta0)
+        m, n = len(self.output_names), len(self.parameter_names)
+        p = np.zeros_like(self._pstate)
+        z = np.zeros(m)
+        phi = np.zeros((m, n))
+        with np.errstate(all='ignore'):
+            self._kernel.initialize(np.ascontiguousarray(v0, dtype=float), p, z, phi)
+        if not (np.all(np.isfinite(z)) and np.all(np.isfinite(p)) and np.all(np.isfinite(phi))):
+            raise SampleError('non_finite_regressor', 'first sample at t=%r gives a non-finite '
+                              'model output, regressor or filter state' % t0)
+        self._pstate = p
+        self._ls = self.law.new_state(z, self._theta0)
         self.outputs = z
-        self.errors = np.zeros_like(z)
+        self.regressors = phi
+        self.errors = np.zeros(m)
         self.t = float(t0)
         self._last = v0.copy()
+        self._prev = None
         self.samples = 1
 
-    def _segments(self, t: np.ndarray, v: np.ndarray):
-        """Split sample intervals at zero crossings of abs/sign arguments."""
-        k = t.shape[0] - 1
-        idx = [np.arange(k + 1)]
-        frac = [np.zeros(k + 1)]
-        if self.model.switching:
-            cols = {s: v[:, i] for s, i in self._sig_index.items()}
-            with np.errstate(all='ignore'):
-                for arg in self.model.switching:
-                    a = np.broadcast_to(np.asarray(ex.evaluate_point(arg, cols), dtype=float),
-                                        (k + 1,))
-                    cross = np.nonzero(a[:-1] * a[1:] < 0)[0]
-                    if cross.size:
-                        f = a[cross] / (a[cross] - a[cross + 1])
-                        ok = (f > 1e-12) & (f < 1 - 1e-12)
-                        idx.append(cross[ok])
-                        frac.append(f[ok])
-        if len(idx) == 1:
-            i_all = idx[0]
-            return t, self._held(v, i_all[:-1], v[:-1]), self._held(v, i_all[:-1], v[1:]), \
-                np.ones(k, dtype=np.bool_)
-        i_all = np.concatenate(idx)
-        f_all = np.concatenate(frac)
-        order = np.lexsort((f_all, i_all))
-        i_all, f_all = i_all[order], f_all[order]
-        keep = np.ones(i_all.shape[0], dtype=bool)
-        keep[1:] = ~((i_all[1:] == i_all[:-1]) & (f_all[1:] - f_all[:-1] < 1e-12))
-        i_all, f_all = i_all[keep], f_all[keep]
-        nxt = np.minimum(i_all + 1, k)
-        tp = t[i_all] + f_all * (t[nxt] - t[i_all])
-        vp = v[i_all] + f_all[:, None] * (v[nxt] - v[i_all])
-        base = f_all == 0.0
-        tp[base] = t[i_all[base]]
-        vp[base] = v[i_all[base]]
-        seg = i_all[:-1]
-        return tp, self._held(v, seg, vp[:-1]), self._held(v, seg, vp[1:]), base[1:]
-
-    def _held(self, v: np.ndarray, seg: np.ndarray, ends: np.ndarray) -> np.ndarray:
-        """
-        Apply each signal's interpolation to segment-end values.
-
-        ``linear``: as interpolated.  ``hold``: the value of the sample that starts the
-        interval, up to the next sample (zero-order hold, a DAC output).  ``auto``: hold
-        a change that follows an interval over which the signal did not change (PRBS,
-        square waves, steps switched at sample instants), linear otherwise.
-        """
-        if not self._holds:
-            return ends
-        out = ends.copy()
-        k = v.shape[0] - 1
-        for c, mode in self._holds:
-            if mode == 'hold':
-                flag = np.ones(k, dtype=bool)
-            else:
-                before = np.empty(k)
-                before[0] = self._prev[c] if self._prev is not None else np.nan
-                before[1:] = v[:-2, c]
-                flag = (v[:-1, c] != v[1:, c]) & (before == v[:-1, c])
-            f = flag[seg]
-            out[f, c] = v[seg[f], c]
-        return out
-
     def _advance(self, t: np.ndarray, v: np.ndarray, out) -> None:
-        tp, va, vb, rec = self._segments(t, v)
-        h = np.diff(tp)
-        s = h.shape[0]
-        filters: Dict[int, tuple] = {}
-        ev = self._evaluator(va, vb, filters)
-        new_p = self._pstate.copy()
-        with np.errstate(all='ignore'):
-            for f in self.model.filters:
-                a, b = ev(f.arg)
-                pa = np.empty(s)
-                pb = np.empty(s)
-                new_p[f.index] = run_filter(self._pstate[f.index], f.mu, h,
-                                            np.ascontiguousarray(np.broadcast_to(a, (s,))),
-                                            np.ascontiguousarray(np.broadcast_to(b, (s,))),
-                                            pa, pb)
-                filters[f.index] = (pa, pb)
-            m, n = len(self.output_names), len(self.parameter_names)
-            phi_a = np.zeros((s, m, n))
-            phi_b = np.zeros((s, m, n))
-            z_a = np.empty((s, m))
-            z_b = np.empty((s, m))
-            for o, e in enumerate(self.model.equations):
-                za, zb = ev(e.output)
-                z_a[:, o] = za
-                z_b[:, o] = zb
-                for p, node in zip(e.params, e.regressors):
-                    a, b = ev(node)
-                    phi_a[:, o, self._pindex[p]] = a
-                    phi_b[:, o, self._pindex[p]] = b
-        finite = (np.all(np.isfinite(phi_b), axis=(1, 2)) & np.all(np.isfinite(z_b), axis=1)
-                  & np.all(np.isfinite(phi_a), axis=(1, 2)) & np.all(np.isfinite(z_a), axis=1))
-        if not finite.all():
-            self._fail_non_finite(t, v, out, rec, finite, filters, h, phi_a, phi_b, z_a, z_b)
-        k = int(rec.sum())
+        """Advance over samples t[1:], v[1:]; t[0], v[0] is the last sample processed."""
+        k = t.shape[0] - 1
+        m, n = len(self.output_names), len(self.parameter_names)
         if out is None:
             out = (np.empty((k, n)), np.empty((k, m)), np.empty((k, m)))
-        self.law.run(self.state, h, phi_a, phi_b, z_a, z_b, rec, self.adaptation, *out)
-        self.window.add(h, phi_a, phi_b)
-        self._pstate = new_p
-        self.t = float(t[-1])
-        self._prev = v[-2].copy()
-        self._last = v[-1].copy()
-        self.samples += k
-        self.errors = out[1][-1].copy()
-        self.outputs = z_b[-1].copy()
-        self.regressors = phi_b[-1].copy()
-
-    def _fail_non_finite(self, t, v, out, rec, finite, filters, h, phi_a, phi_b, z_a, z_b):
-        """Process the samples before the first non-finite regressor, then raise."""
-        bad_seg = int(np.argmin(finite))
-        # Sample interval of the bad segment: recorded ends before it.
-        done = int(rec[:bad_seg].sum())
-        starts = np.concatenate([[0], np.nonzero(rec)[0] + 1])
-        first = int(starts[done])      # first segment of the bad interval
-        if first > 0:
-            sl = slice(0, first)
-            kk = done
-            o = out if out is not None else (np.empty((kk, len(self.parameter_names))),
-                                             np.empty((kk, len(self.output_names))),
-                                             np.empty((kk, len(self.output_names))))
-            o = tuple(a[:kk] for a in o)
-            self.law.run(self.state, h[sl], phi_a[sl], phi_b[sl], z_a[sl], z_b[sl], rec[sl],
-                         self.adaptation, *o)
-            self.window.add(h[sl], phi_a[sl], phi_b[sl])
-            for idx, (pa, _) in filters.items():
-                self._pstate[idx] = pa[first]
+        w = self.window
+        prev = self._prev if self._prev is not None else self._last
+        done = self._kernel.advance(
+            t, np.ascontiguousarray(v), prev, self._prev is not None, self._pstate, self._ls,
+            self._lp, bool(self.adaptation), w.blocks, w.durations, w.cursor, w.block_length,
+            out[0], out[1], out[2], self.regressors, self.outputs)
+        if done:
             self.t = float(t[done])
             self._prev = v[done - 1].copy()
             self._last = v[done].copy()
             self.samples += done
-            self.errors = o[1][-1].copy()
-        raise SampleError('non_finite_regressor',
-                          'sample at t=%r gives a non-finite regressor or output '
-                          '(division by zero in the model?)' % float(t[done + 1]))
+            self.errors = out[1][done - 1].copy()
+        if done < k:
+            err = SampleError('non_finite_regressor',
+                              'sample at t=%r gives a non-finite regressor or output '
+                              '(division by zero in the model?)' % float(t[done + 1]))
+            err.done = done
+            raise err
 
     # -- identifiability -------------------------------------------------------------------
 

@@ -32,127 +32,112 @@ A new law (normalised gradient, least squares, robust variants) registers in
 :data:`LAWS` and is chosen by the model file's ``law.type``.
 """
 
-from dataclasses import dataclass
 from typing import Dict, Type
 
 import numba
 import numpy as np
 
 
-@dataclass
-class LawState:
-    """Everything the gradient law integrates: observer outputs, estimates, power window."""
-
-    zhat: np.ndarray      # (m,) model outputs
-    theta: np.ndarray     # (n,) parameter estimates
-    power_s: np.ndarray   # (n,) EWMA numerator of phi_i^2
-    power_w: np.ndarray   # (1,) EWMA weight (bias correction)
-    clock: np.ndarray     # (1,) time since the first sample
-
-    def copy(self) -> 'LawState':
-        return LawState(*(a.copy() for a in (self.zhat, self.theta, self.power_s,
-                                             self.power_w, self.clock)))
-
-
 PEAK_RATIO_INV = 0.1
 
 
 @numba.njit(cache=True)
-def _gains(gamma, chi_p, scaling, s, w, phi):
-    n = gamma.shape[0]
-    m = phi.shape[0]
-    g = np.empty(n)
-    for i in range(n):
-        if scaling:
-            inst = 0.0
-            for o in range(m):
-                inst += phi[o, i] * phi[o, i]
-            p = s[i] / w if w > 0.0 else 0.0
-            d = max(p, inst * PEAK_RATIO_INV)
-            g[i] = gamma[i] * chi_p[i] / d if d > 1e-300 else 0.0
-        else:
-            g[i] = gamma[i]
-    return g
+def _gain(gamma_i, chi_i, scaling, p_i, inst):
+    if not scaling:
+        return gamma_i
+    d = max(p_i, inst * PEAK_RATIO_INV)
+    return gamma_i * chi_i / d if d > 1e-300 else 0.0
 
 
 @numba.njit(cache=True)
-def _gradient_kernel(h, phi_a, phi_b, z_a, z_b, rec, chi, gamma, chi_p, scaling, adapt,
-                     tau_p, warmup, zhat, theta, ps, pw, clock, out_theta, out_e, out_zhat):
-    m = zhat.shape[0]
-    n = theta.shape[0]
-    k = 0
-    dz1 = np.empty(m)
+def gradient_piece(h, pa, pb, za, zb, ls, lp, adapt):
+    """
+    One Heun step of the gradient law over a piece of length ``h``.
+
+    ``pa``/``pb`` (m, n) and ``za``/``zb`` (m,) are regressors and outputs at the piece's
+    ends.  State ``ls`` = [theta (n), zhat (m), S (n), W, clock]: P_i = S_i / W is the
+    bias-corrected EWMA of phi_i^2.  Parameters ``lp`` = [chi (m), gamma (n), chi_i (n),
+    scaling, power_window, warmup].
+    """
+    m = pa.shape[0]
+    n = pa.shape[1]
+    zo = n
+    so = n + m
+    wo = so + n
+    co = wo + 1
+    go = m
+    ko = m + n
+    scaling = lp[ko + n] > 0.5
+    tau = lp[ko + n + 1]
+    warm = lp[ko + n + 2]
+    live = adapt and ls[co] >= warm
+    # Regressor power, trapezoidal EWMA with exact decay; gains at both ends.
+    lam = np.exp(-h / tau)
+    w_a = ls[wo]
+    w_b = lam * w_a + 0.5 * h * (lam + 1.0)
+    ga = np.empty(n)
+    gb = np.empty(n)
+    for i in range(n):
+        qa = 0.0
+        qb = 0.0
+        for o in range(m):
+            qa += pa[o, i] * pa[o, i]
+            qb += pb[o, i] * pb[o, i]
+        s_a = ls[so + i]
+        s_b = lam * s_a + 0.5 * h * (lam * qa + qb)
+        ga[i] = _gain(lp[go + i], lp[ko + i], scaling, s_a / w_a if w_a > 0.0 else 0.0, qa)
+        gb[i] = _gain(lp[go + i], lp[ko + i], scaling, s_b / w_b, qb)
+        ls[so + i] = s_b
+    ls[wo] = w_b
+    ls[co] += h
+    # Heun: predictor with the regressors at a, corrector with those at b.
     e1 = np.empty(m)
-    dth1 = np.empty(n)
     zs = np.empty(m)
+    dz1 = np.empty(m)
+    for o in range(m):
+        e1[o] = ls[zo + o] - za[o]
+        acc = -lp[o] * e1[o]
+        for i in range(n):
+            acc += ls[i] * pa[o, i]
+        dz1[o] = acc
+        zs[o] = ls[zo + o] + h * acc
+    dth1 = np.zeros(n)
     ths = np.empty(n)
-    for j in range(h.shape[0]):
-        hj = h[j]
-        pa = phi_a[j]
-        pb = phi_b[j]
-        # Power window: trapezoidal EWMA with exact decay.
-        lam_p = np.exp(-hj / tau_p)
-        g_a = _gains(gamma, chi_p, scaling, ps, pw[0], pa)
-        for i in range(n):
-            qa = 0.0
-            qb = 0.0
+    for i in range(n):
+        if live:
+            acc = 0.0
             for o in range(m):
-                qa += pa[o, i] * pa[o, i]
-                qb += pb[o, i] * pb[o, i]
-            ps[i] = lam_p * ps[i] + 0.5 * hj * (lam_p * qa + qb)
-        pw[0] = lam_p * pw[0] + 0.5 * hj * (lam_p + 1.0)
-        g_b = _gains(gamma, chi_p, scaling, ps, pw[0], pb)
-        live = adapt and clock[0] >= warmup
-        clock[0] += hj
-        # Heun step of (zhat, theta) with the regressors at both segment ends.
-        for o in range(m):
-            e1[o] = zhat[o] - z_a[j, o]
-            acc = -chi[o] * e1[o]
-            for i in range(n):
-                acc += theta[i] * pa[o, i]
-            dz1[o] = acc
-            zs[o] = zhat[o] + hj * acc
+                acc += e1[o] * pa[o, i]
+            dth1[i] = -ga[i] * acc
+        ths[i] = ls[i] + h * dth1[i]
+    e2 = np.empty(m)
+    for o in range(m):
+        e2[o] = zs[o] - zb[o]
+        acc = -lp[o] * e2[o]
+        for i in range(n):
+            acc += ths[i] * pb[o, i]
+        ls[zo + o] = ls[zo + o] + 0.5 * h * (dz1[o] + acc)
+    if live:
         for i in range(n):
             acc = 0.0
-            if live:
-                for o in range(m):
-                    acc += e1[o] * pa[o, i]
-                acc *= -g_a[i]
-            dth1[i] = acc
-            ths[i] = theta[i] + hj * acc
-        for o in range(m):
-            e2 = zs[o] - z_b[j, o]
-            acc = -chi[o] * e2
-            for i in range(n):
-                acc += ths[i] * pb[o, i]
-            zhat[o] = zhat[o] + 0.5 * hj * (dz1[o] + acc)
-            e1[o] = e2
-        for i in range(n):
-            acc = 0.0
-            if live:
-                for o in range(m):
-                    acc += e1[o] * pb[o, i]
-                acc *= -g_b[i]
-            theta[i] = theta[i] + 0.5 * hj * (dth1[i] + acc)
-        if rec[j]:
-            for i in range(n):
-                out_theta[k, i] = theta[i]
             for o in range(m):
-                out_e[k, o] = zhat[o] - z_b[j, o]
-                out_zhat[k, o] = zhat[o]
-            k += 1
-    return k
+                acc += e2[o] * pb[o, i]
+            ls[i] = ls[i] + 0.5 * h * (dth1[i] - gb[i] * acc)
 
 
 class Law:
     """
     Interface of an adaptation law.
 
-    ``options`` come from the model file's ``law`` block; ``run`` advances ``state`` over
-    segments and writes the estimates and prediction errors at the recorded segment ends.
+    A law keeps its whole state in one float array whose first n entries are the
+    estimates thetahat and next m the model outputs zhat, and its parameters in another;
+    ``step_function`` names a numba function ``f(h, pa, pb, za, zb, state, params, adapt)``
+    that advances the state over one piece (see :func:`gradient_piece`).  The identifier's
+    kernel (:mod:`.kernel`) calls it for every piece of every sample interval.
     """
 
     name = ''
+    step_function = ''
 
     def __init__(self, n_params: int, n_outputs: int, chi: np.ndarray, gamma: np.ndarray,
                  chi_per_param: np.ndarray, options: Dict[str, object]):
@@ -163,12 +148,10 @@ class Law:
         self.chi_p = np.asarray(chi_per_param, dtype=float)
         self.options = dict(options)
 
-    def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> LawState:
-        n = self.n
-        return LawState(np.array(zhat0, dtype=float), np.array(theta0, dtype=float),
-                        np.zeros(n), np.zeros(1), np.zeros(1))
+    def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
 
-    def run(self, state, h, phi_a, phi_b, z_a, z_b, rec, adapt, out_theta, out_e, out_zhat):
+    def params(self) -> np.ndarray:
         raise NotImplementedError
 
 
@@ -176,14 +159,17 @@ class GradientLaw(Law):
     """The paper's gradient law (21), (22), (37), (42), optionally power-normalised."""
 
     name = 'gradient'
+    step_function = 'gradient_piece'
 
-    def run(self, state, h, phi_a, phi_b, z_a, z_b, rec, adapt, out_theta, out_e, out_zhat):
+    def new_state(self, zhat0, theta0):
+        return np.concatenate([np.asarray(theta0, dtype=float), np.asarray(zhat0, dtype=float),
+                               np.zeros(self.n), [0.0, 0.0]])
+
+    def params(self):
         o = self.options
-        return _gradient_kernel(
-            h, phi_a, phi_b, z_a, z_b, rec, self.chi, self.gamma, self.chi_p,
-            o['gain_scaling'] == 'power', bool(adapt), float(o['power_window']),
-            float(o['warmup']), state.zhat, state.theta, state.power_s, state.power_w,
-            state.clock, out_theta, out_e, out_zhat)
+        return np.concatenate([self.chi, self.gamma, self.chi_p,
+                               [1.0 if o['gain_scaling'] == 'power' else 0.0,
+                                float(o['power_window']), float(o['warmup'])]])
 
 
 LAWS: Dict[str, Type[Law]] = {GradientLaw.name: GradientLaw}

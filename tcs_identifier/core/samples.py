@@ -112,22 +112,22 @@ class SampleGate:
 
     @property
     def received(self) -> int:
-        """Samples seen (every reason)."""
+        """Return the number of samples seen (every reason)."""
         return sum(self.counts.values())
 
     @property
     def processed(self) -> int:
-        """Samples integrated by the identifier (ok, gap and loop)."""
+        """Return the number of samples integrated by the identifier (ok, gap, loop)."""
         return self.counts['ok'] + self.counts['gap'] + self.counts['loop']
 
     @property
     def rejected(self) -> int:
-        """Samples dropped (every reason in :data:`REJECTED`)."""
+        """Return the number of samples dropped (every reason in :data:`REJECTED`)."""
         return sum(self.counts[r] for r in REJECTED)
 
     @property
     def nominal_period(self) -> Optional[float]:
-        """Expected sample period in s (given, or the median of recent steps), or None."""
+        """Return the sample period in s (given, or the median of recent steps), or None."""
         return self._period
 
     # -- classification ---------------------------------------------------------------------

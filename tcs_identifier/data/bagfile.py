@@ -16,23 +16,22 @@ from itertools import islice
 import json
 import os
 from pathlib import Path
-import re
 import shutil
-from typing import Any, NamedTuple, TYPE_CHECKING
+from typing import Any, TYPE_CHECKING
 import warnings
 
 import numpy as np
 from rosbags.interfaces import (
     Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import StoragePlugin, Writer
 
+from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
 from .errors import DataError, PartialDataError
 from .jointstate import Decoder, encode, JOINT_STATE, split_stamps, STRING, typestore
-from .mcapscan import scan_mcap
 from .streams import check_writable, first_bad_sample, json_default, meta_json, SampleStream
 
 if TYPE_CHECKING:
-    from collections.abc import Collection, Iterator, Mapping
+    from collections.abc import Iterator, Mapping
 
 #: Topic carrying the JSON metadata of the sample topics.
 META_TOPIC = '/tcs/meta'
@@ -48,158 +47,9 @@ META_QOS = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.T
 STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
 
 
-def _one_line(err: object) -> str:
-    text = ' '.join(str(err).split())
-    return text or type(err).__name__
-
-
 def topic_name(topic: str) -> str:
     """Return the absolute topic name: 'signals' -> '/signals'."""
     return topic if topic.startswith('/') else f'/{topic}'
-
-
-class _Bag:
-    """An opened bag: its topics, message iteration and, if damaged, what is wrong."""
-
-    def __init__(self, topics: dict[str, set[str]], damage: str = '') -> None:
-        self.topics = topics
-        self.damage = damage
-
-    def messages(self, topics: Collection[str]) -> Iterator[tuple[Any, int, bytes]]:
-        """Iterate over (channel, recording time in ns, raw CDR); channel.topic is the topic."""
-        raise NotImplementedError
-
-    def count(self, topic: str) -> int:
-        """Return the number of messages the bag's index lists for a topic (0: unknown)."""
-        return 0
-
-    def mcap_files(self) -> list[Path]:
-        """Return the uncompressed MCAP files of the bag, for a strict scan."""
-        return []
-
-
-class _ReaderBag(_Bag):
-    """A bag rosbags could open."""
-
-    def __init__(self, reader: Reader, damage: str = '') -> None:
-        self.reader = reader
-        topics: dict[str, set[str]] = {}
-        for conn in reader.connections:
-            topics.setdefault(conn.topic, set()).add(conn.msgtype)
-        super().__init__(topics, damage)
-
-    def messages(self, topics: Collection[str]) -> Iterator[tuple[Any, int, bytes]]:
-        """Iterate over (connection, recording time in ns, raw CDR) of some topics."""
-        conns = [x for x in self.reader.connections if x.topic in topics]
-        return self.reader.messages(conns) if conns else iter(())
-
-    def count(self, topic: str) -> int:
-        """Return the number of messages the bag's index lists for a topic."""
-        return sum(x.msgcount for x in self.reader.connections if x.topic == topic)
-
-    def mcap_files(self) -> list[Path]:
-        """Return the uncompressed MCAP files of the bag, for a strict scan."""
-        path = Path(self.reader.path)
-        if path.is_dir():
-            return sorted(path.glob('*.mcap'), key=_natural)
-        return [path] if path.suffix == '.mcap' else []
-
-
-class _Channel(NamedTuple):
-    """The channel of a salvaged message."""
-
-    topic: str
-
-
-class _ScanBag(_Bag):
-    """The readable part of damaged MCAP files."""
-
-    def __init__(self, paths: list[Path]) -> None:
-        topics: dict[str, set[str]] = {}
-        self.found: list[tuple[_Channel, int, bytes]] = []
-        damage = ''
-        for path in paths:
-            scan = scan_mcap(path)
-            channels = {}
-            for key, (topic, msgtype) in scan.topics.items():
-                topics.setdefault(topic, set()).add(msgtype)
-                channels[key] = _Channel(topic)
-            self.found.extend((channels[channel], stamp, raw)
-                              for channel, stamp, raw in scan.messages if channel in channels)
-            damage = scan.damage
-            if damage:
-                break
-        self.found.sort(key=lambda x: x[1])
-        super().__init__(topics, damage)
-
-    def messages(self, topics: Collection[str]) -> Iterator[tuple[Any, int, bytes]]:
-        """Iterate over (channel, recording time in ns, raw CDR) of some topics."""
-        return (x for x in self.found if x[0].topic in topics)
-
-
-def _natural(path: Path) -> list[int | str]:
-    """Sort key putting name_2.mcap before name_10.mcap."""
-    return [int(x) if x.isdigit() else x for x in re.split(r'(\d+)', path.name)]
-
-
-def _try_reader(path: Path) -> tuple[_ReaderBag | None, str]:
-    """Open a bag with rosbags; return it, or None and why it failed."""
-    try:
-        reader = Reader(path)
-        reader.open()
-    except Exception as err:  # noqa: B902 - rosbags raises several kinds
-        return None, _one_line(err)
-    return _ReaderBag(reader), ''
-
-
-def _salvage(path: Path, reason: str) -> _Bag:
-    """Open what is readable of a bag rosbags refused, or raise DataError."""
-    if path.is_dir():
-        files = sorted(path.glob('*.mcap'), key=_natural)
-        dbs = sorted(path.glob('*.db3'), key=_natural)
-        if not files and len(dbs) == 1 and not (path / 'metadata.yaml').exists():
-            bag, why = _try_reader(dbs[0])
-            if bag:
-                bag.damage = f'{path}: metadata.yaml is missing (recording not closed cleanly?)'
-                return bag
-            reason = why
-    else:
-        files = [path] if path.suffix == '.mcap' else []
-    if not files:
-        raise DataError(f'{path}: not a readable rosbag2 bag ({reason})')
-    scanned = _ScanBag(files)
-    if not scanned.topics:
-        raise DataError(f'{path}: not a readable rosbag2 bag ({scanned.damage or reason})')
-    if path.is_dir() and not (path / 'metadata.yaml').exists():
-        scanned.damage = scanned.damage or f'{path}: metadata.yaml is missing'
-    scanned.damage = scanned.damage or reason
-    return scanned
-
-
-@contextmanager
-def _open(path: Path) -> Iterator[_Bag]:
-    """Open a bag, or the readable part of a damaged one; raise DataError if neither."""
-    if not path.exists():
-        raise DataError(f'{path}: no such file or directory')
-    if not path.is_dir() and path.suffix not in ('.mcap', '.db3'):
-        raise DataError(f'{path}: not a rosbag2 bag (expected a bag directory, '
-                        'a .mcap or a .db3 file)')
-    opened, reason = _try_reader(path)
-    bag = opened or _salvage(path, reason)
-    try:
-        yield bag
-    finally:
-        if isinstance(bag, _ReaderBag):
-            bag.reader.close()
-
-
-def _guarded(messages: Iterator[tuple[Any, int, bytes]],
-             errors: list[Exception]) -> Iterator[tuple[Any, int, bytes]]:
-    """Yield the messages; on a storage error, record it and stop."""
-    try:
-        yield from messages
-    except Exception as err:  # noqa: B902 - storage errors part way through
-        errors.append(err)
 
 
 @contextmanager
@@ -222,13 +72,13 @@ def _gc_paused() -> Iterator[None]:
 def bag_topics(path: str | os.PathLike[str]) -> dict[str, str]:
     """Return the topics of a bag and their message types."""
     path = Path(path)
-    with _open(path) as bag:
+    with open_bag(path) as bag:
         if bag.damage:
-            raise DataError(f'damaged bag: {bag.damage}')
+            raise DataError(f'{path}: damaged bag ({bag.damage})')
         return {topic: ', '.join(sorted(types)) for topic, types in sorted(bag.topics.items())}
 
 
-def _find_topic(path: Path, bag: _Bag, topic: str) -> str:
+def _find_topic(path: Path, bag: Bag, topic: str) -> str:
     name = topic_name(topic)
     key = name if name in bag.topics else topic
     if key not in bag.topics:
@@ -252,7 +102,7 @@ def _read_meta(path: Path, raws: list[bytes], topic: str) -> dict[str, Any]:
             if not isinstance(found, dict):
                 raise ValueError('not a JSON object')
         except Exception as err:  # noqa: B902 - bad metadata must not cost the data
-            warnings.warn(f'{path}: {META_TOPIC} message {i} ignored ({_one_line(err)})',
+            warnings.warn(f'{path}: {META_TOPIC} message {i} ignored ({one_line(err)})',
                           stacklevel=3)
             continue
         if isinstance(found.get(topic), dict):
@@ -284,7 +134,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
     path = Path(path)
     if start is not None and stop is not None and not start < stop:
         raise DataError(f'{path}: empty time window start={start!r} >= stop={stop!r}')
-    with _open(path) as bag:
+    with open_bag(path) as bag:
         key = _find_topic(path, bag, topic)
         read = _collect(bag, key, fast)
         damage = bag.damage
@@ -296,7 +146,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
                       f'{read.count} can be read')
             files = bag.mcap_files()
             if files:
-                rescan = _ScanBag(files)
+                rescan = ScanBag(files)
                 if key in rescan.topics:
                     read = _collect(rescan, key, fast)
                     damage = rescan.damage or (damage if read.count < expected else '')
@@ -315,14 +165,14 @@ class _Read:
     failure: str
 
 
-def _collect(bag: _Bag, key: str, fast: bool) -> _Read:
+def _collect(bag: Bag, key: str, fast: bool) -> _Read:
     """Read and decode the messages of ``key`` (and of /tcs/meta) in batches."""
     decoder = Decoder(fast)
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     errors: list[Exception] = []
     meta_raws: list[bytes] = []
     topics = (key, META_TOPIC) if META_TOPIC in bag.topics else (key,)
-    messages = _guarded(bag.messages(topics), errors)
+    messages = guarded(bag.messages(topics), errors)
     count = 0
     failure = ''
     while not failure:
@@ -340,7 +190,7 @@ def _collect(bag: _Bag, key: str, fast: bool) -> _Read:
             index, reason = bad
             failure = f'message {count} (recorded at {items[index][1] / 1e9:.9f} s) {reason}'
     if errors and not failure:
-        failure = f'reading stopped at message {count} ({_one_line(errors[0])})'
+        failure = f'reading stopped at message {count} ({one_line(errors[0])})'
     return _Read(decoder.names or (), parts, meta_raws, count, failure)
 
 
@@ -429,7 +279,7 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         _write(path, STORAGES[storage], prepared, metas)
     except Exception as err:  # noqa: B902 - leave no half-written bag behind
         shutil.rmtree(path, ignore_errors=True)
-        raise DataError(f'{path}: cannot write bag ({_one_line(err)})') from None
+        raise DataError(f'{path}: cannot write bag ({one_line(err)})') from None
 
 
 def _write(path: Path, plugin: StoragePlugin,

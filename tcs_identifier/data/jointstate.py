@@ -17,9 +17,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 import struct
-from typing import TYPE_CHECKING
+from typing import Any, TYPE_CHECKING
 
 import numpy as np
+from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores
 
 if TYPE_CHECKING:
@@ -114,7 +115,7 @@ class Decoder:
     def _full(self, raw: bytes) -> tuple[int, int, tuple[str, ...], np.ndarray]:
         """Deserialize one message with the typestore."""
         try:
-            msg = self.store.deserialize_cdr(raw, JOINT_STATE)
+            msg = self._deserialize(raw)
             names = tuple(msg.name)
             position = np.asarray(msg.position, dtype=np.float64)
             stamp = msg.header.stamp
@@ -132,6 +133,22 @@ class Decoder:
         if len(position) != len(names):
             raise BadMessage(f'has {len(names)} names but {len(position)} positions')
         return sec, nsec, names, position
+
+    def _deserialize(self, raw: bytes) -> Any:
+        """
+        Deserialize with the typestore, accepting trailing bytes as rclpy does.
+
+        rclpy's serialize_message leaves up to 8 bytes after the message; the
+        typestore refuses more than 3.
+        """
+        try:
+            return self.store.deserialize_cdr(raw, JOINT_STATE)
+        except SerdeError as err:
+            if 'size mismatch' not in str(err):
+                raise
+        msgdef = self.store.get_msgdef(JOINT_STATE)
+        func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+        return func(raw[4:], 0, msgdef.cls, self.store)[0]
 
     def _start(self, raw: bytes) -> None:
         _, _, names, position = self._full(raw)
