@@ -40,6 +40,8 @@ setup(
             'tcs-demo = tcs_identifier.cli.demo:main',
             'plant_node = tcs_identifier.nodes.plant_node:main',
             'identifier_node = tcs_identifier.nodes.identifier_node:main',
+            'bag_player = tcs_identifier.nodes.bag_player:main',
+            'recorder = tcs_identifier.nodes.recorder:main',
         ],
     },
 )
