@@ -19,11 +19,16 @@ if [ "${1:-}" = "--test" ]; then
 fi
 # Re-install only when the requirement files, the pins or setup.py changed.
 want="$(cat requirements.txt requirements-test.txt constraints.txt setup.py | sha256sum | cut -c1-16)"
+pip_install() {
+  # pip on these machines warns about find-links folders that do not exist: keep the log readable.
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check "$@" \
+    2> >(grep -v "^WARNING: Location 'file:" >&2)
+}
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   echo "[setup] installing dependencies into .venv (pinned by constraints.txt)"
-  .venv/bin/python -m pip install --quiet --disable-pip-version-check -c constraints.txt setuptools wheel
-  .venv/bin/python -m pip install --quiet --disable-pip-version-check -c constraints.txt "${reqs[@]}"
-  .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+  pip_install -c constraints.txt setuptools wheel
+  pip_install -c constraints.txt "${reqs[@]}"
+  pip_install --no-deps --no-build-isolation -e .
   echo "$want" > "$stamp"
 else
   echo "[setup] .venv is up to date"

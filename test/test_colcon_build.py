@@ -1,0 +1,50 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""The package builds with colcon as an ament_python package and its install tree works."""
+
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+colcon = shutil.which('colcon', path=os.path.dirname(sys.executable))
+
+
+@pytest.mark.skipif(colcon is None, reason='colcon is not installed in this environment')
+def test_colcon_build_installs_the_ament_layout(tmp_path):
+    src = tmp_path / 'src' / 'tcs_identifier'
+    subprocess.run(['git', 'clone', '-q', str(ROOT), str(src)], check=True, timeout=60)
+    # Uncommitted work of the checkout under test goes along (CI tests a clean clone anyway).
+    for rel in subprocess.run(['git', 'ls-files', '-m', '-o', '--exclude-standard'], cwd=ROOT,
+                              capture_output=True, text=True, check=True).stdout.split():
+        if (ROOT / rel).is_file():
+            (src / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, src / rel)
+    r = subprocess.run([colcon, 'build', '--packages-select', 'tcs_identifier'], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stdout + r.stderr
+    inst = tmp_path / 'install' / 'tcs_identifier'
+    share = inst / 'share' / 'tcs_identifier'
+    assert (inst / 'share' / 'ament_index' / 'resource_index' / 'packages'
+            / 'tcs_identifier').is_file()
+    assert (share / 'package.xml').is_file()
+    for f in ('config/models/tracking.yaml', 'config/models/corrector.yaml',
+              'config/dds/loopback.xml'):
+        assert (share / f).is_file(), f
+    for exe in ('plant_node', 'identifier_node', 'tcs-identify', 'tcs-simulate', 'tcs-demo'):
+        assert os.access(inst / 'lib' / 'tcs_identifier' / exe, os.X_OK), exe
+    # The installed package finds its shipped models through the ament index.
+    site = next((inst / 'lib').glob('python3*/site-packages'))
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(inst) + os.pathsep
+               + os.environ.get('AMENT_PREFIX_PATH', ''), PYTHONPATH=str(site))
+    r = subprocess.run([sys.executable, '-c', 'import tcs_identifier.core.models as m; '
+                        "print(m.__file__); print(m.find_model('tracking'))"],
+                       env=env, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    mod, model = r.stdout.split()
+    assert mod.startswith(str(site))
+    assert model == str(share / 'config' / 'models' / 'tracking.yaml')
