@@ -10,16 +10,8 @@ import numpy as np
 import pytest
 
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import SampleStream, write_csv
-
-RICH = {
-    'g': {'type': 'multisine', 'components': [
-        {'amplitude': 1.0, 'omega': 0.2}, {'amplitude': 1.0, 'omega': 0.9},
-        {'amplitude': 1.0, 'omega': 5.0}]},
-    'g1': {'type': 'multisine', 'components': [
-        {'amplitude': 1.0, 'omega': 7.0}, {'amplitude': 1.0, 'omega': 7.7}]},
-}
-
 
 def tcs_identify(*args):
     return subprocess.run([sys.executable, '-m', 'tcs_identifier.cli.identify', *map(str, args)],
@@ -30,8 +22,8 @@ def tcs_identify(*args):
 def csv_files(tmp_path_factory):
     d = tmp_path_factory.mktemp('csv')
     out = {}
-    for name, inputs in (('rich', RICH), ('paper', None)):
-        plant = make_plant('tracking', None, inputs)
+    for name in ('rich', 'paper'):
+        plant = make_plant('tracking', None, inputs('tracking', name))
         t, v = simulate(plant, 300.0, 100.0)
         path = d / ('%s.csv' % name)
         write_csv(path, SampleStream(t, plant.signal_names, v,

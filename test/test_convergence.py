@@ -15,16 +15,11 @@ import pytest
 
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.presets import inputs
 from tcs_identifier.core.signals import make_signal
 
 
-def multisine(*components):
-    return {'type': 'multisine',
-            'components': [{'amplitude': a, 'omega': w, 'phase': 0.0} for a, w in components]}
-
-
-RICH = {'g': multisine((1.0, 0.2), (1.0, 0.9), (1.0, 5.0)),
-        'g1': multisine((1.0, 7.0), (1.0, 7.7))}
+RICH = inputs('tracking', 'rich')
 PRBS = {'g': {'type': 'prbs', 'amplitude': 1.0, 'bit_period': 0.5, 'seed': 1},
         'g1': {'type': 'prbs', 'amplitude': 1.0, 'bit_period': 0.7, 'seed': 2}}
 TRACKING_SETS = {
@@ -39,8 +34,8 @@ CORRECTOR_SETS = {
 }
 
 
-def identify(system, parameters, inputs, duration, rate=100.0):
-    plant = make_plant(system, parameters, inputs)
+def identify(system, parameters, excitation, duration, rate=100.0):
+    plant = make_plant(system, parameters, excitation)
     t, v = simulate(plant, duration, rate)
     ident = Identifier(system)
     cols = dict(zip(plant.signal_names, v.T))
@@ -98,8 +93,8 @@ def test_paper_single_sinusoid_identifies_36_1_and_flags_36_2():
 
 @pytest.mark.parametrize('name', sorted(CORRECTOR_SETS))
 def test_corrector_few_sines_identifies_all_eight_within_five_percent(name):
-    inputs = {'g': multisine((1.0, 0.3), (0.6, 1.1), (0.4, 2.9))}
-    plant, ident, _ = identify('corrector', CORRECTOR_SETS[name], inputs, 1000.0)
+    plant, ident, _ = identify('corrector', CORRECTOR_SETS[name], inputs('corrector', 'rich'),
+                               1000.0)
     phys_err = relative_errors(ident.physical_dict(), plant.parameters)
     assert set(phys_err) == {'alpha1', 'beta1', 'alpha2', 'mu2', 'beta2', 'alpha01',
                              'alpha02', 'beta0'}

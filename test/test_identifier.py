@@ -8,14 +8,9 @@ import pytest
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.models import load_model
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.presets import inputs
 
-RICH = {
-    'g': {'type': 'multisine', 'components': [
-        {'amplitude': 1.0, 'omega': 0.2}, {'amplitude': 1.0, 'omega': 0.9},
-        {'amplitude': 1.0, 'omega': 5.0}]},
-    'g1': {'type': 'multisine', 'components': [
-        {'amplitude': 1.0, 'omega': 7.0}, {'amplitude': 1.0, 'omega': 7.7}]},
-}
+RICH = inputs('tracking', 'rich')
 
 
 def data(system, duration, inputs=None, rate=100.0, jitter=False):

@@ -59,3 +59,20 @@ def quiet_broken_pipe() -> int:
     devnull = os.open(os.devnull, os.O_WRONLY)
     os.dup2(devnull, sys.stdout.fileno())
     return 0
+
+
+def run_main(prog: str, fn, args, errors=()) -> int:
+    """
+    Call ``fn(args)`` and turn user-facing errors into one line and an exit status.
+
+    ``errors`` are the exception classes that mean bad input (their message is shown);
+    Ctrl-C exits 130 and a closed stdout (``| head``) exits quietly.
+    """
+    try:
+        return fn(args)
+    except (CliError,) + tuple(errors) as exc:
+        return fail(prog, exc)
+    except KeyboardInterrupt:
+        return fail(prog, 'interrupted', 130)
+    except BrokenPipeError:
+        return quiet_broken_pipe()

@@ -12,28 +12,15 @@ import sys
 
 import numpy as np
 
-from .common import CliError, fail, Progress, quiet_broken_pipe
+from .common import CliError, Progress, run_main
 from .table import format_result
 from ..core.identifier import Identifier
 from ..core.plants import make_plant, PlantConfigError, simulate
+from ..core.presets import inputs as preset_inputs, PRESETS
 from ..core.summary import summarize
 
 PROG = 'tcs-demo'
 
-RICH_INPUTS = {
-    'tracking': {
-        'g': {'type': 'multisine', 'components': [
-            {'amplitude': 1.0, 'omega': 0.2}, {'amplitude': 1.0, 'omega': 0.9},
-            {'amplitude': 1.0, 'omega': 5.0}]},
-        'g1': {'type': 'multisine', 'components': [
-            {'amplitude': 1.0, 'omega': 7.0}, {'amplitude': 1.0, 'omega': 7.7}]},
-    },
-    'corrector': {
-        'g': {'type': 'multisine', 'components': [
-            {'amplitude': 1.0, 'omega': 0.3}, {'amplitude': 0.6, 'omega': 1.1},
-            {'amplitude': 0.4, 'omega': 2.9}]},
-    },
-}
 DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
 
 
@@ -41,7 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description='Simulate a two-channel system and '
                                 'identify it with the adaptive laws, printing a convergence '
                                 'table and the final estimates.')
-    p.add_argument('--system', choices=sorted(RICH_INPUTS), default='tracking')
+    p.add_argument('--system', choices=sorted(PRESETS), default='tracking')
     p.add_argument('--input', choices=('rich', 'paper'), default='rich',
                    help="'rich': several sines per channel (default); 'paper': the paper's "
                    'single sinusoid (shows what is not identifiable)')
@@ -72,7 +59,7 @@ def convergence_table(ident, hist, truth, checkpoints) -> str:
 
 
 def run_offline(args) -> int:
-    inputs = RICH_INPUTS[args.system] if args.input == 'rich' else None
+    inputs = preset_inputs(args.system, args.input)
     duration = args.duration or DEFAULT_DURATION[args.system]
     if not (duration > 0 and args.rate > 0):
         raise CliError('--duration and --rate must be > 0')
@@ -92,19 +79,17 @@ def run_offline(args) -> int:
     return 0
 
 
+def run(args) -> int:
+    """Run the job the options ask for."""
+    if args.live:
+        from .live import main as live_main
+        return live_main(['--system', args.system])
+    return run_offline(args)
+
+
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        if args.live:
-            from .live import main as live_main
-            return live_main(['--system', args.system])
-        return run_offline(args)
-    except (CliError, PlantConfigError) as exc:
-        return fail(PROG, exc)
-    except KeyboardInterrupt:
-        return fail(PROG, 'interrupted', 130)
-    except BrokenPipeError:     # output piped into head & co.
-        return quiet_broken_pipe()
+    """Entry point of ``tcs-demo``."""
+    return run_main(PROG, run, build_parser().parse_args(argv), (PlantConfigError,))
 
 
 if __name__ == '__main__':

@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-from .common import CliError, fail, key_values, Progress, quiet_broken_pipe
+from .common import CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier, SampleError
@@ -120,15 +120,9 @@ def run(args) -> int:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
-    try:
-        return run(args)
-    except (CliError, DataError, ModelError, ExpressionError) as exc:
-        return fail(PROG, exc)
-    except KeyboardInterrupt:
-        return fail(PROG, 'interrupted', 130)
-    except BrokenPipeError:     # output piped into head & co.
-        return quiet_broken_pipe()
+    """Entry point of ``tcs-identify``."""
+    return run_main(PROG, run, build_parser().parse_args(argv),
+                    (DataError, ModelError, ExpressionError))
 
 
 if __name__ == '__main__':

@@ -1,0 +1,320 @@
+"""
+The main job over ROS 2: plant_node and identifier_node as two processes.
+
+Starts ``identifier_node`` and ``plant_node`` with the same parameter file
+(``config/tracking.yaml`` by default), lets the plant run a fixed simulated time faster
+than real time, prints a progress line every few seconds (simulated time, samples, the
+largest parameter error so far) and ends with a table of true value, estimate and
+relative error per physical parameter and the parameters the data did not identify.
+It reads everything from the topics, as any ROS user could: ``parameters``,
+``true_parameters`` and ``/diagnostics``.  Exit status: 0, 1 if a node failed, 2 for bad
+usage or configuration, 130 when interrupted.
+"""
+
+import argparse
+import math
+import os
+from pathlib import Path
+import sys
+import tempfile
+import time
+
+import yaml
+
+from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
+
+PROG = 'tcs-live'
+DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
+QUIET_AFTER_PLANT = 3.0
+
+
+class LiveError(Exception):
+    """Bad usage or configuration: one line, exit status 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the command-line parser."""
+    p = argparse.ArgumentParser(
+        prog=PROG, description='Run plant_node and identifier_node as two ROS 2 processes '
+        'and report how well the identifier recovers the plant parameters.')
+    p.add_argument('--system', choices=sorted(DEFAULT_DURATION), default='tracking',
+                   help='which shipped parameter file config/SYSTEM.yaml to use '
+                   '(default tracking)')
+    p.add_argument('--params-file', type=Path,
+                   help='a parameter file with plant_node and identifier_node sections '
+                   '(instead of --system)')
+    p.add_argument('--duration', type=float,
+                   help='simulated seconds (default 300 tracking, 1000 corrector)')
+    p.add_argument('--time-scale', type=float, default=20.0,
+                   help='simulated seconds per wall-clock second (default 20)')
+    p.add_argument('--rate', type=float, help='sample rate in Hz (default: the file\'s)')
+    p.add_argument('--progress-every', type=float, default=3.0,
+                   help='seconds between progress lines (default 3)')
+    p.add_argument('--domain-id', type=int,
+                   help='ROS_DOMAIN_ID for the nodes and this command (default: as set)')
+    p.add_argument('--log-dir', type=Path,
+                   help='folder for the nodes\' output (default: a temporary folder)')
+    return p
+
+
+def _section(data, node):
+    for key in (node, '/' + node, '/**'):
+        block = (data or {}).get(key)
+        if isinstance(block, dict) and isinstance(block.get('ros__parameters'), dict):
+            return block['ros__parameters']
+    return {}
+
+
+def read_params_file(path: Path):
+    """Return (plant parameters, identifier parameters) of a ROS parameter file."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise LiveError('%s: cannot read: %s' % (path, exc.strerror)) from None
+    except yaml.YAMLError as exc:
+        raise LiveError('%s: not valid YAML: %s' % (path, exc)) from None
+    if not isinstance(data, dict):
+        raise LiveError('%s: not a ROS parameter file' % path)
+    return _section(data, 'plant_node'), _section(data, 'identifier_node')
+
+
+class Watcher:
+    """Subscriptions of the main job: estimates, true parameters, diagnostics."""
+
+    def __init__(self, context):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.node import Node
+        from sensor_msgs.msg import JointState
+
+        from tcs_identifier.nodes import qos
+
+        self.node = Node('tcs_live', context=context)
+        self.estimate = None
+        self.truth = None
+        self.status = None
+        self.estimates_received = 0
+        self.node.create_subscription(JointState, 'parameters', self._on_estimate,
+                                      qos.output_qos(1000))
+        self.node.create_subscription(JointState, 'true_parameters', self._on_truth,
+                                      qos.latched_qos())
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag,
+                                      qos.output_qos())
+
+    def _on_estimate(self, msg):
+        self.estimate = msg
+        self.estimates_received += 1
+
+    def _on_truth(self, msg):
+        self.truth = dict(zip(msg.name, msg.position))
+
+    def _on_diag(self, msg):
+        for status in msg.status:
+            if status.name.split(':')[0].endswith('identifier_node'):
+                self.status = status
+
+    def values(self):
+        """Return the latest diagnostics key-values (empty before the first)."""
+        if self.status is None:
+            return {}
+        return {kv.key: kv.value for kv in self.status.values}
+
+    def sim_time(self):
+        """Return the stamp of the latest estimate in seconds, or None."""
+        if self.estimate is None:
+            return None
+        return self.estimate.header.stamp.sec + self.estimate.header.stamp.nanosec * 1e-9
+
+    def errors(self):
+        """Return relative errors of the latest estimate against the truth, by name."""
+        if self.estimate is None or not self.truth:
+            return {}
+        out = {}
+        for name, value in zip(self.estimate.name, self.estimate.position):
+            if name in self.truth:
+                true = self.truth[name]
+                out[name] = abs(value - true) / abs(true) if true else abs(value - true)
+        return out
+
+
+def _pct(x):
+    if x is None or not math.isfinite(x):
+        return 'n/a'
+    return '%.3g %%' % (100.0 * x)
+
+
+def progress_line(watcher, wall0):
+    """Return one progress line."""
+    t = watcher.sim_time()
+    samples = watcher.values().get('samples processed', '0')
+    errs = watcher.errors()
+    if errs:
+        name = max(errs, key=lambda k: errs[k] if math.isfinite(errs[k]) else math.inf)
+        worst = 'max parameter error %s (%s)' % (_pct(errs[name]), name)
+    else:
+        worst = 'max parameter error n/a'
+    return ('[%5.1f s] simulated t = %s   samples %s   %s'
+            % (time.monotonic() - wall0, '%.1f s' % t if t is not None else '-', samples,
+               worst))
+
+
+def final_table(watcher):
+    """Return the result table as text."""
+    values = watcher.values()
+    est = dict(zip(watcher.estimate.name, watcher.estimate.position)) if watcher.estimate else {}
+    truth = watcher.truth or {}
+    names = list(est) or list(truth)
+    rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable')]
+    for name in names:
+        ident = values.get('identifiable ' + name, '?')
+        true = truth.get(name)
+        value = est.get(name)
+        err = None
+        if true is not None and value is not None:
+            err = abs(value - true) / abs(true) if true else abs(value - true)
+        rows.append((name, '%.6g' % true if true is not None else '-',
+                     '%.6g' % value if value is not None else '-',
+                     _pct(err) if ident == 'true' else 'n/a (%s)' % _pct(err),
+                     {'true': 'yes', 'false': 'NO'}.get(ident, ident)))
+    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+    lines = ['  '.join(c.ljust(w) if i == 0 else c.rjust(w)
+                       for i, (c, w) in enumerate(zip(r, widths))) for r in rows]
+    lines.insert(1, '  '.join('-' * w for w in widths))
+    weak = [k[len('identifiable '):] for k, v in values.items()
+            if k.startswith('identifiable ') and v == 'false'
+            and k[len('identifiable '):] not in est]
+    lines.append('')
+    lines.append('not identifiable (model parameters): %s' % (', '.join(weak) or 'none'))
+    lines.append('diagnostics: %s' % (watcher.status.message if watcher.status else 'none'))
+    return '\n'.join(lines)
+
+
+def _caught_up(watcher, expected):
+    values = watcher.values()
+    if values.get('samples received') != str(expected) or watcher.sim_time() is None:
+        return False
+    try:
+        return abs(float(values.get('last stamp [s]')) - watcher.sim_time()) < 1e-6
+    except (TypeError, ValueError):
+        return False
+
+
+def _drain(executor, watcher, expected):
+    """Spin until the identifier reported every sample, or nothing arrived for a while."""
+    quiet = time.monotonic()
+    last = None
+    while time.monotonic() - quiet < QUIET_AFTER_PLANT and not _caught_up(watcher, expected):
+        executor.spin_once(timeout_sec=0.05)
+        now = (watcher.estimates_received, watcher.values().get('samples received'))
+        if now != last:
+            last, quiet = now, time.monotonic()
+
+
+def _run(args, env, log_dir):
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+
+    params = args.params_file or share_file('config/%s.yaml' % args.system)
+    plant_cfg, _ = read_params_file(params)
+    system = plant_cfg.get('system', args.system)
+    duration = args.duration or DEFAULT_DURATION.get(system, 300.0)
+    rate = args.rate or float(plant_cfg.get('rate', 100.0))
+    if not (duration > 0 and rate > 0 and args.time_scale > 0):
+        raise LiveError('--duration, --rate and --time-scale must be > 0')
+    expected = int(round(duration * rate)) + 1
+    limit = duration / args.time_scale * 3.0 + 60.0
+    plant_args = ['--params-file', str(params), '-p', 'duration:=%r' % float(duration),
+                  '-p', 'time_scale:=%r' % float(args.time_scale),
+                  '-p', 'wait_for_subscribers:=1']
+    if args.rate:
+        plant_args += ['-p', 'rate:=%r' % float(args.rate)]
+    print('%s: %s for %g s simulated at %g Hz, time_scale %g (about %.0f s); parameter file '
+          '%s; node output in %s' % (PROG, system, duration, rate, args.time_scale,
+                                     duration / args.time_scale, params, log_dir), flush=True)
+    context = Context()
+    rclpy.init(context=context)
+    executor = SingleThreadedExecutor(context=context)
+    watcher = Watcher(context)
+    executor.add_node(watcher.node)
+    ident = NodeProcess('identifier_node', ['--params-file', str(params)], env,
+                        log_dir / 'identifier_node.log', limit)
+    plant = None
+    try:
+        plant = NodeProcess('plant_node', plant_args, env, log_dir / 'plant_node.log', limit)
+        wall0 = time.monotonic()
+        next_line = wall0 + args.progress_every
+        failed = None
+        while plant.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+            if ident.poll() is not None:
+                failed = ident
+                break
+            if time.monotonic() >= next_line:
+                next_line += args.progress_every
+                print(progress_line(watcher, wall0), flush=True)
+        if failed is None and plant.poll() != 0:
+            failed = plant
+        if failed is None:
+            _drain(executor, watcher, expected)
+            print(progress_line(watcher, wall0), flush=True)
+        rc_ident = ident.stop()
+        if failed is None and rc_ident != 0:
+            failed = ident
+        if failed is not None:
+            rc = failed.poll()
+            print('%s: error: %s failed (exit status %s); its last output:\n%s'
+                  % (PROG, failed.name, rc, failed.tail()), file=sys.stderr)
+            return 2 if rc == 2 else 1
+        print()
+        print(final_table(watcher))
+        values = watcher.values()
+        received = values.get('samples received', '?')
+        print('samples: sent %d, received %s, rejected %s, estimates received here %d'
+              % (expected, received, values.get('rejected samples', '?'),
+                 watcher.estimates_received))
+        if received != str(expected):
+            print('%s: warning: the identifier received %s of %d samples'
+                  % (PROG, received, expected), file=sys.stderr)
+        return 0
+    finally:
+        for proc in (plant, ident):
+            if proc is not None and proc.poll() is None:
+                proc.stop()
+        executor.shutdown()
+        watcher.node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def main(argv=None) -> int:
+    """Run the main job; return the exit status."""
+    args = build_parser().parse_args(argv)
+    if args.params_file is not None and not args.params_file.is_file():
+        print('%s: error: %s: parameter file not found' % (PROG, args.params_file),
+              file=sys.stderr)
+        return 2
+    log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-live-'))
+    log_dir.mkdir(parents=True, exist_ok=True)
+    env = ros_env(args.domain_id, os.environ.get('ROS_LOG_DIR') or str(log_dir / 'ros'))
+    os.environ.update({k: env[k] for k in ('FASTRTPS_DEFAULT_PROFILES_FILE',
+                                           'RMW_IMPLEMENTATION', 'ROS_LOG_DIR')})
+    for name in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_STATIC_PEERS', 'ROS_LOCALHOST_ONLY'):
+        os.environ.pop(name, None)
+    if args.domain_id is not None:
+        os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
+    try:
+        return _run(args, env, log_dir)
+    except LiveError as exc:
+        print('%s: error: %s' % (PROG, exc), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print('%s: interrupted' % PROG, file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: B902 - rclpy's ExternalShutdownException on Ctrl-C
+        if type(exc).__name__ == 'ExternalShutdownException':
+            print('%s: interrupted' % PROG, file=sys.stderr)
+            return 130
+        raise
+
+
+if __name__ == '__main__':
+    sys.exit(main())
