@@ -14,7 +14,6 @@ from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import SampleStream, write_csv
 
 
-
 def tcs_identify(*args):
     return subprocess.run([sys.executable, '-m', 'tcs_identifier.cli.identify', *map(str, args)],
                           capture_output=True, text=True, timeout=120)
