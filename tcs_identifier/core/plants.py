@@ -39,8 +39,9 @@ class PlantConfigError(ValueError):
 
 
 # ---------------------------------------------------------------------------------------------
-# Compiled RK4 kernels. U[k, j, :] holds the inputs at t_k + j h_k / 2 (j = 0 .. 2 nsub) for
-# interval k, whose nsub substeps have length h[k]; the state after interval k goes to out[k].
+# Compiled RK4 kernels. Interval k has nsub substeps of length h[k]; U[k, s, :, :] holds the
+# inputs of substep s at its start (right limit), midpoint and end (left limit, so that a jump
+# exactly at a substep boundary acts only after it). The state after interval k goes to out[k].
 
 @numba.njit(cache=True)
 def _linear_rhs(m, nmat, z, u, dz):
@@ -56,8 +57,7 @@ def _linear_rhs(m, nmat, z, u, dz):
 
 @numba.njit(cache=True)
 def _rk4_linear(z, m, nmat, u_stages, h, out):
-    n_int, n_stage, _ = u_stages.shape
-    nsub = (n_stage - 1) // 2
+    n_int, nsub = u_stages.shape[0], u_stages.shape[1]
     nz = z.size
     k1 = np.empty(nz)
     k2 = np.empty(nz)
@@ -67,9 +67,9 @@ def _rk4_linear(z, m, nmat, u_stages, h, out):
     for k in range(n_int):
         hk = h[k]
         for s in range(nsub):
-            u0 = u_stages[k, 2 * s]
-            u1 = u_stages[k, 2 * s + 1]
-            u2 = u_stages[k, 2 * s + 2]
+            u0 = u_stages[k, s, 0]
+            u1 = u_stages[k, s, 1]
+            u2 = u_stages[k, s, 2]
             _linear_rhs(m, nmat, z, u0, k1)
             for r in range(nz):
                 tmp[r] = z[r] + 0.5 * hk * k1[r]
@@ -101,8 +101,7 @@ def _corrector_rhs(p, z, g, dz):
 
 @numba.njit(cache=True)
 def _rk4_corrector(z, p, u_stages, h, out):
-    n_int, n_stage, _ = u_stages.shape
-    nsub = (n_stage - 1) // 2
+    n_int, nsub = u_stages.shape[0], u_stages.shape[1]
     k1 = np.empty(4)
     k2 = np.empty(4)
     k3 = np.empty(4)
@@ -111,9 +110,9 @@ def _rk4_corrector(z, p, u_stages, h, out):
     for k in range(n_int):
         hk = h[k]
         for s in range(nsub):
-            g0 = u_stages[k, 2 * s, 0]
-            g1 = u_stages[k, 2 * s + 1, 0]
-            g2 = u_stages[k, 2 * s + 2, 0]
+            g0 = u_stages[k, s, 0, 0]
+            g1 = u_stages[k, s, 1, 0]
+            g2 = u_stages[k, s, 2, 0]
             _corrector_rhs(p, z, g0, k1)
             for r in range(4):
                 tmp[r] = z[r] + 0.5 * hk * k1[r]
@@ -154,7 +153,7 @@ class Plant:
 
     @property
     def config(self):
-        """Return the parameters in the form make_plant accepts (flat dict; layered: structured)."""
+        """Return the parameters in the form make_plant accepts (here the flat dict)."""
         return dict(self.parameters)
 
     def reset(self):
@@ -206,20 +205,24 @@ class Plant:
         widest = float(np.max(np.diff(times)))
         nsub = max(1, int(math.ceil(widest / self.max_step * (1.0 - 1e-12))))
         frac = np.arange(2 * nsub + 1) / (2.0 * nsub)
-        chunk = max(1, min(_STAGE_POINTS_PER_CHUNK // (2 * nsub + 1), -(-n_int // 20)))
+        chunk = max(1, min(_STAGE_POINTS_PER_CHUNK // (3 * nsub), -(-n_int // 20)))
         for k0 in range(0, n_int, chunk):
             k1 = min(n_int, k0 + chunk)
             a = times[k0:k1]
             b = times[k0 + 1:k1 + 1]
-            stage_t = a[:, None] + (b - a)[:, None] * frac[None, :]
-            stage_t[:, 0] = a
-            stage_t[:, -1] = b
+            grid = a[:, None] + (b - a)[:, None] * frac[None, :]
+            grid[:, 0] = a
+            grid[:, -1] = b
+            stage_t = np.empty((k1 - k0, nsub, 3))
+            stage_t[:, :, 0] = grid[:, 0:-1:2]
+            stage_t[:, :, 1] = grid[:, 1::2]
+            stage_t[:, :, 2] = np.nextafter(grid[:, 2::2], -np.inf)
             u = self._input_values(stage_t)
             states = np.empty((k1 - k0, self._n_state))
             self._kernel(self._z, u, (b - a) / nsub, states)
             self.t = float(b[-1])
             if values is not None:
-                values[k0 + 1:k1 + 1] = self._outputs(states, u[:, -1, :])
+                values[k0 + 1:k1 + 1] = self._outputs(states, self._input_values(b))
             if progress is not None:
                 progress(k1 / n_int)
 
@@ -386,7 +389,7 @@ class LayeredPlant(_LinearPlant):
 
     @property
     def config(self):
-        """Return the normalised structured parameters (per channel, see docs)."""
+        """Return the normalised structured parameters; make_plant accepts them unchanged."""
         return _layered_config_json(self._config)
 
 
@@ -411,11 +414,14 @@ def _layered_matrices(cfg):
 
     def deriv(f, where):
         if np.any(f[nx + 2:] != 0):
-            raise PlantConfigError('%s: needs the second derivative of an input (a derivative '
-                                   'of a derivative), which cannot be computed exactly' % where)
+            raise PlantConfigError('%s: differentiating link needs the second derivative of an '
+                                   'input g (a derivative of a derivative), which cannot be '
+                                   'computed exactly' % where)
         if np.any((f[:nx] != 0) & ~known):
-            raise PlantConfigError('%s: needs the derivative of a layer whose input depends on '
-                                   'it (an algebraic loop through C^T B != 0)' % where)
+            raise PlantConfigError('%s: differentiating link needs the state derivative of a '
+                                   'later layer whose input depends on this signal (an '
+                                   'algebraic loop, from a derivative of a derivative through '
+                                   'C^T B != 0)' % where)
         out = f[:nx] @ xdot
         out[nx + 2:] += f[nx:nx + 2]
         return out
@@ -432,10 +438,13 @@ def _layered_matrices(cfg):
                 u = -output(i, n_layers - 1)
                 u[nx + i - 1] += 1.0
             else:
-                where = 'cross[%d] of channel %d' % (k, i)
+                field = cfg['cross_field'][i]
                 s = output(j, k - 1)
                 if k >= 2:
+                    where = 'parameter %r (d_%d nested in d_%d, channel %d)' % (
+                        '%s[%d]' % (field, k - 1), k - 1, k, i)
                     s = s + apply(cross[i][k - 2], received[j, k - 1], where)
+                where = 'parameter %r (d_%d, channel %d)' % ('%s[%d]' % (field, k), k, i)
                 received[i, k] = apply(cross[i][k - 1], s, where)
                 u = output(i, k - 1) + received[i, k]
             a, b, _ = layers[i][k]
@@ -490,8 +499,11 @@ def _layered_config_json(cfg):
             return {'type': 'constant', 'gain': d[0]}
         return {'type': 'derivative', 'gain': d[0], 'kd': d[1]}
 
-    return {'channels': {i: {'layers': [layer(x) for x in cfg['layers'][i]],
-                             'cross': [op(d) for d in cfg['cross'][i]]} for i in (1, 2)}}
+    out = {'layers': [layer(x) for x in cfg['layers'][1]],
+           'cross': [op(d) for d in cfg['cross'][1]]}
+    out['channels'] = {2: {'layers': [layer(x) for x in cfg['layers'][2]],
+                           'cross': [op(d) for d in cfg['cross'][2]]}}
+    return out
 
 
 def _matrix(x, where, shape):
@@ -519,12 +531,14 @@ def _matrix(x, where, shape):
 
 def _check_keys(d, allowed, where):
     if not isinstance(d, Mapping):
+        if not where:
+            raise PlantConfigError('parameters must be a mapping of name to value, got %r' % d)
         raise PlantConfigError('parameter %r must be a mapping, got %r' % (where, d))
     for key in d:
-        if key not in allowed:
+        if key not in allowed and str(key) not in allowed:
             raise PlantConfigError('unknown parameter %r (allowed: %s)'
                                    % ('%s.%s' % (where, key) if where else key,
-                                      ', '.join(allowed)))
+                                      ', '.join(str(a) for a in allowed)))
 
 
 def _layer(entry, where, base=None):
@@ -615,8 +629,9 @@ def _layered_config(params):
     shared_cross = _cross_list(params.get('cross'), 'cross', n_cross)
     layers = {1: shared, 2: shared}
     cross = {1: shared_cross, 2: shared_cross}
+    cross_field = {1: 'cross', 2: 'cross'}
     channels = params.get('channels') or {}
-    _check_keys(channels, (1, 2, '1', '2'), 'channels')
+    _check_keys(channels, ('1', '2'), 'channels')
     for key, over in channels.items():
         i = int(key)
         where = 'channels.%d' % i
@@ -625,7 +640,8 @@ def _layered_config(params):
             layers[i] = _layer_list(over['layers'], where + '.layers', shared)
         if 'cross' in over:
             cross[i] = _cross_list(over['cross'], where + '.cross', n_cross)
-    return {'layers': layers, 'cross': cross}
+            cross_field[i] = where + '.cross'
+    return {'layers': layers, 'cross': cross, 'cross_field': cross_field}
 
 
 # ---------------------------------------------------------------------------------------------

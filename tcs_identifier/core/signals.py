@@ -36,10 +36,11 @@ class Signal:
 
     Subclasses implement ``_value`` and ``_derivative`` on float arrays; ``value`` and
     ``derivative`` accept floats or arrays. ``spec`` is the normalised spec (all defaults
-    filled in) that rebuilds the same signal with ``make_signal``.
+    filled in) that rebuilds the same signal with ``make_signal`` (None for signals defined
+    in code by subclassing).
     """
 
-    spec = {'type': 'constant', 'value': 0.0, 'offset': 0.0}
+    spec = None  # subclasses built by make_signal set the normalised spec
 
     def value(self, t):
         """Return g(t); float in, float out; array in, array of the same shape out."""
@@ -56,6 +57,8 @@ class Signal:
 
     def describe(self):
         """Return a short human-readable description."""
+        if self.spec is None:
+            return type(self).__name__
         return describe(self.spec)
 
     def __repr__(self):

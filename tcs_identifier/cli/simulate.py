@@ -1,0 +1,309 @@
+"""
+tcs-simulate: simulate a plant and write its sampled signals to CSV.
+
+Systems: ``tracking`` (eqs 31-34), ``corrector`` (eq 38), ``layered`` (eqs 1-2). The CSV has
+leading ``#`` comment lines (system, true parameters and inputs as JSON, run settings), then
+the header ``t,<signal names>`` and one row per sample with full float precision.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+from tcs_identifier import __version__
+from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate, SYSTEMS
+from tcs_identifier.core.signals import SignalSpecError
+from tcs_identifier.data import DataError, SampleStream, write_bag
+import yaml
+
+PROG = 'tcs-simulate'
+CONFIG_KEYS = ('system', 'parameters', 'inputs', 'rate', 'duration', 'noise_std', 'seed',
+               'max_step')
+DEFAULTS = {'duration': 300.0, 'rate': 100.0, 'noise_std': 0.0, 'seed': None,
+            'max_step': None}
+
+EPILOG = """\
+systems and their signals (CSV columns after t):
+  tracking   g g1 x x1 y y1          parameters a_x b_x a_y b_y k; inputs g g1
+  corrector  g x1 x2 x6              parameters alpha1 beta1 alpha2 mu2 beta2 alpha01
+                                     alpha02 beta0; input g
+  layered    g1 g2 y1_1 y2_1 ...     structured parameters (layers, cross, channels) from
+                                     --config or --param layers=YAML; inputs g1 g2
+
+input specs (YAML or JSON; omega in rad/s, phase in rad, every type takes offset):
+  2.5                                                  constant
+  {type: sine, amplitude: 1.5, omega: 0.314159, phase: 0}
+  {type: multisine, components: [{amplitude: 1, omega: 0.2}, {omega: 0.9}]}
+  {type: square, amplitude: 1, omega: 0.5}
+  {type: chirp, amplitude: 1, omega0: 0.1, omega1: 5, duration: 200, method: linear}
+  {type: prbs, amplitude: 1, bit_period: 0.5, seed: 0, order: 10}
+  {type: sum, terms: [{type: sine, omega: 1}, 0.5]}
+
+--config FILE.yaml may hold: system, parameters, inputs, rate, duration, noise_std, seed,
+max_step; command-line options override it (inputs and parameters name by name).
+Errors are reported on one line and exit with status 2.
+See docs/signals_and_plants.md for the full reference.
+"""
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+
+    def error(self, message):
+        raise CliError(message)
+
+
+def build_parser():
+    """Return the argparse parser of tcs-simulate."""
+    p = _Parser(prog=PROG, description='Simulate a two-channel plant of the paper and write '
+                'its sampled signals to CSV.', epilog=EPILOG,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('system', nargs='?', choices=SYSTEMS, metavar='SYSTEM',
+                   help='tracking | corrector | layered (may come from --config instead)')
+    p.add_argument('--duration', type=float, metavar='SECONDS',
+                   help='simulated time span [s] (default 300)')
+    p.add_argument('--rate', type=float, metavar='HZ',
+                   help='sampling rate [Hz]; samples at t_k = k / rate (default 100)')
+    p.add_argument('--param', action='append', default=[], metavar='NAME=VALUE',
+                   help='set a true parameter (repeatable); VALUE is parsed as YAML')
+    p.add_argument('--input', action='append', default=[], metavar='NAME=SPEC',
+                   help='set an input signal (repeatable); SPEC is YAML or JSON')
+    p.add_argument('--config', metavar='FILE.yaml', help='read settings from a YAML file')
+    p.add_argument('--noise', type=float, metavar='STD', dest='noise_std',
+                   help='standard deviation of Gaussian noise added to every measured signal '
+                   '(default 0)')
+    p.add_argument('--seed', type=int, metavar='N', help='seed of the measurement noise')
+    p.add_argument('--max-step', type=float, metavar='S', dest='max_step',
+                   help='largest RK4 substep [s] (default 1e-3)')
+    p.add_argument('-o', '--output', required=True, metavar='OUT',
+                   help="output CSV file ('-' for standard output), or with --bag the bag "
+                   'directory to create')
+    p.add_argument('--bag', action='store_true',
+                   help='write a rosbag2 bag (sensor_msgs/JointState on --topic, true '
+                   'parameters and inputs on /tcs/meta) instead of CSV')
+    p.add_argument('--topic', default='signals', help='bag topic of the samples (default '
+                   'signals)')
+    p.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap',
+                   help='bag storage (default mcap)')
+    p.add_argument('--quiet', action='store_true', help='no progress messages on stderr')
+    p.add_argument('--version', action='version', version='%(prog)s ' + __version__)
+    return p
+
+
+def _yaml(text, what):
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        detail = getattr(exc, 'problem', None) or 'invalid syntax'
+        mark = getattr(exc, 'problem_mark', None)
+        if mark is not None:
+            detail += ' (line %d, column %d)' % (mark.line + 1, mark.column + 1)
+        raise CliError('%s: cannot parse YAML/JSON: %s' % (what, detail)) from None
+
+
+def _pairs(items, option):
+    out = {}
+    for item in items:
+        name, sep, value = item.partition('=')
+        if not sep or not name.strip():
+            raise CliError('%s %r: expected NAME=VALUE' % (option, item))
+        out[name.strip()] = _yaml(value, '%s %s' % (option, name.strip()))
+    return out
+
+
+def _read_config(path):
+    try:
+        with open(path, encoding='utf-8') as f:
+            data = _yaml(f.read(), 'config %s' % path)
+    except OSError as exc:
+        raise CliError('cannot read config %s: %s' % (path, exc.strerror or exc)) from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise CliError('config %s: expected a mapping of settings' % path)
+    for key in data:
+        if key not in CONFIG_KEYS:
+            raise CliError('config %s: unknown key %r (allowed: %s)'
+                           % (path, key, ', '.join(CONFIG_KEYS)))
+    for key in ('parameters', 'inputs'):
+        if data.get(key) is not None and not isinstance(data[key], dict):
+            raise CliError('config %s: %r must be a mapping' % (path, key))
+    return data
+
+
+def resolve_settings(args):
+    """Merge defaults, the --config file and command-line options (later wins)."""
+    cfg = _read_config(args.config) if args.config else {}
+    s = dict(DEFAULTS)
+    s.update({k: v for k, v in cfg.items() if k not in ('parameters', 'inputs')})
+    for key in DEFAULTS:
+        if getattr(args, key) is not None:
+            s[key] = getattr(args, key)
+    s['system'] = args.system or cfg.get('system')
+    if s['system'] is None:
+        raise CliError('no SYSTEM given (one of: %s)' % ', '.join(SYSTEMS))
+    if s['system'] not in SYSTEMS:
+        raise CliError('unknown system %r (one of: %s)' % (s['system'], ', '.join(SYSTEMS)))
+    params = dict(cfg.get('parameters') or {})
+    params.update(_pairs(args.param, '--param'))
+    inputs = dict(cfg.get('inputs') or {})
+    inputs.update(_pairs(args.input, '--input'))
+    s['parameters'] = params or None
+    s['inputs'] = inputs or None
+    for key in ('duration', 'rate', 'noise_std', 'max_step'):
+        value = s[key]
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                  or not math.isfinite(value)):
+            raise CliError('%s must be a finite number, got %r' % (key, value))
+    if s['duration'] < 0:
+        raise CliError('duration must be >= 0, got %r' % s['duration'])
+    if s['rate'] <= 0:
+        raise CliError('rate must be > 0, got %r' % s['rate'])
+    if s['noise_std'] < 0:
+        raise CliError('noise std must be >= 0, got %r' % s['noise_std'])
+    if s['seed'] is not None and (isinstance(s['seed'], bool) or not isinstance(s['seed'], int)
+                                  or s['seed'] < 0):
+        raise CliError('seed must be a non-negative integer, got %r' % (s['seed'],))
+    return s
+
+
+class _Progress:
+    """Report progress on stderr about every 10 % once the run has taken over a second."""
+
+    def __init__(self, duration, enabled):
+        self._duration = duration
+        self._enabled = enabled
+        self._start = time.monotonic()
+        self._next = 0.1
+
+    def __call__(self, fraction):
+        if not self._enabled or fraction < self._next:
+            return
+        self._next = math.floor(fraction * 10 + 1e-9) / 10 + 0.1
+        if time.monotonic() - self._start > 1.0:
+            print('%s: %3.0f %% (t = %.6g of %.6g s)'
+                  % (PROG, 100 * fraction, fraction * self._duration, self._duration),
+                  file=sys.stderr, flush=True)
+
+
+def header_lines(plant, settings):
+    """Return the '#' comment lines recording the system, parameters, inputs and settings."""
+    inputs = {name: sig.spec for name, sig in plant.inputs.items()}
+    lines = ['tcs-simulate %s' % __version__,
+             'system: %s' % plant.system,
+             'parameters: %s' % json.dumps(plant.parameters, sort_keys=False)]
+    if plant.system == 'layered':
+        lines.append('structure: %s' % json.dumps(plant.config))
+    lines.append('inputs: %s' % json.dumps(inputs))
+    for name, sig in plant.inputs.items():
+        lines.append('input %s = %s' % (name, sig.describe()))
+    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
+    run['max_step'] = plant.max_step
+    lines.append('run: %s' % json.dumps(run))
+    return ['# ' + line for line in lines]
+
+
+def write_csv(stream, plant, settings, t, values):
+    """Write the comment header, the column header and the rows (repr precision)."""
+    for line in header_lines(plant, settings):
+        stream.write(line + '\n')
+    stream.write(','.join(('t',) + tuple(plant.signal_names)) + '\n')
+    for tk, row in zip(t.tolist(), values.tolist()):
+        stream.write(repr(tk) + ',' + ','.join(map(repr, row)) + '\n')
+
+
+def write_bag_output(args, plant, settings, t, values):
+    """Write the run as a rosbag2 bag, laid out like a recording of plant_node."""
+    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
+    run['max_step'] = plant.max_step
+    meta = {'system': plant.system, 'parameters': plant.parameters,
+            'inputs': {name: sig.spec for name, sig in plant.inputs.items()}, 'run': run}
+    if plant.system == 'layered':
+        meta['structure'] = plant.config
+    try:
+        write_bag(args.output, SampleStream(t, plant.signal_names, values, meta=meta),
+                  topic=args.topic, storage=args.storage)
+    except DataError as exc:
+        raise CliError(str(exc)) from None
+
+
+def _open_output(path):
+    if path == '-':
+        return sys.stdout
+    try:
+        return open(path, 'w', encoding='utf-8', newline='\n')
+    except OSError as exc:
+        raise CliError('cannot write %s: %s' % (path, exc.strerror or exc)) from None
+
+
+def _simulate(args, settings):
+    plant = make_plant(settings['system'], settings['parameters'], settings['inputs'],
+                       settings['max_step'])
+    progress = _Progress(settings['duration'], not args.quiet)
+    t, values = simulate(plant, settings['duration'], settings['rate'],
+                         settings['noise_std'], settings['seed'], progress=progress)
+    return plant, t, values
+
+
+def _simulate_to(args, settings, stream):
+    plant, t, values = _simulate(args, settings)
+    try:
+        write_csv(stream, plant, settings, t, values)
+        stream.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        raise CliError('cannot write %s: %s' % (args.output, exc.strerror or exc)) from None
+
+
+def _run(argv):
+    args = build_parser().parse_args(argv)
+    settings = resolve_settings(args)
+    if args.bag:
+        if args.output == '-' or os.path.exists(args.output):
+            raise CliError('--bag: %s: give a new directory for the bag' % args.output)
+        plant, t, values = _simulate(args, settings)
+        write_bag_output(args, plant, settings, t, values)
+        return
+    stream = _open_output(args.output)  # fail early, before a long simulation
+    ok = False
+    try:
+        _simulate_to(args, settings, stream)
+        ok = True
+    finally:
+        if stream is not sys.stdout:
+            stream.close()
+            if not ok:
+                os.remove(args.output)
+
+
+def run(argv=None):
+    """Run tcs-simulate with argv (default sys.argv[1:]); return the exit status."""
+    try:
+        _run(argv)
+    except BrokenPipeError:  # e.g. '-o - | head': the reader left; not an error
+        sys.stdout = open(os.devnull, 'w')
+        return 0
+    except (CliError, PlantConfigError, SignalSpecError, ValueError) as exc:
+        print('%s: error: %s' % (PROG, str(exc).replace('\n', ' ')), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print('%s: error: interrupted' % PROG, file=sys.stderr)
+        return 130
+    except Exception as exc:  # never show a traceback to the user
+        print('%s: error: internal error: %s: %s' % (PROG, type(exc).__name__,
+                                                     str(exc).replace('\n', ' ')),
+              file=sys.stderr)
+        return 2
+    return 0
+
+
+def main(argv=None):
+    """Console-script entry point (``tcs-simulate``)."""
+    sys.exit(run(argv))
