@@ -160,7 +160,7 @@ def test_bag_output_holds_the_same_run_and_its_truth(tmp_path, capsys):
     from tcs_identifier.data import bag_topics, read_bag
     out = tmp_path / 'run_bag'
     code, err = _run(['corrector', '--duration', '20', '--rate', '50', '--param',
-                         'beta0=4.5', '--bag', '-o', str(out), '--quiet'], capsys)
+                      'beta0=4.5', '--bag', '-o', str(out), '--quiet'], capsys)
     assert code == 0, err
     assert bag_topics(out)['/signals'] == 'sensor_msgs/msg/JointState'
     stream = read_bag(out)
