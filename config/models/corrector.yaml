@@ -19,7 +19,7 @@ interpolation:      # between samples: inputs may be switched (PRBS, steps) at s
   g: auto
 constants:
   lam: 1.0          # filter pole of the filtered (40)
-  mu6: 1.5          # filter pole of (41)
+  mu6: 3.0          # filter pole of (41): near the object's bandwidth
 law:
   type: gradient
   gamma: 3.0
