@@ -19,13 +19,13 @@ import sys
 import tempfile
 import time
 
-import yaml
-
 from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
+import yaml
 
 PROG = 'tcs-live'
 DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
 QUIET_AFTER_PLANT = 3.0
+OUTPUTS_PER_S = 200.0
 
 
 class LiveError(Exception):
@@ -47,13 +47,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help='simulated seconds (default 300 tracking, 1000 corrector)')
     p.add_argument('--time-scale', type=float, default=20.0,
                    help='simulated seconds per wall-clock second (default 20)')
-    p.add_argument('--rate', type=float, help='sample rate in Hz (default: the file\'s)')
+    p.add_argument('--rate', type=float, help="sample rate in Hz (default: the file's)")
     p.add_argument('--progress-every', type=float, default=3.0,
                    help='seconds between progress lines (default 3)')
     p.add_argument('--domain-id', type=int,
                    help='ROS_DOMAIN_ID for the nodes and this command (default: as set)')
     p.add_argument('--log-dir', type=Path,
-                   help='folder for the nodes\' output (default: a temporary folder)')
+                   help="folder for the nodes' output (default: a temporary folder)")
     return p
 
 
@@ -93,8 +93,10 @@ class Watcher:
         self.truth = None
         self.status = None
         self.estimates_received = 0
+        # Depth 1: a viewer wants the newest estimate; when this process is busy, DDS
+        # replaces older ones instead of queueing them (RELIABLE still delivers the last).
         self.node.create_subscription(JointState, 'parameters', self._on_estimate,
-                                      qos.output_qos(1000))
+                                      qos.output_qos(1))
         self.node.create_subscription(JointState, 'true_parameters', self._on_truth,
                                       qos.latched_qos())
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag,
@@ -113,16 +115,22 @@ class Watcher:
                 self.status = status
 
     def values(self):
-        """Return the latest diagnostics key-values (empty before the first)."""
+        """Return the key-values of the latest diagnostics (empty before the first)."""
         if self.status is None:
             return {}
         return {kv.key: kv.value for kv in self.status.values}
 
     def sim_time(self):
-        """Return the stamp of the latest estimate in seconds, or None."""
-        if self.estimate is None:
-            return None
-        return self.estimate.header.stamp.sec + self.estimate.header.stamp.nanosec * 1e-9
+        """Return the stamp of the newest estimate (topic or diagnostics) in s, or None."""
+        times = []
+        if self.estimate is not None:
+            times.append(self.estimate.header.stamp.sec
+                         + self.estimate.header.stamp.nanosec * 1e-9)
+        try:
+            times.append(float(self.values().get('last stamp [s]')))
+        except (TypeError, ValueError):
+            pass
+        return max(times) if times else None
 
     def errors(self):
         """Return relative errors of the latest estimate against the truth, by name."""
@@ -160,7 +168,10 @@ def progress_line(watcher, wall0):
 def final_table(watcher):
     """Return the result table as text."""
     values = watcher.values()
-    est = dict(zip(watcher.estimate.name, watcher.estimate.position)) if watcher.estimate else {}
+    est = {k[len('estimate '):]: float(v) for k, v in values.items()
+           if k.startswith('estimate ')}
+    if not est and watcher.estimate is not None:
+        est = dict(zip(watcher.estimate.name, watcher.estimate.position))
     truth = watcher.truth or {}
     names = list(est) or list(truth)
     rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable')]
@@ -189,13 +200,7 @@ def final_table(watcher):
 
 
 def _caught_up(watcher, expected):
-    values = watcher.values()
-    if values.get('samples received') != str(expected) or watcher.sim_time() is None:
-        return False
-    try:
-        return abs(float(values.get('last stamp [s]')) - watcher.sim_time()) < 1e-6
-    except (TypeError, ValueError):
-        return False
+    return watcher.values().get('samples received') == str(expected)
 
 
 def _drain(executor, watcher, expected):
@@ -236,7 +241,11 @@ def _run(args, env, log_dir):
     executor = SingleThreadedExecutor(context=context)
     watcher = Watcher(context)
     executor.add_node(watcher.node)
-    ident = NodeProcess('identifier_node', ['--params-file', str(params)], env,
+    # About 200 estimates per second are plenty to watch; the final figures come from
+    # /diagnostics, which reports the estimates at the last sample.
+    every = max(1, int(round(rate * args.time_scale / OUTPUTS_PER_S)))
+    ident = NodeProcess('identifier_node', ['--params-file', str(params), '-p',
+                                            'publish_every:=%d' % every], env,
                         log_dir / 'identifier_node.log', limit)
     plant = None
     try:
@@ -273,7 +282,8 @@ def _run(args, env, log_dir):
               % (expected, received, values.get('rejected samples', '?'),
                  watcher.estimates_received))
         if received != str(expected):
-            print('%s: warning: the identifier received %s of %d samples'
+            print('%s: warning: the identifier received %s of %d samples: it could not keep '
+                  'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
         return 0
     finally:

@@ -8,12 +8,13 @@ a whole second ``origin_sec`` (the first sample's), so wall-clock stamps (about 
 keep nanosecond resolution in a double.
 """
 
-import array
+import struct
 from typing import Dict, Iterable, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 import numpy as np
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
 NS_PER_S = 1_000_000_000
@@ -45,39 +46,87 @@ def sample_values(msg: JointState) -> Dict[str, float]:
     return dict(zip(msg.name, msg.position))
 
 
-def _doubles(values) -> array.array:
-    out = array.array('d')
-    out.frombytes(np.ascontiguousarray(values, dtype=float).tobytes())
-    return out
+class SignalMap:
+    """
+    Read a JointState as values keyed by model signal names.
+
+    ``mapping`` maps each model signal to the JointState name that carries it (a user's
+    plant may call ``y`` ``pitch``); names not mapped are taken as they are.
+    """
+
+    def __init__(self, signals: Sequence[str], mapping: Dict[str, str]):
+        self.signals = tuple(signals)
+        self.mapping = {s: mapping.get(s, s) for s in self.signals}
+        self.identity = all(k == v for k, v in self.mapping.items())
+
+    def values(self, msg: JointState) -> Dict[str, float]:
+        """Return the sample's values by model signal name (missing ones left out)."""
+        by_name = dict(zip(msg.name, msg.position))
+        if self.identity:
+            return by_name
+        return {s: by_name[n] for s, n in self.mapping.items() if n in by_name}
+
+    def describe(self) -> str:
+        """Return 'y <- pitch, ...' for the signals that are renamed (or 'identity')."""
+        moved = ['%s <- %s' % (s, n) for s, n in self.mapping.items() if s != n]
+        return ', '.join(moved) if moved else 'identity'
 
 
 class JointStateWriter:
     """
-    One reusable JointState with fixed names; :meth:`fill` sets stamp and positions.
+    JointStates with fixed names, built as serialized bytes for ``publish``.
 
-    Publishing serialises the message at once, so refilling the same object for the next
-    sample is safe and saves building a message per sample.
+    The message is serialized once with marker values; :meth:`fill` and :meth:`fill_ns`
+    then only overwrite the stamp and the positions in a copy of those bytes, which rclpy
+    publishes as they are (about three times cheaper than converting a message object).
+    Subscribers receive an ordinary JointState.
     """
 
     def __init__(self, names: Sequence[str]):
         self.names = tuple(names)
-        self.msg = JointState()
-        self.msg.name = list(self.names)
+        n = len(self.names)
+        probe = JointState()
+        probe.name = list(self.names)
+        probe.header.stamp.sec = _SEC_MARK
+        probe.header.stamp.nanosec = _NSEC_MARK
+        marks = [_POS_MARK + i for i in range(n)]
+        probe.position = marks
+        raw = serialize_message(probe)
+        order = '<' if raw[1] & 1 else '>'
+        self._stamp_fmt = order + 'iI'
+        self._pos_dtype = np.dtype(order + 'f8')
+        self._stamp_at = _unique(raw, struct.pack(self._stamp_fmt, _SEC_MARK, _NSEC_MARK))
+        self._pos_at = (_unique(raw, np.asarray(marks, dtype=self._pos_dtype).tobytes())
+                        if n else 0)
+        self._pos_end = self._pos_at + 8 * n
+        self._template = bytearray(raw)
 
-    def fill(self, stamp: Time, values) -> JointState:
-        """Set the stamp (copied) and the positions (in :attr:`names` order)."""
-        self.msg.header.stamp.sec = stamp.sec
-        self.msg.header.stamp.nanosec = stamp.nanosec
-        self.msg.position = _doubles(values)
-        return self.msg
+    def fill(self, stamp: Time, values) -> bytes:
+        """Return the serialized message with this stamp and positions (names order)."""
+        buf = self._template
+        struct.pack_into(self._stamp_fmt, buf, self._stamp_at, stamp.sec, stamp.nanosec)
+        buf[self._pos_at:self._pos_end] = np.asarray(values, dtype=self._pos_dtype).tobytes()
+        return bytes(buf)
 
-    def fill_ns(self, ns: int, values) -> JointState:
-        """Set the stamp from integer nanoseconds and the positions."""
+    def fill_ns(self, ns: int, values) -> bytes:
+        """Return the serialized message with a stamp in integer nanoseconds."""
         sec, nanosec = divmod(ns, NS_PER_S)
-        self.msg.header.stamp.sec = sec
-        self.msg.header.stamp.nanosec = nanosec
-        self.msg.position = _doubles(values)
-        return self.msg
+        buf = self._template
+        struct.pack_into(self._stamp_fmt, buf, self._stamp_at, sec, nanosec)
+        buf[self._pos_at:self._pos_end] = np.asarray(values, dtype=self._pos_dtype).tobytes()
+        return bytes(buf)
+
+
+_SEC_MARK = 0x5A3C6E11
+_NSEC_MARK = 0x2B4D6F13
+_POS_MARK = 1.234567890123e300
+
+
+def _unique(raw: bytes, pattern: bytes) -> int:
+    at = raw.find(pattern)
+    if at < 0 or raw.find(pattern, at + 1) >= 0:
+        raise RuntimeError('cannot locate a field in a serialized JointState')
+    return at
 
 
 def key_values(pairs: Iterable[Tuple[str, object]]) -> list:

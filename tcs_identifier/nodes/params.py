@@ -31,7 +31,7 @@ class ParamSpec:
     name: str
     default: object
     description: str
-    range: Optional[Tuple[float, float]] = None
+    limits: Optional[Tuple[float, float]] = None
     read_only: bool = False
     constraints: str = ''
 
@@ -57,8 +57,8 @@ def descriptor(spec: ParamSpec) -> ParameterDescriptor:
     """Return the ParameterDescriptor of a spec (range, read-only, constraints)."""
     d = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
                             additional_constraints=spec.constraints)
-    if spec.range is not None:
-        lo, hi = spec.range
+    if spec.limits is not None:
+        lo, hi = spec.limits
         if isinstance(spec.default, bool):
             pass
         elif isinstance(spec.default, int):
@@ -97,9 +97,9 @@ def _explain(node, spec: ParamSpec, exc: ParameterException) -> str:
             hint = ' (write %d.0, not %d)' % (given, given)
         return ('parameter %r must be a %s, got %r (%s)%s'
                 % (spec.name, spec.type_name, given, _type_name(given), hint))
-    if isinstance(exc, InvalidParameterValueException) and spec.range is not None:
+    if isinstance(exc, InvalidParameterValueException) and spec.limits is not None:
         return ('parameter %r must be in [%s, %s], got %r'
-                % (spec.name, _num(spec.range[0]), _num(spec.range[1]), given))
+                % (spec.name, _num(spec.limits[0]), _num(spec.limits[1]), given))
     return 'parameter %r: %s' % (spec.name, exc)
 
 

@@ -65,6 +65,18 @@ class Pacer:
         self.time_scale = float(time_scale)
 
 
+def warm_up(plant, rate: float) -> None:
+    """
+    Integrate one sample period once and reset, so the first real step is not slow.
+
+    The plants' compiled kernels are loaded (or compiled) on their first call, which can
+    take a few hundred ms: better before the clock starts than in the middle of a stream.
+    """
+    plant.reset()
+    plant.run(np.array([0.0, 1.0 / rate]))
+    plant.reset()
+
+
 class PlantSampler:
     """
     Values of samples k = 0, 1, ... of a core plant, with Gaussian measurement noise.
@@ -84,7 +96,7 @@ class PlantSampler:
         self._noise_args = (float(noise_std), seed)
         self.noise = MeasurementNoise(*self._noise_args)
         self._k_restart = 0
-        plant.reset()
+        warm_up(plant, rate)
 
     @staticmethod
     def last_index(duration: float, rate: float) -> Optional[int]:
@@ -127,6 +139,7 @@ class PlantSampler:
 
     def replace_plant(self, plant) -> None:
         """Continue with another plant, at rest from the next sample."""
+        warm_up(plant, self.rate)
         self.plant = plant
         self.restart()
 

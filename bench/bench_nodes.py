@@ -1,0 +1,383 @@
+"""
+Benchmark of plant_node and identifier_node as separate processes (not a test).
+
+Run from the repository after ``. scripts/env.sh``::
+
+    python bench/bench_nodes.py                  # 100 Hz and 1 kHz, then the sustained rates
+    python bench/bench_nodes.py --rates 1000 --duration 20 --skip-saturation
+
+Real-time runs (per rate): the plant stamps samples with the wall clock (``start_time
+-1``, ``time_scale 1``), so stamps compare with the receive time.  Printed: samples sent
+and received by the identifier, the identifier's CPU % (from /proc), the latency from
+sample stamp to the estimate arriving here on ``parameters`` (median, p99), and, in a
+second run at the same rate, from stamp to the sample itself arriving here on ``signals``
+(the plant's own lateness: its timer and one DDS hop).
+
+Maximum sustained rate: a flood publisher (a process that publishes pre-computed
+tracking samples, 1 ms apart in stamp, at a set rate) feeds the subscriber for
+``--window`` s per trial at 1000/s, then 25 % more each trial until a sample is lost, and
+once more halfway (geometrically) between the last lossless and the first lossy rate: the
+highest rate received without loss.  This runs for an empty subscriber (a process that only
+counts) and for identifier_node, in the same run; the ratio of the two is the
+identifier's maximum sustained rate relative to what rclpy delivers on this machine.
+"""
+
+import argparse
+import json
+import os
+from pathlib import Path
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from tcs_identifier.nodes.processes import NodeProcess, ros_env  # noqa: E402
+
+CLK_TCK = os.sysconf('SC_CLK_TCK')
+
+
+def cpu_seconds(pid):
+    """Return user + system CPU seconds of a process (0 if it is gone)."""
+    try:
+        fields = Path('/proc/%d/stat' % pid).read_text().rsplit(')', 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK
+
+
+def percentile(values, q):
+    """Return the nearest-rank q-th percentile, q in 0..100."""
+    if not values:
+        return float('nan')
+    s = sorted(values)
+    k = min(len(s) - 1, max(0, int(round(q / 100.0 * len(s) + 0.5)) - 1))
+    return s[k]
+
+
+class Probe:
+    """The benchmark's own node: latency of estimates or samples, and the diagnostics."""
+
+    def __init__(self, context, topic):
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.node import Node
+        from sensor_msgs.msg import JointState
+
+        from tcs_identifier.nodes import qos
+
+        self.node = Node('bench_probe', context=context)
+        self.latencies = []
+        self.diag = {}
+        self.rates = []
+        if topic:
+            self.node.create_subscription(JointState, topic, self._on_msg,
+                                          qos.sample_qos('reliable', 1000))
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag,
+                                      qos.output_qos())
+
+    def _on_msg(self, msg):
+        now = time.time_ns()
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.latencies.append((now - stamp) * 1e-6)
+
+    def _on_diag(self, msg):
+        for status in msg.status:
+            if 'identifier_node' in status.name:
+                self.diag = {kv.key: kv.value for kv in status.values}
+                self.rates.append(float(self.diag.get('sample rate [Hz]', 'nan')))
+
+
+def identifier_args(args):
+    """Return the identifier's ROS arguments."""
+    return ['-p', 'diagnostics_period:=1.0', '-p', 'executor:=%s' % args.executor]
+
+
+def spin_for(executor, seconds):
+    """Spin the executor for ``seconds``."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.02)
+
+
+def realtime_run(args, env, log_dir, rate, topic, context):
+    """Run plant and identifier in real time; return the figures of this run."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    probe = Probe(context, topic)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe.node)
+    ident = NodeProcess('identifier_node', identifier_args(args), env,
+                        log_dir / ('identifier_%g_%s.log' % (rate, topic)), 120 + args.duration)
+    waiting = 2 if topic == 'signals' else 1
+    spin_for(executor, 1.0)
+    plant = NodeProcess('plant_node', ['-p', 'rate:=%r' % float(rate), '-p', 'start_time:=-1.0',
+                                       '-p', 'duration:=%r' % float(args.duration),
+                                       '-p', 'wait_for_subscribers:=%d' % waiting],
+                        env, log_dir / ('plant_%g_%s.log' % (rate, topic)), 120 + args.duration)
+    try:
+        while plant.poll() is None and not probe.latencies:
+            executor.spin_once(timeout_sec=0.01)
+        pid = ident.node_pid()
+        cpu0, wall0 = cpu_seconds(pid), time.monotonic()
+        while plant.poll() is None:
+            executor.spin_once(timeout_sec=0.02)
+        cpu1, wall1 = cpu_seconds(pid), time.monotonic()
+        expected = int(round(args.duration * rate)) + 1
+        end = time.monotonic() + 3.0
+        while time.monotonic() < end and probe.diag.get('samples received') != str(expected):
+            executor.spin_once(timeout_sec=0.05)
+        spin_for(executor, 1.2)
+        received = probe.diag.get('samples received', '?')
+        return {'rate': rate, 'topic': topic, 'sent': expected, 'received': received,
+                'probe_received': len(probe.latencies),
+                'cpu_percent': 100.0 * (cpu1 - cpu0) / (wall1 - wall0),
+                'latency_median_ms': statistics.median(probe.latencies)
+                if probe.latencies else float('nan'),
+                'latency_p99_ms': percentile(probe.latencies, 99),
+                'latency_max_ms': max(probe.latencies) if probe.latencies else float('nan'),
+                'plant_rc': plant.poll()}
+    finally:
+        plant.stop()
+        ident.stop()
+        executor.shutdown()
+        probe.node.destroy_node()
+
+
+def empty_subscriber():
+    """Run an empty subscriber on signals; print one JSON line of counts per second."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from sensor_msgs.msg import JointState
+
+    from tcs_identifier.nodes import qos
+
+    rclpy.init()
+    node = rclpy.create_node('empty_subscriber')
+    count = [0]
+
+    def on_msg(msg):
+        count[0] += 1
+
+    def report():
+        print(json.dumps({'wall': time.monotonic(), 'count': count[0]}), flush=True)
+
+    node.create_subscription(JointState, 'signals', on_msg, qos.sample_qos('reliable', 1000))
+    node.create_timer(1.0, report)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def flood(rate, seconds):
+    """
+    Publish tracking samples (1 ms apart in stamp) at ``rate`` per wall second.
+
+    Starts once a subscriber is matched on ``signals``; prints one JSON line at the end.
+    """
+    import rclpy
+    from rclpy.duration import Duration
+    from sensor_msgs.msg import JointState
+
+    from tcs_identifier.core.plants import make_plant, simulate
+    from tcs_identifier.nodes import qos
+    from tcs_identifier.nodes.messages import JointStateWriter
+
+    n = int(rate * seconds)
+    plant = make_plant('tracking')
+    _, values = simulate(plant, (n - 1) / 1000.0, 1000.0)
+    writer = JointStateWriter(plant.signal_names)
+    rclpy.init()
+    node = rclpy.create_node('flood_publisher')
+    pub = node.create_publisher(JointState, 'signals', qos.sample_qos())
+    while pub.get_subscription_count() < 1:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(0.5)
+    t0 = time.monotonic()
+    k = 0
+    while k < n:
+        due = min(n, int((time.monotonic() - t0) * rate) + 1)
+        while k < due:
+            pub.publish(writer.fill_ns(k * 1_000_000, values[k]))
+            k += 1
+        time.sleep(0.0002)
+    elapsed = time.monotonic() - t0
+    pub.wait_for_all_acked(Duration(seconds=2.0))
+    print(json.dumps({'sent': n, 'seconds': elapsed}), flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+def _self_command(limit, *extra):
+    return ['timeout', '-k', '5', '%g' % limit, sys.executable, str(Path(__file__).resolve())]\
+        + list(extra)
+
+
+def _median_rate(per_second):
+    busy = [c for c in per_second if c > 0]
+    if len(busy) > 2:
+        busy = busy[1:-1]
+    return statistics.median(busy) if busy else 0.0
+
+
+def flood_trial(args, env, log_dir, context, kind, rate, seconds):
+    """
+    Flood one subscriber (``empty`` or ``identifier``) at ``rate`` for ``seconds``.
+
+    Returns (sent, received, publisher's achieved rate, subscriber's median rate per s).
+    """
+    from rclpy.executors import SingleThreadedExecutor
+
+    limit = 60 + seconds
+    probe = Probe(context, None)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe.node)
+    if kind == 'empty':
+        sub = subprocess.Popen(_self_command(limit, '--empty-subscriber'), env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    else:
+        sub = NodeProcess('identifier_node', identifier_args(args), env,
+                          log_dir / ('identifier_flood_%.0f.log' % rate), limit)
+    pub = subprocess.Popen(_self_command(limit, '--flood', '%r' % rate, '%r' % seconds),
+                           env=env, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                           text=True)
+    try:
+        while pub.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+        spin_for(executor, 2.5)
+        out, _ = pub.communicate(timeout=10)
+        done = [json.loads(line) for line in out.splitlines() if line.startswith('{')]
+        sent = done[-1]['sent'] if done else 0
+        achieved = sent / done[-1]['seconds'] if done else float('nan')
+        if kind == 'empty':
+            sub.send_signal(2)
+            lines, _ = sub.communicate(timeout=10)
+            counts = [json.loads(line)['count'] for line in lines.splitlines()
+                      if line.startswith('{')]
+            received = counts[-1] if counts else 0
+            per_second = [b - a for a, b in zip(counts, counts[1:])]
+        else:
+            received = int(probe.diag.get('samples received', '0'))
+            per_second = probe.rates
+        return sent, received, achieved, _median_rate(per_second)
+    finally:
+        if kind == 'empty':
+            if sub.poll() is None:
+                sub.kill()
+        else:
+            sub.stop()
+        executor.shutdown()
+        probe.node.destroy_node()
+
+
+def sustained_rate(args, env, log_dir, context, kind):
+    """Return (highest lossless rate, lines describing the trials): 1k, x1.25, ... then bisect."""
+    lines = []
+
+    def lossless(rate):
+        sent, received, achieved, intake = flood_trial(args, env, log_dir, context, kind, rate,
+                                                       args.window)
+        ok = received == sent and sent > 0 and achieved > 0.97 * rate
+        lines.append('    %5.0f/s for %g s (published %.0f/s, intake %.0f/s): received %d of '
+                     '%d%s' % (rate, args.window, achieved, intake, received, sent,
+                               '' if ok else '  <- lost'))
+        return ok
+
+    good, bad = 0.0, None
+    rate = args.start_rate
+    while rate <= args.max_rate:
+        if not lossless(rate):
+            bad = rate
+            break
+        good, rate = rate, round(rate * 1.25, -1)
+    if bad is not None and good > 0:
+        mid = round((good * bad) ** 0.5, -1)
+        if lossless(mid):
+            good = mid
+    return good, lines
+
+
+def realtime(args, env, log_dir, context):
+    """Print the real-time runs."""
+    print('\nreal time, %g s per run (latency: sample stamp -> message arriving here)'
+          % args.duration)
+    print('%7s  %-10s  %6s  %8s  %6s  %9s  %9s  %9s'
+          % ('rate', 'topic', 'sent', 'received', 'CPU %', 'median ms', 'p99 ms',
+             'max ms'))
+    for rate in args.rates:
+        for topic in ('parameters', 'signals'):
+            r = realtime_run(args, env, log_dir, rate, topic, context)
+            print('%7g  %-10s  %6d  %8s  %6.1f  %9.3f  %9.3f  %9.3f'
+                  % (rate, topic, r['sent'], r['received'], r['cpu_percent'],
+                     r['latency_median_ms'], r['latency_p99_ms'], r['latency_max_ms']),
+                  flush=True)
+
+
+def saturation(args, env, log_dir, context):
+    """Print the maximum sustained rates of an empty subscriber and of identifier_node."""
+    print('\nmaximum sustained sample rate (flood publisher, %g s per trial, no loss allowed)'
+          % args.window)
+    best = {}
+    for kind in ('empty', 'identifier'):
+        best[kind], lines = sustained_rate(args, env, log_dir, context, kind)
+        print('  %s:' % ('empty subscriber' if kind == 'empty' else 'identifier_node'))
+        print('\n'.join(lines), flush=True)
+    ratio = best['identifier'] / best['empty'] if best['empty'] else float('nan')
+    print('  sustained: empty subscriber %.0f/s, identifier_node %.0f/s: ratio %.2f'
+          % (best['empty'], best['identifier'], ratio))
+
+
+def main(argv=None):
+    """Run the benchmark and print the figures."""
+    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    p.add_argument('--rates', type=float, nargs='+', default=[100.0, 1000.0])
+    p.add_argument('--duration', type=float, default=10.0, help='simulated s per real-time run')
+    p.add_argument('--start-rate', type=float, default=1000.0,
+                   help='first rate of the sustained-rate search (samples/s)')
+    p.add_argument('--max-rate', type=float, default=20000.0,
+                   help='highest rate of the sustained-rate search (samples/s)')
+    p.add_argument('--window', type=float, default=5.0,
+                   help='wall-clock seconds of each flood trial')
+    p.add_argument('--skip-saturation', action='store_true')
+    p.add_argument('--skip-realtime', action='store_true')
+    p.add_argument('--executor', choices=('single', 'events'), default='single',
+                   help="identifier_node's executor parameter (default single)")
+    p.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 91)))
+    p.add_argument('--empty-subscriber', action='store_true', help=argparse.SUPPRESS)
+    p.add_argument('--flood', type=float, nargs=2, help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.empty_subscriber:
+        return empty_subscriber()
+    if args.flood:
+        return flood(*args.flood)
+    log_dir = Path(tempfile.mkdtemp(prefix='tcs-bench-'))
+    env = ros_env(args.domain_id, str(log_dir / 'ros'))
+    os.environ.update(env)
+    import rclpy
+    from rclpy.context import Context
+
+    context = Context()
+    rclpy.init(context=context)
+    print('bench_nodes: logs in %s, ROS_DOMAIN_ID %d, %d CPUs, load average %s, '
+          'identifier executor %s' % (log_dir, args.domain_id, os.cpu_count(),
+                                      ' '.join('%.2f' % x for x in os.getloadavg()),
+                                      args.executor), flush=True)
+    try:
+        if not args.skip_realtime:
+            realtime(args, env, log_dir, context)
+        if not args.skip_saturation:
+            saturation(args, env, log_dir, context)
+    finally:
+        rclpy.try_shutdown(context=context)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

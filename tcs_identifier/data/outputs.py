@@ -1,0 +1,248 @@
+"""
+Write bags message by message: result bags of an identification run, recordings.
+
+:class:`BagWriter` streams messages into a new rosbag2 bag (metadata version
+9, MCAP or SQLite 3) with rosbags, so nothing is held in memory but the
+current MCAP chunk; closing it (also after an error) leaves a bag that
+``ros2 bag play``, PlotJuggler and :func:`tcs_identifier.data.read_bag` open.
+:func:`write_results` writes what an identification computed, one
+JointState per input sample and stamped with it.  :func:`raw_samples`
+returns the recorded messages and exact integer stamps of a sample topic.
+See docs/bags.md.
+"""
+
+from __future__ import annotations
+
+from itertools import islice
+import json
+import os
+from pathlib import Path
+import struct
+from typing import Any, TYPE_CHECKING
+
+import numpy as np
+from rosbags.interfaces import (
+    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
+from rosbags.rosbag2 import Writer
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+
+from .bagfile import META_QOS, META_TOPIC, SAMPLES_QOS, STORAGES, topic_name
+from .bagsource import guarded, one_line, open_bag
+from .errors import DataError
+from .jointstate import encode, JOINT_STATE, split_stamps, STRING, typestore
+from .streams import json_default
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Mapping, Sequence
+
+    from .streams import SampleStream
+
+_INFINITE = QosTime(9223372036, 854775807)
+#: Offered QoS of the identifier outputs, as identifier_node publishes them
+#: (RELIABLE, VOLATILE, KEEP_LAST 100: tcs_identifier.nodes.qos.output_qos).
+OUTPUT_QOS = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.VOLATILE,
+                 _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
+#: Topics of a result bag, by the kind of values they carry.
+RESULT_TOPICS = {'estimates': '/estimates', 'parameters': '/parameters',
+                 'prediction_errors': '/prediction_errors'}
+
+
+class BagWriter:
+    """
+    Write messages to a new rosbag2 bag as they come.
+
+    ``storage`` is 'mcap' (default) or 'sqlite3'; ``compress`` zstd-compresses
+    the MCAP chunks (what ``ros2 bag record --storage-preset-profile
+    zstd_fast`` does; every MCAP reader reads them).  An existing path is
+    never overwritten.  Use it as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], storage: str = 'mcap',
+                 compress: bool = False) -> None:
+        """Create the bag directory and open its storage file; raise DataError if impossible."""
+        self.path = Path(path)
+        if storage not in STORAGES:
+            raise DataError(f'{self.path}: unknown storage {storage!r}; use '
+                            f'{" or ".join(STORAGES)}')
+        if compress and storage != 'mcap':
+            raise DataError(f'{self.path}: compression needs the mcap storage')
+        if self.path.exists() or self.path.is_symlink():
+            raise DataError(f'{self.path}: already exists; not overwriting')
+        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+        if compress:
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        try:
+            self._writer.open()
+        except Exception as err:  # noqa: B902 - rosbags and the OS raise several kinds
+            raise DataError(f'{self.path}: cannot create bag ({one_line(err)})') from None
+        self._connections: dict[str, Any] = {}
+        self.counts: dict[str, int] = {}
+        self.closed = False
+
+    def __enter__(self) -> BagWriter:
+        """Return the writer."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the bag, also after an error: what was written stays readable."""
+        self.close()
+
+    @property
+    def topics(self) -> list[str]:
+        """Return the topics added so far."""
+        return list(self._connections)
+
+    def add_topic(self, topic: str, msgtype: str, qos: Sequence[Qos] = (SAMPLES_QOS,)) -> None:
+        """Add a topic with its message type and the offered QoS profiles to record."""
+        name = topic_name(topic)
+        if name in self._connections:
+            raise DataError(f'{self.path}: topic {name!r} added twice')
+        try:
+            self._connections[name] = self._writer.add_connection(
+                name, msgtype, typestore=typestore(), offered_qos_profiles=list(qos))
+        except Exception as err:  # noqa: B902 - unknown type, closed bag
+            raise DataError(f'{self.path}: cannot add topic {name!r} of type {msgtype} '
+                            f'({one_line(err)})') from None
+        self.counts[name] = 0
+
+    def write(self, topic: str, stamp_ns: int, raw: bytes) -> None:
+        """Write one serialized (CDR) message, recorded at ``stamp_ns``."""
+        name = topic if topic in self._connections else topic_name(topic)
+        try:
+            self._writer.write(self._connections[name], stamp_ns, raw)
+        except KeyError:
+            raise DataError(f'{self.path}: topic {name!r} was not added') from None
+        except Exception as err:  # noqa: B902 - disk full and the like
+            raise DataError(f'{self.path}: cannot write to {name!r} ({one_line(err)})') from None
+        self.counts[name] += 1
+
+    def write_meta(self, metas: Mapping[str, Mapping[str, Any]], stamp_ns: int) -> None:
+        """Write the metadata of the sample topics, ``{topic: {key: value}}``, to /tcs/meta."""
+        if META_TOPIC not in self._connections:
+            self.add_topic(META_TOPIC, STRING, (META_QOS,))
+        store = typestore()
+        text = json.dumps({topic_name(k): dict(v) for k, v in metas.items()},
+                          default=json_default)
+        raw = bytes(store.serialize_cdr(store.types[STRING](data=text), STRING))
+        self.write(META_TOPIC, stamp_ns, raw)
+
+    def write_samples(self, topics: Mapping[str, tuple[Sequence[str], np.ndarray]],
+                      stamps_ns: np.ndarray, qos: Mapping[str, Qos] | None = None,
+                      progress: Callable[[int, int], None] | None = None) -> None:
+        """
+        Write JointState samples sharing their stamps: sample k of every topic at stamps_ns[k].
+
+        ``topics`` maps a topic to ``(names, values)`` with values of shape
+        (len(stamps_ns), len(names)); missing topics are added (offered QoS
+        from ``qos``, else SAMPLES_QOS).  Messages are written sample by
+        sample, topics in the given order; ``progress(done, total)`` is
+        called now and then.
+        """
+        stamps = np.asarray(stamps_ns, dtype=np.int64)
+        sec, nsec = np.divmod(stamps, 1_000_000_000)
+        for topic in topics:
+            if topic_name(topic) not in self._connections:
+                self.add_topic(topic, JOINT_STATE, ((qos or {}).get(topic, SAMPLES_QOS),))
+        step = 20000
+        total = len(stamps)
+        for start in range(0, total, step):
+            end = min(total, start + step)
+            raws = [encode(names, sec[start:end], nsec[start:end], np.asarray(values)[start:end])
+                    for names, values in topics.values()]
+            keys = [topic_name(x) for x in topics]
+            for i, stamp in enumerate(stamps[start:end].tolist()):
+                for key, messages in zip(keys, raws):
+                    self.write(key, stamp, messages[i])
+            if progress is not None:
+                progress(end, total)
+
+    def close(self) -> None:
+        """Finish the bag (index, metadata.yaml); safe to call twice."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self._writer.close()
+        except Exception as err:  # noqa: B902 - disk full and the like
+            raise DataError(f'{self.path}: cannot finish bag ({one_line(err)})') from None
+
+
+def header_stamps(raws: Sequence[bytes]) -> np.ndarray:
+    """Return header.stamp of serialized messages with a std_msgs/Header first, in ns."""
+    out = np.empty(len(raws), np.int64)
+    little, big = struct.Struct('<iI').unpack_from, struct.Struct('>iI').unpack_from
+    for i, raw in enumerate(raws):
+        sec, nsec = (little if raw[1] else big)(raw, 4)
+        out[i] = sec * 1_000_000_000 + nsec
+    return out
+
+
+def raw_samples(path: str | os.PathLike[str], topic: str,
+                stream: SampleStream) -> tuple[str, list[bytes], np.ndarray] | None:
+    """
+    Return the topic name, recorded messages and integer stamps (ns) of the samples of ``stream``.
+
+    ``stream`` is what :func:`read_bag` read from ``path`` and ``topic`` (or
+    the good part of it a PartialDataError kept); its len(stream) first
+    messages are returned.  Returns None if they cannot be matched to the
+    stream's stamps (a damaged bag read differently): use the stream then.
+    """
+    path = Path(path)
+    count = len(stream)
+    with open_bag(path) as bag:
+        name = topic_name(topic)
+        key = name if name in bag.topics else topic
+        errors: list[Exception] = []
+        raws = [x[2] for x in islice(guarded(bag.messages([key]), errors), count)]
+    if len(raws) != count:
+        return None
+    try:
+        stamps = header_stamps(raws)
+    except (struct.error, IndexError):
+        return None
+    if count and not np.allclose(stamps / 1e9, stream.t, rtol=1e-12, atol=1e-6):
+        return None
+    return key, raws, stamps
+
+
+def stream_stamps(stream: SampleStream) -> np.ndarray:
+    """Return the stream's stamps as integer nanoseconds (rounded)."""
+    sec, nsec = split_stamps(stream.t)
+    return sec * 1_000_000_000 + nsec
+
+
+def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str,
+                  outputs: Mapping[str, tuple[Sequence[str], np.ndarray]],
+                  meta: Mapping[str, Mapping[str, Any]], *, stamps_ns: np.ndarray | None = None,
+                  storage: str = 'mcap', compress: bool = False,
+                  progress: Callable[[int, int], None] | None = None) -> int:
+    """
+    Write a result bag: the input samples, the outputs computed from them, and /tcs/meta.
+
+    ``outputs`` maps a kind of :data:`RESULT_TOPICS` (or a topic) to
+    ``(names, values)`` with one row per identified sample (K rows, K <=
+    len(stream)).  The first K input samples are copied to ``topic`` and
+    sample k of every topic is stamped ``stamps_ns[k]`` (default: the
+    stream's stamps rounded to the nanosecond) and recorded at that time.
+    ``meta`` maps topics to their metadata for /tcs/meta.  Returns K.
+    """
+    rows = {len(values) for _, values in outputs.values()}
+    if len(rows) > 1:
+        raise DataError(f'{path}: outputs of different lengths {sorted(rows)}')
+    count = rows.pop() if rows else len(stream)
+    if count > len(stream):
+        raise DataError(f'{path}: {count} output rows for {len(stream)} input samples')
+    stamps = stream_stamps(stream) if stamps_ns is None else np.asarray(stamps_ns, np.int64)
+    topics = {topic_name(topic): (stream.names, stream.values[:count])}
+    qos = {}
+    for kind, (names, values) in outputs.items():
+        key = RESULT_TOPICS.get(kind, topic_name(kind))
+        if key in topics or key == META_TOPIC:
+            raise DataError(f'{path}: topic {key!r} would be written twice')
+        topics[key] = (tuple(names), np.asarray(values, dtype=np.float64))
+        qos[key] = OUTPUT_QOS
+    with BagWriter(path, storage, compress) as writer:
+        first = int(stamps[0]) if len(stamps) else 0
+        writer.write_meta(meta, first)
+        writer.write_samples(topics, stamps[:count], qos, progress)
+    return count

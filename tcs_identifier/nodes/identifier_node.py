@@ -1,0 +1,443 @@
+"""
+identifier_node: online identification of a plant from its JointState samples.
+
+Subscribes to ``signals`` (sensor_msgs/JointState), maps the names the model needs
+(``signal_map.<signal>``), and runs every sample through a :class:`SampleGate` into the
+core :class:`Identifier`, with dt taken from the stamps.  After each processed sample it
+publishes, stamped with that sample's stamp: ``estimates`` (model parameters),
+``parameters`` (physical parameters) and ``prediction_errors`` (e per model equation);
+about once a second ``/diagnostics``.  Services: ``~/reset`` (std_srvs/Trigger) and
+``~/enable_adaptation`` (std_srvs/SetBool).  Gains and filter constants are parameters
+that can be changed while it runs.  Parameters and topics: ``docs/nodes.md``.
+"""
+
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_srvs.srv import SetBool, Trigger
+
+from tcs_identifier.core.identifier import Identifier, SampleError
+from tcs_identifier.core.models import load_model, ModelError
+from tcs_identifier.core.samples import REJECTED, SampleGate
+from tcs_identifier.core.summary import physical_identifiable
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, OK
+from tcs_identifier.nodes.messages import SignalMap, stamp_seconds, WARN
+from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
+from tcs_identifier.nodes.params import unknown_overrides, values_of
+from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+
+NODE_NAME = 'identifier_node'
+
+STATIC = (
+    ParamSpec('model', 'tracking',
+              'Identification model: a shipped name (tracking, corrector) or the path of a '
+              'model file (docs/models.md).', read_only=True),
+    ParamSpec('qos.profile', 'reliable',
+              "QoS of the signals subscription: 'reliable' (RELIABLE) or 'sensor_data' "
+              '(BEST_EFFORT, as qos_profile_sensor_data); both KEEP_LAST qos.depth.',
+              read_only=True, constraints='reliable | sensor_data'),
+    ParamSpec('qos.depth', qos.DEFAULT_SAMPLE_DEPTH,
+              'Queue depth of the signals subscription (1000 holds 1 s at 1 kHz).',
+              (1, 100000), read_only=True),
+    ParamSpec('executor', 'single',
+              "rclpy executor of identifier_node's process: 'single' (SingleThreadedExecutor) "
+              "or 'events' (rclpy.experimental.EventsExecutor: less overhead per sample; "
+              'experimental in Jazzy).', read_only=True, constraints='single | events'),
+    ParamSpec('diagnostics_period', 1.0, 'Period of /diagnostics [s of wall-clock time].',
+              (0.05, 3600.0), read_only=True),
+    ParamSpec('publish_every', 1,
+              'Publish estimates, parameters and prediction_errors after every Nth processed '
+              'sample (1 = every sample).', (1, 100000)),
+    ParamSpec('loop_threshold', 1.0,
+              'A stamp more than this many seconds before the last one means the stream '
+              'restarted (a bag replayed in a loop): the identifier resets. Smaller steps '
+              'back are dropped.', (1e-6, 1e9)),
+    ParamSpec('gap_factor', 3.0,
+              'A step longer than this many nominal sample periods is counted as a gap '
+              '(and processed).', (1.01, 1e9)),
+)
+
+_POSITIVE = (0.0, 1e12)
+EXECUTORS = ('single', 'events')
+
+
+def model_specs(model):
+    """Return the ParamSpecs that depend on the model (signal map, gains, constants)."""
+    specs = [ParamSpec('signal_map.' + s, s,
+                       'JointState name that carries the model signal %s.' % s)
+             for s in model.signals]
+    specs += [ParamSpec('chi.' + e.name, float(e.chi),
+                        'Observer gain chi of equation %s (> 0).' % e.name, _POSITIVE)
+              for e in model.equations]
+    specs += [ParamSpec('gamma.' + p, float(model.gamma[p]),
+                        'Adaptation gain gamma of %s (> 0).' % p, _POSITIVE)
+              for p in model.params]
+    law = model.law
+    specs += [
+        ParamSpec('law.gain_scaling', str(law['gain_scaling']),
+                  "'power': gains normalised by the regressor power; 'none': fixed gains.",
+                  constraints='power | none'),
+        ParamSpec('law.power_window', float(law['power_window']),
+                  'Window of the regressor power used by gain_scaling power [s] (> 0).',
+                  _POSITIVE),
+        ParamSpec('law.warmup', float(law['warmup']),
+                  'Estimates are held for this long after the first sample [s] (>= 0).',
+                  _POSITIVE),
+    ]
+    specs += [ParamSpec('constants.' + c, float(v),
+                        'Model constant %s (e.g. a filter pole). Changing it rebuilds the '
+                        'identifier: the estimates restart from their initial values.' % c)
+              for c, v in model.constants.items()]
+    return tuple(specs)
+
+
+def _group(values, prefix):
+    n = len(prefix)
+    return {k[n:]: v for k, v in values.items() if k.startswith(prefix)}
+
+
+def _law_options(values):
+    return {'gain_scaling': values['law.gain_scaling'],
+            'power_window': values['law.power_window'], 'warmup': values['law.warmup']}
+
+
+_LAW_PARAMS = {'gain_scaling': 'law.gain_scaling', 'power_window': 'law.power_window',
+               'warmup': 'law.warmup'}
+
+
+def check_gains(scratch, values):
+    """Check every gain parameter on a scratch Identifier; ConfigError names the first bad."""
+    for key, value in values.items():
+        try:
+            if key.startswith('chi.'):
+                scratch.set_gains(chi={key[4:]: value})
+            elif key.startswith('gamma.'):
+                scratch.set_gains(gamma={key[6:]: value})
+        except ValueError as exc:
+            raise ConfigError('parameter %r: %s' % (key, exc)) from None
+    for option, key in _LAW_PARAMS.items():
+        if key in values:
+            try:
+                scratch.set_gains(law_options={option: values[key]})
+            except ValueError as exc:
+                raise ConfigError('parameter %r: %s' % (key, exc)) from None
+
+
+def build_model(name, constants=None):
+    """Load the model, with ``constants`` replacing the file's; ConfigError on failure."""
+    try:
+        model = load_model(name)
+    except ModelError as exc:
+        raise ConfigError('parameter %r: %s' % ('model', exc)) from None
+    changed = sorted(c for c, v in (constants or {}).items() if model.constants.get(c) != v)
+    if changed:
+        try:
+            model = load_model(name, overrides={'constants': dict(constants)})
+        except ValueError as exc:   # ModelError or ExpressionError
+            raise ConfigError('parameter %s: %s' % (', '.join(
+                "'constants.%s'" % c for c in changed), exc)) from None
+    return model
+
+
+def warm_up(model):
+    """
+    Return a scratch Identifier that has run a few samples.
+
+    The core's compiled kernels load on the first step (a few hundred ms): better while
+    the node starts than on the first sample of a 1 kHz stream.
+    """
+    scratch = Identifier(model)
+    n = len(scratch.signal_names)
+    for k in range(3):
+        try:
+            scratch.step(0.01 * k, [0.5 + 0.1 * k + 0.01 * i for i in range(n)])
+        except SampleError:
+            break
+    scratch.physical()
+    scratch.identifiability()
+    scratch.reset()
+    return scratch
+
+
+def build_identifier(model, values):
+    """Return an Identifier for ``model`` with the gains of ``values`` (checked first)."""
+    ident = Identifier(model)
+    check_gains(Identifier(model), values)
+    ident.set_gains(chi=_group(values, 'chi.'), gamma=_group(values, 'gamma.'),
+                    law_options=_law_options(values))
+    return ident
+
+
+class IdentifierNode(Node):
+    """Identify the model's parameters from the samples on ``signals`` (module docstring)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        values = declare_all(self, STATIC)
+        self._model_name = values['model']
+        model = build_model(self._model_name)
+        specs = model_specs(model)
+        values.update(declare_all(self, specs))
+        self._names = [s.name for s in STATIC + specs]
+        constants = _group(values, 'constants.')
+        if constants != model.constants:
+            model = build_model(self._model_name, constants)
+        self._signal_map = self._make_map(model, values)
+        self._scratch = warm_up(model)
+        self.ident = build_identifier(model, values)
+        self.gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        self._publish_every = values['publish_every']
+        if values['executor'] not in EXECUTORS:
+            raise ConfigError("parameter 'executor' must be one of %s, got %r"
+                              % (', '.join(EXECUTORS), values['executor']))
+        self.executor_kind = values['executor']
+        if values['qos.profile'] not in qos.SAMPLE_PROFILES:
+            raise ConfigError("parameter 'qos.profile' must be one of %s, got %r"
+                              % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
+        self._origin = None
+        self._since_publish = 0
+        self.last_stamp = None
+        self._make_writers()
+        # Outputs without rclpy's default QoS-event handlers: each adds waitables that the
+        # executor checks on every sample (a subscriber with an incompatible QoS is still
+        # reported on its own side).
+        out = qos.output_qos()
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        self._est_pub = self.create_publisher(JointState, 'estimates', out,
+                                              event_callbacks=quiet)
+        self._phys_pub = self.create_publisher(JointState, 'parameters', out,
+                                               event_callbacks=quiet)
+        self._err_pub = self.create_publisher(JointState, 'prediction_errors', out,
+                                              event_callbacks=quiet)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
+                                               event_callbacks=quiet)
+        self._sub = self.create_subscription(
+            JointState, 'signals', self._on_sample,
+            qos.sample_qos(values['qos.profile'], values['qos.depth']))
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self.create_service(SetBool, '~/enable_adaptation', self._on_enable)
+        self._last_diag = (time.monotonic(), 0, 0, 0, 0)
+        self.create_timer(values['diagnostics_period'], self._publish_diagnostics,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        add_validator(self, self._apply)
+        for name in unknown_overrides(self, ('signal_map.', 'chi.', 'gamma.', 'constants.',
+                                             'law.')):
+            self.get_logger().warning('ignoring unknown parameter %r (model %s has signals '
+                                      '%s, equations %s, parameters %s)'
+                                      % (name, model.name, ' '.join(model.signals),
+                                         ' '.join(model.output_names), ' '.join(model.params)))
+        self.get_logger().info(
+            'identifying model %s (%s) from %s: signals %s (signal_map: %s)'
+            % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
+               ' '.join(model.signals), self._signal_map.describe()))
+
+    # -- samples -----------------------------------------------------------------------------
+
+    def _on_sample(self, msg):
+        stamp = msg.header.stamp
+        if self._origin is None:
+            self._origin = stamp.sec
+        verdict = self.gate.feed(self.ident, stamp_seconds(stamp, self._origin),
+                                 self._signal_map.values(msg))
+        if verdict.reason != 'ok':
+            self._report(verdict, msg)
+        if verdict.processed:
+            self.last_stamp = stamp
+            self._since_publish += 1
+            if self._since_publish >= self._publish_every:
+                self._since_publish = 0
+                self._publish_outputs(stamp)
+
+    def _publish_outputs(self, stamp):
+        ident = self.ident
+        self._est_pub.publish(self._est_writer.fill(stamp, ident.estimates))
+        self._phys_pub.publish(self._phys_writer.fill(stamp, ident.physical()))
+        self._err_pub.publish(self._err_writer.fill(stamp, ident.errors))
+
+    def _report(self, verdict, msg):
+        log = self.get_logger()
+        count = self.gate.counts[verdict.reason]
+        if verdict.reason == 'loop':
+            log.warning('%s (loop reset #%d)' % (verdict.message, count))
+        elif verdict.first:
+            extra = ''
+            if verdict.reason == 'missing':
+                extra = ('; JointState names received: %s; signal_map: %s'
+                         % (' '.join(msg.name) or 'none', self._signal_map.describe()))
+            log.warning('%s%s [%s: logged once; counted in /diagnostics]'
+                        % (verdict.message, extra, verdict.reason))
+
+    # -- services ----------------------------------------------------------------------------
+
+    def _on_reset(self, request, response):
+        self.ident.reset()
+        response.success = True
+        response.message = ('estimates reset to their initial values; the next sample starts '
+                            'the identification afresh')
+        self.get_logger().info(response.message)
+        return response
+
+    def _on_enable(self, request, response):
+        self.ident.adaptation = bool(request.data)
+        response.success = True
+        response.message = ('adaptation enabled' if request.data else
+                            'adaptation frozen: estimates held, observer still running')
+        self.get_logger().info(response.message)
+        return response
+
+    # -- parameters --------------------------------------------------------------------------
+
+    def _make_map(self, model, values):
+        mapping = _group(values, 'signal_map.')
+        for s, name in mapping.items():
+            if not name.strip():
+                raise ConfigError("parameter 'signal_map.%s' must name a JointState entry, "
+                                  "got ''" % s)
+        return SignalMap(model.signals, mapping)
+
+    def _make_writers(self):
+        ident = self.ident
+        self._est_writer = JointStateWriter(ident.parameter_names)
+        self._phys_writer = JointStateWriter(ident.physical_names)
+        self._err_writer = JointStateWriter(ident.output_names)
+
+    def _apply(self, changes):
+        values = values_of(self, self._names)
+        values.update(changes)
+        model = self.ident.model
+        signal_map = self._make_map(model, values)
+        rebuild = any(k.startswith('constants.') for k in changes)
+        if rebuild:
+            model = build_model(self._model_name, _group(values, 'constants.'))
+            new = build_identifier(model, values)
+            new.adaptation = self.ident.adaptation
+        else:
+            check_gains(self._scratch, changes)
+            new = None
+        gate_args = (values['loop_threshold'], values['gap_factor'])
+        SampleGate(model.signals, *gate_args)
+        # Everything is checked: apply.
+        if new is not None:
+            self.ident = new
+            self._scratch = warm_up(model)
+            self.get_logger().info('model constants changed (%s): identifier rebuilt, '
+                                   'estimates reset' % ', '.join(sorted(
+                                       k for k in changes if k.startswith('constants.'))))
+        elif any(k.startswith(('chi.', 'gamma.', 'law.')) for k in changes):
+            self.ident.set_gains(chi=_group(values, 'chi.'), gamma=_group(values, 'gamma.'),
+                                 law_options=_law_options(values))
+        self._signal_map = signal_map
+        self.gate.loop_threshold, self.gate.gap_factor = gate_args
+        self._publish_every = values['publish_every']
+
+    # -- diagnostics -------------------------------------------------------------------------
+
+    def diagnostic_status(self):
+        """Return the DiagnosticStatus of the model now (see docs/nodes.md)."""
+        ident, gate = self.ident, self.gate
+        now = time.monotonic()
+        wall0, received0, processed0, rejected0, loops0 = self._last_diag
+        received = gate.received
+        d_received = received - received0
+        d_processed = gate.processed - processed0
+        d_rejected = gate.rejected - rejected0
+        d_loops = gate.counts['loop'] - loops0
+        rate = d_received / (now - wall0) if now > wall0 else 0.0
+        self._last_diag = (now, received, gate.processed, gate.rejected, gate.counts['loop'])
+        check = ident.identifiability()
+        model = ident.model
+        phys_ok = physical_identifiable(ident, check.identifiable)
+        weak = [p for p, ok in check.identifiable.items() if not ok]
+        finite = bool(np.all(np.isfinite(ident.estimates)))
+        if not finite:
+            level, message = ERROR, 'estimates are not finite'
+        elif d_received and not d_processed:
+            reasons = [r for r in REJECTED if gate.counts[r]]
+            level, message = ERROR, ('all %d samples since the last report were rejected (%s)'
+                                     % (d_received, ', '.join(reasons)))
+        elif not received:
+            level, message = WARN, 'no samples received on %s yet' % self._sub.topic_name
+        elif not d_received:
+            level, message = WARN, 'no new samples on %s' % self._sub.topic_name
+        elif weak:
+            level, message = WARN, ('not identifiable with this excitation: %s'
+                                    % ', '.join(weak))
+        elif d_rejected or d_loops:
+            level, message = WARN, ('%d samples rejected, %d loop resets since the last report'
+                                    % (d_rejected, d_loops))
+        else:
+            level, message = OK, 'identifying: all parameters identifiable'
+        if not ident.adaptation:
+            message += ' (adaptation frozen)'
+        nominal = gate.nominal_period
+        pairs = [
+            ('model', model.name),
+            ('signals topic', self._sub.topic_name),
+            ('samples received', received),
+            ('samples processed', gate.processed),
+            ('samples since reset', ident.samples),
+            ('sample rate [Hz]', rate),
+            ('nominal sample rate [Hz]', 1.0 / nominal if nominal else 'unknown'),
+            ('rejected samples', gate.rejected),
+        ]
+        pairs += [('rejected ' + r, gate.counts[r]) for r in REJECTED]
+        pairs += [
+            ('gaps', gate.counts['gap']),
+            ('loop resets', gate.counts['loop']),
+            ('last stamp [s]', '%.9f' % (self.last_stamp.sec + self.last_stamp.nanosec * 1e-9)
+             if self.last_stamp is not None else 'none'),
+            ('adaptation', 'enabled' if ident.adaptation else 'frozen'),
+            ('regressor excitation (min eigenvalue)', float(check.min_eigenvalue)),
+            ('excitation window [s]', float(check.window)),
+        ]
+        pairs += [('identifiable ' + p, ok) for p, ok in check.identifiable.items()]
+        pairs += [('identifiable ' + p, ok) for p, ok in phys_ok.items()]
+        pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
+        return diagnostic_status('%s: %s' % (self.get_fully_qualified_name(), model.name),
+                                 level, message, model.system, pairs)
+
+    def _publish_diagnostics(self):
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [self.diagnostic_status()]
+        self._diag_pub.publish(msg)
+
+
+def main(args=None):
+    """Run identifier_node until Ctrl-C or shutdown; return the exit status."""
+    if not init_rclpy(args, NODE_NAME):
+        return 2
+    node = None
+    status = 0
+    try:
+        node = IdentifierNode()
+        if node.executor_kind == 'events':
+            # EventsExecutor.spin() ignores Ctrl-C in Jazzy; a spin_once loop does not.
+            executor = EventsExecutor()
+            executor.add_node(node)
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+        else:
+            rclpy.spin(node)
+    except ConfigError as exc:
+        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        shutdown(node)
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

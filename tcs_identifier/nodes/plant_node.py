@@ -1,0 +1,352 @@
+"""
+plant_node: a simulated plant of the core, published sample by sample.
+
+Publishes one ``sensor_msgs/JointState`` per sample on ``signals`` (``name``: the plant's
+signals, ``position``: their values, ``header.stamp``: ``start_time + k / rate`` from the
+step counter k), the true plant parameters on ``true_parameters`` (TRANSIENT_LOCAL) and,
+with ``publish_clock``, ``/clock``.  A timer catches up: each callback publishes every
+sample due by then (wall time x ``time_scale``), so timer jitter never changes the number
+of samples or their stamps.  Service ``~/reset`` (std_srvs/Trigger) restarts the plant
+from rest.  Parameters and topics: ``docs/nodes.md``.
+"""
+
+from fractions import Fraction
+import math
+import sys
+import time
+
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from tcs_identifier.core.plants import make_plant, PlantConfigError, SYSTEMS
+from tcs_identifier.core.signals import make_signal, SignalSpecError
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
+from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
+from tcs_identifier.nodes.params import parse_yaml, require_mapping, unknown_overrides
+from tcs_identifier.nodes.params import values_of
+from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
+
+NODE_NAME = 'plant_node'
+
+INPUTS = {'tracking': ('g', 'g1'), 'corrector': ('g',), 'layered': ('g1', 'g2')}
+
+COMMON = (
+    ParamSpec('system', 'tracking',
+              'Simulated system: tracking (eqs 31-34), corrector (eq 38) or layered '
+              '(eqs 1-2).', read_only=True, constraints='one of: tracking, corrector, layered'),
+    ParamSpec('rate', 100.0, 'Sample rate [Hz]: one JointState on signals per sample.',
+              (0.1, 1000.0), read_only=True),
+    ParamSpec('time_scale', 1.0,
+              'Simulated seconds per wall-clock second: 1 = real time, 20 = 20 times faster.',
+              (0.001, 1000.0)),
+    ParamSpec('start_time', 0.0,
+              'Stamp of sample 0 [s]; negative: the system clock when the simulation starts '
+              '(at time_scale 1 the stamps then follow the wall clock).', (-1.0, 1e10),
+              read_only=True),
+    ParamSpec('duration', 0.0,
+              'Simulated time [s] after which the node stops and exits (the last sample is '
+              'stamped start_time + duration); 0 = run until stopped.', (0.0, 1e9)),
+    ParamSpec('noise_std', 0.0,
+              'Standard deviation of the Gaussian noise added to every published value.',
+              (0.0, 1e6)),
+    ParamSpec('seed', 0, 'Seed of the measurement noise; -1 = a different stream every run.',
+              (-1, 2 ** 31 - 1)),
+    ParamSpec('max_step', 1e-3, 'Largest RK4 substep of the simulation [s].', (1e-6, 1.0)),
+    ParamSpec('publish_clock', False,
+              'Also publish /clock (rosgraph_msgs/Clock) with the newest sample stamp, so '
+              'nodes with use_sim_time follow the simulation.', read_only=True),
+    ParamSpec('wait_for_subscribers', 0,
+              'Start the simulation once this many subscriptions are matched on signals '
+              '(0 = start at once).', (0, 1000), read_only=True),
+)
+
+PLANT_PARAMETERS = {
+    'tracking': {
+        'a_x': 'a_x of eqs (31), (33): pole of the x channels',
+        'b_x': 'b_x of eqs (31), (33): gain of the x channels',
+        'a_y': 'a_y of eqs (32), (34): damping of the y channels',
+        'b_y': 'b_y of eqs (32), (34): gain of the y channels',
+        'k': 'k of eqs (32), (34): derivative gain of the cross-connections',
+    },
+    'corrector': {
+        'alpha1': 'alpha1 of eq (38): pole of the x1 channel',
+        'beta1': 'beta1 of eq (38): gain of the x1 channel',
+        'alpha2': 'alpha2 of eq (38): pole of the x2 channel',
+        'mu2': 'mu2 of eq (38): derivative gain of the x2 channel (not in the paper)',
+        'beta2': 'beta2 of eq (38): gain of the x2 channel',
+        'alpha01': 'alpha01 of eq (38): damping of the plant x6',
+        'alpha02': 'alpha02 of eq (38): stiffness of the plant x6',
+        'beta0': 'beta0 of eq (38): gain of the plant x6',
+    },
+}
+
+INPUT_HELP = ("Signal spec of input %s as a YAML/JSON mapping, e.g. '{type: sine, amplitude: "
+              "1.5, omega: 0.314159}' (types: constant, sine, multisine, square, chirp, prbs, "
+              "sum; docs/signals_and_plants.md); empty = the paper's input")
+
+LAYERED_HELP = ('Structure of the layered system as a YAML mapping {layers: [{A, B, C}, ...], '
+                'cross: [...], channels: {...}} (docs/signals_and_plants.md); empty = the '
+                'default two-layer system')
+
+_MAX_BATCH_WALL = 0.05
+_MAX_BATCH = 500
+_LAG_WARN = 0.5
+_PHASE_MARGIN = 2e-4
+
+
+def default_parameters(system):
+    """Return the core's default plant parameters by name (none for 'layered')."""
+    if system == 'layered':
+        return {}
+    return dict(make_plant(system).parameters)
+
+
+def system_specs(system):
+    """Return the ParamSpecs that depend on ``system`` (plant parameters and inputs)."""
+    texts = PLANT_PARAMETERS.get(system, {})
+    specs = [ParamSpec(name, float(default), 'True plant parameter: %s.' % texts.get(name, name))
+             for name, default in default_parameters(system).items()]
+    if system == 'layered':
+        specs.append(ParamSpec('layered', '', LAYERED_HELP + '.'))
+    for name in INPUTS[system]:
+        specs.append(ParamSpec('inputs.' + name, '', INPUT_HELP % name + '.'))
+    return tuple(specs)
+
+
+def build_plant(system, values):
+    """Build the core plant from parameter values; raises ConfigError naming the parameter."""
+    inputs = {}
+    for name in INPUTS[system]:
+        key = 'inputs.' + name
+        spec = parse_yaml(values[key], key)
+        if spec is None:
+            continue
+        try:
+            inputs[name] = make_signal(spec)
+        except SignalSpecError as exc:
+            raise ConfigError('parameter %r: %s' % (key, exc)) from None
+    if system == 'layered':
+        structure = parse_yaml(values['layered'], 'layered')
+        if structure is not None:
+            require_mapping(structure, 'layered')
+        where = "parameter 'layered': "
+    else:
+        structure = {name: values[name] for name in default_parameters(system)}
+        where = ''
+    try:
+        return make_plant(system, structure, inputs, values['max_step'])
+    except PlantConfigError as exc:
+        raise ConfigError(where + str(exc)) from None
+
+
+def _seed(value):
+    return None if value < 0 else int(value)
+
+
+def _ns(seconds):
+    return int(round(Fraction(seconds) * 1_000_000_000))
+
+
+class PlantNode(Node):
+    """Publish the samples of a simulated plant (see the module docstring)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self.finished = Future()
+        system = declare_all(self, COMMON[:1])['system']
+        if system not in SYSTEMS:
+            raise ConfigError("parameter 'system' must be one of %s, got %r"
+                              % (', '.join(SYSTEMS), system))
+        specs = COMMON[1:] + system_specs(system)
+        values = declare_all(self, specs)
+        self.system = system
+        self._names = [s.name for s in specs]
+        self._plant_keys = {s.name for s in system_specs(system)} | {'max_step'}
+        plant = build_plant(system, values)
+        self.rate = values['rate']
+        self._sampler = PlantSampler(plant, self.rate, values['noise_std'],
+                                     _seed(values['seed']),
+                                     PlantSampler.last_index(values['duration'], self.rate))
+        self._start_time = values['start_time']
+        self._wait_for = values['wait_for_subscribers']
+        self._writer = JointStateWriter(plant.signal_names)
+        self._schedule = None
+        self._pacer = None
+        self._lag_warned = False
+        self._waiting_logged = False
+        self.published = 0
+        self._pub = self.create_publisher(JointState, 'signals', qos.sample_qos())
+        self._truth_pub = self.create_publisher(JointState, 'true_parameters',
+                                                qos.latched_qos())
+        self._clock_pub = (self.create_publisher(Clock, '/clock', qos.output_qos(10))
+                           if values['publish_clock'] else None)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self._time_scale = values['time_scale']
+        self._timer = None
+        self._make_timer()
+        add_validator(self, self._apply)
+        for name in unknown_overrides(self):
+            self.get_logger().warning('ignoring unknown parameter %r (not a parameter of '
+                                      'plant_node with system %s)' % (name, system))
+        self.get_logger().info(
+            'simulating %s at %g Hz, time_scale %g, %s: publishing %s on %s'
+            % (system, self.rate, self._time_scale,
+               'for %g s' % values['duration'] if values['duration'] > 0 else 'until stopped',
+               ' '.join(plant.signal_names), self._pub.topic_name))
+
+    # -- publishing --------------------------------------------------------------------------
+
+    def _make_timer(self):
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+        period = min(0.02, max(0.001, 0.5 / (self.rate * self._time_scale)))
+        self._timer = self.create_timer(period, self._tick)
+
+    def _max_batch(self):
+        return max(1, min(_MAX_BATCH, int(math.ceil(_MAX_BATCH_WALL * self.rate
+                                                    * self._time_scale))))
+
+    def _start(self, wall):
+        if self._wait_for and self._pub.get_subscription_count() < self._wait_for:
+            if not self._waiting_logged:
+                self._waiting_logged = True
+                self.get_logger().info('waiting for %d subscriber(s) on %s'
+                                       % (self._wait_for, self._pub.topic_name))
+            return False
+        # Phase-lock the schedule to the timer: sample k falls due just before a tick, so
+        # it is published with little delay instead of up to one timer period late.
+        until = self._timer.time_until_next_call()
+        period = self._timer.timer_period_ns * 1e-9
+        wall0 = min(wall, wall + (until or 0) * 1e-9 - period - _PHASE_MARGIN)
+        if self._start_time < 0:
+            start_ns = time.time_ns() - int(round((wall - wall0) * 1e9))
+        else:
+            start_ns = _ns(self._start_time)
+        self._schedule = StampSchedule(self.rate, start_ns)
+        self._pacer = Pacer(self.rate, self._time_scale, wall0)
+        self._publish_truth()
+        return True
+
+    def _tick(self):
+        wall = time.monotonic()
+        if self._pacer is None and not self._start(wall):
+            return
+        sampler = self._sampler
+        k_end = min(self._pacer.due(wall), sampler.next_k + self._max_batch() - 1)
+        k0, values = sampler.take(k_end)
+        stamp_ns = self._schedule.stamp_ns
+        for i in range(values.shape[0]):
+            self._pub.publish(self._writer.fill_ns(stamp_ns(k0 + i), values[i]))
+        self.published += values.shape[0]
+        if self._clock_pub is not None and values.shape[0]:
+            self._clock_pub.publish(Clock(clock=stamp_from_ns(stamp_ns(k0 + values.shape[0]
+                                                                       - 1))))
+        if not self._lag_warned and self._pacer.lag(wall, sampler.next_k) > (
+                _LAG_WARN * self._time_scale):
+            self._lag_warned = True
+            self.get_logger().warning(
+                'falling behind: cannot publish %g samples/s (rate %g Hz x time_scale %g); '
+                'stamps stay exact, the stream is just slower than asked'
+                % (self.rate * self._time_scale, self.rate, self._time_scale))
+        if sampler.done:
+            self._finish()
+
+    def _finish(self):
+        self.destroy_timer(self._timer)
+        self._timer = None
+        self.get_logger().info('done: published %d samples, last stamp %.9g s'
+                               % (self.published, self.stamp(self._sampler.next_k - 1)))
+        if not self.finished.done():
+            self.finished.set_result(self.published)
+
+    def flush(self, timeout=2.0):
+        """Wait until subscribers acknowledged every published sample (or ``timeout`` s)."""
+        return self._pub.wait_for_all_acked(Duration(seconds=timeout))
+
+    def stamp(self, k):
+        """Return the stamp of sample k in seconds (None before the simulation started)."""
+        if self._schedule is None:
+            return None
+        return self._schedule.stamp_ns(k) * 1e-9
+
+    def _publish_truth(self):
+        plant = self._sampler.plant
+        writer = JointStateWriter(list(plant.parameters))
+        stamp = self._schedule.stamp_ns(self._sampler.next_k)
+        self._truth_pub.publish(writer.fill_ns(stamp, list(plant.parameters.values())))
+
+    @property
+    def plant(self):
+        """Return the core plant being simulated."""
+        return self._sampler.plant
+
+    # -- service and parameters -------------------------------------------------------------
+
+    def _on_reset(self, request, response):
+        self._sampler.restart()
+        response.success = True
+        if self._schedule is None:
+            response.message = 'simulation not started yet; it will start from rest'
+        else:
+            response.message = ('plant restarted from rest at sample %d (stamp %.9g s); '
+                                'stamps keep increasing' % (self._sampler.next_k,
+                                                            self.stamp(self._sampler.next_k)))
+        self.get_logger().info(response.message)
+        return response
+
+    def _apply(self, changes):
+        values = values_of(self, self._names)
+        values.update(changes)
+        plant = None
+        if self._plant_keys & set(changes):
+            plant = build_plant(self.system, values)
+        if plant is not None:
+            self._sampler.replace_plant(plant)
+            if self._schedule is not None:
+                self._publish_truth()
+            self.get_logger().info('plant rebuilt (%s): restarting from rest at sample %d'
+                                   % (', '.join(sorted(self._plant_keys & set(changes))),
+                                      self._sampler.next_k))
+        if 'noise_std' in changes or 'seed' in changes:
+            self._sampler.set_noise(values['noise_std'], _seed(values['seed']))
+        if 'duration' in changes:
+            self._sampler.last_k = PlantSampler.last_index(values['duration'], self.rate)
+        if 'time_scale' in changes:
+            self._time_scale = values['time_scale']
+            if self._pacer is not None:
+                self._pacer.rescale(self._time_scale, time.monotonic())
+            if self._timer is not None:
+                self._make_timer()
+
+
+def main(args=None):
+    """Run plant_node until ``duration`` is reached, Ctrl-C or shutdown; return the status."""
+    if not init_rclpy(args, NODE_NAME):
+        return 2
+    node = None
+    status = 0
+    try:
+        node = PlantNode()
+        rclpy.spin_until_future_complete(node, node.finished)
+        if node.finished.done():
+            node.flush()
+    except ConfigError as exc:
+        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        shutdown(node)
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

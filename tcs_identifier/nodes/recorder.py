@@ -1,0 +1,231 @@
+"""
+recorder: record the samples (and optionally the identifier outputs) to a rosbag2 bag.
+
+Subscribes to ``topic`` (default ``signals``, sensor_msgs/JointState), with
+``record_outputs`` also to ``estimates``, ``parameters``, ``prediction_errors``
+(JointState) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray), and with
+``record_meta`` to ``/tcs/meta`` (latched std_msgs/String), and writes every message as
+it arrives, in its serialized form, to the bag ``output`` (MCAP by default, or SQLite 3;
+optionally zstd-compressed chunks), recorded at its time of reception.  Each topic is
+added with its type and the QoS its publishers offer, as ``ros2 bag record`` does, so
+``ros2 bag play`` republishes it alike.  The bag is closed (index and metadata.yaml
+written) on Ctrl-C, on shutdown and after ``max_samples`` samples; a recording that is
+killed keeps every complete chunk, which :func:`tcs_identifier.data.read_bag` salvages.
+Parameters and topics: docs/bags.md.
+"""
+
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.task import Future
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
+from rosbags.interfaces import QosTime
+from rosbags.serde import SerdeError
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from tcs_identifier.data import DataError
+from tcs_identifier.data.bagfile import META_TOPIC
+from tcs_identifier.data.jointstate import typestore
+from tcs_identifier.data.outputs import BagWriter
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
+from tcs_identifier.nodes.params import unknown_overrides
+from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+
+NODE_NAME = 'recorder'
+
+PARAMS = (
+    ParamSpec('output', '', 'Path of the new bag directory; empty = tcs_<date>_<time> in the '
+              'working directory. An existing path is never overwritten.', read_only=True),
+    ParamSpec('storage', 'mcap', "Storage: 'mcap' or 'sqlite3'.", read_only=True,
+              constraints='mcap | sqlite3'),
+    ParamSpec('compress', False, 'zstd-compress the MCAP chunks (mcap storage only).',
+              read_only=True),
+    ParamSpec('topic', 'signals', 'The samples topic (sensor_msgs/JointState) to record.',
+              read_only=True),
+    ParamSpec('record_outputs', False, 'Also record the identifier outputs estimates, '
+              'parameters, prediction_errors and /diagnostics.', read_only=True),
+    ParamSpec('record_meta', True, 'Also record /tcs/meta (latched metadata), when a '
+              'publisher offers it.', read_only=True),
+    ParamSpec('qos.profile', 'reliable', "QoS of the samples subscription: 'reliable' or "
+              "'sensor_data' (BEST_EFFORT); KEEP_LAST qos.depth.", read_only=True,
+              constraints='reliable | sensor_data'),
+    ParamSpec('qos.depth', qos.DEFAULT_SAMPLE_DEPTH, 'Queue depth of the subscriptions.',
+              (1, 100000), read_only=True),
+    ParamSpec('max_samples', 0, 'Stop after this many samples on topic (0 = until Ctrl-C or '
+              'shutdown).', (0, 2 ** 62), read_only=True),
+)
+
+OUTPUT_TOPICS = (('estimates', JointState), ('parameters', JointState),
+                 ('prediction_errors', JointState), ('/diagnostics', DiagnosticArray))
+
+_TIME_NS = 1_000_000_000
+
+
+def _qos_time(duration) -> QosTime:
+    sec, nsec = divmod(min(duration.nanoseconds, 2 ** 63 - 1), _TIME_NS)
+    return QosTime(sec, nsec)
+
+
+def offered_qos(profile) -> Qos:
+    """Convert an rclpy QoSProfile (a publisher's, from graph discovery) to rosbags' Qos."""
+    return Qos(QosHistory[profile.history.name], profile.depth,
+               QosReliability[profile.reliability.name], QosDurability[profile.durability.name],
+               _qos_time(profile.deadline), _qos_time(profile.lifespan),
+               QosLiveliness[profile.liveliness.name],
+               _qos_time(profile.liveliness_lease_duration),
+               bool(profile.avoid_ros_namespace_conventions))
+
+
+def clean_cdr(raw: bytes, msgtype: str) -> bytes:
+    """
+    Return the serialized message without trailing bytes the rosbags deserializer rejects.
+
+    Some serializers (rclpy's serialize_message) leave a few bytes after the message;
+    rclpy reads both forms.  Raises DataError for bytes that are not a ``msgtype``.
+    """
+    store = typestore()
+    try:
+        store.deserialize_cdr(raw, msgtype)
+        return raw
+    except SerdeError as err:
+        if 'size mismatch' not in str(err):
+            raise DataError('not a %s message (%s)' % (msgtype, err)) from None
+    msgdef = store.get_msgdef(msgtype)
+    decode = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+    _, end = decode(raw[4:], 0, msgdef.cls, store)
+    return raw[:4 + end]
+
+
+def default_output() -> str:
+    """Return the default bag name, tcs_<date>_<time> (local time)."""
+    return time.strftime('tcs_%Y%m%d_%H%M%S')
+
+
+class Recorder(Node):
+    """Record the samples topic and optionally the identifier outputs (module docstring)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self.finished = Future()
+        values = declare_all(self, PARAMS)
+        if values['storage'] not in ('mcap', 'sqlite3'):
+            raise ConfigError("parameter 'storage' must be 'mcap' or 'sqlite3', got %r"
+                              % values['storage'])
+        if values['qos.profile'] not in qos.SAMPLE_PROFILES:
+            raise ConfigError("parameter 'qos.profile' must be one of %s, got %r"
+                              % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
+        self.output = values['output'] or default_output()
+        try:
+            self.writer = BagWriter(self.output, values['storage'], values['compress'])
+        except DataError as exc:
+            raise ConfigError("parameter 'output': %s" % exc) from None
+        self.max_samples = values['max_samples']
+        self.samples = 0
+        self.messages = 0
+        self._failed = False
+        depth = values['qos.depth']
+        self.sample_topic = self._subscribe(
+            values['topic'], JointState, qos.sample_qos(values['qos.profile'], depth),
+            counts=True)
+        if values['record_outputs']:
+            for name, kind in OUTPUT_TOPICS:
+                self._subscribe(name, kind, qos.output_qos(depth))
+        if values['record_meta']:
+            self._subscribe(META_TOPIC, String, qos.latched_qos())
+        for name in unknown_overrides(self):
+            self.get_logger().warning('ignoring unknown parameter %r' % name)
+        self.get_logger().info('recording %s to %s (%s%s)' % (
+            ', '.join(self._topics), self.output, values['storage'],
+            ', zstd' if values['compress'] else ''))
+
+    @property
+    def _topics(self):
+        return [sub.topic_name for sub in self.subscriptions]
+
+    def _subscribe(self, name, kind, profile, counts=False):
+        msgtype = '%s/msg/%s' % (kind.__module__.split('.')[0], kind.__name__)
+        holder = {}
+
+        def callback(raw):
+            self._record(holder['sub'].topic_name, msgtype, raw, counts, profile)
+
+        holder['sub'] = self.create_subscription(kind, name, callback, profile, raw=True)
+        return holder['sub'].topic_name
+
+    def _record(self, topic, msgtype, raw, counts, profile):
+        if self.writer.closed:
+            return
+        stamp = self.get_clock().now().nanoseconds
+        try:
+            if topic not in self.writer.counts:
+                offered = [offered_qos(info.qos_profile)
+                           for info in self.get_publishers_info_by_topic(topic)]
+                self.writer.add_topic(topic, msgtype, offered or [offered_qos(profile)])
+            self.writer.write(topic, stamp, clean_cdr(bytes(raw), msgtype))
+        except DataError as exc:
+            self.get_logger().error('%s: %s; recording stopped' % (topic, exc))
+            self._failed = True
+            self.close()
+            return
+        self.messages += 1
+        if counts:
+            self.samples += 1
+            if self.max_samples and self.samples >= self.max_samples:
+                self.close()
+
+    def close(self):
+        """Close the bag (safe to call twice) and mark the recording finished."""
+        if not self.writer.closed:
+            try:
+                self.writer.close()
+            except DataError as exc:
+                self._log('error', str(exc))
+                self._failed = True
+            self._log('info', 'wrote %d messages (%d samples on %s) to %s' % (
+                self.messages, self.samples, self.sample_topic, self.output))
+        if not self.finished.done():
+            self.finished.set_result(not self._failed)
+
+    def _log(self, level, text):
+        """Log through rclpy while the context is valid, after shutdown to stderr."""
+        if self.context.ok():
+            getattr(self.get_logger(), level)(text)
+        else:
+            print('[%s] [%s]: %s' % (level.upper(), self.get_name(), text), file=sys.stderr)
+
+    def destroy_node(self):
+        """Close the bag, then destroy the node."""
+        self.close()
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Record until Ctrl-C, shutdown or ``max_samples``; return the exit status."""
+    if not init_rclpy(args, NODE_NAME):
+        return 2
+    node = None
+    status = 0
+    try:
+        node = Recorder()
+        rclpy.spin_until_future_complete(node, node.finished)
+        status = 0 if node.finished.result() else 1
+    except ConfigError as exc:
+        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.close()
+            status = status or (0 if node.finished.result() else 1)
+        shutdown(node)
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

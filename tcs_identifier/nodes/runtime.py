@@ -1,0 +1,46 @@
+"""
+Start-up and shut-down of the node executables (the Jazzy ``main()`` pattern's edges).
+
+``init_rclpy`` turns bad command-line arguments into one error line; ``shutdown`` destroys
+the node and shuts rclpy down with further SIGINTs ignored: ``timeout`` (and a user
+pressing Ctrl-C twice) delivers SIGINT again while the node is being destroyed, which
+would otherwise raise KeyboardInterrupt in the middle of the clean-up.
+"""
+
+import re
+import signal
+
+import rclpy
+
+
+def init_rclpy(args, node_name: str) -> bool:
+    """
+    ``rclpy.init(args=args)``; on bad arguments log one error line and return False.
+
+    rcl rejects, for example, ``-p name:={a: 1}``: a YAML mapping given with ``-p`` must be
+    quoted as a string, ``-p "name:='{a: 1}'"``.
+    """
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: B902 - RCLError is not exported by rclpy
+        text = re.sub(r', at \S+:\d+', '', str(exc))
+        rclpy.logging.get_logger(node_name).error(
+            'cannot start: %s (quote YAML mappings given with -p: -p "name:=\'{a: 1}\'")'
+            % text)
+        return False
+    return True
+
+
+def shutdown(node) -> None:
+    """Destroy ``node`` (if any) and shut rclpy down, ignoring SIGINT meanwhile."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:      # not the main thread
+        previous = None
+    try:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)

@@ -1,0 +1,230 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+Test set-up for everything that starts rclpy: DDS on loopback, a private domain, rclpy fixtures.
+
+At import, before any test can call ``rclpy.init``: ``FASTRTPS_DEFAULT_PROFILES_FILE`` is
+the shipped loopback profile, ``ROS_DOMAIN_ID`` a domain no other test session on this
+machine holds (a lock file per domain), ``ROS_LOG_DIR`` a temporary folder.  Subprocesses
+get the same environment (``ros_env``) and run under ``timeout -k``.
+
+Fixtures follow rclpy's own tests (``test_time_source.py``): every test gets its own
+:class:`rclpy.context.Context` and executor.
+"""
+
+import fcntl
+import os
+from pathlib import Path
+import subprocess
+import sys
+import tempfile
+import time
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+LOOPBACK = ROOT / 'config' / 'dds' / 'loopback.xml'
+CONFIG = ROOT / 'config'
+_DOMAINS = range(120, 230)
+
+
+def _claim_domain():
+    for domain in _DOMAINS:
+        path = Path(tempfile.gettempdir()) / ('tcs_identifier_ros_domain_%d.lock' % domain)
+        handle = open(path, 'a')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        return domain, handle
+    return 120 + os.getpid() % 100, None
+
+
+DOMAIN_ID, _DOMAIN_LOCK = _claim_domain()
+os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK)
+os.environ['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
+for _name in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_STATIC_PEERS', 'ROS_LOCALHOST_ONLY'):
+    os.environ.pop(_name, None)
+os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
+os.environ['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='tcs_test_roslog_')
+
+import rclpy  # noqa: E402 - after the environment is set
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+
+@pytest.fixture
+def context():
+    """Return a fresh, initialised rclpy Context; shut down after the test."""
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        yield ctx
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+@pytest.fixture
+def executor(context):
+    """Return a SingleThreadedExecutor of the test's context."""
+    ex = SingleThreadedExecutor(context=context)
+    try:
+        yield ex
+    finally:
+        ex.shutdown()
+
+
+def spin_until(executor, predicate, timeout=10.0):
+    """Spin until ``predicate()`` is true or ``timeout`` s pass; return the predicate."""
+    end = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > end:
+            return predicate()
+        executor.spin_once(timeout_sec=0.01)
+    return True
+
+
+def spin_for(executor, seconds):
+    """Spin for ``seconds``."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+@pytest.fixture
+def spin():
+    """Return the spin helpers as an object: ``spin.until(ex, pred, t)``, ``spin.for_(ex, s)``."""
+    class Spin:
+        until = staticmethod(spin_until)
+        for_ = staticmethod(spin_for)
+    return Spin
+
+
+def ros_env():
+    """Return the environment for node subprocesses (the same DDS settings as this one)."""
+    env = dict(os.environ)
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def run_node(module, args, timeout=30.0, interrupt_after=None, wait_for=None):
+    """
+    Run ``python -m module --ros-args args`` under ``timeout -k``; return (rc, output).
+
+    With ``interrupt_after`` (s), or once ``wait_for`` appears in the output, send SIGINT.
+    """
+    cmd = ['timeout', '-k', '5', '%g' % timeout, sys.executable, '-m', module, '--ros-args']
+    cmd += list(args)
+    with tempfile.TemporaryFile() as log:
+        proc = subprocess.Popen(cmd, env=ros_env(), stdout=log, stderr=subprocess.STDOUT)
+        if interrupt_after is not None or wait_for is not None:
+            start = time.monotonic()
+            while proc.poll() is None:
+                log.seek(0)
+                text = log.read().decode(errors='replace')
+                if (wait_for is not None and wait_for in text) or (
+                        interrupt_after is not None
+                        and time.monotonic() - start > interrupt_after):
+                    time.sleep(0.3)
+                    proc.send_signal(2)
+                    break
+                time.sleep(0.05)
+        proc.wait(timeout + 10)
+        log.seek(0)
+        return proc.returncode, log.read().decode(errors='replace')
+
+
+@pytest.fixture
+def node_runner():
+    """Return :func:`run_node`."""
+    return run_node
+
+
+class Collector:
+    """A test node keeping every message of some topics: ``collector.messages[topic]``."""
+
+    def __init__(self, context, topics, name='test_collector', namespace=None):
+        from rclpy.node import Node
+
+        self.node = Node(name, context=context, namespace=namespace)
+        self.messages = {}
+        for topic, (msg_type, qos) in topics.items():
+            self.messages[topic] = []
+            self.node.create_subscription(msg_type, topic, self.messages[topic].append, qos)
+
+
+class Feeder:
+    """A test node publishing JointState samples on ``signals`` (or ``topic``)."""
+
+    def __init__(self, context, topic='signals', name='test_feeder'):
+        from rclpy.node import Node
+        from sensor_msgs.msg import JointState
+
+        from tcs_identifier.nodes import qos
+
+        self.node = Node(name, context=context)
+        self.pub = self.node.create_publisher(JointState, topic, qos.sample_qos())
+        self._type = JointState
+
+    def message(self, stamp_ns, names, values):
+        """Return a JointState with this stamp (integer ns), names and positions."""
+        msg = self._type()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+        msg.name = list(names)
+        msg.position = [float(v) for v in values]
+        return msg
+
+    def publish(self, msg):
+        """Publish one message."""
+        self.pub.publish(msg)
+
+
+@pytest.fixture
+def make_collector(context, executor):
+    """Return a factory of Collectors added to the test's executor."""
+    made = []
+
+    def make(topics, **kwargs):
+        c = Collector(context, topics, **kwargs)
+        executor.add_node(c.node)
+        made.append(c)
+        return c
+
+    yield make
+    for c in made:
+        c.node.destroy_node()
+
+
+@pytest.fixture
+def make_feeder(context, executor):
+    """Return a factory of Feeders (``topic``, ``name``) added to the test's executor."""
+    made = []
+
+    def make(**kwargs):
+        f = Feeder(context, **kwargs)
+        executor.add_node(f.node)
+        made.append(f)
+        return f
+
+    yield make
+    for f in made:
+        f.node.destroy_node()
+
+
+@pytest.fixture
+def feeder(make_feeder):
+    """Return a Feeder on ``signals`` added to the test's executor."""
+    return make_feeder()
+
+
+@pytest.fixture
+def subprocess_env():
+    """Return the environment for node subprocesses."""
+    return ros_env()
+
+
+@pytest.fixture
+def config_dir():
+    """Return the repository's config folder."""
+    return CONFIG

@@ -1,0 +1,168 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+bag_player: live replay into identifier_node equals offline replay; loop, rate, /clock.
+
+The player and identifier_node run in one process and one executor (conftest fixtures:
+loopback DDS, a private domain); offline replay is ``Identifier.run`` on the same bag.
+"""
+
+import json
+import time
+
+from conftest import ROOT
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.data import read_bag, write_bag
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.bag_player import BagPlayer, Pass
+from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.params import ConfigError
+
+SHIPPED = ROOT / 'bags' / 'tracking_rich'
+
+
+def params(**kwargs):
+    """Return parameter overrides; '__' in a name stands for '.' (law__warmup: law.warmup)."""
+    return [Parameter(k.replace('__', '.'), value=v) for k, v in kwargs.items()]
+
+
+@pytest.fixture
+def nodes(context, executor):
+    """Return a factory of nodes in the test's executor, destroyed after the test."""
+    made = []
+
+    def make(cls, **kwargs):
+        node = cls(context=context, parameter_overrides=params(**kwargs))
+        executor.add_node(node)
+        made.append(node)
+        return node
+
+    yield make
+    for node in made:
+        node.destroy_node()
+
+
+@pytest.fixture(scope='module')
+def short_bags(tmp_path_factory):
+    """Return bags of the first 20 s and the first 5 s of the shipped tracking_rich bag."""
+    folder = tmp_path_factory.mktemp('bags')
+    out = {}
+    for name, stop in (('20s', 20.0), ('5s', 5.0)):
+        stream = read_bag(SHIPPED, stop=stop + 1e-6)
+        write_bag(folder / name, stream)
+        out[name] = folder / name
+    return out
+
+
+def offline(bag):
+    """Return the stream of a bag and its offline History (warm-up 0, as in the node below)."""
+    stream = read_bag(bag)
+    ident = Identifier('tracking')
+    ident.set_gains(law_options={'warmup': 0.0})
+    return stream, ident.run(stream.t, stream.columns(ident.signal_names))
+
+
+def stamps_ns(msgs):
+    return np.array([m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for m in msgs])
+
+
+def positions(msgs):
+    return np.array([m.position for m in msgs])
+
+
+def test_live_replay_equals_offline(short_bags, nodes, make_collector, executor, spin):
+    ident = nodes(IdentifierNode, law__warmup=0.0)
+    col = make_collector({'estimates': (JointState, 100000)})
+    player = nodes(BagPlayer, bag=str(short_bags['20s']), rate=0.0, wait_for_subscribers=1)
+    stream, hist = offline(short_bags['20s'])
+    n = len(stream)
+    assert spin.until(executor, lambda: player.finished.done(), 60.0)
+    assert spin.until(executor, lambda: len(col.messages['estimates']) >= n, 5.0)
+    live = col.messages['estimates']
+    assert len(live) == n == ident.gate.processed and ident.gate.rejected == 0
+    assert np.array_equal(stamps_ns(live), np.round(stream.t * 1e9).astype(np.int64))
+    assert tuple(live[0].name) == ident.ident.parameter_names
+    assert np.abs(positions(live) - hist.theta).max() <= 1e-9
+    assert np.abs(hist.theta[-1]).min() > 0.1       # the estimates did move
+
+
+def test_loop_jumps_back_and_the_identifier_resets(short_bags, nodes, make_collector, executor,
+                                                   spin):
+    ident = nodes(IdentifierNode, law__warmup=0.0)
+    col = make_collector({'estimates': (JointState, 100000), 'signals': (JointState, 100000)})
+    player = nodes(BagPlayer, bag=str(short_bags['5s']), rate=0.0, loop=True,
+                   wait_for_subscribers=2)
+    stream, hist = offline(short_bags['5s'])
+    n = len(stream)
+    assert spin.until(executor, lambda: len(col.messages['estimates']) >= 2 * n, 60.0)
+    assert player.passes >= 2 and ident.gate.counts['loop'] >= 1
+    signals = stamps_ns(col.messages['signals'][:2 * n])
+    assert np.array_equal(signals[:n], signals[n:])       # the recorded stamps, twice
+    live = positions(col.messages['estimates'][:2 * n])
+    assert np.abs(live[:n] - hist.theta).max() <= 1e-9
+    assert np.abs(live[n:] - hist.theta).max() <= 1e-9   # reset: the same run again
+
+
+def test_rate_clock_and_meta(short_bags, nodes, make_collector, executor, spin):
+    col = make_collector({'signals': (JointState, qos.sample_qos()),
+                          '/clock': (Clock, 1000), '/tcs/meta': (String, qos.latched_qos())})
+    player = nodes(BagPlayer, bag=str(short_bags['20s']), rate=10.0, publish_clock=True,
+                   wait_for_subscribers=1)
+    start = time.monotonic()
+    assert spin.until(executor, lambda: player.finished.done(), 30.0)
+    took = time.monotonic() - start
+    n = len(player.stamps)
+    assert spin.until(executor, lambda: len(col.messages['signals']) >= n, 5.0)
+    assert 1.9 < took < 10.0                              # 20 s of samples at rate 10
+    assert np.array_equal(stamps_ns(col.messages['signals']), player.stamps)
+    clock = col.messages['/clock']
+    last = clock[-1].clock
+    assert last.sec * 1_000_000_000 + last.nanosec == player.stamps[-1]
+    meta = json.loads(col.messages['/tcs/meta'][0].data)
+    assert meta['/signals'] == read_bag(SHIPPED).meta == read_bag(short_bags['20s']).meta
+
+
+def test_pacing_of_a_pass():
+    run = Pass([0, 10, 20, 30, 40], 2.0, 0.0, 2)      # rate 2: 10 ns of stamps in 5 ns
+    assert run.due(0.0) == 1 and run.due(7.5e-9) == 2 and run.due(10e-9) == 3
+    assert run.due(1.0) == 5
+    ack = Pass([0, 10, 20, 30, 40], 0.0, 0.0, 2)
+    assert ack.due(0.0) == 2
+    ack.next = 2
+    ack.ack(10)
+    assert ack.acked == 2 and ack.due(0.0) == 4
+    ack.ack(40)                                          # never beyond what was sent
+    assert ack.acked == 2
+
+
+@pytest.mark.parametrize('overrides, message', [
+    ({}, "parameter 'bag' must name a bag"),
+    ({'bag': '/no/such/bag'}, 'no such file'),
+    ({'bag': str(SHIPPED), 'topic': 'tcs/meta'}, 'expected sensor_msgs/msg/JointState'),
+    ({'bag': str(SHIPPED), 'rate': 0.0, 'ack_topic': ''}, "needs 'ack_topic'"),
+    ({'bag': str(SHIPPED), 'rate': -1.0}, "parameter 'rate' must be in [0, 10000]"),
+])
+def test_bad_parameters(context, overrides, message):
+    with pytest.raises(ConfigError) as info:
+        BagPlayer(context=context, parameter_overrides=params(**overrides))
+    assert message in str(info.value)
+
+
+def test_main_exits_at_the_end_and_flags_a_damaged_bag(tmp_path, node_runner, short_bags):
+    rc, out = node_runner('tcs_identifier.nodes.bag_player',
+                          ['-p', 'bag:=%s' % short_bags['5s'], '-p', 'rate:=50.0'])
+    assert rc == 0, out
+    assert 'done: published 501 samples' in out
+    data = (short_bags['20s'] / '20s.mcap').read_bytes()
+    (tmp_path / 'cut.mcap').write_bytes(data[:len(data) // 2])
+    rc, out = node_runner('tcs_identifier.nodes.bag_player',
+                          ['-p', 'bag:=%s' % (tmp_path / 'cut.mcap'), '-p', 'rate:=100.0'])
+    assert rc == 1, out
+    assert 'cut off' in out and 'only the good part was played' in out
