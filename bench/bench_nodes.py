@@ -103,10 +103,10 @@ def spin_for(executor, seconds):
 
 def realtime_run(args, env, log_dir, rate, topic, context):
     """Run plant and identifier in real time; return the figures of this run."""
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
 
     probe = Probe(context, topic)
-    executor = SingleThreadedExecutor(context=context)
+    executor = EventsExecutor(context=context)
     executor.add_node(probe.node)
     ident = NodeProcess('identifier_node', identifier_args(args), env,
                         log_dir / ('identifier_%g_%s.log' % (rate, topic)), 120 + args.duration)
@@ -145,10 +145,11 @@ def realtime_run(args, env, log_dir, rate, topic, context):
         probe.node.destroy_node()
 
 
-def empty_subscriber():
+def empty_subscriber(executor_kind='single'):
     """Run an empty subscriber on signals; print one JSON line of counts per second."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
     from sensor_msgs.msg import JointState
 
     from tcs_identifier.nodes import qos
@@ -166,7 +167,13 @@ def empty_subscriber():
     node.create_subscription(JointState, 'signals', on_msg, qos.sample_qos('reliable', 1000))
     node.create_timer(1.0, report)
     try:
-        rclpy.spin(node)
+        if executor_kind == 'events':
+            executor = EventsExecutor()
+            executor.add_node(node)
+            while rclpy.ok():
+                executor.spin_once(timeout_sec=0.1)
+        else:
+            rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -233,14 +240,15 @@ def flood_trial(args, env, log_dir, context, kind, rate, seconds):
 
     Returns (sent, received, publisher's achieved rate, subscriber's median rate per s).
     """
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
 
     limit = 60 + seconds
     probe = Probe(context, None)
-    executor = SingleThreadedExecutor(context=context)
+    executor = EventsExecutor(context=context)
     executor.add_node(probe.node)
     if kind == 'empty':
-        sub = subprocess.Popen(_self_command(limit, '--empty-subscriber'), env=env,
+        sub = subprocess.Popen(_self_command(limit, '--empty-subscriber',
+                                             '--empty-executor', args.empty_executor), env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     else:
         sub = NodeProcess('identifier_node', identifier_args(args), env,
@@ -347,14 +355,16 @@ def main(argv=None):
                    help='wall-clock seconds of each flood trial')
     p.add_argument('--skip-saturation', action='store_true')
     p.add_argument('--skip-realtime', action='store_true')
-    p.add_argument('--executor', choices=('single', 'events'), default='single',
-                   help="identifier_node's executor parameter (default single)")
+    p.add_argument('--executor', choices=('events', 'single'), default='events',
+                   help="identifier_node's executor parameter (default events)")
+    p.add_argument('--empty-executor', choices=('single', 'events'), default='single',
+                   help="the empty subscriber's executor (default single: rclpy.spin)")
     p.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 91)))
     p.add_argument('--empty-subscriber', action='store_true', help=argparse.SUPPRESS)
     p.add_argument('--flood', type=float, nargs=2, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.empty_subscriber:
-        return empty_subscriber()
+        return empty_subscriber(args.empty_executor)
     if args.flood:
         return flood(*args.flood)
     log_dir = Path(tempfile.mkdtemp(prefix='tcs-bench-'))
@@ -366,9 +376,10 @@ def main(argv=None):
     context = Context()
     rclpy.init(context=context)
     print('bench_nodes: logs in %s, ROS_DOMAIN_ID %d, %d CPUs, load average %s, '
-          'identifier executor %s' % (log_dir, args.domain_id, os.cpu_count(),
-                                      ' '.join('%.2f' % x for x in os.getloadavg()),
-                                      args.executor), flush=True)
+          'identifier executor %s, empty subscriber executor %s'
+          % (log_dir, args.domain_id, os.cpu_count(),
+             ' '.join('%.2f' % x for x in os.getloadavg()), args.executor,
+             args.empty_executor), flush=True)
     try:
         if not args.skip_realtime:
             realtime(args, env, log_dir, context)

@@ -40,6 +40,7 @@ identifier_node:
     qos:
       profile: reliable         # reliable | sensor_data (BEST_EFFORT) for signals (read-only)
       depth: 1000               # queue depth of the signals subscription (read-only)
+    executor: events            # events (EventsExecutor, faster) | single (read-only)
     diagnostics_period: 1.0     # /diagnostics period [s of wall-clock time] (read-only)
     publish_every: 1            # publish outputs after every Nth processed sample
     loop_threshold: 1.0         # a stamp this far [s] back = the stream restarted: reset

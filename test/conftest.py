@@ -67,8 +67,16 @@ def context():
 
 @pytest.fixture
 def executor(context):
-    """Return a SingleThreadedExecutor of the test's context."""
-    ex = SingleThreadedExecutor(context=context)
+    """
+    Return a SingleThreadedExecutor of the test's context.
+
+    ``TCS_TEST_EXECUTOR=events`` runs the in-process tests with rclpy's EventsExecutor.
+    """
+    if os.environ.get('TCS_TEST_EXECUTOR') == 'events':
+        from rclpy.experimental import EventsExecutor
+        ex = EventsExecutor(context=context)
+    else:
+        ex = SingleThreadedExecutor(context=context)
     try:
         yield ex
     finally:

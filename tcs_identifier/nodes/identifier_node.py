@@ -49,10 +49,11 @@ STATIC = (
     ParamSpec('qos.depth', qos.DEFAULT_SAMPLE_DEPTH,
               'Queue depth of the signals subscription (1000 holds 1 s at 1 kHz).',
               (1, 100000), read_only=True),
-    ParamSpec('executor', 'single',
-              "rclpy executor of identifier_node's process: 'single' (SingleThreadedExecutor) "
-              "or 'events' (rclpy.experimental.EventsExecutor: less overhead per sample; "
-              'experimental in Jazzy).', read_only=True, constraints='single | events'),
+    ParamSpec('executor', 'events',
+              "rclpy executor of identifier_node's process: 'events' "
+              '(rclpy.experimental.EventsExecutor, run as a spin_once loop: about 2.5 times '
+              "the sample throughput) or 'single' (SingleThreadedExecutor).",
+              read_only=True, constraints='events | single'),
     ParamSpec('diagnostics_period', 1.0, 'Period of /diagnostics [s of wall-clock time].',
               (0.05, 3600.0), read_only=True),
     ParamSpec('publish_every', 1,
@@ -68,7 +69,7 @@ STATIC = (
 )
 
 _POSITIVE = (0.0, 1e12)
-EXECUTORS = ('single', 'events')
+EXECUTORS = ('events', 'single')
 
 
 def model_specs(model):
