@@ -1,10 +1,12 @@
 """
-tcs-demo: the main job, simulate a system and identify it, printing how the estimates converge.
+tcs-demo: the main job, simulate a system and identify it while it runs.
 
-``tcs-demo`` (default) runs the plant and the identifier offline through the core, in
-one process; ``tcs-demo --live`` runs them as two ROS 2 nodes (see
-:mod:`tcs_identifier.cli.live`).  Both end with the table of true value, estimate and
-error per parameter, and name the parameters the data could not identify.
+``tcs-demo`` (default) starts ``plant_node`` and ``identifier_node`` as two ROS 2
+processes with ``config/SYSTEM.yaml``, faster than real time, shows progress and ends
+with the table of true value, estimate and error per parameter
+(:mod:`tcs_identifier.cli.live`).  ``tcs-demo --offline`` runs the same plant and the
+same identifier in one process through the core, and also prints how the estimates
+converge over time; it can use the paper's own input (``--input paper``) and noise.
 """
 
 import argparse
@@ -29,15 +31,17 @@ def build_parser() -> argparse.ArgumentParser:
                                 'identify it with the adaptive laws, printing a convergence '
                                 'table and the final estimates.')
     p.add_argument('--system', choices=sorted(PRESETS), default='tracking')
-    p.add_argument('--input', choices=('rich', 'paper'), default='rich',
-                   help="'rich': several sines per channel (default); 'paper': the paper's "
-                   'single sinusoid (shows what is not identifiable)')
     p.add_argument('--duration', type=float, help='simulated seconds (default: 300 tracking, '
                    '1000 corrector)')
-    p.add_argument('--rate', type=float, default=100.0, help='sample rate, Hz (default 100)')
-    p.add_argument('--noise', type=float, default=0.0, help='measurement noise std')
-    p.add_argument('--live', action='store_true', help='run plant_node and identifier_node as '
-                   'two ROS 2 processes instead (tcs_identifier.cli.live)')
+    p.add_argument('--rate', type=float, help='sample rate, Hz (default 100)')
+    p.add_argument('--time-scale', type=float, help='live: simulated seconds per wall-clock '
+                   'second (default 20)')
+    p.add_argument('--offline', action='store_true', help='run plant and identifier in this '
+                   'process through the core instead of as two ROS 2 nodes')
+    p.add_argument('--input', choices=('rich', 'paper'), help="offline: 'rich', several sines "
+                   "per channel (default), or 'paper', the paper's single sinusoid (shows what "
+                   'is not identifiable)')
+    p.add_argument('--noise', type=float, help='offline: measurement noise std (default 0)')
     return p
 
 
@@ -59,13 +63,16 @@ def convergence_table(ident, hist, truth, checkpoints) -> str:
 
 
 def run_offline(args) -> int:
-    inputs = preset_inputs(args.system, args.input)
+    """Simulate, identify and print the convergence table, all in this process."""
+    inputs = preset_inputs(args.system, args.input or 'rich')
     duration = args.duration or DEFAULT_DURATION[args.system]
+    args.rate = args.rate or 100.0
+    args.noise = args.noise or 0.0
     if not (duration > 0 and args.rate > 0):
         raise CliError('--duration and --rate must be > 0')
     plant = make_plant(args.system, None, inputs)
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
-          'model' % (PROG, args.system, duration, args.rate, args.input, args.system),
+          'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
           file=sys.stderr)
     t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1)
     ident = Identifier(args.system)
@@ -81,10 +88,18 @@ def run_offline(args) -> int:
 
 def run(args) -> int:
     """Run the job the options ask for."""
-    if args.live:
-        from .live import main as live_main
-        return live_main(['--system', args.system])
-    return run_offline(args)
+    if args.offline:
+        return run_offline(args)
+    for name in ('input', 'noise'):
+        if getattr(args, name) is not None:
+            raise CliError('--%s needs --offline (the live job takes its plant from '
+                           'config/%s.yaml)' % (name, args.system))
+    from .live import main as live_main
+    argv = ['--system', args.system]
+    for name in ('duration', 'rate', 'time_scale'):
+        if getattr(args, name) is not None:
+            argv += ['--' + name.replace('_', '-'), repr(getattr(args, name))]
+    return live_main(argv)
 
 
 def main(argv=None) -> int:
