@@ -126,3 +126,16 @@ def test_signal_map_and_history_csv(tmp_path, csv_files):
     assert 'par_k' in header and 'err_36.2' in header
     last = np.array(out.read_text().strip().splitlines()[-1].split(','), dtype=float)
     assert last[0] == 300.0
+
+
+def test_weakly_excited_estimates_are_reported_as_still_moving():
+    """The paper's slow input: (40) is excited, but weakly; its estimates have not settled."""
+    bags = __import__('pathlib').Path(__file__).resolve().parents[1] / 'bags'
+    res = json.loads(tcs_identify(bags / 'corrector_paper', '--json', '-q').stdout)
+    assert res['identifiable']['alphahat_2'] and not res['settled']['alphahat_2']
+    assert not res['settled']['alpha2'] and not res['settled']['beta2']
+    assert res['settled']['alpha1'] and res['settled']['beta1']
+    text = tcs_identify(bags / 'corrector_paper', '-q').stdout
+    assert 'STILL MOVING: alphahat_2, muhat_2, betahat_2' in text
+    rich = json.loads(tcs_identify(bags / 'corrector_rich', '--json', '-q').stdout)
+    assert all(rich['settled'].values())

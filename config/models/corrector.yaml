@@ -55,6 +55,10 @@ equations:
       alphahat_px6: filt(x6, mu6)
       alphahat_pu: filt(abs(x1) * sign(x2), mu6)
 initial: {}
+gamma:              # (41) adapts slower: its regressor p_u carries the relay's switching,
+  alphahat_01: 1.0  # which samples reconstruct only approximately; a lower gain averages
+  alphahat_px6: 1.0 # that error (wander at 100 Hz: about 1.5 % against 4.5 % at gamma 3)
+  alphahat_pu: 1.0
 parameters:
   alpha1: -alphahat_1
   beta1: betahat_1

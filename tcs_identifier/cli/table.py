@@ -18,6 +18,7 @@ def format_result(res: dict) -> str:
     lines.append('%s model on %s data: %d samples, t_end = %s s'
                  % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g')))
     ident = res['identifiable']
+    settled = res.get('settled') or {}
     lines.append('')
     lines.append('Model parameters')
     lines.append('  %-16s %14s  %s' % ('name', 'estimate', 'identifiable'))
@@ -52,13 +53,21 @@ def format_result(res: dict) -> str:
                  '(threshold %g)' % (exc['window'], _fmt(exc['min_eigenvalue'], '%.3g'),
                                      _fmt(exc['min_relative_eigenvalue'], '%.3g'),
                                      exc['threshold']))
+    moving = [k for k, ok in ident.items() if ok and settled.get(k) is False]
+    if moving:
+        lines.append('')
+        lines.append('STILL MOVING: %s changed by more than 1 %% over the last %g s although '
+                     'excited: the excitation is weak in their direction, so these estimates '
+                     'are not final; run longer or use a richer input.'
+                     % (', '.join(moving), exc['window']))
     bad = [k for k, ok in ident.items() if not ok]
     if bad:
         lines.append('')
         lines.append('NOT IDENTIFIABLE from these data: %s. The regressor Gram matrix is '
-                     'rank-deficient in their directions, so their estimates (and %s) are not '
-                     'results: a small prediction error proves nothing here. Use a richer '
-                     'input (several frequencies per channel).'
+                     '(nearly) rank-deficient in their directions (relative eigenvalue below '
+                     'the threshold), so their estimates (and %s) are not results: a small '
+                     'prediction error proves nothing here. Use a richer input (several '
+                     'frequencies per channel).'
                      % (', '.join(bad), ', '.join(k for k, ok in pid.items() if not ok)
                         or 'no physical parameter'))
     return '\n'.join(lines)

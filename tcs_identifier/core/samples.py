@@ -25,15 +25,13 @@ reason                     action      meaning
 
 The nominal sample period is the median of the last stamp differences (or given).
 :meth:`SampleGate.feed` runs one sample through the gate and an identifier; it is the one
-call the ROS node and the offline tools make per sample.  numpy only.
+call the ROS node and the offline tools make per sample.  Pure Python (no rclpy).
 """
 
 from collections import deque
 from collections.abc import Mapping
 import math
-from typing import Dict, Optional, Sequence
-
-import numpy as np
+from typing import Dict, List, Optional, Sequence
 
 from .identifier import SampleError
 
@@ -55,14 +53,15 @@ class Verdict:
     What the gate decided about one sample.
 
     ``reason`` is one of :data:`REASONS`, ``action`` one of :data:`PROCESS`, :data:`DROP`,
-    :data:`RESET`; ``values`` holds the sample in the gate's signal order (None when it
-    could not be read); ``message`` says what happened in one line; ``first`` is True the
-    first time the gate counted this reason (log it once; later ones are only counted).
+    :data:`RESET`; ``values`` holds the sample as a list of floats in the gate's signal
+    order (None when it is dropped); ``message`` says what happened in one line; ``first``
+    is True the first time the gate counted this reason (log it once; later ones are only
+    counted).
     """
 
     __slots__ = ('reason', 'action', 'values', 'message', 'first')
 
-    def __init__(self, reason: str, action: str, values: Optional[np.ndarray] = None,
+    def __init__(self, reason: str, action: str, values: Optional[List[float]] = None,
                  message: str = ''):
         self.reason = reason
         self.action = action
@@ -140,32 +139,32 @@ class SampleGate:
         """
         names = self.signal_names
         if isinstance(values, Mapping):
-            missing = [s for s in names if s not in values]
-            if missing:
+            try:
+                raw = [values[s] for s in names]
+            except KeyError:
+                missing = [s for s in names if s not in values]
                 return Verdict('missing', DROP, None,
                                'sample at t=%s lacks %s (needs %s)'
                                % (_fmt(t), ', '.join(missing), ', '.join(names)))
-            raw = [values[s] for s in names]
         else:
             raw = values
         try:
-            v = np.array(raw, dtype=float).reshape(-1)
+            v = [float(x) for x in raw]
         except (TypeError, ValueError):
             return Verdict('non_finite', DROP, None,
                            'sample at t=%s has a value that is not a number' % _fmt(t))
-        if v.shape[0] != len(names):
+        if len(v) != len(names):
             return Verdict('missing', DROP, None,
                            'sample at t=%s has %d values, needs %d (%s)'
-                           % (_fmt(t), v.shape[0], len(names), ', '.join(names)))
+                           % (_fmt(t), len(v), len(names), ', '.join(names)))
         try:
             t = float(t)
         except (TypeError, ValueError):
             t = math.nan
         if not math.isfinite(t):
             return Verdict('non_finite', DROP, None, 'sample stamp %r is not finite' % t)
-        finite = np.isfinite(v)
-        if not finite.all():
-            bad = [n for n, ok in zip(names, finite) if not ok]
+        if not all(map(math.isfinite, v)):
+            bad = [n for n, x in zip(names, v) if not math.isfinite(x)]
             return Verdict('non_finite', DROP, None,
                            'sample at t=%s has NaN or Inf in %s'
                            % (_fmt(t), ', '.join(bad)))

@@ -14,6 +14,7 @@ import numpy as np
 from .identifier import History, Identifier
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
+SETTLED = 0.01   # an estimate has settled when it moved less than 1 % over the last window
 
 
 def _num(x) -> Optional[float]:
@@ -27,6 +28,40 @@ def physical_identifiable(ident: Identifier, identifiable: Mapping[str, bool]) -
     return {k: all(identifiable.get(p, False) for p in deps[k]) for k in ident.physical_names}
 
 
+def settled(ident: Identifier, history: Optional[History],
+            window: float) -> Dict[str, Optional[bool]]:
+    """
+    Return, per model and physical parameter, whether its estimate has stopped moving.
+
+    A physical parameter has settled when it changed by less than 1 % of its final
+    magnitude over the last ``window`` seconds; a model parameter when every physical
+    parameter computed from it has (or, if none is, by the same test on itself: model
+    parameters may be near zero, physical ones are the scale a user reads).  None when
+    the run is shorter than two windows.  An identifiable parameter that has not
+    settled needs a longer run (its excitation is weak), whatever its current value.
+    """
+    names = tuple(ident.parameter_names) + tuple(ident.physical_names)
+    if history is None or history.t.shape[0] < 2 or not window > 0:
+        return dict.fromkeys(names)
+    t = history.t
+    if t[-1] - t[0] < 2 * window:
+        return dict.fromkeys(names)
+    k = int(np.searchsorted(t, t[-1] - window))
+    with np.errstate(all='ignore'):
+        now = np.concatenate([history.theta[-1], ident.physical(history.theta[-1])])
+        then = np.concatenate([history.theta[k], ident.physical(history.theta[k])])
+        moved = np.abs(now - then) / np.abs(now)
+    own = {n: bool(m < SETTLED) for n, m in zip(names, moved.tolist())}
+    users: Dict[str, list] = {p: [] for p in ident.parameter_names}
+    for phys, deps in ident.model.physical_dependencies().items():
+        for p in deps:
+            users[p].append(phys)
+    out = {p: (all(own[q] for q in users[p]) if users[p] else own[p])
+           for p in ident.parameter_names}
+    out.update({q: own[q] for q in ident.physical_names})
+    return out
+
+
 def summarize(ident: Identifier, history: Optional[History],
               truth: Optional[Mapping[str, float]] = None) -> dict:
     """
@@ -35,7 +70,8 @@ def summarize(ident: Identifier, history: Optional[History],
     Keys: ``system``, ``model``, ``samples``, ``t_end``, ``estimates`` (model parameters),
     ``parameters`` (physical), ``prediction_error_rms`` (per output, last 10 % of the
     run), ``identifiable`` (per model parameter), ``parameters_identifiable`` (per
-    physical parameter), ``excitation`` (windowed Gram figures) and, when ``truth`` is
+    physical parameter), ``settled`` (per model and physical parameter, see
+    :func:`settled`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
     given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
     """
     idf = ident.identifiability()
@@ -59,6 +95,7 @@ def summarize(ident: Identifier, history: Optional[History],
         'prediction_error_rms': rms,
         'identifiable': dict(idf.identifiable),
         'parameters_identifiable': physical_identifiable(ident, idf.identifiable),
+        'settled': settled(ident, history, idf.window),
         'excitation': {
             'window': idf.window,
             'min_eigenvalue': _num(idf.min_eigenvalue),

@@ -144,6 +144,13 @@ class BagPlayer(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self.finished = Future()
+        try:
+            self._setup()
+        except BaseException:
+            self.destroy_node()     # a half-built node left to the garbage collector can
+            raise                   # hang a later fork (flake8's workers) in rcl's clean-up
+
+    def _setup(self):
         values = declare_all(self, PARAMS)
         self.topic, self.raws, stamps, meta, self.warning = load(values['bag'], values['topic'])
         self.stamps = stamps.tolist()

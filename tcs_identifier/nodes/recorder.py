@@ -112,6 +112,17 @@ class Recorder(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self.finished = Future()
+        self.writer = None
+        self.output = self.sample_topic = ''
+        self.samples = self.messages = 0
+        self._failed = False
+        try:
+            self._setup()
+        except BaseException:
+            self.destroy_node()     # a half-built node left to the garbage collector can
+            raise                   # hang a later fork (flake8's workers) in rcl's clean-up
+
+    def _setup(self):
         values = declare_all(self, PARAMS)
         if values['storage'] not in ('mcap', 'sqlite3'):
             raise ConfigError("parameter 'storage' must be 'mcap' or 'sqlite3', got %r"
@@ -125,9 +136,6 @@ class Recorder(Node):
         except DataError as exc:
             raise ConfigError("parameter 'output': %s" % exc) from None
         self.max_samples = values['max_samples']
-        self.samples = 0
-        self.messages = 0
-        self._failed = False
         depth = values['qos.depth']
         self.sample_topic = self._subscribe(
             values['topic'], JointState, qos.sample_qos(values['qos.profile'], depth),
@@ -158,7 +166,7 @@ class Recorder(Node):
         return holder['sub'].topic_name
 
     def _record(self, topic, msgtype, raw, counts, profile):
-        if self.writer.closed:
+        if self.writer is None or self.writer.closed:
             return
         stamp = self.get_clock().now().nanoseconds
         try:
@@ -180,7 +188,7 @@ class Recorder(Node):
 
     def close(self):
         """Close the bag (safe to call twice) and mark the recording finished."""
-        if not self.writer.closed:
+        if self.writer is not None and not self.writer.closed:
             try:
                 self.writer.close()
             except DataError as exc:
