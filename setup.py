@@ -23,7 +23,8 @@ setup(
         ('share/' + package_name + '/config/models', _files('config/models/*.yaml')),
         ('share/' + package_name + '/config/dds', _files('config/dds/*.xml')),
         ('share/' + package_name + '/bags', _files('bags/*.md')),
-    ],
+    ] + [('share/' + package_name + '/' + d.rstrip('/'), _files(d + '*'))
+         for d in sorted(glob('bags/*/'))],
     package_data={package_name: ['models/*.yaml']},
     include_package_data=True,
     install_requires=['setuptools'],
