@@ -11,7 +11,8 @@ Real-time runs (per rate): the plant stamps samples with the wall clock (``start
 and received by the identifier, the identifier's CPU % (from /proc), the latency from
 sample stamp to the estimate arriving here on ``parameters`` (median, p99), and, in a
 second run at the same rate, from stamp to the sample itself arriving here on ``signals``
-(the plant's own lateness: its timer and one DDS hop).
+(the plant's own lateness: its timer and one DDS hop), and the baseline of one DDS hop
+(a publisher that sleeps until each send and stamps at send time).
 
 Maximum sustained rate: a flood publisher (a process that publishes pre-computed
 tracking samples, 1 ms apart in stamp, at a set rate) feeds the subscriber for
@@ -182,11 +183,13 @@ def empty_subscriber(executor_kind='single'):
     return 0
 
 
-def flood(rate, seconds):
+def flood(rate, seconds, wall_stamps=False):
     """
     Publish tracking samples (1 ms apart in stamp) at ``rate`` per wall second.
 
     Starts once a subscriber is matched on ``signals``; prints one JSON line at the end.
+    With ``wall_stamps`` each sample is stamped with the wall clock when it is published
+    and sent on time (sleeping in between): the baseline of one DDS hop.
     """
     import rclpy
     from rclpy.duration import Duration
@@ -208,6 +211,12 @@ def flood(rate, seconds):
     time.sleep(0.5)
     t0 = time.monotonic()
     k = 0
+    while k < n and wall_stamps:
+        wait = t0 + k / rate - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        pub.publish(writer.fill_ns(time.time_ns(), values[k]))
+        k += 1
     while k < n:
         due = min(n, int((time.monotonic() - t0) * rate) + 1)
         while k < due:
@@ -285,6 +294,33 @@ def flood_trial(args, env, log_dir, context, kind, rate, seconds):
         probe.node.destroy_node()
 
 
+def hop_baseline(args, env, context, rate):
+    """Return the latency of one DDS hop: wall-clock stamped samples sent on time."""
+    from rclpy.experimental import EventsExecutor
+
+    probe = Probe(context, 'signals')
+    executor = EventsExecutor(context=context)
+    executor.add_node(probe.node)
+    seconds = min(args.duration, 5.0)
+    pub = subprocess.Popen(_self_command(60 + seconds, '--flood', '%r' % rate, '%r' % seconds,
+                                         '--wall-stamps'),
+                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        while pub.poll() is None:
+            executor.spin_once(timeout_sec=0.02)
+        spin_for(executor, 0.5)
+        lat = probe.latencies
+        return {'sent': int(rate * seconds), 'received': len(lat),
+                'latency_median_ms': statistics.median(lat) if lat else float('nan'),
+                'latency_p99_ms': percentile(lat, 99),
+                'latency_max_ms': max(lat) if lat else float('nan')}
+    finally:
+        if pub.poll() is None:
+            pub.kill()
+        executor.shutdown()
+        probe.node.destroy_node()
+
+
 def sustained_rate(args, env, log_dir, context, kind):
     """Return (highest lossless rate, lines describing the trials): 1k, x1.25, ... then bisect."""
     lines = []
@@ -326,6 +362,12 @@ def realtime(args, env, log_dir, context):
                   % (rate, topic, r['sent'], r['received'], r['cpu_percent'],
                      r['latency_median_ms'], r['latency_p99_ms'], r['latency_max_ms']),
                   flush=True)
+        r = hop_baseline(args, env, context, rate)
+        print('%7g  %-10s  %6d  %8d  %6s  %9.3f  %9.3f  %9.3f'
+              % (rate, 'one hop', r['sent'], r['received'], '-', r['latency_median_ms'],
+                 r['latency_p99_ms'], r['latency_max_ms']), flush=True)
+    print('(parameters: plant -> identifier -> here; signals: plant -> here; one hop: a\n'
+          ' publisher sleeping until each send, stamping at send -> here)')
 
 
 def saturation(args, env, log_dir, context):
@@ -362,11 +404,12 @@ def main(argv=None):
     p.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 91)))
     p.add_argument('--empty-subscriber', action='store_true', help=argparse.SUPPRESS)
     p.add_argument('--flood', type=float, nargs=2, help=argparse.SUPPRESS)
+    p.add_argument('--wall-stamps', action='store_true', help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.empty_subscriber:
         return empty_subscriber(args.empty_executor)
     if args.flood:
-        return flood(*args.flood)
+        return flood(*args.flood, wall_stamps=args.wall_stamps)
     log_dir = Path(tempfile.mkdtemp(prefix='tcs-bench-'))
     env = ros_env(args.domain_id, str(log_dir / 'ros'))
     os.environ.update(env)

@@ -20,7 +20,6 @@ from typing import Dict, Mapping, Optional, Union
 
 import numpy as np
 
-from . import expressions as ex
 from .identifiability import assess, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
@@ -66,7 +65,6 @@ class Identifier:
         self.physical_names = tuple(m.physical)
         self._sig_index = {s: i for i, s in enumerate(m.signals)}
         self._pindex = {p: i for i, p in enumerate(m.params)}
-        self._phys_fns = dict(m.physical)
         self._options = dict(m.law)
         if law_options:
             self._options.update(law_options)
@@ -171,11 +169,11 @@ class Identifier:
     def physical(self, theta: Optional[np.ndarray] = None) -> np.ndarray:
         """Physical parameters from the model parameters (the model file's ``parameters``)."""
         th = self.estimates if theta is None else np.asarray(theta, dtype=float)
-        values = {p: th[..., i] for p, i in self._pindex.items()}
-        with np.errstate(all='ignore'):
-            out = [np.asarray(ex.evaluate_point(n, values), dtype=float) * np.ones(th.shape[:-1])
-                   for n in self._phys_fns.values()]
-        return np.stack(out, axis=-1) if out else np.zeros(th.shape[:-1] + (0,))
+        rows = np.ascontiguousarray(th.reshape(-1, len(self.parameter_names)))
+        out = np.empty((rows.shape[0], len(self.physical_names)))
+        if out.size:
+            self._kernel.physical(rows, out)
+        return out.reshape(th.shape[:-1] + (len(self.physical_names),))
 
     def physical_dict(self) -> Dict[str, float]:
         return dict(zip(self.physical_names, self.physical().tolist()))

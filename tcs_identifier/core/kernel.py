@@ -38,6 +38,7 @@ class _Gen:
         self.lines: List[str] = []
         self.names: Dict[str, Tuple[str, str]] = {}
         self.sig = {s: i for i, s in enumerate(model.signals)}
+        self.params = {p: i for i, p in enumerate(model.params)}
         self.count = 0
 
     def emit(self, text: str) -> None:
@@ -61,6 +62,9 @@ class _Gen:
             c = '(%r)' % float(n.value)
             return c, c
         if isinstance(n, ex.Var):
+            if n.kind == 'param':
+                c = 'th[r, %d]' % self.params[n.name]
+                return c, c
             c = self.sig[n.name]
             return 'sa%d' % c, 'sb%d' % c
         j = self.new()
@@ -262,6 +266,20 @@ def source(model: Model, law_module: str, law_function: str) -> str:
         '        last_phi[o_, k_] = phib[cnt - 1, o_, k_]',
     ], 1)
     body.append('return K')
+    phys = _Gen(model, 'point')
+    pout = []
+    for j, node in enumerate(model.physical.values()):
+        a, _ = phys.node(node)
+        pout.append('out[r, %d] = %s' % (j, a))
+    lines += [
+        '',
+        '',
+        "@numba.njit(cache=True, error_model='numpy')",
+        'def physical(th, out):',
+        '    for r in range(th.shape[0]):',
+    ]
+    lines += _indent(phys.lines + pout or ['pass'], 2)
+    lines += ['    return 0']
     lines += [
         '',
         '',
@@ -283,7 +301,7 @@ def cache_dir() -> Path:
 
 
 def compile_kernel(model: Model, law_module: str, law_function: str):
-    """Return the generated module (``initialize``, ``advance``) for a model and law."""
+    """Return the generated module (``initialize``, ``advance``, ``physical``) for a model."""
     src = source(model, law_module, law_function)
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     mod = _LOADED.get(key)

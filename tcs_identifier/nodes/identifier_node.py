@@ -184,6 +184,13 @@ class IdentifierNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
+        try:
+            self._setup()
+        except BaseException:
+            self.destroy_node()     # a half-built node left to the garbage collector can
+            raise                   # hang a later fork in rcl's clean-up
+
+    def _setup(self):
         values = declare_all(self, STATIC)
         self._model_name = values['model']
         model = build_model(self._model_name)

@@ -160,6 +160,13 @@ class PlantNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
+        try:
+            self._setup()
+        except BaseException:
+            self.destroy_node()     # a half-built node left to the garbage collector can
+            raise                   # hang a later fork in rcl's clean-up
+
+    def _setup(self):
         self.finished = Future()
         system = declare_all(self, COMMON[:1])['system']
         if system not in SYSTEMS:
