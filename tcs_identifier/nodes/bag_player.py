@@ -22,7 +22,6 @@ import time
 import rclpy
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
@@ -36,7 +35,7 @@ from tcs_identifier.data.outputs import header_stamps, raw_samples, stream_stamp
 from tcs_identifier.nodes.messages import stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
-from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+from tcs_identifier.nodes.runtime import run_node
 
 NODE_NAME = 'bag_player'
 
@@ -284,26 +283,17 @@ class BagPlayer(Node):
             self.finished.set_result(self.published)
 
 
+def _spin(node):
+    rclpy.spin_until_future_complete(node, node.finished)
+    if node.warning:
+        node.get_logger().error('%s: only the good part was played' % node.warning)
+        return 1
+    return 0
+
+
 def main(args=None):
     """Play the bag until its end (or Ctrl-C with ``loop``); return the exit status."""
-    if not init_rclpy(args, NODE_NAME):
-        return 2
-    node = None
-    status = 0
-    try:
-        node = BagPlayer()
-        rclpy.spin_until_future_complete(node, node.finished)
-        if node.warning:
-            node.get_logger().error('%s: only the good part was played' % node.warning)
-            status = 1
-    except ConfigError as exc:
-        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        shutdown(node)
-    return status
+    return run_node(args, NODE_NAME, BagPlayer, _spin)
 
 
 if __name__ == '__main__':

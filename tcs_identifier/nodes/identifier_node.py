@@ -19,7 +19,6 @@ import numpy as np
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -34,7 +33,7 @@ from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWr
 from tcs_identifier.nodes.messages import SignalMap, stamp_seconds, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
-from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+from tcs_identifier.nodes.runtime import run_node
 
 NODE_NAME = 'identifier_node'
 
@@ -421,30 +420,20 @@ class IdentifierNode(Node):
         self._diag_pub.publish(msg)
 
 
+def _spin(node):
+    if node.executor_kind == 'events':
+        # EventsExecutor.spin() ignores Ctrl-C in Jazzy; a spin_once loop does not.
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    else:
+        rclpy.spin(node)
+
+
 def main(args=None):
     """Run identifier_node until Ctrl-C or shutdown; return the exit status."""
-    if not init_rclpy(args, NODE_NAME):
-        return 2
-    node = None
-    status = 0
-    try:
-        node = IdentifierNode()
-        if node.executor_kind == 'events':
-            # EventsExecutor.spin() ignores Ctrl-C in Jazzy; a spin_once loop does not.
-            executor = EventsExecutor()
-            executor.add_node(node)
-            while rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
-        else:
-            rclpy.spin(node)
-    except ConfigError as exc:
-        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        shutdown(node)
-    return status
+    return run_node(args, NODE_NAME, IdentifierNode, _spin)
 
 
 if __name__ == '__main__':

@@ -17,7 +17,6 @@ import time
 
 import rclpy
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
@@ -31,7 +30,7 @@ from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import parse_yaml, require_mapping, unknown_overrides
 from tcs_identifier.nodes.params import values_of
-from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+from tcs_identifier.nodes.runtime import run_node
 from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
 
 NODE_NAME = 'plant_node'
@@ -334,25 +333,15 @@ class PlantNode(Node):
                 self._make_timer()
 
 
+def _spin(node):
+    rclpy.spin_until_future_complete(node, node.finished)
+    if node.finished.done():
+        node.flush()
+
+
 def main(args=None):
     """Run plant_node until ``duration`` is reached, Ctrl-C or shutdown; return the status."""
-    if not init_rclpy(args, NODE_NAME):
-        return 2
-    node = None
-    status = 0
-    try:
-        node = PlantNode()
-        rclpy.spin_until_future_complete(node, node.finished)
-        if node.finished.done():
-            node.flush()
-    except ConfigError as exc:
-        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        shutdown(node)
-    return status
+    return run_node(args, NODE_NAME, PlantNode, _spin)
 
 
 if __name__ == '__main__':

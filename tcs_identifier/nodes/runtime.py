@@ -1,7 +1,10 @@
 """
 Start-up and shut-down of the node executables (the Jazzy ``main()`` pattern's edges).
 
-``init_rclpy`` turns bad command-line arguments into one error line; ``shutdown`` destroys
+``run_node`` is the whole pattern: ``rclpy.init(args=args)``, build the node, spin,
+``except (KeyboardInterrupt, ExternalShutdownException)``, and finally destroy the node
+and ``rclpy.try_shutdown()``.  ``init_rclpy`` turns bad command-line arguments into one
+error line; ``shutdown`` destroys
 the node and shuts rclpy down with further SIGINTs ignored: ``timeout`` (and a user
 pressing Ctrl-C twice) delivers SIGINT again while the node is being destroyed, which
 would otherwise raise KeyboardInterrupt in the middle of the clean-up.
@@ -11,6 +14,9 @@ import re
 import signal
 
 import rclpy
+from rclpy.executors import ExternalShutdownException
+
+from .params import ConfigError
 
 
 def init_rclpy(args, node_name: str) -> bool:
@@ -44,3 +50,28 @@ def shutdown(node) -> None:
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
+
+
+def run_node(args, node_name: str, make_node, spin) -> int:
+    """
+    Run one node with the Jazzy ``main()`` pattern and return the exit status.
+
+    ``make_node()`` builds the node (a :class:`ConfigError` becomes one error line and
+    status 2); ``spin(node)`` runs it and returns its status (None means 0).  Ctrl-C and
+    an external shutdown end the run cleanly, without a traceback.
+    """
+    if not init_rclpy(args, node_name):
+        return 2
+    node = None
+    status = 0
+    try:
+        node = make_node()
+        status = spin(node) or 0
+    except ConfigError as exc:
+        rclpy.logging.get_logger(node_name).error(str(exc))
+        status = 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        shutdown(node)
+    return status
