@@ -122,9 +122,14 @@ def test_rate_clock_and_meta(short_bags, nodes, make_collector, executor, spin):
     assert spin.until(executor, lambda: len(col.messages['signals']) >= n, 5.0)
     assert 1.9 < took < 10.0                              # 20 s of samples at rate 10
     assert np.array_equal(stamps_ns(col.messages['signals']), player.stamps)
-    clock = col.messages['/clock']
-    last = clock[-1].clock
-    assert last.sec * 1_000_000_000 + last.nanosec == player.stamps[-1]
+
+    def clock_ns():
+        clock = col.messages['/clock']
+        return clock[-1].clock.sec * 1_000_000_000 + clock[-1].clock.nanosec if clock else None
+
+    # /clock is a separate topic: its last message may arrive after the last sample.
+    spin.until(executor, lambda: clock_ns() == player.stamps[-1], 5.0)
+    assert clock_ns() == player.stamps[-1]
     meta = json.loads(col.messages['/tcs/meta'][0].data)
     assert meta['/signals'] == read_bag(SHIPPED).meta == read_bag(short_bags['20s']).meta
 
