@@ -52,6 +52,7 @@ os.environ['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='tcs_test_roslog_')
 import rclpy  # noqa: E402 - after the environment is set
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
 
 
 @pytest.fixture
@@ -186,6 +187,33 @@ class Feeder:
     def publish(self, msg):
         """Publish one message."""
         self.pub.publish(msg)
+
+
+def params(**kwargs):
+    """Return parameter overrides; '__' in a name stands for '.' (law__warmup: law.warmup)."""
+    return [Parameter(k.replace('__', '.'), value=v) for k, v in kwargs.items()]
+
+
+@pytest.fixture
+def nodes(context, executor):
+    """
+    Return ``make(cls, cli_args=None, namespace=None, **overrides)``.
+
+    Each node is built in the test's context with ``params(**overrides)``, added to the
+    test's executor and destroyed after the test.
+    """
+    made = []
+
+    def make(cls, cli_args=None, namespace=None, **kwargs):
+        node = cls(context=context, parameter_overrides=params(**kwargs), cli_args=cli_args,
+                   namespace=namespace)
+        executor.add_node(node)
+        made.append(node)
+        return node
+
+    yield make
+    for node in made:
+        node.destroy_node()
 
 
 @pytest.fixture

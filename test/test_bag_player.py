@@ -10,10 +10,9 @@ loopback DDS, a private domain); offline replay is ``Identifier.run`` on the sam
 import json
 import time
 
-from conftest import ROOT
+from conftest import params, ROOT
 import numpy as np
 import pytest
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -26,27 +25,6 @@ from tcs_identifier.nodes.identifier_node import IdentifierNode
 from tcs_identifier.nodes.params import ConfigError
 
 SHIPPED = ROOT / 'bags' / 'tracking_rich'
-
-
-def params(**kwargs):
-    """Return parameter overrides; '__' in a name stands for '.' (law__warmup: law.warmup)."""
-    return [Parameter(k.replace('__', '.'), value=v) for k, v in kwargs.items()]
-
-
-@pytest.fixture
-def nodes(context, executor):
-    """Return a factory of nodes in the test's executor, destroyed after the test."""
-    made = []
-
-    def make(cls, **kwargs):
-        node = cls(context=context, parameter_overrides=params(**kwargs))
-        executor.add_node(node)
-        made.append(node)
-        return node
-
-    yield make
-    for node in made:
-        node.destroy_node()
 
 
 @pytest.fixture(scope='module')

@@ -7,8 +7,10 @@ Samples come from the core's ``simulate()``; a test node publishes them in chunk
 waits for the identifier to take each chunk, so nothing depends on timing.
 """
 
+import functools
 import math
 
+from conftest import params
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
 import pytest
@@ -41,25 +43,10 @@ def rich():
     return np.arange(t.size, dtype=np.int64) * 10_000_000, v
 
 
-def params(**kwargs):
-    return [Parameter(k.replace('__', '.'), value=v) for k, v in kwargs.items()]
-
-
 @pytest.fixture
-def make_node(context, executor):
+def make_node(nodes):
     """Return a factory of IdentifierNodes in the test's executor."""
-    made = []
-
-    def make(cli_args=None, namespace=None, **kwargs):
-        node = IdentifierNode(context=context, parameter_overrides=params(**kwargs),
-                              cli_args=cli_args, namespace=namespace)
-        executor.add_node(node)
-        made.append(node)
-        return node
-
-    yield make
-    for node in made:
-        node.destroy_node()
+    return functools.partial(nodes, IdentifierNode)
 
 
 class Stream:

@@ -2,8 +2,10 @@
 # Licensed under the Apache License, Version 2.0.
 """plant_node: samples, stamps, /clock, true parameters, reset, parameters, main()."""
 
+import functools
 import time
 
+from conftest import params
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -28,25 +30,10 @@ RICH = {'g': {'type': 'multisine', 'components': [{'amplitude': 1.0, 'omega': 0.
                                                    {'amplitude': 1.0, 'omega': 7.7}]}}
 
 
-def params(**kwargs):
-    """Return parameter overrides; names with '__' stand for '.' (inputs__g: inputs.g)."""
-    return [Parameter(k.replace('__', '.'), value=v) for k, v in kwargs.items()]
-
-
 @pytest.fixture
-def make_plant_node(context, executor):
+def make_plant_node(nodes):
     """Return a factory of PlantNodes in the test's executor."""
-    made = []
-
-    def make(**kwargs):
-        node = PlantNode(context=context, parameter_overrides=params(**kwargs))
-        executor.add_node(node)
-        made.append(node)
-        return node
-
-    yield make
-    for node in made:
-        node.destroy_node()
+    return functools.partial(nodes, PlantNode)
 
 
 def stamps_ns(msgs):

@@ -12,11 +12,10 @@ topics that rclpy deserializes.
 import subprocess
 import sys
 
-from conftest import ROOT, ros_env
+from conftest import params, ROOT, ros_env
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import pytest
-from rclpy.parameter import Parameter
 from rclpy.serialization import deserialize_message
 from rosbags.interfaces import QosDurability, QosReliability
 from rosbags.rosbag2 import Reader
@@ -34,25 +33,6 @@ from tcs_identifier.nodes.recorder import clean_cdr, Recorder
 SHIPPED = ROOT / 'bags' / 'tracking_rich'
 TYPES = {'sensor_msgs/msg/JointState': JointState, 'std_msgs/msg/String': String,
          'diagnostic_msgs/msg/DiagnosticArray': DiagnosticArray}
-
-
-def params(**kwargs):
-    return [Parameter(k.replace('__', '.'), value=v) for k, v in kwargs.items()]
-
-
-@pytest.fixture
-def nodes(context, executor):
-    made = []
-
-    def make(cls, **kwargs):
-        node = cls(context=context, parameter_overrides=params(**kwargs))
-        executor.add_node(node)
-        made.append(node)
-        return node
-
-    yield make
-    for node in made:
-        node.destroy_node()
 
 
 @pytest.fixture(scope='module')

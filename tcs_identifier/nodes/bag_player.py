@@ -35,7 +35,7 @@ from tcs_identifier.data.outputs import header_stamps, raw_samples, stream_stamp
 from tcs_identifier.nodes.messages import stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
-from tcs_identifier.nodes.runtime import run_node
+from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 
 NODE_NAME = 'bag_player'
 
@@ -143,11 +143,7 @@ class BagPlayer(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self.finished = Future()
-        try:
-            self._setup()
-        except BaseException:
-            self.destroy_node()     # a half-built node left to the garbage collector can
-            raise                   # hang a later fork (flake8's workers) in rcl's clean-up
+        set_up_or_destroy(self, self._setup)
 
     def _setup(self):
         values = declare_all(self, PARAMS)

@@ -33,7 +33,7 @@ from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWr
 from tcs_identifier.nodes.messages import SignalMap, stamp_seconds, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
-from tcs_identifier.nodes.runtime import run_node
+from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 
 NODE_NAME = 'identifier_node'
 
@@ -183,11 +183,7 @@ class IdentifierNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        try:
-            self._setup()
-        except BaseException:
-            self.destroy_node()     # a half-built node left to the garbage collector can
-            raise                   # hang a later fork in rcl's clean-up
+        set_up_or_destroy(self, self._setup)
 
     def _setup(self):
         values = declare_all(self, STATIC)

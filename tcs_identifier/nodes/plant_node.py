@@ -30,7 +30,7 @@ from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import parse_yaml, require_mapping, unknown_overrides
 from tcs_identifier.nodes.params import values_of
-from tcs_identifier.nodes.runtime import run_node
+from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
 
 NODE_NAME = 'plant_node'
@@ -159,11 +159,7 @@ class PlantNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        try:
-            self._setup()
-        except BaseException:
-            self.destroy_node()     # a half-built node left to the garbage collector can
-            raise                   # hang a later fork in rcl's clean-up
+        set_up_or_destroy(self, self._setup)
 
     def _setup(self):
         self.finished = Future()

@@ -34,7 +34,7 @@ from tcs_identifier.data.outputs import BagWriter
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
-from tcs_identifier.nodes.runtime import init_rclpy, shutdown
+from tcs_identifier.nodes.runtime import init_rclpy, set_up_or_destroy, shutdown
 
 NODE_NAME = 'recorder'
 
@@ -116,11 +116,7 @@ class Recorder(Node):
         self.output = self.sample_topic = ''
         self.samples = self.messages = 0
         self._failed = False
-        try:
-            self._setup()
-        except BaseException:
-            self.destroy_node()     # a half-built node left to the garbage collector can
-            raise                   # hang a later fork (flake8's workers) in rcl's clean-up
+        set_up_or_destroy(self, self._setup)
 
     def _setup(self):
         values = declare_all(self, PARAMS)

@@ -52,6 +52,20 @@ def shutdown(node) -> None:
             signal.signal(signal.SIGINT, previous)
 
 
+def set_up_or_destroy(node, setup) -> None:
+    """
+    Run a node's ``setup()``; if it raises, destroy the node first, then re-raise.
+
+    A half-built node left to the garbage collector can hang a later fork (flake8's
+    workers, say) in rcl's clean-up.
+    """
+    try:
+        setup()
+    except BaseException:
+        node.destroy_node()
+        raise
+
+
 def run_node(args, node_name: str, make_node, spin) -> int:
     """
     Run one node with the Jazzy ``main()`` pattern and return the exit status.
