@@ -6,21 +6,28 @@ Run from the repository after ``. scripts/env.sh``::
     python bench/bench_nodes.py                  # 100 Hz and 1 kHz, then the sustained rates
     python bench/bench_nodes.py --rates 1000 --duration 20 --skip-saturation
 
-Real-time runs (per rate): the plant stamps samples with the wall clock (``start_time
--1``, ``time_scale 1``), so stamps compare with the receive time.  Printed: samples sent
-and received by the identifier, the identifier's CPU % (from /proc), the latency from
-sample stamp to the estimate arriving here on ``parameters`` (median, p99), and, in a
-second run at the same rate, from stamp to the sample itself arriving here on ``signals``
-(the plant's own lateness: its timer and one DDS hop), and the baseline of one DDS hop
-(a publisher that sleeps until each send and stamps at send time).
+Real-time runs (per rate): the plant stamps samples with the system clock (``start_time
+-1``, ``time_scale 1``): sample k is stamped with the instant it falls due.  Printed:
+samples sent and received by the identifier, the identifier's CPU % (from /proc), and the
+latency from sample stamp (median, p99, max) to
+
+- the publication of the sample's outputs by identifier_node (its own count, read from
+  ``/diagnostics``: system clock after the last output is published minus the stamp);
+- the estimate arriving here on ``parameters`` (one more hop);
+- in a second run without the identifier, the sample itself arriving here on ``signals``
+  (plant_node's wake-up lateness plus one hop);
+- one DDS hop alone (a publisher that sleeps until each send and stamps at send time);
+- a bare Python loop that sleeps until each due instant (no ROS): the lateness of waking
+  up on time, the floor under any paced stream on this machine.
 
 Maximum sustained rate: a flood publisher (a process that publishes pre-computed
 tracking samples, 1 ms apart in stamp, at a set rate) feeds the subscriber for
-``--window`` s per trial at 1000/s, then 25 % more each trial until a sample is lost, and
-once more halfway (geometrically) between the last lossless and the first lossy rate: the
-highest rate received without loss.  This runs for an empty subscriber (a process that only
-counts) and for identifier_node, in the same run; the ratio of the two is the
-identifier's maximum sustained rate relative to what rclpy delivers on this machine.
+``--window`` s per trial at 1000/s, then 25 % more each trial until a sample is lost, then
+``--bisections`` geometric bisections between the last lossless and the first lossy rate:
+the highest rate received without loss.  This runs for two empty subscribers (processes
+that only count: one spun by ``rclpy.spin``, one by the EventsExecutor) and for
+identifier_node, in the same run; the ratios are the identifier's maximum sustained rate
+relative to what rclpy delivers on this machine.
 """
 
 import argparse
@@ -28,6 +35,7 @@ import json
 import os
 from pathlib import Path
 import statistics
+import struct
 import subprocess
 import sys
 import tempfile
@@ -36,8 +44,10 @@ import time
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tcs_identifier.nodes.processes import NodeProcess, ros_env  # noqa: E402
+from tcs_identifier.nodes.runtime import freeze_heap  # noqa: E402
 
 CLK_TCK = os.sysconf('SC_CLK_TCK')
+STAMP = struct.Struct('<iI')    # header.stamp of a little-endian CDR JointState
 
 
 def cpu_seconds(pid):
@@ -72,16 +82,16 @@ class Probe:
         self.latencies = []
         self.diag = {}
         self.rates = []
-        if topic:
+        if topic:   # raw: the stamp is read from the CDR bytes, no message object made
             self.node.create_subscription(JointState, topic, self._on_msg,
-                                          qos.sample_qos('reliable', 1000))
+                                          qos.sample_qos('reliable', 1000), raw=True)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag,
                                       qos.output_qos())
 
-    def _on_msg(self, msg):
+    def _on_msg(self, raw):
         now = time.time_ns()
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        self.latencies.append((now - stamp) * 1e-6)
+        sec, nanosec = STAMP.unpack_from(raw, 4)
+        self.latencies.append((now - sec * 1_000_000_000 - nanosec) * 1e-6)
 
     def _on_diag(self, msg):
         for status in msg.status:
@@ -138,12 +148,49 @@ def realtime_run(args, env, log_dir, rate, topic, context):
                 if probe.latencies else float('nan'),
                 'latency_p99_ms': percentile(probe.latencies, 99),
                 'latency_max_ms': max(probe.latencies) if probe.latencies else float('nan'),
+                'publication': {q: _float(probe.diag.get('latency %s since start [ms]' % q))
+                                for q in ('median', 'p99', 'max')},
                 'plant_rc': plant.poll()}
     finally:
         plant.stop()
         ident.stop()
         executor.shutdown()
         probe.node.destroy_node()
+
+
+def _float(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return float('nan')
+
+
+def timer_alone(rate, seconds):
+    """Print the lateness (ms) of a bare Python loop sleeping until each due instant."""
+    import threading
+
+    wake = threading.Event()
+    late = []
+    t0 = time.monotonic() + 0.01
+    for k in range(int(rate * seconds)):
+        due = t0 + k / rate
+        wait = due - time.monotonic()
+        if wait > 0:
+            wake.wait(wait)
+        late.append((time.monotonic() - due) * 1e3)
+    print(json.dumps({'late_ms': late}), flush=True)
+    return 0
+
+
+def timer_baseline(args, env, rate):
+    """Return the lateness figures of a bare sleep-until loop at ``rate`` (no ROS)."""
+    seconds = min(args.duration, 10.0)
+    out = subprocess.run(_self_command(60 + seconds, '--timer-alone', '%r' % rate,
+                                       '%r' % seconds), env=env, capture_output=True,
+                         text=True, check=True).stdout
+    late = json.loads(out.splitlines()[-1])['late_ms']
+    return {'sent': len(late), 'latency_median_ms': statistics.median(late),
+            'latency_p99_ms': percentile(late, 99), 'latency_max_ms': max(late)}
 
 
 def empty_subscriber(executor_kind='single'):
@@ -167,6 +214,7 @@ def empty_subscriber(executor_kind='single'):
 
     node.create_subscription(JointState, 'signals', on_msg, qos.sample_qos('reliable', 1000))
     node.create_timer(1.0, report)
+    freeze_heap()   # as run_node does for the nodes
     try:
         if executor_kind == 'events':
             executor = EventsExecutor()
@@ -206,6 +254,7 @@ def flood(rate, seconds, wall_stamps=False):
     rclpy.init()
     node = rclpy.create_node('flood_publisher')
     pub = node.create_publisher(JointState, 'signals', qos.sample_qos())
+    freeze_heap()
     while pub.get_subscription_count() < 1:
         rclpy.spin_once(node, timeout_sec=0.05)
     time.sleep(0.5)
@@ -255,9 +304,10 @@ def flood_trial(args, env, log_dir, context, kind, rate, seconds):
     probe = Probe(context, None)
     executor = EventsExecutor(context=context)
     executor.add_node(probe.node)
-    if kind == 'empty':
+    empty = kind.startswith('empty')
+    if empty:
         sub = subprocess.Popen(_self_command(limit, '--empty-subscriber',
-                                             '--empty-executor', args.empty_executor), env=env,
+                                             '--empty-executor', kind.split(':')[1]), env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     else:
         sub = NodeProcess('identifier_node', identifier_args(args), env,
@@ -273,7 +323,7 @@ def flood_trial(args, env, log_dir, context, kind, rate, seconds):
         done = [json.loads(line) for line in out.splitlines() if line.startswith('{')]
         sent = done[-1]['sent'] if done else 0
         achieved = sent / done[-1]['seconds'] if done else float('nan')
-        if kind == 'empty':
+        if empty:
             sub.send_signal(2)
             lines, _ = sub.communicate(timeout=10)
             counts = [json.loads(line)['count'] for line in lines.splitlines()
@@ -285,7 +335,7 @@ def flood_trial(args, env, log_dir, context, kind, rate, seconds):
             per_second = probe.rates
         return sent, received, achieved, _median_rate(per_second)
     finally:
-        if kind == 'empty':
+        if empty:
             if sub.poll() is None:
                 sub.kill()
         else:
@@ -341,47 +391,70 @@ def sustained_rate(args, env, log_dir, context, kind):
             bad = rate
             break
         good, rate = rate, round(rate * 1.25, -1)
-    if bad is not None and good > 0:
+    for _ in range(args.bisections if bad is not None and good > 0 else 0):
         mid = round((good * bad) ** 0.5, -1)
+        if mid in (good, bad):
+            break
         if lossless(mid):
             good = mid
+        else:
+            bad = mid
     return good, lines
 
 
 def realtime(args, env, log_dir, context):
     """Print the real-time runs."""
-    print('\nreal time, %g s per run (latency: sample stamp -> message arriving here)'
+    print('\nreal time, %g s per run; latency from the sample stamp (system clock) [ms]'
           % args.duration)
-    print('%7s  %-10s  %6s  %8s  %6s  %9s  %9s  %9s'
-          % ('rate', 'topic', 'sent', 'received', 'CPU %', 'median ms', 'p99 ms',
-             'max ms'))
+    print('%6s  %-34s  %6s  %8s  %6s  %7s  %7s  %7s'
+          % ('rate', 'latency measured', 'sent', 'received', 'CPU %', 'median', 'p99',
+             'max'))
+    row = '%6g  %-34s  %6s  %8s  %6s  %7.3f  %7.3f  %7.3f'
     for rate in args.rates:
-        for topic in ('parameters', 'signals'):
-            r = realtime_run(args, env, log_dir, rate, topic, context)
-            print('%7g  %-10s  %6d  %8s  %6.1f  %9.3f  %9.3f  %9.3f'
-                  % (rate, topic, r['sent'], r['received'], r['cpu_percent'],
+        r = realtime_run(args, env, log_dir, rate, 'parameters', context)
+        pub = r['publication']
+        print(row % (rate, 'at publication by identifier_node', r['sent'], r['received'],
+                     '%.1f' % r['cpu_percent'], pub['median'], pub['p99'], pub['max']))
+        print(row % (rate, 'parameters arriving here', '', r['probe_received'], '',
                      r['latency_median_ms'], r['latency_p99_ms'], r['latency_max_ms']),
-                  flush=True)
+              flush=True)
+        r = realtime_run(args, env, log_dir, rate, 'signals', context)
+        print(row % (rate, 'samples arriving here (no ident.)', r['sent'], r['probe_received'],
+                     '', r['latency_median_ms'], r['latency_p99_ms'], r['latency_max_ms']),
+              flush=True)
         r = hop_baseline(args, env, context, rate)
-        print('%7g  %-10s  %6d  %8d  %6s  %9.3f  %9.3f  %9.3f'
-              % (rate, 'one hop', r['sent'], r['received'], '-', r['latency_median_ms'],
-                 r['latency_p99_ms'], r['latency_max_ms']), flush=True)
-    print('(parameters: plant -> identifier -> here; signals: plant -> here; one hop: a\n'
-          ' publisher sleeping until each send, stamping at send -> here)')
+        print(row % (rate, 'one hop (stamped at send)', r['sent'], r['received'], '',
+                     r['latency_median_ms'], r['latency_p99_ms'], r['latency_max_ms']),
+              flush=True)
+        r = timer_baseline(args, env, rate)
+        print(row % (rate, 'bare sleep-until loop, no ROS', r['sent'], '', '',
+                     r['latency_median_ms'], r['latency_p99_ms'], r['latency_max_ms']),
+              flush=True)
+    print('(at publication: identifier_node\'s own count, /diagnostics "latency ... since '
+          'start":\n system clock after the outputs of a sample are published minus its '
+          'stamp.  Arriving\n here: one more hop, to this process.  Samples arriving here: '
+          'plant_node alone,\n its wake-up lateness plus one hop.  One hop: a publisher '
+          'stamping at send.  Bare\n loop: the lateness of waking at each due instant, '
+          'the floor of any paced stream.)')
 
 
 def saturation(args, env, log_dir, context):
-    """Print the maximum sustained rates of an empty subscriber and of identifier_node."""
+    """Print the maximum sustained rates of the empty subscribers and of identifier_node."""
     print('\nmaximum sustained sample rate (flood publisher, %g s per trial, no loss allowed)'
           % args.window)
+    kinds = ['empty:' + e for e in args.empty_executor] + ['identifier']
+    names = {'empty:single': 'empty subscriber, rclpy.spin (SingleThreadedExecutor)',
+             'empty:events': 'empty subscriber, EventsExecutor',
+             'identifier': 'identifier_node (executor %s)' % args.executor}
     best = {}
-    for kind in ('empty', 'identifier'):
+    for kind in kinds:
         best[kind], lines = sustained_rate(args, env, log_dir, context, kind)
-        print('  %s:' % ('empty subscriber' if kind == 'empty' else 'identifier_node'))
+        print('  %s:' % names[kind])
         print('\n'.join(lines), flush=True)
-    ratio = best['identifier'] / best['empty'] if best['empty'] else float('nan')
-    print('  sustained: empty subscriber %.0f/s, identifier_node %.0f/s: ratio %.2f'
-          % (best['empty'], best['identifier'], ratio))
+    for kind in kinds[:-1]:
+        ratio = best['identifier'] / best[kind] if best[kind] else float('nan')
+        print('  sustained: identifier_node %.0f/s, %s %.0f/s: ratio %.2f'
+              % (best['identifier'], names[kind], best[kind], ratio))
 
 
 def main(argv=None):
@@ -399,15 +472,23 @@ def main(argv=None):
     p.add_argument('--skip-realtime', action='store_true')
     p.add_argument('--executor', choices=('events', 'single'), default='events',
                    help="identifier_node's executor parameter (default events)")
-    p.add_argument('--empty-executor', choices=('single', 'events'), default='single',
-                   help="the empty subscriber's executor (default single: rclpy.spin)")
+    p.add_argument('--empty-executor', choices=('single', 'events'), nargs='+',
+                   default=['single', 'events'],
+                   help="the empty subscribers' executors (default both: rclpy.spin's "
+                        'SingleThreadedExecutor and the EventsExecutor)')
+    p.add_argument('--bisections', type=int, default=2,
+                   help='geometric bisection steps between the last lossless and the first '
+                        'lossy rate (default 2)')
     p.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 91)))
     p.add_argument('--empty-subscriber', action='store_true', help=argparse.SUPPRESS)
     p.add_argument('--flood', type=float, nargs=2, help=argparse.SUPPRESS)
     p.add_argument('--wall-stamps', action='store_true', help=argparse.SUPPRESS)
+    p.add_argument('--timer-alone', type=float, nargs=2, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
+    if args.timer_alone:
+        return timer_alone(*args.timer_alone)
     if args.empty_subscriber:
-        return empty_subscriber(args.empty_executor)
+        return empty_subscriber(args.empty_executor[0])
     if args.flood:
         return flood(*args.flood, wall_stamps=args.wall_stamps)
     log_dir = Path(tempfile.mkdtemp(prefix='tcs-bench-'))
@@ -418,11 +499,12 @@ def main(argv=None):
 
     context = Context()
     rclpy.init(context=context)
+    freeze_heap()
     print('bench_nodes: logs in %s, ROS_DOMAIN_ID %d, %d CPUs, load average %s, '
-          'identifier executor %s, empty subscriber executor %s'
+          'identifier executor %s, empty subscriber executors %s'
           % (log_dir, args.domain_id, os.cpu_count(),
              ' '.join('%.2f' % x for x in os.getloadavg()), args.executor,
-             args.empty_executor), flush=True)
+             ', '.join(args.empty_executor)), flush=True)
     try:
         if not args.skip_realtime:
             realtime(args, env, log_dir, context)

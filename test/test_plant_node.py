@@ -150,9 +150,10 @@ def test_other_systems(make_plant_node, make_collector, executor, spin, system, 
     node = make_plant_node(system=system, time_scale=10.0, duration=0.5,
                            wait_for_subscribers=1)
     col = make_collector({'signals': (JointState, qos.sample_qos())})
-    assert spin.until(executor, lambda: len(col.messages['signals']) == 51, 10.0)
+    # The pacing thread publishes the last sample, then the executor marks the run done.
+    assert spin.until(executor, lambda: len(col.messages['signals']) == 51
+                      and node.finished.done(), 10.0)
     assert list(col.messages['signals'][-1].name) == names
-    assert node.finished.done()
 
 
 def test_wall_clock_start_time(make_plant_node, make_collector, executor, spin):

@@ -21,6 +21,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
@@ -29,8 +30,9 @@ from tcs_identifier.core.models import load_model, ModelError
 from tcs_identifier.core.samples import REJECTED, SampleGate
 from tcs_identifier.core.summary import physical_identifiable
 from tcs_identifier.nodes import qos
-from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, OK
-from tcs_identifier.nodes.messages import SignalMap, stamp_seconds, WARN
+from tcs_identifier.nodes.latency import LatencyMeter
+from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
+from tcs_identifier.nodes.messages import OK, RawSampleReader, SignalMap, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
@@ -196,6 +198,8 @@ class IdentifierNode(Node):
         if constants != model.constants:
             model = build_model(self._model_name, constants)
         self._signal_map = self._make_map(model, values)
+        self._reader = RawSampleReader(self._signal_map)
+        self._latency = LatencyMeter()
         self._scratch = warm_up(model)
         self.ident = build_identifier(model, values)
         self.gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
@@ -224,9 +228,11 @@ class IdentifierNode(Node):
                                               event_callbacks=quiet)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
                                                event_callbacks=quiet)
+        # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
+        # building a message object for every sample.
         self._sub = self.create_subscription(
             JointState, 'signals', self._on_sample,
-            qos.sample_qos(values['qos.profile'], values['qos.depth']))
+            qos.sample_qos(values['qos.profile'], values['qos.depth']), raw=True)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/enable_adaptation', self._on_enable)
         self._last_diag = (time.monotonic(), 0, 0, 0, 0)
@@ -246,26 +252,28 @@ class IdentifierNode(Node):
 
     # -- samples -----------------------------------------------------------------------------
 
-    def _on_sample(self, msg):
-        stamp = msg.header.stamp
+    def _on_sample(self, raw):
+        sec, nanosec, values, msg = self._reader.read(raw)
         if self._origin is None:
-            self._origin = stamp.sec
-        verdict = self.gate.feed(self.ident, stamp_seconds(stamp, self._origin),
-                                 self._signal_map.values(msg))
+            self._origin = sec
+        # Seconds from the first sample's whole second (as messages.stamp_seconds).
+        verdict = self.gate.feed(self.ident, (sec - self._origin) + nanosec * 1e-9, values)
         if verdict.reason != 'ok':
-            self._report(verdict, msg)
+            self._report(verdict, msg if msg is not None
+                         else deserialize_message(raw, JointState))
         if verdict.processed:
-            self.last_stamp = stamp
+            self.last_stamp = (sec, nanosec)
             self._since_publish += 1
             if self._since_publish >= self._publish_every:
                 self._since_publish = 0
-                self._publish_outputs(stamp)
+                self._publish_outputs(sec, nanosec)
 
-    def _publish_outputs(self, stamp):
+    def _publish_outputs(self, sec, nanosec):
         ident = self.ident
-        self._est_pub.publish(self._est_writer.fill(stamp, ident.estimates))
-        self._phys_pub.publish(self._phys_writer.fill(stamp, ident.physical()))
-        self._err_pub.publish(self._err_writer.fill(stamp, ident.errors))
+        self._est_pub.publish(self._est_writer.fill_sec(sec, nanosec, ident.estimates))
+        self._phys_pub.publish(self._phys_writer.fill_sec(sec, nanosec, ident.physical()))
+        self._err_pub.publish(self._err_writer.fill_sec(sec, nanosec, ident.errors))
+        self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
     def _report(self, verdict, msg):
         log = self.get_logger()
@@ -339,6 +347,8 @@ class IdentifierNode(Node):
         elif any(k.startswith(('chi.', 'gamma.', 'law.')) for k in changes):
             self.ident.set_gains(chi=_group(values, 'chi.'), gamma=_group(values, 'gamma.'),
                                  law_options=_law_options(values))
+        if signal_map.mapping != self._signal_map.mapping:
+            self._reader = RawSampleReader(signal_map)
         self._signal_map = signal_map
         self.gate.loop_threshold, self.gate.gap_factor = gate_args
         self._publish_every = values['publish_every']
@@ -397,12 +407,14 @@ class IdentifierNode(Node):
         pairs += [
             ('gaps', gate.counts['gap']),
             ('loop resets', gate.counts['loop']),
-            ('last stamp [s]', '%.9f' % (self.last_stamp.sec + self.last_stamp.nanosec * 1e-9)
+            ('last stamp [s]', '%d.%09d' % self.last_stamp
              if self.last_stamp is not None else 'none'),
             ('adaptation', 'enabled' if ident.adaptation else 'frozen'),
             ('regressor excitation (min eigenvalue)', float(check.min_eigenvalue)),
             ('excitation window [s]', float(check.window)),
         ]
+        pairs += _latency_pairs('', self._latency.take_window())
+        pairs += _latency_pairs(' since start', self._latency.since_start())
         pairs += [('identifiable ' + p, ok) for p, ok in check.identifiable.items()]
         pairs += [('identifiable ' + p, ok) for p, ok in phys_ok.items()]
         pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
@@ -414,6 +426,12 @@ class IdentifierNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.status = [self.diagnostic_status()]
         self._diag_pub.publish(msg)
+
+
+def _latency_pairs(suffix, summary):
+    """Key-values of a latency summary ('n/a' when the stamps are not on this clock)."""
+    return [('latency %s%s [ms]' % (q, suffix), summary[q] if summary else 'n/a')
+            for q in ('median', 'p99', 'max')]
 
 
 def _spin(node):

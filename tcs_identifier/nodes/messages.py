@@ -9,13 +9,15 @@ keep nanosecond resolution in a double.
 """
 
 import struct
-from typing import Dict, Iterable, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 import numpy as np
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
+
+from tcs_identifier.data.jointstate import find_layout
 
 NS_PER_S = 1_000_000_000
 
@@ -72,6 +74,79 @@ class SignalMap:
         return ', '.join(moved) if moved else 'identity'
 
 
+class RawSampleReader:
+    """
+    Read stamp and model signal values from a serialized JointState (a raw subscription).
+
+    The first message of a layout (frame_id, names, number of positions) is deserialized
+    with rclpy; its layout bytes are remembered (``tcs_identifier.data.jointstate``), and
+    every later message with the same layout bytes is read straight from the CDR buffer:
+    the stamp and the positions the :class:`SignalMap` needs, nothing else.  Any other
+    message (new names, other order, big-endian) is deserialized again, so the values are
+    always those of ``SignalMap.values(deserialize_message(raw))``.
+    """
+
+    def __init__(self, signal_map: SignalMap):
+        self.signal_map = signal_map
+        self._runs: Tuple[Tuple[int, int], ...] = ()
+        self._template = b''
+        self._end = -1
+        self._pos_struct: Optional[struct.Struct] = None
+        self._position = 0
+        self._index: Tuple[int, ...] = ()
+
+    def read(self, raw: bytes) -> Tuple[int, int, Union[List[float], Dict[str, float]],
+                                        Optional[JointState]]:
+        """
+        Return (sec, nanosec, values, message) of one serialized sample.
+
+        ``values`` is a list in ``signal_map.signals`` order when every signal is there,
+        else the mapping of the ones that are; ``message`` is the deserialized JointState
+        when the bytes were deserialized (None on the fast path).
+        """
+        if len(raw) >= self._end and self._same_layout(raw):
+            sec, nanosec = _STAMP.unpack_from(raw, 4)
+            pos = self._pos_struct.unpack_from(raw, self._position)
+            return sec, nanosec, [pos[i] for i in self._index], None
+        msg = deserialize_message(raw, JointState)
+        self._learn(raw, msg)
+        stamp = msg.header.stamp
+        return stamp.sec, stamp.nanosec, self.signal_map.values(msg), msg
+
+    def _same_layout(self, raw: bytes) -> bool:
+        template = self._template
+        for a, b in self._runs:
+            if raw[a:b] != template[a:b]:
+                return False
+        return self._end >= 0
+
+    def _learn(self, raw: bytes, msg: JointState) -> None:
+        """Remember this message's layout if its positions carry every signal."""
+        self._end = -1
+        found = find_layout(raw)
+        names = tuple(msg.name)
+        if found is None or found[1] != names or found[0].count != len(msg.position):
+            return
+        layout = found[0]
+        column = {n: i for i, n in enumerate(names)}
+        try:
+            index = tuple(column[n] for n in self.signal_map.mapping.values())
+        except KeyError:
+            return
+        keep = np.zeros(layout.position, bool)
+        keep[layout.significant] = True
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], keep.view(np.int8), [0]])))
+        self._runs = tuple((int(a), int(b)) for a, b in zip(edges[::2], edges[1::2]))
+        self._template = bytes(raw[:layout.position])
+        self._position = layout.position
+        self._pos_struct = struct.Struct('<%dd' % layout.count)
+        self._index = index
+        self._end = layout.position + 8 * layout.count
+
+
+_STAMP = struct.Struct('<iI')
+
+
 class JointStateWriter:
     """
     JointStates with fixed names, built as serialized bytes for ``publish``.
@@ -111,6 +186,10 @@ class JointStateWriter:
     def fill_ns(self, ns: int, values) -> bytes:
         """Return the serialized message with a stamp in integer nanoseconds."""
         sec, nanosec = divmod(ns, NS_PER_S)
+        return self.fill_sec(sec, nanosec, values)
+
+    def fill_sec(self, sec: int, nanosec: int, values) -> bytes:
+        """Return the serialized message with the stamp ``sec``, ``nanosec``."""
         buf = self._template
         struct.pack_into(self._stamp_fmt, buf, self._stamp_at, sec, nanosec)
         buf[self._pos_at:self._pos_end] = np.asarray(values, dtype=self._pos_dtype).tobytes()

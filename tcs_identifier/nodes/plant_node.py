@@ -4,15 +4,17 @@ plant_node: a simulated plant of the core, published sample by sample.
 Publishes one ``sensor_msgs/JointState`` per sample on ``signals`` (``name``: the plant's
 signals, ``position``: their values, ``header.stamp``: ``start_time + k / rate`` from the
 step counter k), the true plant parameters on ``true_parameters`` (TRANSIENT_LOCAL) and,
-with ``publish_clock``, ``/clock``.  A timer catches up: each callback publishes every
-sample due by then (wall time x ``time_scale``), so timer jitter never changes the number
-of samples or their stamps.  Service ``~/reset`` (std_srvs/Trigger) restarts the plant
-from rest.  Parameters and topics: ``docs/nodes.md``.
+with ``publish_clock``, ``/clock``.  A pacing thread of its own publishes each sample when
+it falls due (wall time x ``time_scale``), sleeping in between; when it falls behind it
+catches up in batches, so scheduling jitter never changes the number of samples or their
+stamps.  The executor only serves the service and the parameters.  Service ``~/reset``
+(std_srvs/Trigger) restarts the plant from rest.  Parameters and topics: ``docs/nodes.md``.
 """
 
 from fractions import Fraction
 import math
 import sys
+import threading
 import time
 
 import rclpy
@@ -98,7 +100,8 @@ LAYERED_HELP = ('Structure of the layered system as a YAML mapping {layers: [{A,
 _MAX_BATCH_WALL = 0.05
 _MAX_BATCH = 500
 _LAG_WARN = 0.5
-_PHASE_MARGIN = 2e-4
+_SUBSCRIBER_POLL = 0.01
+_BEHIND_PAUSE = 5e-4
 
 
 def default_parameters(system):
@@ -192,8 +195,13 @@ class PlantNode(Node):
                            if values['publish_clock'] else None)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._time_scale = values['time_scale']
-        self._timer = None
-        self._make_timer()
+        # The pacing thread publishes; the executor thread serves the service and the
+        # parameters.  Both change the sampler and the pacer only while holding _lock.
+        self._lock = threading.Lock()
+        self._wake = threading.Event()
+        self._stopping = False
+        self.failure = None
+        self._done_guard = self.create_guard_condition(self._finish)
         add_validator(self, self._apply)
         for name in unknown_overrides(self):
             self.get_logger().warning('ignoring unknown parameter %r (not a parameter of '
@@ -203,45 +211,78 @@ class PlantNode(Node):
             % (system, self.rate, self._time_scale,
                'for %g s' % values['duration'] if values['duration'] > 0 else 'until stopped',
                ' '.join(plant.signal_names), self._pub.topic_name))
+        # The thread starts when the node is first spun (a zero-period timer), not here:
+        # run_node freezes the heap between the two, which holds the GIL for tens of ms.
+        self._thread = threading.Thread(target=self._pace, name='plant_node pacing',
+                                        daemon=True)
+        self._starter = self.create_timer(0.0, self._start_pacing)
+
+    def _start_pacing(self):
+        self.destroy_timer(self._starter)
+        if not self._thread.is_alive() and not self._stopping:
+            self._thread.start()
+
+    def destroy_node(self):
+        """Stop the pacing thread, then destroy the node."""
+        thread = getattr(self, '_thread', None)
+        if thread is not None and thread.is_alive():
+            self._stopping = True
+            self._wake.set()
+            thread.join(timeout=5.0)
+        return super().destroy_node()
 
     # -- publishing --------------------------------------------------------------------------
 
-    def _make_timer(self):
-        if self._timer is not None:
-            self.destroy_timer(self._timer)
-        period = min(0.02, max(0.001, 0.5 / (self.rate * self._time_scale)))
-        self._timer = self.create_timer(period, self._tick)
+    def _pace(self):
+        """Publish each sample when due, sleeping in between (the pacing thread)."""
+        try:
+            while not self._stopping:
+                with self._lock:
+                    wait = self._publish_due()
+                if wait is None:
+                    break
+                if wait > 0 and self._wake.wait(wait):
+                    self._wake.clear()
+            else:
+                return
+        except Exception as exc:  # noqa: B902 - say why the stream stopped, never hide it
+            if self._stopping or not self.context.ok():
+                return      # shutting down (Ctrl-C): publishing may fail, nothing is wrong
+            self.failure = '%s: %s' % (type(exc).__name__, exc)
+            self.get_logger().error('stopped publishing: ' + self.failure)
+        self._done_guard.trigger()
 
     def _max_batch(self):
         return max(1, min(_MAX_BATCH, int(math.ceil(_MAX_BATCH_WALL * self.rate
                                                     * self._time_scale))))
 
-    def _start(self, wall):
+    def _start(self):
         if self._wait_for and self._pub.get_subscription_count() < self._wait_for:
             if not self._waiting_logged:
                 self._waiting_logged = True
                 self.get_logger().info('waiting for %d subscriber(s) on %s'
                                        % (self._wait_for, self._pub.topic_name))
             return False
-        # Phase-lock the schedule to the timer: sample k falls due just before a tick, so
-        # it is published with little delay instead of up to one timer period late.
-        until = self._timer.time_until_next_call()
-        period = self._timer.timer_period_ns * 1e-9
-        wall0 = min(wall, wall + (until or 0) * 1e-9 - period - _PHASE_MARGIN)
-        if self._start_time < 0:
-            start_ns = time.time_ns() - int(round((wall - wall0) * 1e9))
-        else:
-            start_ns = _ns(self._start_time)
+        truth = self._truth_writer()        # a few ms: before the clock starts
+        start_ns = time.time_ns() if self._start_time < 0 else _ns(self._start_time)
         self._schedule = StampSchedule(self.rate, start_ns)
-        self._pacer = Pacer(self.rate, self._time_scale, wall0)
-        self._publish_truth()
+        self._pacer = Pacer(self.rate, self._time_scale, time.monotonic())
+        self._publish_truth(truth)
         return True
 
-    def _tick(self):
+    def _publish_due(self):
+        """
+        Publish the samples due now; return the seconds until the next one is due.
+
+        None: the last sample is out.  A full batch while behind returns a short pause, so
+        the executor thread still gets its turn.
+        """
+        if self._pacer is None and not self._start():
+            return _SUBSCRIBER_POLL
         wall = time.monotonic()
-        if self._pacer is None and not self._start(wall):
-            return
         sampler = self._sampler
+        if sampler.done:
+            return None
         k_end = min(self._pacer.due(wall), sampler.next_k + self._max_batch() - 1)
         k0, values = sampler.take(k_end)
         stamp_ns = self._schedule.stamp_ns
@@ -259,15 +300,20 @@ class PlantNode(Node):
                 'stamps stay exact, the stream is just slower than asked'
                 % (self.rate * self._time_scale, self.rate, self._time_scale))
         if sampler.done:
-            self._finish()
+            return None
+        sampler.prepare()
+        wait = self._pacer.wall_of(sampler.next_k) - time.monotonic()
+        return max(wait, _BEHIND_PAUSE if values.shape[0] >= self._max_batch() else 0.0)
 
     def _finish(self):
-        self.destroy_timer(self._timer)
-        self._timer = None
+        if self.finished.done():
+            return
+        if self.failure is not None:
+            self.finished.set_result(None)
+            return
         self.get_logger().info('done: published %d samples, last stamp %.9g s'
                                % (self.published, self.stamp(self._sampler.next_k - 1)))
-        if not self.finished.done():
-            self.finished.set_result(self.published)
+        self.finished.set_result(self.published)
 
     def flush(self, timeout=2.0):
         """Wait until subscribers acknowledged every published sample (or ``timeout`` s)."""
@@ -279,9 +325,12 @@ class PlantNode(Node):
             return None
         return self._schedule.stamp_ns(k) * 1e-9
 
-    def _publish_truth(self):
+    def _truth_writer(self):
+        return JointStateWriter(list(self._sampler.plant.parameters))
+
+    def _publish_truth(self, writer=None):
         plant = self._sampler.plant
-        writer = JointStateWriter(list(plant.parameters))
+        writer = writer or self._truth_writer()
         stamp = self._schedule.stamp_ns(self._sampler.next_k)
         self._truth_pub.publish(writer.fill_ns(stamp, list(plant.parameters.values())))
 
@@ -293,7 +342,9 @@ class PlantNode(Node):
     # -- service and parameters -------------------------------------------------------------
 
     def _on_reset(self, request, response):
-        self._sampler.restart()
+        with self._lock:
+            self._sampler.restart()
+        self._wake.set()
         response.success = True
         if self._schedule is None:
             response.message = 'simulation not started yet; it will start from rest'
@@ -305,6 +356,11 @@ class PlantNode(Node):
         return response
 
     def _apply(self, changes):
+        with self._lock:
+            self._apply_locked(changes)
+        self._wake.set()
+
+    def _apply_locked(self, changes):
         values = values_of(self, self._names)
         values.update(changes)
         plant = None
@@ -325,12 +381,12 @@ class PlantNode(Node):
             self._time_scale = values['time_scale']
             if self._pacer is not None:
                 self._pacer.rescale(self._time_scale, time.monotonic())
-            if self._timer is not None:
-                self._make_timer()
 
 
 def _spin(node):
     rclpy.spin_until_future_complete(node, node.finished)
+    if node.failure is not None:
+        return 1
     if node.finished.done():
         node.flush()
 

@@ -10,6 +10,7 @@ pressing Ctrl-C twice) delivers SIGINT again while the node is being destroyed, 
 would otherwise raise KeyboardInterrupt in the middle of the clean-up.
 """
 
+import gc
 import re
 import signal
 
@@ -66,6 +67,19 @@ def set_up_or_destroy(node, setup) -> None:
         raise
 
 
+def freeze_heap() -> None:
+    """
+    Move every object alive now out of reach of the cyclic garbage collector.
+
+    A node has some 130,000 tracked objects once rclpy, numpy, numba and the model are
+    loaded; a full collection over them takes tens of milliseconds and, at 1 kHz, stalls
+    the stream for tens of samples.  Frozen after set-up (``gc.freeze``), they are never
+    scanned again; the objects made per message are still collected as usual.
+    """
+    gc.collect()
+    gc.freeze()
+
+
 def run_node(args, node_name: str, make_node, spin) -> int:
     """
     Run one node with the Jazzy ``main()`` pattern and return the exit status.
@@ -80,6 +94,7 @@ def run_node(args, node_name: str, make_node, spin) -> int:
     status = 0
     try:
         node = make_node()
+        freeze_heap()
         status = spin(node) or 0
     except ConfigError as exc:
         rclpy.logging.get_logger(node_name).error(str(exc))

@@ -53,6 +53,10 @@ class Pacer:
         steps = (wall - self._wall0) * self.time_scale * self.rate
         return self._k0 + int(math.floor(steps + 1e-9))
 
+    def wall_of(self, k: int) -> float:
+        """Return the wall time (s, monotonic) at which sample k falls due."""
+        return self._wall0 + (k - self._k0) / (self.time_scale * self.rate)
+
     def lag(self, wall: float, next_k: int) -> float:
         """Return how far behind (simulated s) the next sample to publish is at ``wall``."""
         return max(0.0, (self.due(wall) - next_k + 1) / self.rate)
@@ -96,6 +100,7 @@ class PlantSampler:
         self._noise_args = (float(noise_std), seed)
         self.noise = MeasurementNoise(*self._noise_args)
         self._k_restart = 0
+        self._ahead = None
         warm_up(plant, rate)
 
     @staticmethod
@@ -112,6 +117,18 @@ class PlantSampler:
         """Return the plant's own time of sample k (s since its last restart)."""
         return (k - self._k_restart) / self.rate
 
+    def prepare(self) -> None:
+        """
+        Integrate the next sample ahead of time; :meth:`take` then only adds the noise.
+
+        The plant node calls this after publishing, while it waits for the next sample to
+        fall due, so the integration is not on the path from due time to publication.
+        """
+        k = self.next_k
+        if self._ahead is not None or (self.last_k is not None and k > self.last_k):
+            return
+        self._ahead = self._integrate(k, k)
+
     def take(self, k_end: int) -> Tuple[int, np.ndarray]:
         """
         Produce samples next_k .. k_end (clipped to last_k); return (first k, values).
@@ -123,17 +140,27 @@ class PlantSampler:
         k0 = self.next_k
         if k_end < k0:
             return k0, np.empty((0, len(self.plant.signal_names)))
-        times = np.arange(k0 - self._k_restart, k_end - self._k_restart + 1) / self.rate
-        if times[0] == self.plant.t:
-            values = self.plant.run(times)
+        ahead, self._ahead = self._ahead, None
+        if ahead is None:
+            values = self._integrate(k0, k_end)
+        elif k_end > k0:
+            values = np.concatenate([ahead, self._integrate(k0 + 1, k_end)])
         else:
-            values = self.plant.run(np.concatenate([[self.plant.t], times]))[1:]
+            values = ahead
         self.next_k = k_end + 1
         return k0, self.noise.apply(values)
+
+    def _integrate(self, k0: int, k_end: int) -> np.ndarray:
+        """Return the noise-free values of samples k0..k_end (the plant ends at k_end)."""
+        times = np.arange(k0 - self._k_restart, k_end - self._k_restart + 1) / self.rate
+        if times[0] == self.plant.t:
+            return self.plant.run(times)
+        return self.plant.run(np.concatenate([[self.plant.t], times]))[1:]
 
     def restart(self) -> None:
         """Put the plant at rest at the next sample and restart the noise stream."""
         self.plant.reset()
+        self._ahead = None
         self._k_restart = self.next_k
         self.noise = MeasurementNoise(*self._noise_args)
 
