@@ -9,6 +9,7 @@ waits for the identifier to take each chunk, so nothing depends on timing.
 
 import functools
 import math
+import time
 
 from conftest import params
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -334,6 +335,8 @@ def test_diagnostics(make_node, make_collector, feeder, executor, spin, rich):
     assert float(kv['nominal sample rate [Hz]']) == pytest.approx(100.0)
     assert float(kv['last stamp [s]']) == pytest.approx(stamps[-1] * 1e-9)
     assert abs(float(kv['estimate a_x']) - 1.2) < 0.01
+    # Stamps counted from 0 s are not on the system clock: no latency figure.
+    assert kv['latency p99 since start [ms]'] == kv['latency median [ms]'] == 'n/a'
     n = len(diags)
     assert spin.until(executor, lambda: len(diags) > n + 1, 5.0)
     # Every sample of a period rejected (a wrong signal_map): ERROR.
@@ -341,6 +344,29 @@ def test_diagnostics(make_node, make_collector, feeder, executor, spin, rich):
                 names=('a', 'b', 'c', 'd', 'e', 'f'))
     status = node.diagnostic_status()
     assert status.level == DiagnosticStatus.ERROR and 'rejected' in status.message
+
+
+def test_latency_of_wall_clock_stamps(make_node, feeder, executor, spin, rich):
+    _, values = rich
+    node = make_node(diagnostics_period=60.0)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    first = time.time_ns()
+    for v in values[:300]:
+        stream.feeder.publish(stream.feeder.message(time.time_ns(), NAMES, v))
+        stream.sent += 1
+    stream.sync()
+    kv = status_values(node.diagnostic_status())
+    elapsed_ms = (time.time_ns() - first) * 1e-6
+    median, p99, top = (float(kv['latency %s since start [ms]' % q])
+                        for q in ('median', 'p99', 'max'))
+    # Stamped when sent, published when processed: positive, and never longer than the
+    # time since the first sample was sent.
+    assert 0.0 < median <= p99 <= top + 0.01
+    assert top <= elapsed_ms
+    assert float(kv['latency max [ms]']) == pytest.approx(top)
+    later = status_values(node.diagnostic_status())    # a new window: nothing in it
+    assert later['latency max [ms]'] == 'n/a' and later['latency max since start [ms]'] != 'n/a'
 
 
 def test_single_sine_is_reported_not_identifiable(make_node, feeder, executor, spin):

@@ -3,6 +3,7 @@
 """plant_node: samples, stamps, /clock, true parameters, reset, parameters, main()."""
 
 import functools
+import threading
 import time
 
 from conftest import params
@@ -184,6 +185,57 @@ def test_pacer_catches_up_whatever_the_jitter():
     expected = [5_000_000_000, 5_001_000_000, 7_001_000_000]
     assert [sched.stamp_ns(k) for k in (0, 1, 2001)] == expected
     assert StampSchedule(3.0, 0).stamp_ns(1) == 333_333_333
+
+
+def test_prepared_sample_changes_nothing_but_the_timing():
+    rate = 100.0
+    ref_t, ref = simulate(make_plant('tracking', None, RICH), 3.0, rate, noise_std=0.02, seed=5)
+    sampler = PlantSampler(make_plant('tracking', None, RICH), rate, 0.02, 5,
+                           PlantSampler.last_index(3.0, rate))
+    got, k = [], 0
+    while not sampler.done:
+        sampler.prepare()                   # as the pacing thread does while it waits
+        sampler.prepare()                   # a second call prepares nothing more
+        k0, values = sampler.take(k + (k % 3))
+        assert k0 == k
+        got.append(values)
+        k += values.shape[0]
+    np.testing.assert_array_equal(np.vstack(got), ref)
+    # A prepared sample never outlives a restart, a new noise stream or a shorter run.
+    a = PlantSampler(make_plant('tracking', None, RICH), rate, 0.0, None)
+    b = PlantSampler(make_plant('tracking', None, RICH), rate, 0.0, None)
+    a.take(50)
+    b.take(50)
+    a.prepare()
+    a.restart()
+    b.restart()
+    np.testing.assert_array_equal(a.take(60)[1], b.take(60)[1])
+    a.prepare()
+    a.set_noise(0.5, 9)
+    b.set_noise(0.5, 9)
+    np.testing.assert_array_equal(a.take(61)[1], b.take(61)[1])
+    a.prepare()
+    a.last_k = 61
+    assert a.done and a.take(70)[1].shape == (0, 6)
+
+
+def test_pacing_thread_publishes_on_time_and_stops(make_plant_node, make_collector, executor,
+                                                   spin):
+    node = make_plant_node(start_time=-1.0, rate=100.0, duration=0.6, wait_for_subscribers=1)
+    arrivals = []
+    col = make_collector({'signals': (JointState, qos.sample_qos())})
+    col.node.create_subscription(JointState, 'signals', lambda m: arrivals.append(
+        (time.time_ns(), stamps_ns([m])[0])), qos.sample_qos())
+    assert spin.until(executor, lambda: node.finished.done() and len(arrivals) == 61, 10.0)
+    received = np.array([a for a, _ in arrivals])
+    late_ms = (received - np.array([s for _, s in arrivals])) * 1e-6
+    # Paced in real time, not in bursts: 0.6 s of stamps arrive over about 0.6 s.
+    assert (received[-1] - received[0]) * 1e-9 > 0.5
+    assert np.median(late_ms) < 20.0, late_ms
+    executor.remove_node(node)
+    node.destroy_node()
+    node.destroy_node = lambda: None        # the fixture destroys it again
+    assert not [t for t in threading.enumerate() if t.name == 'plant_node pacing']
 
 
 def test_main_runs_to_duration_and_exits_cleanly(node_runner):
