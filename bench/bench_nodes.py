@@ -379,9 +379,12 @@ def sustained_rate(args, env, log_dir, context, kind):
         sent, received, achieved, intake = flood_trial(args, env, log_dir, context, kind, rate,
                                                        args.window)
         ok = received == sent and sent > 0 and achieved > 0.97 * rate
+        if received == sent and not ok:
+            verdict = '  <- publisher too slow: the limit is at least the last lossless rate'
+        else:
+            verdict = '' if ok else '  <- lost'
         lines.append('    %5.0f/s for %g s (published %.0f/s, intake %.0f/s): received %d of '
-                     '%d%s' % (rate, args.window, achieved, intake, received, sent,
-                               '' if ok else '  <- lost'))
+                     '%d%s' % (rate, args.window, achieved, intake, received, sent, verdict))
         return ok
 
     good, bad = 0.0, None
@@ -464,7 +467,7 @@ def main(argv=None):
     p.add_argument('--duration', type=float, default=10.0, help='simulated s per real-time run')
     p.add_argument('--start-rate', type=float, default=1000.0,
                    help='first rate of the sustained-rate search (samples/s)')
-    p.add_argument('--max-rate', type=float, default=20000.0,
+    p.add_argument('--max-rate', type=float, default=40000.0,
                    help='highest rate of the sustained-rate search (samples/s)')
     p.add_argument('--window', type=float, default=5.0,
                    help='wall-clock seconds of each flood trial')

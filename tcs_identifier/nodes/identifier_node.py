@@ -52,7 +52,7 @@ STATIC = (
               (1, 100000), read_only=True),
     ParamSpec('executor', 'events',
               "rclpy executor of identifier_node's process: 'events' "
-              '(rclpy.experimental.EventsExecutor, run as a spin_once loop: about 2.5 times '
+              '(rclpy.experimental.EventsExecutor, run as a spin_once loop: about twice '
               "the sample throughput) or 'single' (SingleThreadedExecutor).",
               read_only=True, constraints='events | single'),
     ParamSpec('diagnostics_period', 1.0, 'Period of /diagnostics [s of wall-clock time].',
