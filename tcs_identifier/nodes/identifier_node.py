@@ -259,8 +259,7 @@ class IdentifierNode(Node):
         # Seconds from the first sample's whole second (as messages.stamp_seconds).
         verdict = self.gate.feed(self.ident, (sec - self._origin) + nanosec * 1e-9, values)
         if verdict.reason != 'ok':
-            self._report(verdict, msg if msg is not None
-                         else deserialize_message(raw, JointState))
+            self._report(verdict, raw, msg)
         if verdict.processed:
             self.last_stamp = (sec, nanosec)
             self._since_publish += 1
@@ -275,7 +274,8 @@ class IdentifierNode(Node):
         self._err_pub.publish(self._err_writer.fill_sec(sec, nanosec, ident.errors))
         self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
-    def _report(self, verdict, msg):
+    def _report(self, verdict, raw, msg):
+        """Log a verdict other than ok (``msg``: the sample if it was deserialized)."""
         log = self.get_logger()
         count = self.gate.counts[verdict.reason]
         if verdict.reason == 'loop':
@@ -283,6 +283,8 @@ class IdentifierNode(Node):
         elif verdict.first:
             extra = ''
             if verdict.reason == 'missing':
+                if msg is None:
+                    msg = deserialize_message(raw, JointState)
                 extra = ('; JointState names received: %s; signal_map: %s'
                          % (' '.join(msg.name) or 'none', self._signal_map.describe()))
             log.warning('%s%s [%s: logged once; counted in /diagnostics]'

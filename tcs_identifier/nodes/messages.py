@@ -104,7 +104,7 @@ class RawSampleReader:
         else the mapping of the ones that are; ``message`` is the deserialized JointState
         when the bytes were deserialized (None on the fast path).
         """
-        if len(raw) >= self._end and self._same_layout(raw):
+        if 0 <= self._end <= len(raw) and self._same_layout(raw):
             sec, nanosec = _STAMP.unpack_from(raw, 4)
             pos = self._pos_struct.unpack_from(raw, self._position)
             return sec, nanosec, [pos[i] for i in self._index], None
@@ -114,11 +114,12 @@ class RawSampleReader:
         return stamp.sec, stamp.nanosec, self.signal_map.values(msg), msg
 
     def _same_layout(self, raw: bytes) -> bool:
+        """Return True if the layout bytes (padding excluded) equal the remembered ones."""
         template = self._template
         for a, b in self._runs:
             if raw[a:b] != template[a:b]:
                 return False
-        return self._end >= 0
+        return True
 
     def _learn(self, raw: bytes, msg: JointState) -> None:
         """Remember this message's layout if its positions carry every signal."""
