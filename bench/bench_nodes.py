@@ -44,7 +44,7 @@ import time
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tcs_identifier.nodes.processes import NodeProcess, ros_env  # noqa: E402
-from tcs_identifier.nodes.runtime import freeze_heap  # noqa: E402
+from tcs_identifier.nodes.runtime import freeze_heap, spin_with  # noqa: E402
 
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 STAMP = struct.Struct('<iI')    # header.stamp of a little-endian CDR JointState
@@ -197,7 +197,6 @@ def empty_subscriber(executor_kind='single'):
     """Run an empty subscriber on signals; print one JSON line of counts per second."""
     import rclpy
     from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
     from sensor_msgs.msg import JointState
 
     from tcs_identifier.nodes import qos
@@ -216,13 +215,7 @@ def empty_subscriber(executor_kind='single'):
     node.create_timer(1.0, report)
     freeze_heap()   # as run_node does for the nodes
     try:
-        if executor_kind == 'events':
-            executor = EventsExecutor()
-            executor.add_node(node)
-            while rclpy.ok():
-                executor.spin_once(timeout_sec=0.1)
-        else:
-            rclpy.spin(node)
+        spin_with(node, executor_kind)      # exactly as identifier_node spins
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -16,10 +16,8 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
-import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
@@ -35,7 +33,7 @@ from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWr
 from tcs_identifier.nodes.messages import OK, RawSampleReader, SignalMap, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
-from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
+from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy, spin_with
 
 NODE_NAME = 'identifier_node'
 
@@ -436,20 +434,10 @@ def _latency_pairs(suffix, summary):
             for q in ('median', 'p99', 'max')]
 
 
-def _spin(node):
-    if node.executor_kind == 'events':
-        # EventsExecutor.spin() ignores Ctrl-C in Jazzy; a spin_once loop does not.
-        executor = EventsExecutor()
-        executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    else:
-        rclpy.spin(node)
-
-
 def main(args=None):
     """Run identifier_node until Ctrl-C or shutdown; return the exit status."""
-    return run_node(args, NODE_NAME, IdentifierNode, _spin)
+    return run_node(args, NODE_NAME, IdentifierNode,
+                    lambda node: spin_with(node, node.executor_kind))
 
 
 if __name__ == '__main__':

@@ -16,6 +16,7 @@ import signal
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 
 from .params import ConfigError
 
@@ -78,6 +79,23 @@ def freeze_heap() -> None:
     """
     gc.collect()
     gc.freeze()
+
+
+def spin_with(node, executor_kind: str) -> None:
+    """
+    Spin ``node`` until shutdown with ``executor_kind`` 'events' or 'single'.
+
+    'events' is ``rclpy.experimental.EventsExecutor`` run as a ``spin_once`` loop:
+    ``EventsExecutor.spin()`` ignores Ctrl-C in Jazzy, the loop does not.  'single' is
+    ``rclpy.spin`` (the ``SingleThreadedExecutor``).
+    """
+    if executor_kind == 'events':
+        executor = EventsExecutor()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    else:
+        rclpy.spin(node)
 
 
 def run_node(args, node_name: str, make_node, spin) -> int:
