@@ -10,26 +10,13 @@ import numpy as np
 import pytest
 from tcs_identifier.cli import simulate as cli
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.data import read_csv
 
 
 def _read(path):
-    comments, rows, header = [], [], None
-    with open(path, encoding='utf-8') as f:
-        for line in f:
-            if line.startswith('#'):
-                comments.append(line[1:].strip())
-            elif header is None:
-                header = line.strip().split(',')
-            else:
-                rows.append([float(x) for x in line.split(',')])
-    meta = {}
-    for c in comments:
-        key, _, value = c.partition(': ')
-        if key in ('parameters', 'inputs', 'run', 'structure'):
-            meta[key] = json.loads(value)
-        elif key == 'system':
-            meta[key] = value
-    return meta, header, np.array(rows)
+    """Read a tcs-simulate CSV with the package's reader: (meta, header, t and values)."""
+    stream = read_csv(path)
+    return stream.meta, ['t', *stream.names], np.column_stack([stream.t, stream.values])
 
 
 def _run(argv, capsys):
@@ -175,3 +162,20 @@ def test_bag_output_holds_the_same_run_and_its_truth(tmp_path, capsys):
     # An existing path is refused, not overwritten.
     code, err = _run(['tracking', '--bag', '-o', str(out)], capsys)
     assert code == 2 and 'give a new directory' in err
+
+
+def test_simulated_csv_identifies_without_model(tmp_path, capsys):
+    # The two commands as a user runs them: the CSV records its system, so tcs-identify
+    # needs no --model; --out-csv is read back by the same reader.
+    from tcs_identifier.cli import identify
+    out, hist = tmp_path / 'run.csv', tmp_path / 'hist.csv'
+    code, err = _run(['tracking', '--duration', '3', '--quiet', '-o', str(out)], capsys)
+    assert code == 0, err
+    code = identify.main([str(out), '--json', '--quiet', '--out-csv', str(hist)])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    result = json.loads(captured.out)
+    assert result['model'] == 'tracking' and result['samples'] == 301
+    back = read_csv(hist)
+    assert back.meta == {'model': 'tracking', 'system': 'tracking'}
+    assert len(back) == 301 and back.names[0] == 'est_ahat_x'

@@ -24,7 +24,7 @@ from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier, SampleError
 from ..core.models import load_model, ModelError
 from ..core.summary import summarize
-from ..data import DataError, PartialDataError, read_data, SampleStream
+from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
 from ..data.bagfile import topic_name
 from ..data.outputs import raw_samples, RESULT_TOPICS, write_results
 
@@ -91,19 +91,12 @@ def write_history(path, ident, hist) -> None:
     A physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
     is written as ``nan``.
     """
-    names = (['t'] + ['est_' + p for p in ident.parameter_names]
+    names = (['est_' + p for p in ident.parameter_names]
              + ['par_' + p for p in ident.physical_names]
              + ['err_' + o for o in ident.output_names])
-    values = np.hstack([hist.t[:, None], hist.theta, ident.physical(hist.theta), hist.errors])
-    try:
-        with open(path, 'w', encoding='utf-8', newline='') as f:
-            f.write('# model: %s\n' % json.dumps(ident.model.name))
-            f.write('# system: %s\n' % json.dumps(ident.model.system))
-            f.write(','.join(names) + '\n')
-            for row in values.tolist():
-                f.write(','.join(map(repr, row)) + '\n')
-    except OSError as exc:
-        raise CliError('%s: cannot write: %s' % (path, exc.strerror)) from None
+    values = np.hstack([hist.theta, ident.physical(hist.theta), hist.errors])
+    meta = {'model': ident.model.name, 'system': ident.model.system}
+    write_csv(path, SampleStream(hist.t, names, values, meta, str(path)), samples=False)
 
 
 def _read(args):

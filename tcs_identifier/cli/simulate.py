@@ -7,7 +7,6 @@ the header ``t,<signal names>`` and one row per sample with full float precision
 """
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -16,7 +15,7 @@ import time
 from tcs_identifier import __version__
 from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate, SYSTEMS
 from tcs_identifier.core.signals import SignalSpecError
-from tcs_identifier.data import DataError, SampleStream, write_bag
+from tcs_identifier.data import DataError, SampleStream, write_bag, write_csv
 import yaml
 
 PROG = 'tcs-simulate'
@@ -192,54 +191,42 @@ class _Progress:
                   file=sys.stderr, flush=True)
 
 
-def header_lines(plant, settings):
-    """Return the '#' comment lines recording the system, parameters, inputs and settings."""
-    inputs = {name: sig.spec for name, sig in plant.inputs.items()}
-    lines = ['tcs-simulate %s' % __version__,
-             'system: %s' % plant.system,
-             'parameters: %s' % json.dumps(plant.parameters, sort_keys=False)]
-    if plant.system == 'layered':
-        lines.append('structure: %s' % json.dumps(plant.config))
-    lines.append('inputs: %s' % json.dumps(inputs))
-    for name, sig in plant.inputs.items():
-        lines.append('input %s = %s' % (name, sig.describe()))
+def run_meta(plant, settings):
+    """Return the metadata of a run: system, true parameters, structure, inputs, settings."""
     run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
     run['max_step'] = plant.max_step
-    lines.append('run: %s' % json.dumps(run))
-    return ['# ' + line for line in lines]
-
-
-def write_csv(stream, plant, settings, t, values):
-    """Write the comment header, the column header and the rows (repr precision)."""
-    for line in header_lines(plant, settings):
-        stream.write(line + '\n')
-    stream.write(','.join(('t',) + tuple(plant.signal_names)) + '\n')
-    for tk, row in zip(t.tolist(), values.tolist()):
-        stream.write(repr(tk) + ',' + ','.join(map(repr, row)) + '\n')
-
-
-def write_bag_output(args, plant, settings, t, values):
-    """Write the run as a rosbag2 bag, laid out like a recording of plant_node."""
-    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
-    run['max_step'] = plant.max_step
-    meta = {'system': plant.system, 'parameters': plant.parameters,
-            'inputs': {name: sig.spec for name, sig in plant.inputs.items()}, 'run': run}
+    meta = {'system': plant.system, 'parameters': plant.parameters}
     if plant.system == 'layered':
         meta['structure'] = plant.config
+    meta['inputs'] = {name: sig.spec for name, sig in plant.inputs.items()}
+    meta['run'] = run
+    return meta
+
+
+def comment_lines(plant):
+    """Return the free-text comments of a CSV run: the version and each input described."""
+    return ['tcs-simulate %s' % __version__] + [
+        'input %s = %s' % (name, sig.describe()) for name, sig in plant.inputs.items()]
+
+
+def write_output(args, plant, settings, t, values, out=None):
+    """Write the run as CSV (to ``out`` or args.output) or, with --bag, as a rosbag2 bag."""
+    stream = SampleStream(t, plant.signal_names, values, meta=run_meta(plant, settings))
     try:
-        write_bag(args.output, SampleStream(t, plant.signal_names, values, meta=meta),
-                  topic=args.topic, storage=args.storage)
+        if args.bag:
+            write_bag(args.output, stream, topic=args.topic, storage=args.storage)
+        else:
+            write_csv(out if out is not None else args.output, stream, comment_lines(plant))
     except DataError as exc:
         raise CliError(str(exc)) from None
 
 
-def _open_output(path):
-    if path == '-':
-        return sys.stdout
-    try:
-        return open(path, 'w', encoding='utf-8', newline='\n')
-    except OSError as exc:
-        raise CliError('cannot write %s: %s' % (path, exc.strerror or exc)) from None
+def _check_output(path):
+    """Fail early, before a long simulation, if the CSV file cannot be written."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path) or not os.path.isdir(folder) or not os.access(folder, os.W_OK):
+        raise CliError('cannot write %s: %s' % (path, 'is a directory' if os.path.isdir(path)
+                                                else 'no writable directory'))
 
 
 def _simulate(args, settings):
@@ -251,36 +238,16 @@ def _simulate(args, settings):
     return plant, t, values
 
 
-def _simulate_to(args, settings, stream):
-    plant, t, values = _simulate(args, settings)
-    try:
-        write_csv(stream, plant, settings, t, values)
-        stream.flush()
-    except BrokenPipeError:
-        raise
-    except OSError as exc:
-        raise CliError('cannot write %s: %s' % (args.output, exc.strerror or exc)) from None
-
-
 def _run(argv):
     args = build_parser().parse_args(argv)
     settings = resolve_settings(args)
-    if args.bag:
-        if args.output == '-' or os.path.exists(args.output):
-            raise CliError('--bag: %s: give a new directory for the bag' % args.output)
-        plant, t, values = _simulate(args, settings)
-        write_bag_output(args, plant, settings, t, values)
-        return
-    stream = _open_output(args.output)  # fail early, before a long simulation
-    ok = False
-    try:
-        _simulate_to(args, settings, stream)
-        ok = True
-    finally:
-        if stream is not sys.stdout:
-            stream.close()
-            if not ok:
-                os.remove(args.output)
+    if args.bag and (args.output == '-' or os.path.exists(args.output)):
+        raise CliError('--bag: %s: give a new directory for the bag' % args.output)
+    if not args.bag and args.output != '-':
+        _check_output(args.output)
+    plant, t, values = _simulate(args, settings)
+    write_output(args, plant, settings, t, values,
+                 sys.stdout if args.output == '-' and not args.bag else None)
 
 
 def run(argv=None):

@@ -14,7 +14,7 @@ import math
 import os
 from pathlib import Path
 import re
-from typing import Any, TYPE_CHECKING
+from typing import Any, TextIO, TYPE_CHECKING
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from .errors import DataError
 from .streams import check_writable, first_bad_sample, meta_json, SampleStream
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Iterator, Sequence
 
 #: A metadata comment: ``# key: value``, the key a name as streams.META_KEY.
 META_LINE = re.compile(r'#\s*([A-Za-z_][A-Za-z0-9_.-]*):\s?(.*)$')
@@ -213,24 +213,52 @@ def check_names(names: Sequence[str], where: str) -> None:
                             'newlines)')
 
 
-def write_csv(path: str | os.PathLike[str], stream: SampleStream) -> None:
+def csv_lines(stream: SampleStream, where: str, comments: Sequence[str] = (),
+              samples: bool = True) -> Iterator[str]:
+    """
+    Yield the lines (without newlines) of ``stream`` as a CSV sample file.
+
+    Free-text ``comments`` come first (``# text``; they must not look like
+    ``key: <json>``), then the meta as ``# key: <json>`` lines, the header and
+    one row per sample at full precision (Python repr of the floats).
+    Raises DataError for names or meta that would not read back; with
+    ``samples`` (a sample file, not a table of results that may hold NaN) also
+    for samples the readers would reject.
+    """
+    if samples:
+        check_writable(stream, where)
+    check_names(stream.names, where)
+    for text in comments:
+        yield '# ' + _one_line(text)
+    for key, text in meta_json(stream.meta, where).items():
+        yield f'# {key}: {text}'
+    yield ','.join(('t', *stream.names))
+    data = np.column_stack([stream.t, stream.values]).tolist()
+    for row in data:
+        yield ','.join(map(repr, row))
+
+
+def write_csv(path: str | os.PathLike[str] | TextIO, stream: SampleStream,
+              comments: Sequence[str] = (), samples: bool = True) -> None:
     """
     Write ``stream`` as a CSV sample file that read_csv reads back unchanged.
 
-    Numbers are written at full precision (Python repr of the floats), meta
-    as ``# key: <json>`` lines before the header.  The file is replaced
-    atomically.
+    The one CSV writer of the package (``tcs-simulate``, ``tcs-identify
+    --out-csv``); lines as :func:`csv_lines`.  ``path`` is a file path (the
+    file is replaced atomically) or an open text stream (e.g. sys.stdout);
+    ``samples`` False writes a table of results (NaN allowed).
     """
+    if not isinstance(path, (str, os.PathLike)):
+        for line in csv_lines(stream, getattr(path, 'name', '<stream>'), comments,
+                              samples):
+            path.write(line + '\n')
+        path.flush()
+        return
     path = Path(path)
-    check_writable(stream, str(path))
-    check_names(stream.names, str(path))
-    out = [f'# {key}: {text}' for key, text in meta_json(stream.meta, str(path)).items()]
-    out.append(','.join(('t', *stream.names)))
-    data = np.column_stack([stream.t, stream.values]).tolist()
-    out.extend(','.join(map(repr, row)) for row in data)
+    text = '\n'.join(csv_lines(stream, str(path), comments, samples)) + '\n'
     tmp = path.with_name(f'.{path.name}.tmp')
     try:
-        tmp.write_text('\n'.join(out) + '\n', encoding='utf-8')
+        tmp.write_text(text, encoding='utf-8')
         os.replace(tmp, path)
     except OSError as err:
         tmp.unlink(missing_ok=True)
