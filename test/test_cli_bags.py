@@ -88,11 +88,17 @@ def out_rows(path):
         return list(csv.reader(x for x in f if not x.startswith('#')))[1:]
 
 
-def check_partial(tmp_path, bag, good_samples, out, line):
-    """Check that the outputs hold the first good_samples samples and the line says so."""
+def check_partial(tmp_path, bag, good_samples, out, line, read=None):
+    """
+    Check that the outputs hold the first good_samples samples and the line says so.
+
+    ``read``: how many samples the reader hands over (default good_samples: the bag is
+    damaged there; more when the session rejected a sample the reader read).
+    """
     k = good_samples
     stream = read_input(bag)
-    assert len(stream) == k
+    assert len(stream) == (k if read is None else read)
+    stream = stream.rows(np.arange(k))
     res = json.loads(out)
     assert res['samples'] == k and res['t_end'] == pytest.approx(stream.t[k - 1])
     assert 'error' in res
@@ -213,8 +219,8 @@ def test_nan_part_way(capsys, tmp_path, run30):
     bag = write_raw(tmp_path / 'nan', messages(SampleStream(run30.t, run30.names, values)))
     status, out, err = identify_partial(capsys, tmp_path, bag, '--model', 'tracking')
     line = error_line(status, err)
-    assert 'message %d' % BAD_AT in line and "'x' is nan" in line
-    check_partial(tmp_path, bag, BAD_AT, out, line)
+    assert 'message %d: sample %d' % (BAD_AT, BAD_AT) in line and 'NaN or Inf in x' in line
+    check_partial(tmp_path, bag, BAD_AT, out, line, read=len(run30))
 
 
 def test_sample_the_identifier_rejects(capsys, tmp_path):
@@ -230,7 +236,7 @@ def test_sample_the_identifier_rejects(capsys, tmp_path):
                                 '--out-bag', tmp_path / 'out', '--out-csv', tmp_path / 'out.csv')
     line = error_line(status, err)
     k = BAD_AT // 10
-    assert 'stopped: sample %d' % k in line and 'up to sample %d' % (k - 1) in line
+    assert 'message %d: sample %d (t=' % (k, k) in line and 'up to sample %d' % (k - 1) in line
     assert json.loads(out)['samples'] == k
     assert len(out_rows(tmp_path / 'out.csv')) == k
     assert len(read_bag(tmp_path / 'out', 'estimates')) == k

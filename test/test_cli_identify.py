@@ -81,7 +81,7 @@ ROW = '0.0,0,0,0,0,0,0\n0.01,0.1,0.1,0,0,0,0\n'
     ('t,g,g1,x,x1,y\n' + '0.0,0,0,0,0,0\n0.01,0,0,0,0,0\n', 'y1'),
     (HEADER + ROW + '0.02,0.1,abc,0,0,0,0\n', 'abc'),
     (HEADER + ROW + '0.02,0.1,nan,0,0,0,0\n', 'NaN'),
-    (HEADER + ROW + '0.01,0.1,0.2,0,0,0,0\n', 'not greater than'),
+    (HEADER + ROW + '0.01,0.1,0.2,0,0,0,0\n', 'repeats the previous stamp'),
     ('', 'empty'),
 ])
 def test_bad_csv_gives_one_line_error(tmp_path, text, message):

@@ -237,8 +237,6 @@ def test_message_without_names(tmp_path):
     (cdr(0, 7, ['y', 'u'], [1.0, 2.0]), '(same names in another order)'),
     (cdr(0, 7, [], []), 'message 7 (recorded at 0.008000000 s) has no joint names'),
     (cdr(0, 7, ['u', 'y'], [1.0]), 'message 7 (recorded at 0.008000000 s) has 2 names but 1 '),
-    (cdr(0, 7, ['u', 'y'], [1.0, np.nan]), "message 7: 'y' is nan, not a finite number"),
-    (cdr(0, 6, ['u', 'y'], [1.0, 2.0]), 'message 7: t=6e-09 is not after the previous t=6e-09'),
     (b'\x00\x01\x00\x00\x01', 'message 7 (recorded at 0.008000000 s) cannot be deserialized'),
 ])
 def test_bad_message_keeps_the_good_prefix(tmp_path, bad, expected):
@@ -251,6 +249,20 @@ def test_bad_message_keeps_the_good_prefix(tmp_path, bad, expected):
         assert expected in one_line(info)
         assert 'kept the 7 samples before it, up to t=6e-09 s' in one_line(info)
         assert info.value.stream.values[:, 0].tolist() == list(range(7))
+
+
+@pytest.mark.parametrize('fast', [True, False])
+def test_bad_samples_are_read_as_recorded(tmp_path, fast):
+    # NaN and a repeated stamp are not format errors: the reader hands them over with the
+    # exact integer stamps, and the session that identifies them decides (test_session).
+    raws = [cdr(0, i, ['u', 'y'], [i, -i]) for i in range(12)]
+    raws[7] = cdr(0, 7, ['u', 'y'], [1.0, np.nan])
+    raws[9] = cdr(0, 8, ['u', 'y'], [1.0, 2.0])
+    write_raw(tmp_path / 'bag', raws)
+    back = read_bag(tmp_path / 'bag', fast=fast)
+    assert back.ns.tolist() == [0, 1, 2, 3, 4, 5, 6, 7, 8, 8, 10, 11]
+    assert np.isnan(back.values[7, 1]) and back.values[9].tolist() == [1.0, 2.0]
+    np.testing.assert_array_equal(back.t, back.ns / 1e9)
 
 
 def test_problem_after_the_window_is_no_error(tmp_path):
@@ -376,7 +388,6 @@ def test_write_errors(tmp_path):
         ({'/tcs/meta': good}, 'is given twice or is reserved'),
         ({'a': good, '/a': good}, 'is given twice or is reserved'),
         ({}, 'no streams to write'),
-        (SampleStream([0.0, 1.0], ('u',), [[0.0], [np.nan]]), "sample 1: 'u' is nan"),
         (stream(meta={1: 2}), 'metadata key 1 is not a name'),
     ]
     for i, (streams, expected) in enumerate(cases):

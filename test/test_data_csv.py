@@ -4,10 +4,17 @@
 
 import numpy as np
 import pytest
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.core.models import load_model
+from tcs_identifier.core.session import Session
 from tcs_identifier.data import (
     DataError, read_csv, read_data, SampleStream, write_csv)
 
 HEADER = 't,u,y\n'
+#: A one-equation model of the two columns u, y.
+LINEAR = {'name': 'linear', 'signals': ['u', 'y'],
+          'equations': [{'name': 'e1', 'output': 'y', 'regressors': {'a': 'u'}}],
+          'parameters': {'a_phys': 'a'}}
 
 
 def stream(n=50, meta=None):
@@ -101,12 +108,9 @@ def test_columns_order_mapping_and_missing():
     (HEADER + '0,1,2\n1, abc,3\n', "data.csv:3:4: 'abc' in column 'u' is not a number"),
     (HEADER + '0,1,2\n1,2,\n', "data.csv:3:5: empty cell in column 'y' is not a number"),
     (HEADER + '0,1,2\n1,1_000,3\n', "data.csv:3:3: '1_000' in column 'u' is not a number"),
-    (HEADER + '0,1,2\n1,2,nan\n', "data.csv:3:5: 'nan' in column 'y': NaN or Inf"),
-    (HEADER + '0,1,2\n1,-inf,3\n', "data.csv:3:3: '-inf' in column 'u': NaN or Inf"),
-    (HEADER + '0,1,2\nInfinity,1,3\n', "data.csv:3:1: 'Infinity' in column 't': NaN or Inf"),
-    (HEADER + '0,1,2\n0.5,1,2\n0.5,1,2\n',
-     'data.csv:4:1: t=0.5 is not greater than t=0.5 on line 3'),
-    (HEADER + '0,1,2\n# c\n-1,1,2\n', 'data.csv:4:1: t=-1 is not greater than t=0 on line 2'),
+    (HEADER + '0,1,2\nInfinity,1,3\n',
+     "data.csv:3:1: 'Infinity' in column 't': a stamp must be a finite number"),
+    (HEADER + '0,1,2\nnan,1,3\n', "data.csv:3:1: 'nan' in column 't': a stamp must be a"),
     (HEADER + '0,1,2\n', 'data.csv: 1 data rows, need at least 2 samples'),
     (HEADER, 'data.csv: 0 data rows, need at least 2 samples'),
     ('# parameters: {"a": 1,\n' + HEADER,
@@ -119,8 +123,26 @@ def test_bad_input_names_file_line_and_column(tmp_path, text, expected):
 
 
 def test_first_problem_in_file_order_is_reported(tmp_path):
-    text = HEADER + '0,1,2\n1,nan,2\n2,x,3\n'
-    assert "data.csv:3:3: 'nan' in column 'u'" in error(write(tmp_path, text))
+    text = HEADER + '0,1,2\n-inf,1,2\n2,x,3\n'
+    assert "data.csv:3:1: '-inf' in column 't'" in error(write(tmp_path, text))
+
+
+@pytest.mark.parametrize('text, line, reason', [
+    (HEADER + '0,1,2\n1,2,nan\n', 3, 'non_finite'),
+    (HEADER + '0,1,2\n1,-inf,3\n', 3, 'non_finite'),
+    (HEADER + '0,1,2\n0.5,1,2\n0.5,1,2\n', 4, 'duplicate'),
+    (HEADER + '0,1,2\n# c\n-0.5,1,2\n', 4, 'older'),
+])
+def test_bad_samples_are_read_as_they_are_and_the_session_names_the_line(tmp_path, text,
+                                                                          line, reason):
+    # The reader checks the format only; the one sample path (Session) rejects the sample
+    # and the stream says where it is in the file.
+    stream = read_csv(write(tmp_path, text))
+    assert stream.lines.tolist()[-1] == line
+    session = Session(Identifier(load_model(LINEAR)), policy='stop')
+    batch = session.feed_batch(stream.ns, stream.columns(('u', 'y')))
+    assert batch.stop.reason == reason and batch.index.tolist() == list(range(batch.stop.index))
+    assert stream.where(batch.stop.index) == f'{tmp_path / "data.csv"}:{line}'
 
 
 def test_missing_unreadable_and_binary_files(tmp_path):
@@ -145,14 +167,17 @@ def test_write_refuses_what_would_not_read_back(tmp_path, names, meta, expected)
     assert not list(tmp_path.iterdir())
 
 
-@pytest.mark.parametrize('t, values, expected', [
-    ([0.0], [[1.0, 2.0]], 'only 1 samples, need at least 2'),
-    ([0.0, 0.0], [[1.0, 2.0], [1.0, 2.0]], 'sample 1: t=0.0 is not after the previous t=0.0'),
-    ([0.0, 1.0], [[1.0, 2.0], [np.inf, 2.0]], "sample 1: 'u' is inf, not a finite number"),
-])
-def test_write_refuses_bad_samples(tmp_path, t, values, expected):
-    with pytest.raises(DataError, match=expected):
-        write_csv(tmp_path / 'w.csv', SampleStream(t, ('u', 'y'), values))
+def test_write_refuses_too_few_samples(tmp_path):
+    with pytest.raises(DataError, match='only 1 samples, need at least 2'):
+        write_csv(tmp_path / 'w.csv', SampleStream([0.0], ('u', 'y'), [[1.0, 2.0]]))
+
+
+def test_write_keeps_bad_samples_for_the_session_to_judge(tmp_path):
+    data = SampleStream([0.0, 0.0, 1.0], ('u', 'y'), [[1.0, 2.0], [1.0, 2.0], [np.inf, 2.0]])
+    write_csv(tmp_path / 'w.csv', data)
+    back = read_csv(tmp_path / 'w.csv')
+    np.testing.assert_array_equal(back.t, data.t)
+    np.testing.assert_array_equal(back.values, data.values)
 
 
 def test_sample_stream_checks_shapes():

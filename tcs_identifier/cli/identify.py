@@ -1,13 +1,15 @@
 """
 tcs-identify: identify a model from recorded data (CSV or rosbag2), offline.
 
-Runs the same :class:`~tcs_identifier.core.identifier.Identifier` as the ROS node over
-every sample, as fast as the machine allows, and prints a table or, with ``--json``,
+Feeds every sample, as fast as the machine allows, through the same
+:class:`~tcs_identifier.core.session.Session` as the ROS node (one sample path: the same
+checks, time origin and identifier), and prints a table or, with ``--json``,
 one JSON object (see :func:`tcs_identifier.core.summary.summarize`).  ``--out-csv`` and
 ``--out-bag`` write the per-sample results (docs/bags.md).  When the data stop early (a
 truncated or damaged bag, a message with other names, a bad sample) the good part is
 identified, every output is written up to its last sample, the results are printed, and
-one error line says where it stopped (exit status 2).
+one error line says where it stopped (exit status 2).  ``--on-bad-sample drop`` skips a
+rejected sample (NaN or Inf, a repeated or older stamp) and goes on, as the node does.
 """
 
 import argparse
@@ -21,12 +23,14 @@ import numpy as np
 from .common import CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
-from ..core.identifier import Identifier, SampleError
+from ..core.identifier import Identifier
 from ..core.models import load_model, ModelError
+from ..core.samples import REJECTED
+from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
 from ..data.bagfile import topic_name
-from ..data.outputs import raw_samples, RESULT_TOPICS, write_results
+from ..data.outputs import RESULT_TOPICS, write_results
 
 PROG = 'tcs-identify'
 
@@ -58,6 +62,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help='storage of --out-bag (default mcap)')
     p.add_argument('--out-compress', action='store_true',
                    help='zstd-compress the MCAP chunks of --out-bag')
+    p.add_argument('--on-bad-sample', choices=POLICIES, default='stop',
+                   help='a rejected sample (NaN or Inf, a stamp not after the last): stop '
+                   'there (default) or drop it and go on, as identifier_node does')
     p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
     return p
 
@@ -84,11 +91,12 @@ def _load(args, stream: SampleStream):
     return model
 
 
-def write_history(path, ident, hist) -> None:
+def write_history(path, ident, hist, used: SampleStream) -> None:
     """
     Write the per-sample results as CSV: ``t, est_<param>..., par_<physical>..., err_<eq>...``.
 
-    A physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
+    ``t`` is the stamp of each identified input sample (``used``), as in the input.  A
+    physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
     is written as ``nan``.
     """
     names = (['est_' + p for p in ident.parameter_names]
@@ -96,7 +104,7 @@ def write_history(path, ident, hist) -> None:
              + ['err_' + o for o in ident.output_names])
     values = np.hstack([hist.theta, ident.physical(hist.theta), hist.errors])
     meta = {'model': ident.model.name, 'system': ident.model.system}
-    write_csv(path, SampleStream(hist.t, names, values, meta, str(path)), samples=False)
+    write_csv(path, SampleStream(used.t, names, values, meta, str(path)), samples=False)
 
 
 def _read(args):
@@ -114,31 +122,28 @@ def _read(args):
     return stream, stopped
 
 
-def write_bag(args, ident, hist, stream, stopped) -> None:
+def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
     """
     Write the --out-bag result bag: the input samples, estimates, parameters, prediction errors.
 
-    Every output message is stamped with the stamp of its input sample; from a bag those
-    are the exact recorded stamps.  /tcs/meta carries the input's metadata and, per output
-    topic, the model, the source and, if the run stopped early, why.
+    ``used`` are the identified input samples.  Every output message is stamped with the
+    stamp of its input sample; from a bag those are the exact recorded stamps.
+    /tcs/meta carries the input's metadata and, per output topic, the model, the source
+    and, if the run stopped early, why.
     """
-    found = None
-    if Path(args.data).suffix.lower() != '.csv':
-        found = raw_samples(args.data, args.topic, stream)
-    topic = found[0] if found else topic_name(args.topic)
+    topic = topic_name(args.topic)
     info = {'model': ident.model.name, 'system': ident.model.system,
             'source': str(args.data), 'source_topic': topic}
     if stopped:
         info['stopped'] = stopped
-    meta = {topic: stream.meta}
+    meta = {topic: used.meta}
     meta.update({key: info for key in RESULT_TOPICS.values()})
     outputs = {'estimates': (ident.parameter_names, hist.theta),
                'parameters': (ident.physical_names, ident.physical(hist.theta)),
                'prediction_errors': (ident.output_names, hist.errors)}
     progress = Progress(PROG, 'writing %s:' % args.out_bag, enabled=not args.quiet)
-    write_results(args.out_bag, stream, topic, outputs, meta,
-                  stamps_ns=found[2] if found else None, storage=args.out_storage,
-                  compress=args.out_compress, progress=progress)
+    write_results(args.out_bag, used, topic, outputs, meta, stamps_ns=used.ns,
+                  storage=args.out_storage, compress=args.out_compress, progress=progress)
 
 
 def _check_outputs(args) -> None:
@@ -151,32 +156,38 @@ def _check_outputs(args) -> None:
         raise CliError('--out-compress needs --out-storage mcap')
 
 
-def _where(hist) -> str:
-    if hist is None or not hist.t.shape[0]:
+def _where(hist, used: SampleStream) -> str:
+    if not hist.t.shape[0]:
         return 'no sample was identified'
     last = hist.t.shape[0] - 1
-    return 'results and outputs are up to sample %d, t=%r s' % (last, float(hist.t[last]))
+    return 'results and outputs are up to sample %d, t=%r s' % (last, float(used.t[last]))
 
 
 def run(args) -> int:
     _check_outputs(args)
     stream, stopped = _read(args)
     model = _load(args, stream)
-    ident = Identifier(model)
+    session = Session(Identifier(model), policy=args.on_bad_sample)
+    ident = session.identifier
     values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
     progress = Progress(PROG, 'identified', enabled=not args.quiet)
+    batch = session.feed_batch(stream.ns, values, progress=progress)
+    hist = batch.history
     error = None
-    try:
-        hist = ident.run(stream.t, values, progress=progress)
-    except SampleError as exc:
-        hist = getattr(exc, 'history', None)
-        error = str(exc)
-        stopped = '%s: stopped: %s' % (args.data, error)
-    if args.out_csv and hist is not None:
-        write_history(args.out_csv, ident, hist)
-    if args.out_bag and hist is not None:
-        write_bag(args, ident, hist, stream, stopped)
+    if batch.stop is not None:
+        error = '%s: %s' % (stream.where(batch.stop.index), batch.stop.message)
+        stopped = 'stopped at %s' % error
+    if batch.index.shape[0] < len(stream) and batch.stop is None and not args.quiet:
+        dropped = {r: n for r, n in session.gate.counts.items() if n and r in REJECTED}
+        print('%s: dropped %d samples (%s)' % (PROG, len(stream) - batch.index.shape[0],
+                                               ', '.join('%s %d' % x for x in dropped.items())),
+              file=sys.stderr)
+    used = stream.rows(batch.index)
+    if args.out_csv:
+        write_history(args.out_csv, ident, hist, used)
+    if args.out_bag:
+        write_bag(args, ident, hist, used, stopped)
     res = summarize(ident, hist, truth)
     if stopped:
         res['error'] = error or stopped
@@ -185,7 +196,7 @@ def run(args) -> int:
     else:
         print(format_result(res))
     if stopped:
-        return fail(PROG, '%s; %s' % (stopped, _where(hist)))
+        return fail(PROG, '%s; %s' % (stopped, _where(hist, used)))
     return 0
 
 

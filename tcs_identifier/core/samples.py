@@ -1,5 +1,5 @@
 """
-Classify stamped samples before they reach :meth:`Identifier.step`.
+Classify stamped samples before they reach the identifier (the sample gate of a session).
 
 A live system (or a bag) sends samples the identifier must not integrate: a NaN or Inf
 value, a message without one of the model's signals, a stamp that repeats or goes back.
@@ -24,8 +24,9 @@ reason                     action      meaning
 =========================  ==========  ================================================
 
 The nominal sample period is the median of the last stamp differences (or given).
-:meth:`SampleGate.feed` runs one sample through the gate and an identifier; it is the one
-call the ROS node and the offline tools make per sample.  Pure Python (no rclpy).
+The gate only classifies and counts; :class:`~tcs_identifier.core.session.Session` owns it
+and is the one path from samples into the identifier, live (:meth:`SampleGate.check`, one
+sample) and offline (:meth:`SampleGate.check_batch`, many).  No rclpy.
 """
 
 from collections import deque
@@ -33,9 +34,9 @@ from collections.abc import Mapping
 import math
 from typing import Dict, List, Optional, Sequence
 
-from .identifier import SampleError
+import numpy as np
 
-__all__ = ['DROP', 'PROCESS', 'REASONS', 'REJECTED', 'RESET', 'SampleGate', 'Verdict']
+__all__ = ['CODES', 'DROP', 'PROCESS', 'REASONS', 'REJECTED', 'RESET', 'SampleGate', 'Verdict']
 
 PROCESS = 'process'
 DROP = 'drop'
@@ -44,6 +45,9 @@ RESET = 'reset'
 REASONS = ('ok', 'gap', 'loop', 'missing', 'non_finite', 'duplicate', 'older',
            'non_finite_regressor')
 REJECTED = ('missing', 'non_finite', 'duplicate', 'older', 'non_finite_regressor')
+#: The index of each reason in :data:`REASONS` (the codes of :meth:`SampleGate.check_batch`).
+CODES = {r: i for i, r in enumerate(REASONS)}
+_PROCESSED = (CODES['ok'], CODES['gap'], CODES['loop'])
 
 _PERIOD_HISTORY = 31
 
@@ -209,26 +213,55 @@ class SampleGate:
             s = sorted(self._dts)
             self._period = s[len(s) // 2]
 
-    def feed(self, identifier, t: float, values) -> Verdict:
+    def check_batch(self, t: np.ndarray, finite: np.ndarray) -> np.ndarray:
         """
-        Run one sample through the gate and into ``identifier`` (an ``Identifier``).
+        Classify many samples at once; changes nothing (see :meth:`commit_batch`).
 
-        Dropped samples never reach the identifier; on a ``loop`` the identifier is reset
-        first; a :class:`SampleError` from the identifier (which then changed nothing) is
-        counted under its reason.  Returns the counted :class:`Verdict`.
+        ``t`` are the stamps (s), ``finite`` is True where every value of a sample is
+        finite.  Returns the index into :data:`REASONS` of each sample, as :meth:`check`
+        would classify it if every earlier sample of the batch had been fed before it
+        (a ``loop`` resets: the samples after the first ``loop`` must be classified
+        again once it is processed).  Gaps are judged against the nominal period known
+        at the start of the batch (estimated from the batch's first steps if none yet).
         """
-        verdict = self.check(t, values)
-        if verdict.action == DROP:
-            return self.record(verdict)
-        if verdict.action == RESET:
-            identifier.reset()
-        try:
-            identifier.step(t, verdict.values)
-        except SampleError as exc:
-            reason = exc.reason if exc.reason in REJECTED else 'non_finite'
-            return self.record(Verdict(reason, DROP, None, '%s; dropped' % exc))
-        self.commit(t)
-        return self.record(verdict)
+        t = np.asarray(t, dtype=np.float64)
+        ok = finite & np.isfinite(t)
+        last = -math.inf if self.last_t is None else self.last_t
+        best = np.maximum.accumulate(np.concatenate([[last], np.where(ok, t, -math.inf)]))
+        before = best[:-1]
+        codes = np.full(t.shape[0], CODES['ok'], np.int8)
+        newer = t > before
+        back = before - t
+        codes[~newer & (t == before)] = CODES['duplicate']
+        codes[~newer & (back > 0) & (back <= self.loop_threshold)] = CODES['older']
+        codes[~newer & (back > self.loop_threshold)] = CODES['loop']
+        period = self._period
+        if period is None:
+            steps = np.diff(t[ok][:_PERIOD_HISTORY + 1])
+            steps = steps[steps > 0]
+            period = float(np.sort(steps)[len(steps) // 2]) if steps.size else None
+        if period is not None:
+            codes[newer & np.isfinite(before) & (t - before > self.gap_factor * period)] = \
+                CODES['gap']
+        codes[~ok] = CODES['non_finite']
+        return codes
+
+    def commit_batch(self, t: np.ndarray, codes: np.ndarray) -> None:
+        """Count classified samples (``codes`` of :meth:`check_batch`); commit the processed."""
+        for code, n in zip(*np.unique(codes, return_counts=True)):
+            self.counts[REASONS[code]] += int(n)
+        kept = t[np.isin(codes, _PROCESSED)]
+        if not kept.size:
+            return
+        if self.last_t is not None and kept[0] > self.last_t:
+            kept = np.concatenate([[self.last_t], kept])
+        steps = np.diff(kept[-_PERIOD_HISTORY - 1:])
+        self._dts.extend(steps[steps > 0].tolist())
+        self._commits += len(kept)
+        self.last_t = float(kept[-1])
+        if self._given_period is None and self._dts:
+            s = sorted(self._dts)
+            self._period = s[len(s) // 2]
 
 
 def _positive(x, name) -> float:

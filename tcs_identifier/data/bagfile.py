@@ -27,8 +27,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
 from .errors import DataError, PartialDataError
-from .jointstate import Decoder, encode, JOINT_STATE, split_stamps, STRING, typestore
-from .streams import check_writable, first_bad_sample, json_default, meta_json, SampleStream
+from .jointstate import Decoder, encode, JOINT_STATE, split_ns, stamp_ns, STRING, typestore
+from .streams import check_writable, json_default, meta_json, SampleStream
 
 if TYPE_CHECKING:
     from collections.abc import Iterator, Mapping
@@ -117,7 +117,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
     Read the JointState samples of ``topic`` from a rosbag2 bag.
 
     ``path`` is a bag directory, or one .mcap or .db3 file.  t is
-    header.stamp (sec + nanosec * 1e-9), the names come from msg.name (the
+    header.stamp (integer ns in ``stamps_ns``, ns / 1e9 in t), the names come from msg.name (the
     same in every message) and the values from msg.position.  ``start`` and
     ``stop`` (seconds, on t) keep the samples with start <= t < stop.
     ``fast=False`` deserializes every message with the rosbags typestore
@@ -127,9 +127,10 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
     missing topic (the message lists the bag's topics and types), a topic
     of another type, messages without names, and fewer than 2 samples.  If
     reading stops part way (damaged or truncated bag, a message that cannot
-    be decoded, names that change, NaN or Inf, a stamp that does not
-    increase) it raises PartialDataError, whose ``stream`` holds the good
-    samples before the problem.
+    be decoded, names that change) it raises PartialDataError, whose
+    ``stream`` holds the good samples before the problem.  NaN, Inf and
+    stamps out of order are read as recorded (``stream.stamps_ns``): the
+    session that identifies the samples checks them.
     """
     path = Path(path)
     if start is not None and stop is not None and not start < stop:
@@ -202,12 +203,9 @@ def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: s
     nsec = np.concatenate([x[1] for x in parts]) if parts else np.zeros(0, np.int64)
     values = (np.concatenate([x[2] for x in parts]) if parts and names
               else np.zeros((len(sec), len(names))))
-    t = sec + nsec / 1e9
-    problem = first_bad_sample(t, values, names)
-    if problem:
-        t, values = t[:problem.index], values[:problem.index]
-        failure = f'message {problem.index}: {problem.reason}'
-    elif not failure and damage:
+    stamps = stamp_ns(sec, nsec)
+    t = stamps / 1e9
+    if not failure and damage:
         failure = f'damaged bag ({damage})'
     keep = np.ones(len(t), bool)
     if start is not None:
@@ -216,7 +214,8 @@ def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: s
         keep &= t < stop
         if failure and len(t) and t[-1] >= stop:
             failure = ''
-    stream = SampleStream(t[keep], names, values[keep], meta, f'{path} topic {key}')
+    stream = SampleStream(t[keep], names, values[keep], meta, f'{path} topic {key}',
+                          stamps[keep])
     window = '' if start is None and stop is None else f' in [{start}, {stop})'
     if failure:
         text = f'{path}: topic {key!r} {failure}'
@@ -260,12 +259,12 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         if key in prepared or key == META_TOPIC:
             raise DataError(f'{where} is given twice or is reserved')
         check_writable(stream, where)
-        sec, nsec = split_stamps(stream.t)
-        if sec[0] < 0 or sec[-1] >= 2**31:
+        stamps = stream.ns
+        sec, nsec = split_ns(stamps)
+        if sec.min() < 0 or sec.max() >= 2**31:
             raise DataError(f'{where}: stamps must lie in [0, 2**31) s, got '
-                            f'{stream.t[0]!r} .. {stream.t[-1]!r}')
-        stamps = sec * 1_000_000_000 + nsec
-        same = np.flatnonzero(np.diff(stamps) <= 0)
+                            f'{stream.t.min()!r} .. {stream.t.max()!r}')
+        same = np.flatnonzero((np.diff(stamps) == 0) & (np.diff(stream.t) != 0))
         if same.size:
             i = int(same[0]) + 1
             raise DataError(f'{where}: samples {i - 1} and {i} (t={float(stream.t[i])!r}) '

@@ -19,7 +19,7 @@ from typing import Any, TextIO, TYPE_CHECKING
 import numpy as np
 
 from .errors import DataError
-from .streams import check_writable, first_bad_sample, meta_json, SampleStream
+from .streams import check_writable, meta_json, SampleStream
 
 if TYPE_CHECKING:
     from collections.abc import Iterator, Sequence
@@ -112,26 +112,21 @@ def _bad_row(path: Path, lineno: int, line: str, columns: Sequence[str]) -> Data
             shown = repr(text) if text else 'empty cell'
             return _fail(path, lineno, starts[i],
                          f'{shown} in column {columns[i]!r} is not a number')
-        if not math.isfinite(value):
+        if i == 0 and not math.isfinite(value):
             return _fail(path, lineno, starts[i],
-                         f'{text!r} in column {columns[i]!r}: NaN or Inf is not allowed')
+                         f"{text!r} in column 't': a stamp must be a finite number")
     return _fail(path, lineno, 1, 'cannot parse the line')  # pragma: no cover
 
 
-def _check_rows(path: Path, data: np.ndarray, columns: Sequence[str], lines: Sequence[str],
-                linenos: Sequence[int]) -> None:
-    """Raise DataError for the first NaN, Inf or non-increasing t in parsed rows."""
-    problem = first_bad_sample(data[:, 0], data[:, 1:], columns[1:])
-    if not problem:
-        return
-    i, j = problem.index, problem.column
-    cell = lines[i].split(',')[j].strip()
-    if math.isfinite(data[i, j]):
-        before = lines[i - 1].split(',')[0].strip()
-        reason = f't={cell} is not greater than t={before} on line {linenos[i - 1]}'
-    else:
-        reason = f'{cell!r} in column {columns[j]!r}: NaN or Inf is not allowed'
-    raise _fail(path, linenos[i], _cell_starts(lines[i])[j], reason)
+def _check_stamps(path: Path, data: np.ndarray, lines: Sequence[str],
+                  linenos: Sequence[int]) -> None:
+    """Raise DataError for the first t that is NaN or Inf (not a stamp)."""
+    bad = np.flatnonzero(~np.isfinite(data[:, 0]))
+    if bad.size:
+        i = int(bad[0])
+        cell = lines[i].split(',')[0].strip()
+        raise _fail(path, linenos[i], _cell_starts(lines[i])[0],
+                    f"{cell!r} in column 't': a stamp must be a finite number")
 
 
 def _read_text(path: Path) -> str:
@@ -156,8 +151,10 @@ def read_csv(path: str | os.PathLike[str]) -> SampleStream:
     Raises DataError, with ``file:line:column`` in its one-line message, for
     an empty file, a missing header or one whose first column is not ``t``,
     duplicate column names, a row with the wrong number of cells, a cell
-    that is not a number, NaN or Inf, a ``t`` that does not increase, and
-    fewer than two samples.
+    that is not a number, a ``t`` that is NaN or Inf, and fewer than two
+    samples.  NaN or Inf values and stamps out of order are read as they are
+    (``nan``, ``inf``): the session that identifies the samples checks them
+    and names the line (``stream.lines``).
     """
     path = Path(path)
     text = _read_text(path)
@@ -186,8 +183,8 @@ def read_csv(path: str | os.PathLike[str]) -> SampleStream:
                 raise ValueError(line)
             rows.append([float(x) for x in cells])
         except ValueError:
-            _check_rows(path, np.array(rows, dtype=np.float64).reshape(-1, len(columns)),
-                        columns, lines, linenos)
+            _check_stamps(path, np.array(rows, dtype=np.float64).reshape(-1, len(columns)),
+                          lines, linenos)
             raise _bad_row(path, lineno, line, columns) from None
         linenos.append(lineno)
         lines.append(line)
@@ -197,8 +194,9 @@ def read_csv(path: str | os.PathLike[str]) -> SampleStream:
     if len(rows) < 2:
         raise DataError(f'{path}: {len(rows)} data rows, need at least 2 samples')
     data = np.array(rows, dtype=np.float64)
-    _check_rows(path, data, columns, lines, linenos)
-    return SampleStream(data[:, 0], columns[1:], data[:, 1:], meta, str(path))
+    _check_stamps(path, data, lines, linenos)
+    return SampleStream(data[:, 0], columns[1:], data[:, 1:], meta, str(path),
+                        lines=np.array(linenos))
 
 
 def check_names(names: Sequence[str], where: str) -> None:

@@ -247,6 +247,30 @@ def describe_names(names: Sequence[str], expected: Sequence[str]) -> str:
     return f'has names {list(names)} instead of {list(expected)} ({how})'
 
 
+#: Nanoseconds per second.
+NS_PER_S = 1_000_000_000
+
+
+def stamp_ns(sec: Any, nanosec: Any) -> Any:
+    """
+    Return header.stamp (sec, nanosec) as integer nanoseconds: the one conversion.
+
+    Works on Python ints (a live sample) and on int64 arrays (a batch from a bag).
+    """
+    return sec * NS_PER_S + nanosec
+
+
+def split_ns(stamps: Any) -> tuple[Any, Any]:
+    """Return integer nanoseconds as (sec, nanosec), the inverse of :func:`stamp_ns`."""
+    return divmod(stamps, NS_PER_S)
+
+
+def seconds_to_ns(t: np.ndarray) -> np.ndarray:
+    """Return stamps in seconds as integer nanoseconds (rounded; as :func:`split_stamps`)."""
+    sec, nsec = split_stamps(np.asarray(t, dtype=np.float64))
+    return stamp_ns(sec, nsec)
+
+
 def split_stamps(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Split stamps in seconds into whole seconds and nanoseconds (rounded)."""
     sec = np.floor(t)

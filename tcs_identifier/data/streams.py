@@ -5,11 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import json
 import re
-from typing import Any, NamedTuple, TYPE_CHECKING
+from typing import Any, TYPE_CHECKING
 
 import numpy as np
 
 from .errors import DataError
+from .jointstate import seconds_to_ns
 
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
@@ -24,6 +25,12 @@ class SampleStream:
     ``meta`` free-form information about the data (for example ``system``,
     true ``parameters`` and ``inputs`` written by tcs-simulate) and
     ``source`` names where the data came from, for error messages.
+    ``stamps_ns`` holds the stamps as recorded, in integer nanoseconds (a
+    bag's header.stamp; None: ``t`` rounded to the nanosecond, see
+    :attr:`ns`); ``lines`` the line of each sample in its file (CSV), for
+    error messages.  Readers check the format only: NaN and Inf values and
+    stamps out of order are handed over as they are, and the session that
+    identifies them (:mod:`tcs_identifier.core.session`) decides.
     """
 
     t: np.ndarray
@@ -31,6 +38,8 @@ class SampleStream:
     values: np.ndarray
     meta: dict[str, Any] = field(default_factory=dict)
     source: str = ''
+    stamps_ns: np.ndarray | None = None
+    lines: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         """Convert the fields to float arrays and check their shapes agree."""
@@ -45,6 +54,30 @@ class SampleStream:
                 f'(samples, names), got {self.values.shape}')
         if len(set(self.names)) != len(self.names):
             raise ValueError(f'SampleStream names are not unique: {list(self.names)}')
+        if self.stamps_ns is not None:
+            self.stamps_ns = np.asarray(self.stamps_ns, dtype=np.int64)
+            if self.stamps_ns.shape != self.t.shape:
+                raise ValueError(f'SampleStream stamps_ns must have shape {self.t.shape}, '
+                                 f'got {self.stamps_ns.shape}')
+
+    @property
+    def ns(self) -> np.ndarray:
+        """Return the stamps in integer nanoseconds (as recorded, else ``t`` rounded)."""
+        if self.stamps_ns is None:
+            self.stamps_ns = seconds_to_ns(self.t)
+        return self.stamps_ns
+
+    def where(self, index: int) -> str:
+        """Return where sample ``index`` is in the source: a CSV line or a message index."""
+        if self.lines is not None:
+            return f'{self.source}:{int(self.lines[index])}'
+        return f'{self.source or "data"} message {index}'
+
+    def rows(self, index: np.ndarray) -> SampleStream:
+        """Return the stream of the samples ``index`` (stamps, lines and meta kept)."""
+        return SampleStream(self.t[index], self.names, self.values[index], self.meta,
+                            self.source, self.ns[index],
+                            None if self.lines is None else self.lines[index])
 
     def __len__(self) -> int:
         """Return the number of samples."""
@@ -73,46 +106,12 @@ class SampleStream:
         return self.values[:, [index[x] for x in wanted]]
 
 
-class Problem(NamedTuple):
-    """First bad sample: its index, column (0 for t, j + 1 for signal j) and reason."""
-
-    index: int
-    column: int
-    reason: str
-
-
-def first_bad_sample(t: np.ndarray, values: np.ndarray,
-                     names: Sequence[str]) -> Problem | None:
-    """Return the first sample that is not finite or not after its predecessor."""
-    bad_t = np.flatnonzero(~np.isfinite(t))
-    bad_v = np.flatnonzero(~np.isfinite(values).all(axis=1)) if values.size else bad_t[:0]
-    steps = np.flatnonzero(~(np.diff(t) > 0)) + 1
-    candidates = []
-    if bad_t.size:
-        i = int(bad_t[0])
-        candidates.append(Problem(i, 0, f't is {float(t[i])!r}, not a finite number'))
-    if bad_v.size:
-        i = int(bad_v[0])
-        j = int(np.flatnonzero(~np.isfinite(values[i]))[0])
-        candidates.append(Problem(
-            i, j + 1, f'{names[j]!r} is {float(values[i, j])!r}, not a finite number'))
-    if steps.size:
-        i = int(steps[0])
-        if np.isfinite(t[i - 1]) and np.isfinite(t[i]):
-            candidates.append(Problem(
-                i, 0, f't={float(t[i])!r} is not after the previous t={float(t[i - 1])!r}'))
-    return min(candidates, default=None)
-
-
 def check_writable(stream: SampleStream, where: str) -> None:
-    """Raise DataError if ``stream`` holds data the readers would reject."""
+    """Raise DataError if ``stream`` cannot be written as samples (fewer than 2, no signals)."""
     if len(stream) < 2:
         raise DataError(f'{where}: only {len(stream)} samples, need at least 2')
     if not stream.names:
         raise DataError(f'{where}: the stream has no signals')
-    problem = first_bad_sample(stream.t, stream.values, stream.names)
-    if problem:
-        raise DataError(f'{where}: sample {problem.index}: {problem.reason}')
 
 
 #: Metadata key names: what a CSV ``# key: <json>`` comment can carry.

@@ -2,8 +2,9 @@
 identifier_node: online identification of a plant from its JointState samples.
 
 Subscribes to ``signals`` (sensor_msgs/JointState), maps the names the model needs
-(``signal_map.<signal>``), and runs every sample through a :class:`SampleGate` into the
-core :class:`Identifier`, with dt taken from the stamps.  After each processed sample it
+(``signal_map.<signal>``), and feeds every sample to a :class:`~.core.session.Session`
+(the sample gate, the time origin and the core :class:`Identifier`: the same path as
+``tcs-identify``), with dt taken from the stamps.  After each processed sample it
 publishes, stamped with that sample's stamp: ``estimates`` (model parameters),
 ``parameters`` (physical parameters) and ``prediction_errors`` (e per model equation);
 about once a second ``/diagnostics``.  Services: ``~/reset`` (std_srvs/Trigger) and
@@ -26,7 +27,9 @@ from std_srvs.srv import SetBool, Trigger
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.models import load_model, ModelError
 from tcs_identifier.core.samples import REJECTED, SampleGate
+from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
+from tcs_identifier.data.jointstate import stamp_ns
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
 from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
@@ -199,8 +202,8 @@ class IdentifierNode(Node):
         self._reader = RawSampleReader(self._signal_map)
         self._latency = LatencyMeter()
         self._scratch = warm_up(model)
-        self.ident = build_identifier(model, values)
-        self.gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        self.session = Session(build_identifier(model, values), gate, policy='drop')
         self._publish_every = values['publish_every']
         if values['executor'] not in EXECUTORS:
             raise ConfigError("parameter 'executor' must be one of %s, got %r"
@@ -209,7 +212,6 @@ class IdentifierNode(Node):
         if values['qos.profile'] not in qos.SAMPLE_PROFILES:
             raise ConfigError("parameter 'qos.profile' must be one of %s, got %r"
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
-        self._origin = None
         self._since_publish = 0
         self.last_stamp = None
         self._make_writers()
@@ -248,14 +250,21 @@ class IdentifierNode(Node):
             % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
                ' '.join(model.signals), self._signal_map.describe()))
 
+    @property
+    def ident(self):
+        """Return the session's Identifier."""
+        return self.session.identifier
+
+    @property
+    def gate(self):
+        """Return the session's SampleGate."""
+        return self.session.gate
+
     # -- samples -----------------------------------------------------------------------------
 
     def _on_sample(self, raw):
         sec, nanosec, values, msg = self._reader.read(raw)
-        if self._origin is None:
-            self._origin = sec
-        # Seconds from the first sample's whole second (as messages.stamp_seconds).
-        verdict = self.gate.feed(self.ident, (sec - self._origin) + nanosec * 1e-9, values)
+        verdict = self.session.feed(stamp_ns(sec, nanosec), values)
         if verdict.reason != 'ok':
             self._report(verdict, raw, msg)
         if verdict.processed:
@@ -339,7 +348,7 @@ class IdentifierNode(Node):
         SampleGate(model.signals, *gate_args)
         # Everything is checked: apply.
         if new is not None:
-            self.ident = new
+            self.session.identifier = new
             self._scratch = warm_up(model)
             self.get_logger().info('model constants changed (%s): identifier rebuilt, '
                                    'estimates reset' % ', '.join(sorted(
