@@ -17,8 +17,13 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+import yaml
+
+from tcs_identifier.cli.identify import main as identify_main
 from tcs_identifier.core.identifier import Identifier
-from tcs_identifier.data import read_bag, write_bag
+from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.presets import inputs
+from tcs_identifier.data import read_bag, SampleStream, write_bag
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.bag_player import BagPlayer, Pass
 from tcs_identifier.nodes.identifier_node import IdentifierNode
@@ -69,6 +74,46 @@ def test_live_replay_equals_offline(short_bags, nodes, make_collector, executor,
     assert tuple(live[0].name) == ident.ident.parameter_names
     assert np.abs(positions(live) - hist.theta).max() <= 1e-9
     assert np.abs(hist.theta[-1]).min() > 0.1       # the estimates did move
+
+
+@pytest.fixture(scope='module')
+def wall_clock_bag(tmp_path_factory):
+    """Return a 1 kHz tracking bag stamped from 1.79e9 s (wall clock) and a model file."""
+    folder = tmp_path_factory.mktemp('wall')
+    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
+    t, values = simulate(plant, 8.0, 1000.0)
+    stamps = 1_790_000_000_123_456_789 + np.arange(len(t), dtype=np.int64) * 1_000_000
+    write_bag(folder / 'wall', SampleStream(stamps / 1e9, plant.signal_names, values,
+                                            {'system': 'tracking'}, stamps_ns=stamps))
+    model = yaml.safe_load((ROOT / 'config' / 'models' / 'tracking.yaml').read_text())
+    model['law']['warmup'] = 0.0            # estimates move from the first sample
+    (folder / 'model.yaml').write_text(yaml.safe_dump(model))
+    return folder / 'wall', folder / 'model.yaml'
+
+
+def test_wall_clock_bag_live_equals_tcs_identify(wall_clock_bag, nodes, make_collector,
+                                                 executor, spin, tmp_path, capsys):
+    # The real readers on both sides: bag_player reads and publishes the recorded messages,
+    # identifier_node feeds them to its Session; tcs-identify reads the same bag and writes
+    # its estimates to a result bag.  Stamps near 1.79e9 s lose no nanoseconds on either.
+    bag, model = wall_clock_bag
+    assert identify_main([str(bag), '--model', str(model), '--quiet', '--out-bag',
+                          str(tmp_path / 'out')]) == 0
+    capsys.readouterr()
+    offline = read_bag(tmp_path / 'out', 'estimates')
+    ident = nodes(IdentifierNode, model=str(model))
+    col = make_collector({'estimates': (JointState, 100000)})
+    player = nodes(BagPlayer, bag=str(bag), rate=0.0, wait_for_subscribers=1)
+    n = len(offline)
+    assert n == 8001
+    assert spin.until(executor, lambda: player.finished.done(), 60.0)
+    assert spin.until(executor, lambda: len(col.messages['estimates']) >= n, 5.0)
+    live = col.messages['estimates']
+    assert len(live) == n == ident.gate.processed and ident.gate.rejected == 0
+    assert np.array_equal(stamps_ns(live), offline.ns)
+    assert np.array_equal(offline.ns, read_bag(bag).ns)           # the recorded stamps
+    assert np.abs(positions(live) - offline.values).max() <= 1e-9
+    assert np.abs(offline.values[-1]).min() > 0.05                # the estimates did move
 
 
 def test_loop_jumps_back_and_the_identifier_resets(short_bags, nodes, make_collector, executor,
