@@ -16,9 +16,6 @@ import pytest
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-
-import yaml
-
 from tcs_identifier.cli.identify import main as identify_main
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
@@ -28,6 +25,7 @@ from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.bag_player import BagPlayer, Pass
 from tcs_identifier.nodes.identifier_node import IdentifierNode
 from tcs_identifier.nodes.params import ConfigError
+import yaml
 
 SHIPPED = ROOT / 'bags' / 'tracking_rich'
 

@@ -133,8 +133,8 @@ def test_first_problem_in_file_order_is_reported(tmp_path):
     (HEADER + '0,1,2\n0.5,1,2\n0.5,1,2\n', 4, 'duplicate'),
     (HEADER + '0,1,2\n# c\n-0.5,1,2\n', 4, 'older'),
 ])
-def test_bad_samples_are_read_as_they_are_and_the_session_names_the_line(tmp_path, text,
-                                                                          line, reason):
+def test_bad_samples_are_read_as_they_are_and_the_session_names_the_line(
+        tmp_path, text, line, reason):
     # The reader checks the format only; the one sample path (Session) rejects the sample
     # and the stream says where it is in the file.
     stream = read_csv(write(tmp_path, text))

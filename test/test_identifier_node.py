@@ -22,9 +22,10 @@ from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.session import origin_of, seconds as session_seconds
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.identifier_node import IdentifierNode
-from tcs_identifier.nodes.messages import level_name, stamp_seconds, status_values
+from tcs_identifier.nodes.messages import level_name, status_values
 from tcs_identifier.nodes.params import ConfigError
 
 RICH = {'g': {'type': 'multisine', 'components': [{'amplitude': 1.0, 'omega': 0.2},
@@ -83,10 +84,9 @@ class Stream:
 
 
 def seconds(stamps_ns):
-    """Return the identifier's times for integer-ns stamps: seconds from the first whole s."""
-    origin = int(stamps_ns[0]) // 1_000_000_000
-    return np.array([(s // 1_000_000_000 - origin) + (s % 1_000_000_000) * 1e-9
-                     for s in (int(x) for x in stamps_ns)])
+    """Return the identifier's times for integer-ns stamps: the session's one rule."""
+    stamps = np.asarray(stamps_ns, dtype=np.int64)
+    return session_seconds(stamps, origin_of(int(stamps[0])))
 
 
 def model_values(values, ident):
@@ -425,10 +425,3 @@ def test_main_bad_configuration_is_one_line(node_runner):
     assert rc == 2
     lines = [ln for ln in out.splitlines() if ln.strip()]
     assert len(lines) == 1 and 'ERROR' in lines[0] and "'model'" in lines[0], out
-
-
-def test_stamp_seconds_keeps_nanoseconds():
-    from builtin_interfaces.msg import Time
-
-    stamp = Time(sec=1_790_000_123, nanosec=1)
-    assert stamp_seconds(stamp, 1_790_000_000) == 123 + 1e-9

@@ -71,8 +71,8 @@ def test_batch_equals_per_sample_under_drop(rich):
     assert (counts['non_finite'], counts['duplicate'], counts['older'], counts['loop']) == (
         2, 2, 1, 1)
     assert batch.index.shape[0] == len(stamps) - 5
-    np.testing.assert_array_equal(batch.history.t, seconds(stamps[batch.index],
-                                                            origin_of(WALL)))
+    np.testing.assert_array_equal(batch.history.t,
+                                  seconds(stamps[batch.index], origin_of(WALL)))
 
 
 def test_batches_in_pieces_equal_one_batch(rich):

@@ -112,7 +112,7 @@ def _read_meta(path: Path, raws: list[bytes], topic: str) -> dict[str, Any]:
 
 def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
              start: float | None = None, stop: float | None = None, *,
-             fast: bool = True) -> SampleStream:
+             fast: bool = True, raw: bool = False) -> SampleStream:
     """
     Read the JointState samples of ``topic`` from a rosbag2 bag.
 
@@ -122,6 +122,8 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
     ``stop`` (seconds, on t) keep the samples with start <= t < stop.
     ``fast=False`` deserializes every message with the rosbags typestore
     instead of reading the shared layout with numpy; the results are equal.
+    ``raw=True`` also keeps the recorded CDR bytes of each sample in
+    ``stream.raws`` (bag_player publishes them unchanged): one pass, one decode.
 
     Raises DataError for a missing path, something that is not a bag, a
     missing topic (the message lists the bag's topics and types), a topic
@@ -137,7 +139,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
         raise DataError(f'{path}: empty time window start={start!r} >= stop={stop!r}')
     with open_bag(path) as bag:
         key = _find_topic(path, bag, topic)
-        read = _collect(bag, key, fast)
+        read = _collect(bag, key, fast, raw)
         damage = bag.damage
         expected = bag.count(key)
         if not read.failure and read.count < expected:
@@ -149,7 +151,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
             if files:
                 rescan = ScanBag(files)
                 if key in rescan.topics:
-                    read = _collect(rescan, key, fast)
+                    read = _collect(rescan, key, fast, raw)
                     damage = rescan.damage or (damage if read.count < expected else '')
     meta = _read_meta(path, read.meta, key)
     return _assemble(path, key, read, meta, damage, start, stop)
@@ -164,10 +166,12 @@ class _Read:
     meta: list[bytes]
     count: int
     failure: str
+    raws: list[bytes] | None = None
 
 
-def _collect(bag: Bag, key: str, fast: bool) -> _Read:
+def _collect(bag: Bag, key: str, fast: bool, raw: bool = False) -> _Read:
     """Read and decode the messages of ``key`` (and of /tcs/meta) in batches."""
+    kept: list[bytes] | None = [] if raw else None
     decoder = Decoder(fast)
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     errors: list[Exception] = []
@@ -184,15 +188,18 @@ def _collect(bag: Bag, key: str, fast: bool) -> _Read:
             if len(topics) > 1:
                 meta_raws.extend(x[2] for x in items if x[0].topic != key)
                 items = [x for x in items if x[0].topic == key]
-        sec, nsec, values, bad = decoder.decode([x[2] for x in items])
+        raws = [x[2] for x in items]
+        sec, nsec, values, bad = decoder.decode(raws)
         parts.append((sec, nsec, values))
+        if kept is not None:
+            kept.extend(raws[:len(sec)])
         count += len(sec)
         if bad:
             index, reason = bad
             failure = f'message {count} (recorded at {items[index][1] / 1e9:.9f} s) {reason}'
     if errors and not failure:
         failure = f'reading stopped at message {count} ({one_line(errors[0])})'
-    return _Read(decoder.names or (), parts, meta_raws, count, failure)
+    return _Read(decoder.names or (), parts, meta_raws, count, failure, kept)
 
 
 def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: str,
@@ -216,6 +223,8 @@ def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: s
             failure = ''
     stream = SampleStream(t[keep], names, values[keep], meta, f'{path} topic {key}',
                           stamps[keep])
+    if read.raws is not None:
+        stream.raws = [x for x, k in zip(read.raws, keep.tolist()) if k]
     window = '' if start is None and stop is None else f' in [{start}, {stop})'
     if failure:
         text = f'{path}: topic {key!r} {failure}'

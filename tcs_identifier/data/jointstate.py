@@ -40,6 +40,39 @@ def typestore() -> Typestore:
     return get_typestore(Stores.ROS2_JAZZY)
 
 
+_STAMP_LE = struct.Struct('<iI')
+_STAMP_BE = struct.Struct('>iI')
+
+
+def read_stamp(raw: bytes) -> tuple[int, int]:
+    """
+    Return header.stamp (sec, nanosec) of a serialized message that starts with a Header.
+
+    The one raw stamp read (little- or big-endian CDR, by the encapsulation header).
+    """
+    return (_STAMP_LE if raw[1] & 1 else _STAMP_BE).unpack_from(raw, SEC)
+
+
+def deserialize(raw: bytes, msgtype: str) -> tuple[Any, int]:
+    """
+    Deserialize CDR bytes with the typestore; return the message and its length in bytes.
+
+    rclpy's serialize_message leaves up to 8 bytes after the message, which rclpy reads
+    back but the typestore refuses (more than 3): they are accepted here, and the
+    length says where the message ends.  Other errors propagate (SerdeError and others).
+    """
+    store = typestore()
+    try:
+        return store.deserialize_cdr(raw, msgtype), len(raw)
+    except SerdeError as err:
+        if 'size mismatch' not in str(err):
+            raise
+    msgdef = store.get_msgdef(msgtype)
+    func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+    msg, end = func(raw[4:], 0, msgdef.cls, store)
+    return msg, 4 + end
+
+
 class BadMessage(Exception):
     """A message that cannot be used; the text says why."""
 
@@ -135,20 +168,8 @@ class Decoder:
         return sec, nsec, names, position
 
     def _deserialize(self, raw: bytes) -> Any:
-        """
-        Deserialize with the typestore, accepting trailing bytes as rclpy does.
-
-        rclpy's serialize_message leaves up to 8 bytes after the message; the
-        typestore refuses more than 3.
-        """
-        try:
-            return self.store.deserialize_cdr(raw, JOINT_STATE)
-        except SerdeError as err:
-            if 'size mismatch' not in str(err):
-                raise
-        msgdef = self.store.get_msgdef(JOINT_STATE)
-        func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
-        return func(raw[4:], 0, msgdef.cls, self.store)[0]
+        """Deserialize with the typestore, accepting trailing bytes (:func:`deserialize`)."""
+        return deserialize(raw, JOINT_STATE)[0]
 
     def _start(self, raw: bytes) -> None:
         _, _, names, position = self._full(raw)
@@ -228,7 +249,7 @@ class Decoder:
             head = np.frombuffer(raw, np.uint8, layout.position)
             cols = layout.significant
             if (head[cols] == layout.template[cols]).all():
-                sec, nsec = struct.unpack_from('<iI', raw, SEC)
+                sec, nsec = read_stamp(raw)
                 position = np.frombuffer(raw, '<f8', layout.count, layout.position)
                 return sec, nsec, self.names or (), position
         return self._full(raw)

@@ -6,18 +6,14 @@ Write bags message by message: result bags of an identification run, recordings.
 current MCAP chunk; closing it (also after an error) leaves a bag that
 ``ros2 bag play``, PlotJuggler and :func:`tcs_identifier.data.read_bag` open.
 :func:`write_results` writes what an identification computed, one
-JointState per input sample and stamped with it.  :func:`raw_samples`
-returns the recorded messages and exact integer stamps of a sample topic.
-See docs/bags.md.
+JointState per input sample and stamped with it.  See docs/bags.md.
 """
 
 from __future__ import annotations
 
-from itertools import islice
 import json
 import os
 from pathlib import Path
-import struct
 from typing import Any, TYPE_CHECKING
 
 import numpy as np
@@ -27,9 +23,9 @@ from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
 from .bagfile import META_QOS, META_TOPIC, SAMPLES_QOS, STORAGES, topic_name
-from .bagsource import guarded, one_line, open_bag
+from .bagsource import one_line
 from .errors import DataError
-from .jointstate import encode, JOINT_STATE, split_stamps, STRING, typestore
+from .jointstate import encode, JOINT_STATE, read_stamp, stamp_ns, STRING, typestore
 from .streams import json_default
 
 if TYPE_CHECKING:
@@ -169,46 +165,7 @@ class BagWriter:
 
 def header_stamps(raws: Sequence[bytes]) -> np.ndarray:
     """Return header.stamp of serialized messages with a std_msgs/Header first, in ns."""
-    out = np.empty(len(raws), np.int64)
-    little, big = struct.Struct('<iI').unpack_from, struct.Struct('>iI').unpack_from
-    for i, raw in enumerate(raws):
-        sec, nsec = (little if raw[1] else big)(raw, 4)
-        out[i] = sec * 1_000_000_000 + nsec
-    return out
-
-
-def raw_samples(path: str | os.PathLike[str], topic: str,
-                stream: SampleStream) -> tuple[str, list[bytes], np.ndarray] | None:
-    """
-    Return the topic name, recorded messages and integer stamps (ns) of the samples of ``stream``.
-
-    ``stream`` is what :func:`read_bag` read from ``path`` and ``topic`` (or
-    the good part of it a PartialDataError kept); its len(stream) first
-    messages are returned.  Returns None if they cannot be matched to the
-    stream's stamps (a damaged bag read differently): use the stream then.
-    """
-    path = Path(path)
-    count = len(stream)
-    with open_bag(path) as bag:
-        name = topic_name(topic)
-        key = name if name in bag.topics else topic
-        errors: list[Exception] = []
-        raws = [x[2] for x in islice(guarded(bag.messages([key]), errors), count)]
-    if len(raws) != count:
-        return None
-    try:
-        stamps = header_stamps(raws)
-    except (struct.error, IndexError):
-        return None
-    if count and not np.allclose(stamps / 1e9, stream.t, rtol=1e-12, atol=1e-6):
-        return None
-    return key, raws, stamps
-
-
-def stream_stamps(stream: SampleStream) -> np.ndarray:
-    """Return the stream's stamps as integer nanoseconds (rounded)."""
-    sec, nsec = split_stamps(stream.t)
-    return sec * 1_000_000_000 + nsec
+    return np.array([stamp_ns(*read_stamp(raw)) for raw in raws], dtype=np.int64)
 
 
 def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str,
@@ -223,7 +180,7 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     ``(names, values)`` with one row per identified sample (K rows, K <=
     len(stream)).  The first K input samples are copied to ``topic`` and
     sample k of every topic is stamped ``stamps_ns[k]`` (default: the
-    stream's stamps rounded to the nanosecond) and recorded at that time.
+    stream's stamps, ``stream.ns``) and recorded at that time.
     ``meta`` maps topics to their metadata for /tcs/meta.  Returns K.
     """
     rows = {len(values) for _, values in outputs.values()}
@@ -232,7 +189,7 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     count = rows.pop() if rows else len(stream)
     if count > len(stream):
         raise DataError(f'{path}: {count} output rows for {len(stream)} input samples')
-    stamps = stream_stamps(stream) if stamps_ns is None else np.asarray(stamps_ns, np.int64)
+    stamps = stream.ns if stamps_ns is None else np.asarray(stamps_ns, np.int64)
     topics = {topic_name(topic): (stream.names, stream.values[:count])}
     qos = {}
     for kind, (names, values) in outputs.items():

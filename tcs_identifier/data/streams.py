@@ -28,7 +28,8 @@ class SampleStream:
     ``stamps_ns`` holds the stamps as recorded, in integer nanoseconds (a
     bag's header.stamp; None: ``t`` rounded to the nanosecond, see
     :attr:`ns`); ``lines`` the line of each sample in its file (CSV), for
-    error messages.  Readers check the format only: NaN and Inf values and
+    error messages; ``raws`` the recorded CDR bytes of each sample (a bag
+    read with ``raw=True``).  Readers check the format only: NaN and Inf values and
     stamps out of order are handed over as they are, and the session that
     identifies them (:mod:`tcs_identifier.core.session`) decides.
     """
@@ -40,6 +41,7 @@ class SampleStream:
     source: str = ''
     stamps_ns: np.ndarray | None = None
     lines: np.ndarray | None = None
+    raws: list[bytes] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         """Convert the fields to float arrays and check their shapes agree."""

@@ -29,9 +29,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.data import DataError, PartialDataError, read_bag
-from tcs_identifier.data.bagfile import META_TOPIC
-from tcs_identifier.data.jointstate import encode, split_stamps
-from tcs_identifier.data.outputs import header_stamps, raw_samples, stream_stamps
+from tcs_identifier.data.bagfile import META_TOPIC, topic_name
+from tcs_identifier.data.jointstate import read_stamp, stamp_ns
 from tcs_identifier.nodes.messages import stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
@@ -87,19 +86,12 @@ def load(path, topic):
     warning = ''
     try:
         try:
-            stream = read_bag(path, topic)
+            stream = read_bag(path, topic, raw=True)
         except PartialDataError as exc:
             stream, warning = exc.stream, str(exc)
-        found = raw_samples(path, topic, stream)
     except DataError as exc:
         raise ConfigError('parameter %r: %s' % ('bag', exc)) from None
-    if found is None:
-        sec, nsec = split_stamps(stream.t)
-        raws = encode(stream.names, sec, nsec, stream.values)
-        key, stamps = topic, stream_stamps(stream)
-    else:
-        key, raws, stamps = found
-    return key, raws, stamps, stream.meta, warning
+    return topic_name(topic), stream.raws, stream.ns, stream.meta, warning
 
 
 class Pass:
@@ -248,7 +240,7 @@ class BagPlayer(Node):
 
     def _on_ack(self, raw):
         if self._pass is not None:
-            self._pass.ack(int(header_stamps([raw])[0]))
+            self._pass.ack(stamp_ns(*read_stamp(raw)))
             self._last_progress = time.monotonic()
 
     def _warn_ack(self):

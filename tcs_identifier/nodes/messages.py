@@ -3,9 +3,9 @@ Conversions between ROS messages and the plain values the core works with.
 
 Time: stamps are kept as integer nanoseconds where they are made (the plant node) and
 copied unchanged from a sample to the outputs computed from it (the identifier node).
-The identifier integrates with ``stamp_seconds(stamp, origin_sec)``: seconds counted from
-a whole second ``origin_sec`` (the first sample's), so wall-clock stamps (about 1.7e9 s)
-keep nanosecond resolution in a double.
+Stamps become integer ns in one place (:func:`tcs_identifier.data.jointstate.stamp_ns`)
+and seconds for the identifier in another (:mod:`tcs_identifier.core.session`: seconds
+from a whole second, so wall-clock stamps keep nanosecond resolution in a double).
 """
 
 import struct
@@ -17,9 +17,11 @@ import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 
-from tcs_identifier.data.jointstate import find_layout
+from tcs_identifier.data.jointstate import find_layout, NS_PER_S, read_stamp, split_ns
 
-NS_PER_S = 1_000_000_000
+__all__ = ['diagnostic_status', 'ERROR', 'JointStateWriter', 'key_values', 'level_name',
+           'NS_PER_S', 'OK', 'RawSampleReader', 'SignalMap', 'stamp_from_ns', 'status_values',
+           'WARN']
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -29,23 +31,8 @@ _LEVEL_NAMES = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR', DiagnosticStatus.STALE: 
 
 def stamp_from_ns(ns: int) -> Time:
     """Return a builtin_interfaces/Time for integer nanoseconds (>= 0)."""
-    sec, nanosec = divmod(int(ns), NS_PER_S)
+    sec, nanosec = split_ns(int(ns))
     return Time(sec=sec, nanosec=nanosec)
-
-
-def stamp_to_ns(stamp: Time) -> int:
-    """Return the integer nanoseconds of a stamp."""
-    return stamp.sec * NS_PER_S + stamp.nanosec
-
-
-def stamp_seconds(stamp: Time, origin_sec: int = 0) -> float:
-    """Return the stamp in seconds counted from the whole second ``origin_sec``."""
-    return (stamp.sec - origin_sec) + stamp.nanosec * 1e-9
-
-
-def sample_values(msg: JointState) -> Dict[str, float]:
-    """Return a JointState's positions by name (a name without a position is left out)."""
-    return dict(zip(msg.name, msg.position))
 
 
 class SignalMap:
@@ -105,7 +92,7 @@ class RawSampleReader:
         when the bytes were deserialized (None on the fast path).
         """
         if 0 <= self._end <= len(raw) and self._same_layout(raw):
-            sec, nanosec = _STAMP.unpack_from(raw, 4)
+            sec, nanosec = read_stamp(raw)
             pos = self._pos_struct.unpack_from(raw, self._position)
             return sec, nanosec, [pos[i] for i in self._index], None
         msg = deserialize_message(raw, JointState)
@@ -145,14 +132,11 @@ class RawSampleReader:
         self._end = layout.position + 8 * layout.count
 
 
-_STAMP = struct.Struct('<iI')
-
-
 class JointStateWriter:
     """
     JointStates with fixed names, built as serialized bytes for ``publish``.
 
-    The message is serialized once with marker values; :meth:`fill` and :meth:`fill_ns`
+    The message is serialized once with marker values; :meth:`fill_sec` and :meth:`fill_ns`
     then only overwrite the stamp and the positions in a copy of those bytes, which rclpy
     publishes as they are (about three times cheaper than converting a message object).
     Subscribers receive an ordinary JointState.
@@ -177,16 +161,9 @@ class JointStateWriter:
         self._pos_end = self._pos_at + 8 * n
         self._template = bytearray(raw)
 
-    def fill(self, stamp: Time, values) -> bytes:
-        """Return the serialized message with this stamp and positions (names order)."""
-        buf = self._template
-        struct.pack_into(self._stamp_fmt, buf, self._stamp_at, stamp.sec, stamp.nanosec)
-        buf[self._pos_at:self._pos_end] = np.asarray(values, dtype=self._pos_dtype).tobytes()
-        return bytes(buf)
-
     def fill_ns(self, ns: int, values) -> bytes:
         """Return the serialized message with a stamp in integer nanoseconds."""
-        sec, nanosec = divmod(ns, NS_PER_S)
+        sec, nanosec = split_ns(ns)
         return self.fill_sec(sec, nanosec, values)
 
     def fill_sec(self, sec: int, nanosec: int, values) -> bytes:

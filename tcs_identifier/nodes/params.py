@@ -10,7 +10,6 @@ rejects it with a reason and leaves the node unchanged.
 """
 
 from dataclasses import dataclass
-import math
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -162,11 +161,4 @@ def require_mapping(value, name: str) -> Mapping:
     if not isinstance(value, Mapping):
         raise ConfigError('parameter %r must be a YAML mapping ({key: value, ...}), got %r'
                           % (name, value))
-    return value
-
-
-def require_finite(value: float, name: str) -> float:
-    """Check that a double parameter is finite (ROS doubles may be .nan or .inf)."""
-    if not math.isfinite(value):
-        raise ConfigError('parameter %r must be finite, got %r' % (name, value))
     return value

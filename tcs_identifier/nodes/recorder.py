@@ -24,12 +24,11 @@ from rclpy.node import Node
 from rclpy.task import Future
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
 from rosbags.interfaces import QosTime
-from rosbags.serde import SerdeError
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.data import DataError
 from tcs_identifier.data.bagfile import META_TOPIC
-from tcs_identifier.data.jointstate import typestore
+from tcs_identifier.data.jointstate import deserialize
 from tcs_identifier.data.outputs import BagWriter
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
@@ -86,19 +85,13 @@ def clean_cdr(raw: bytes, msgtype: str) -> bytes:
     Return the serialized message without trailing bytes the rosbags deserializer rejects.
 
     Some serializers (rclpy's serialize_message) leave a few bytes after the message;
-    rclpy reads both forms.  Raises DataError for bytes that are not a ``msgtype``.
+    rclpy reads both forms (:func:`tcs_identifier.data.jointstate.deserialize`).  Raises
+    DataError for bytes that are not a ``msgtype``.
     """
-    store = typestore()
     try:
-        store.deserialize_cdr(raw, msgtype)
-        return raw
-    except SerdeError as err:
-        if 'size mismatch' not in str(err):
-            raise DataError('not a %s message (%s)' % (msgtype, err)) from None
-    msgdef = store.get_msgdef(msgtype)
-    decode = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
-    _, end = decode(raw[4:], 0, msgdef.cls, store)
-    return raw[:4 + end]
+        return raw[:deserialize(raw, msgtype)[1]]
+    except Exception as err:  # noqa: B902 - the typestore raises several kinds
+        raise DataError('not a %s message (%s)' % (msgtype, err)) from None
 
 
 def default_output() -> str:

@@ -113,10 +113,6 @@ class PlantSampler:
         """Return True once the final sample was produced."""
         return self.last_k is not None and self.next_k > self.last_k
 
-    def plant_time(self, k: int) -> float:
-        """Return the plant's own time of sample k (s since its last restart)."""
-        return (k - self._k_restart) / self.rate
-
     def prepare(self) -> None:
         """
         Integrate the next sample ahead of time; :meth:`take` then only adds the noise.
