@@ -25,8 +25,6 @@ setup(
         ('share/' + package_name + '/bags', _files('bags/*.md')),
     ] + [('share/' + package_name + '/' + d.rstrip('/'), _files(d + '*'))
          for d in sorted(glob('bags/*/'))],
-    package_data={package_name: ['models/*.yaml']},
-    include_package_data=True,
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='tcs_identifier developers',

@@ -15,9 +15,11 @@ times each; the best time of each is kept.  Measured:
   default output (no --out-csv, no --out-bag).
 - ``rosbags``: opening the bag with ``rosbags.highlevel.AnyReader`` and deserializing
   every message of the sample topic with ``deserialize_cdr``, nothing else.
+- ``rosbags raw``: opening the bag the same way and iterating over the raw messages of
+  the sample topic, without deserializing them: the least any reader of the bag does.
 
-Printed: samples, seconds and samples/s of each, and the ratio tcs-identify / rosbags
-(target: at least 0.8).  The bag is a noise-free run of the tracking system (rich input,
+Printed: samples, seconds and samples/s of each, and the ratios tcs-identify / rosbags
+(target: at least 0.8) and tcs-identify / rosbags raw (target: at least 1).  The bag is a noise-free run of the tracking system (rich input,
 100 Hz, 1000 s: 100001 samples), written uncompressed by ``write_bag`` to a temporary
 folder, unless ``--bag`` names one.
 """
@@ -65,8 +67,12 @@ def time_identify(bag, model, topic):
     return samples, took
 
 
-def time_rosbags(bag, topic):
-    """Read and deserialize every message of ``topic`` with rosbags; return (count, seconds)."""
+def time_rosbags(bag, topic, deserialize=True):
+    """
+    Read every message of ``topic`` with rosbags; return (count, seconds).
+
+    ``deserialize`` False only iterates over the raw messages.
+    """
     store = get_typestore(Stores.ROS2_JAZZY)
     name = topic if topic.startswith('/') else '/' + topic
     start = time.perf_counter()
@@ -74,7 +80,8 @@ def time_rosbags(bag, topic):
     with AnyReader([Path(bag)], default_typestore=store) as reader:
         conns = [c for c in reader.connections if c.topic == name]
         for conn, _, raw in reader.messages(connections=conns):
-            reader.deserialize(raw, conn.msgtype)
+            if deserialize:
+                reader.deserialize(raw, conn.msgtype)
             count += 1
     return count, time.perf_counter() - start
 
@@ -94,9 +101,10 @@ def main(argv=None):
             bag = Path(tmp) / 'bench'
             make_bag(bag)
         time_identify(bag, args.model, args.topic)        # warm caches, compile the kernel
-        best = {'tcs-identify': None, 'rosbags': None}
+        best = {'tcs-identify': None, 'rosbags': None, 'rosbags raw': None}
         for _ in range(max(1, args.repeat)):
             for name, run in (('rosbags', lambda: time_rosbags(bag, args.topic)),
+                              ('rosbags raw', lambda: time_rosbags(bag, args.topic, False)),
                               ('tcs-identify', lambda: time_identify(bag, args.model,
                                                                      args.topic))):
                 count, took = run()
@@ -110,6 +118,8 @@ def main(argv=None):
               % (name, count, took, rates[name]))
     ratio = rates['tcs-identify'] / rates['rosbags']
     print('ratio tcs-identify / rosbags read+deserialize: %.2f (target >= 0.8)' % ratio)
+    ratio = rates['tcs-identify'] / rates['rosbags raw']
+    print('ratio tcs-identify / rosbags raw iteration:    %.2f (target >= 1)' % ratio)
     return 0
 
 

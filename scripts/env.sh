@@ -1,5 +1,5 @@
 # Source this file (". scripts/env.sh") to use the project's .venv with DDS kept on loopback.
-# Sets FASTRTPS_DEFAULT_PROFILES_FILE to the shipped loopback profile (DEVELOPERS.md network rule),
+# Sets FASTRTPS_DEFAULT_PROFILES_FILE to the shipped loopback profile (DDS stays on loopback),
 # selects Fast DDS, and keeps ROS logs out of ~/.ros unless ROS_LOG_DIR is already set.
 _tcs_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")/.." && pwd)"
 export FASTRTPS_DEFAULT_PROFILES_FILE="$_tcs_root/config/dds/loopback.xml"

@@ -22,7 +22,7 @@ import time
 from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
 import yaml
 
-PROG = 'tcs-live'
+PROG = 'tcs-demo'
 DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
 QUIET_AFTER_PLANT = 3.0
 OUTPUTS_PER_S = 200.0
@@ -302,7 +302,7 @@ def main(argv=None) -> int:
         print('%s: error: %s: parameter file not found' % (PROG, args.params_file),
               file=sys.stderr)
         return 2
-    log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-live-'))
+    log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-demo-'))
     log_dir.mkdir(parents=True, exist_ok=True)
     env = ros_env(args.domain_id, os.environ.get('ROS_LOG_DIR') or str(log_dir / 'ros'))
     os.environ.update({k: env[k] for k in ('FASTRTPS_DEFAULT_PROFILES_FILE',
