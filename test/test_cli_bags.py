@@ -128,12 +128,16 @@ def test_result_bag_of_a_good_bag(capsys, tmp_path, good, run30):
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert topics == {'/signals': JOINT_STATE, '/estimates': JOINT_STATE,
                       '/parameters': JOINT_STATE, '/prediction_errors': JOINT_STATE,
-                      '/tcs/meta': 'std_msgs/msg/String'}
+                      '/model_outputs': JOINT_STATE, '/tcs/meta': 'std_msgs/msg/String'}
     assert counts['/tcs/meta'] == 1
     assert {counts[t] for t in topics if t != '/tcs/meta'} == {len(run30)}
     errors = read_bag(tmp_path / 'out', 'prediction_errors')
     assert errors.names == ('36.1', '36.2') and np.array_equal(errors.t, read_bag(good).t)
     assert errors.meta['model'] == 'tracking' and errors.meta['source'] == str(good)
+    zhat = read_bag(tmp_path / 'out', 'model_outputs')        # the registry's zhat entry
+    assert zhat.names == ('36.1', '36.2')
+    np.testing.assert_allclose(zhat.values - errors.values, read_bag(good).columns(('x', 'y')),
+                               rtol=0, atol=1e-12)                # e = zhat - z (eq 36)
     status, _, err = identify(capsys, good, '--out-bag', tmp_path / 'out')
     assert 'already exists' in error_line(status, err)
 

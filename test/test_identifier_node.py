@@ -123,6 +123,26 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
                                    atol=1e-9, equal_nan=True, err_msg=topic)
 
 
+def test_model_outputs_is_one_registry_entry(make_node, make_collector, feeder, executor, spin,
+                                             rich):
+    # zhat: declared once in core/outputs.py; published when publish.model_outputs is set.
+    stamps, values = rich
+    stamps, values = stamps[:800], values[:800]
+    node = make_node(publish__model_outputs=True)
+    col = make_collector({'model_outputs': (JointState, OUT)})
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps, values)
+    assert spin.until(executor, lambda: len(col.messages['model_outputs']) == 800, 10.0)
+    ref = Identifier('tracking')
+    hist = ref.run(seconds(stamps), model_values(values, ref))
+    msgs = col.messages['model_outputs']
+    assert all(tuple(m.name) == ('36.1', '36.2') for m in msgs)
+    assert [js_ns(m) for m in msgs] == stamps.tolist()
+    np.testing.assert_allclose(np.array([m.position for m in msgs]), hist.zhat, rtol=0,
+                               atol=1e-9)
+
+
 def test_online_equals_offline_on_the_same_stream(make_node, make_collector, feeder, executor,
                                                   spin, rich):
     stamps, values = rich
@@ -389,7 +409,8 @@ def test_qos_namespace_and_remapping(make_node, make_feeder, executor, spin, ric
     best = make_node(namespace='/robot1', qos__profile='sensor_data', qos__depth=50)
     assert best._sub.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
     assert best._sub.topic_name == '/robot1/signals'
-    assert best._phys_pub.topic_name == '/robot1/parameters'
+    assert best.output_publishers['parameters'].topic_name == '/robot1/parameters'
+    assert 'model_outputs' not in best.output_publishers       # off unless asked for
     assert best._diag_pub.topic_name == '/diagnostics'
     remapped = make_node(cli_args=['--ros-args', '-r', 'signals:=/plant/samples', '-r',
                                    '__node:=ident2'])

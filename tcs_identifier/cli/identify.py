@@ -18,19 +18,19 @@ from pathlib import Path
 import sys
 import time
 
-import numpy as np
 
 from .common import CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier
 from ..core.models import load_model, ModelError
+from ..core.outputs import history_columns, OUTPUTS
 from ..core.samples import REJECTED
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
 from ..data.bagfile import topic_name
-from ..data.outputs import RESULT_TOPICS, write_results
+from ..data.outputs import write_results
 
 PROG = 'tcs-identify'
 
@@ -53,11 +53,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
-    p.add_argument('--out-csv', metavar='FILE', help='write t, estimates, physical parameters '
-                   'and prediction errors per sample to a CSV file')
+    p.add_argument('--out-csv', metavar='FILE', help='write t and every output (estimates, '
+                   'physical parameters, prediction errors, model outputs) per sample to a '
+                   'CSV file')
     p.add_argument('--out-bag', metavar='DIR', help='write a rosbag2 bag with the input '
-                   'samples and, stamped like them, estimates, parameters and '
-                   'prediction_errors (sensor_msgs/JointState; docs/bags.md)')
+                   'samples and, stamped like them, every output: estimates, parameters, '
+                   'prediction_errors, model_outputs (sensor_msgs/JointState; docs/bags.md)')
     p.add_argument('--out-storage', choices=('mcap', 'sqlite3'), default='mcap',
                    help='storage of --out-bag (default mcap)')
     p.add_argument('--out-compress', action='store_true',
@@ -99,10 +100,7 @@ def write_history(path, ident, hist, used: SampleStream) -> None:
     physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
     is written as ``nan``.
     """
-    names = (['est_' + p for p in ident.parameter_names]
-             + ['par_' + p for p in ident.physical_names]
-             + ['err_' + o for o in ident.output_names])
-    values = np.hstack([hist.theta, ident.physical(hist.theta), hist.errors])
+    names, values = history_columns(ident, hist)
     meta = {'model': ident.model.name, 'system': ident.model.system}
     write_csv(path, SampleStream(used.t, names, values, meta, str(path)), samples=False)
 
@@ -137,10 +135,8 @@ def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
     if stopped:
         info['stopped'] = stopped
     meta = {topic: used.meta}
-    meta.update({key: info for key in RESULT_TOPICS.values()})
-    outputs = {'estimates': (ident.parameter_names, hist.theta),
-               'parameters': (ident.physical_names, ident.physical(hist.theta)),
-               'prediction_errors': (ident.output_names, hist.errors)}
+    meta.update({topic_name(o.topic): info for o in OUTPUTS})
+    outputs = {o.topic: (tuple(o.names(ident)), o.rows(ident, hist)) for o in OUTPUTS}
     progress = Progress(PROG, 'writing %s:' % args.out_bag, enabled=not args.quiet)
     write_results(args.out_bag, used, topic, outputs, meta, stamps_ns=used.ns,
                   storage=args.out_storage, compress=args.out_compress, progress=progress)
@@ -149,9 +145,10 @@ def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
 def _check_outputs(args) -> None:
     if args.out_bag and (Path(args.out_bag).exists() or Path(args.out_bag).is_symlink()):
         raise CliError('--out-bag: %s already exists; not overwriting' % args.out_bag)
-    if args.out_bag and topic_name(args.topic) in RESULT_TOPICS.values():
+    results = [topic_name(o.topic) for o in OUTPUTS]
+    if args.out_bag and topic_name(args.topic) in results:
         raise CliError('--out-bag: the input topic %s is also a topic of the result bag (%s)'
-                       % (topic_name(args.topic), ', '.join(RESULT_TOPICS.values())))
+                       % (topic_name(args.topic), ', '.join(results)))
     if args.out_compress and args.out_storage != 'mcap':
         raise CliError('--out-compress needs --out-storage mcap')
 

@@ -38,9 +38,6 @@ _INFINITE = QosTime(9223372036, 854775807)
 #: (RELIABLE, VOLATILE, KEEP_LAST 100: tcs_identifier.nodes.qos.output_qos).
 OUTPUT_QOS = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.VOLATILE,
                  _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-#: Topics of a result bag, by the kind of values they carry.
-RESULT_TOPICS = {'estimates': '/estimates', 'parameters': '/parameters',
-                 'prediction_errors': '/prediction_errors'}
 
 
 class BagWriter:
@@ -176,7 +173,7 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     """
     Write a result bag: the input samples, the outputs computed from them, and /tcs/meta.
 
-    ``outputs`` maps a kind of :data:`RESULT_TOPICS` (or a topic) to
+    ``outputs`` maps a topic (the output registry's, tcs_identifier.core.outputs) to
     ``(names, values)`` with one row per identified sample (K rows, K <=
     len(stream)).  The first K input samples are copied to ``topic`` and
     sample k of every topic is stamped ``stamps_ns[k]`` (default: the
@@ -193,7 +190,7 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     topics = {topic_name(topic): (stream.names, stream.values[:count])}
     qos = {}
     for kind, (names, values) in outputs.items():
-        key = RESULT_TOPICS.get(kind, topic_name(kind))
+        key = topic_name(kind)
         if key in topics or key == META_TOPIC:
             raise DataError(f'{path}: topic {key!r} would be written twice')
         topics[key] = (tuple(names), np.asarray(values, dtype=np.float64))

@@ -26,6 +26,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.models import load_model, ModelError
+from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import REJECTED, SampleGate
 from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
@@ -65,6 +66,9 @@ STATIC = (
               'A stamp more than this many seconds before the last one means the stream '
               'restarted (a bag replayed in a loop): the identifier resets. Smaller steps '
               'back are dropped.', (1e-6, 1e9)),
+    *(ParamSpec('publish.' + o.topic, o.publish,
+                'Publish %s (sensor_msgs/JointState) after each processed sample.'
+                % o.description, read_only=True) for o in OUTPUTS),
     ParamSpec('gap_factor', 3.0,
               'A step longer than this many nominal sample periods is counted as a gap '
               '(and processed).', (1.01, 1e9)),
@@ -214,18 +218,18 @@ class IdentifierNode(Node):
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
         self._since_publish = 0
         self.last_stamp = None
-        self._make_writers()
         # Outputs without rclpy's default QoS-event handlers: each adds waitables that the
         # executor checks on every sample (a subscriber with an incompatible QoS is still
         # reported on its own side).
         out = qos.output_qos()
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._est_pub = self.create_publisher(JointState, 'estimates', out,
-                                              event_callbacks=quiet)
-        self._phys_pub = self.create_publisher(JointState, 'parameters', out,
-                                               event_callbacks=quiet)
-        self._err_pub = self.create_publisher(JointState, 'prediction_errors', out,
-                                              event_callbacks=quiet)
+        # One publisher per output of the registry that is switched on (publish.<topic>).
+        self.output_publishers = {
+            o.topic: self.create_publisher(JointState, o.topic, out, event_callbacks=quiet)
+            for o in OUTPUTS if values['publish.' + o.topic]}
+        self._outputs = tuple((o.now, self.output_publishers[o.topic],
+                               JointStateWriter(o.names(self.ident)))
+                              for o in OUTPUTS if o.topic in self.output_publishers)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
                                                event_callbacks=quiet)
         # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
@@ -276,9 +280,8 @@ class IdentifierNode(Node):
 
     def _publish_outputs(self, sec, nanosec):
         ident = self.ident
-        self._est_pub.publish(self._est_writer.fill_sec(sec, nanosec, ident.estimates))
-        self._phys_pub.publish(self._phys_writer.fill_sec(sec, nanosec, ident.physical()))
-        self._err_pub.publish(self._err_writer.fill_sec(sec, nanosec, ident.errors))
+        for now, pub, writer in self._outputs:
+            pub.publish(writer.fill_sec(sec, nanosec, now(ident)))
         self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
     def _report(self, verdict, raw, msg):
@@ -324,12 +327,6 @@ class IdentifierNode(Node):
                 raise ConfigError("parameter 'signal_map.%s' must name a JointState entry, "
                                   "got ''" % s)
         return SignalMap(model.signals, mapping)
-
-    def _make_writers(self):
-        ident = self.ident
-        self._est_writer = JointStateWriter(ident.parameter_names)
-        self._phys_writer = JointStateWriter(ident.physical_names)
-        self._err_writer = JointStateWriter(ident.output_names)
 
     def _apply(self, changes):
         values = values_of(self, self._names)

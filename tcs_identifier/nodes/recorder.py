@@ -26,6 +26,7 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.interfaces import QosTime
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
+from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.data import DataError
 from tcs_identifier.data.bagfile import META_TOPIC
 from tcs_identifier.data.jointstate import deserialize
@@ -46,8 +47,8 @@ PARAMS = (
               read_only=True),
     ParamSpec('topic', 'signals', 'The samples topic (sensor_msgs/JointState) to record.',
               read_only=True),
-    ParamSpec('record_outputs', False, 'Also record the identifier outputs estimates, '
-              'parameters, prediction_errors and /diagnostics.', read_only=True),
+    ParamSpec('record_outputs', False, 'Also record the identifier outputs (%s) and '
+              '/diagnostics.' % ', '.join(o.topic for o in OUTPUTS), read_only=True),
     ParamSpec('record_meta', True, 'Also record /tcs/meta (latched metadata), when a '
               'publisher offers it.', read_only=True),
     ParamSpec('qos.profile', 'reliable', "QoS of the samples subscription: 'reliable' or "
@@ -59,8 +60,9 @@ PARAMS = (
               'shutdown).', (0, 2 ** 62), read_only=True),
 )
 
-OUTPUT_TOPICS = (('estimates', JointState), ('parameters', JointState),
-                 ('prediction_errors', JointState), ('/diagnostics', DiagnosticArray))
+#: The identifier outputs (the output registry, tcs_identifier.core.outputs) and /diagnostics.
+OUTPUT_TOPICS = tuple((o.topic, JointState) for o in OUTPUTS) + (
+    ('/diagnostics', DiagnosticArray),)
 
 _TIME_NS = 1_000_000_000
 
