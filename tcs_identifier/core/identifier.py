@@ -16,7 +16,7 @@ kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may va
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Union
+from typing import Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -24,6 +24,14 @@ from .identifiability import assess, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
+
+
+def _positive(group: str, key: str, value: object) -> float:
+    """Return ``value`` as a float if it is a finite number > 0; ValueError otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            math.isfinite(value) and value > 0):
+        raise ValueError("%s['%s'] must be a positive number, got %r" % (group, key, value))
+    return float(value)
 
 
 class SampleError(ValueError):
@@ -56,7 +64,9 @@ class Identifier:
     model outputs (zhat(t0) = z(t0)); each later sample advances the law.
     """
 
-    def __init__(self, model: Union[Model, str], law_options: Optional[Mapping] = None):
+    def __init__(self, model: Union[Model, str],
+                 law_options: Optional[Mapping[str, object]] = None) -> None:
+        """Compile ``model`` (a Model, a shipped name or a path); ``law_options`` as set_law."""
         self.model = model if isinstance(model, Model) else load_model(model)
         m = self.model
         self.signal_names = m.signals
@@ -65,18 +75,39 @@ class Identifier:
         self.physical_names = tuple(m.physical)
         self._sig_index = {s: i for i, s in enumerate(m.signals)}
         self._pindex = {p: i for i, p in enumerate(m.params)}
-        self._options = dict(m.law)
-        if law_options:
-            self._options.update(law_options)
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
         self.adaptation = True
+        self._kernel = None
+        self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
 
     # -- configuration ---------------------------------------------------------------------
 
-    def _make_law(self):
+    @property
+    def law_options(self) -> Dict[str, object]:
+        """Return the checked options of the law in use (its ``type`` included)."""
+        return dict(self._options, type=self.law_name)
+
+    def _law_config(self, current: Mapping[str, object],
+                    changes: Mapping[str, object]) -> Tuple[str, Dict[str, object]]:
+        """Return the law name and its checked options after ``changes``; ValueError if bad."""
+        name = str(changes.get('type', current.get('type', self.model.law['type'])))
+        if name not in LAWS:
+            raise ValueError("law type '%s' is not known (known: %s)"
+                             % (name, ', '.join(sorted(LAWS))))
+        law = LAWS[name]
+        own = {o.name for o in law.options}
+        base = {k: v for k, v in current.items() if k in own and k != 'type'}
+        if name != current.get('type'):
+            # Options the new law shares with the model file's block keep their values.
+            base = {k: v for k, v in self.model.law.items() if k in own and k != 'type'}
+            base = law.check_options(base) if base else None
+        given = {k: v for k, v in changes.items() if k != 'type'}
+        return name, law.check_options(given, base)
+
+    def _make_law(self) -> None:
         m = self.model
         chi_p = np.zeros(len(m.params))
         count = np.zeros(len(m.params))
@@ -85,10 +116,10 @@ class Identifier:
                 chi_p[self._pindex[p]] += self.chi[o]
                 count[self._pindex[p]] += 1
         chi_p /= np.maximum(count, 1)
-        self.law = LAWS[self._options['type']](len(m.params), len(m.equations), self.chi,
-                                               self.gamma, chi_p, self._options)
-        self._kernel = compile_kernel(m, 'tcs_identifier.core.laws', self.law.step_function)
+        self.law = LAWS[self.law_name](len(m.params), len(m.equations), self.chi,
+                                       self.gamma, chi_p, self._options)
         self._lp = self.law.params()
+        self._kernel = compile_kernel(m, self.law.step)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,
@@ -97,8 +128,10 @@ class Identifier:
         Change gains at run time without touching the estimates.
 
         ``chi`` maps equation names to chi_o, ``gamma`` maps parameter names to gamma_i,
-        ``law_options`` updates the law block (e.g. ``power_window``).  Values are checked
-        first; on error nothing changes.
+        ``law_options`` updates options of the law in use (e.g. ``power_window``; the
+        law's own declarations check them, :mod:`.laws`) and may name another law in
+        ``type`` (as :meth:`set_law`).  Values are checked first; on error nothing
+        changes.  The compiled kernel does not depend on gains: nothing is recompiled.
         """
         new_chi = self.chi.copy()
         new_gamma = self.gamma.copy()
@@ -106,34 +139,29 @@ class Identifier:
             if k not in self.output_names:
                 raise ValueError("chi: unknown equation '%s' (equations: %s)"
                                  % (k, ', '.join(self.output_names)))
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError("chi['%s'] must be a positive number, got %r" % (k, v))
-            new_chi[self.output_names.index(k)] = float(v)
+            new_chi[self.output_names.index(k)] = _positive('chi', k, v)
         for k, v in (gamma or {}).items():
             if k not in self._pindex:
                 raise ValueError("gamma: unknown parameter '%s' (parameters: %s)"
                                  % (k, ', '.join(self.parameter_names)))
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError("gamma['%s'] must be a positive number, got %r" % (k, v))
-            new_gamma[self._pindex[k]] = float(v)
-        opts = dict(self._options)
-        for k, v in (law_options or {}).items():
-            if k == 'warmup':
-                if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                    raise ValueError('warmup must be a number >= 0, got %r' % v)
-                opts[k] = float(v)
-            elif k == 'power_window':
-                if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                    raise ValueError('%s must be a positive number, got %r' % (k, v))
-                opts[k] = float(v)
-            elif k == 'gain_scaling':
-                if v not in ('power', 'none'):
-                    raise ValueError("gain_scaling must be 'power' or 'none', got %r" % v)
-                opts[k] = v
-            else:
-                raise ValueError("unknown law option '%s'" % k)
-        self.chi, self.gamma, self._options = new_chi, new_gamma, opts
+            new_gamma[self._pindex[k]] = _positive('gamma', k, v)
+        name, opts = self._law_config(self.law_options, law_options or {})
+        switched = name != self.law_name
+        self.chi, self.gamma, self.law_name, self._options = new_chi, new_gamma, name, opts
+        theta, zhat = self.estimates, self.zhat
         self._make_law()
+        if switched:
+            self._ls = self.law.new_state(zhat, theta)
+
+    def set_law(self, name: str, options: Optional[Mapping[str, object]] = None) -> None:
+        """
+        Switch to law ``name`` (a key of :data:`~.laws.LAWS`) keeping thetahat and zhat.
+
+        The new law's own state (e.g. a covariance) starts afresh; ``options`` are its
+        options (unnamed ones: the model file's values where the law shares them, else
+        the law's defaults).  Checked first; on error nothing changes.
+        """
+        self.set_gains(law_options=dict(options or {}, type=name))
 
     # -- state -----------------------------------------------------------------------------
 

@@ -300,9 +300,10 @@ def cache_dir() -> Path:
     return Path(base) / 'tcs_identifier' / 'kernels'
 
 
-def compile_kernel(model: Model, law_module: str, law_function: str):
+def compile_kernel(model: Model, law_step):
     """Return the generated module (``initialize``, ``advance``, ``physical``) for a model."""
-    src = source(model, law_module, law_function)
+    fn = law_step.py_func
+    src = source(model, fn.__module__, fn.__name__)
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     mod = _LOADED.get(key)
     if mod is not None:

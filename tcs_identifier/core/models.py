@@ -24,8 +24,7 @@ MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'e
               'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
 INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
-LAW_DEFAULTS = {'type': 'gradient', 'gamma': 1.0, 'gain_scaling': 'power',
-                'power_window': 20.0, 'warmup': None}
+DEFAULT_LAW = 'gradient'
 EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-4, 'direction_tolerance': 0.01}
 
 
@@ -160,6 +159,25 @@ def _check_keys(d, allowed, where):
                          % (where, extra[0], ', '.join(sorted(allowed))))
 
 
+def check_law(block: Mapping[str, object], where: str) -> Dict[str, object]:
+    """
+    Return the checked ``law:`` block: ``type`` plus every option of that law.
+
+    The options and their checks are the law's own declaration
+    (:mod:`tcs_identifier.core.laws`); ModelError names the field.
+    """
+    from .laws import LAWS
+    kind = block.get('type', DEFAULT_LAW)
+    if kind not in LAWS:
+        raise ModelError("%s: type '%s' is not known (known: %s)"
+                         % (where, kind, ', '.join(sorted(LAWS))))
+    try:
+        options = LAWS[kind].check_options(block)
+    except ValueError as exc:
+        raise ModelError('%s: %s' % (where, exc)) from None
+    return dict(options, type=kind)
+
+
 def compile_model(data, source: str) -> Model:
     """Validate a parsed model file and compile its expressions (see :func:`load_model`)."""
     if not isinstance(data, Mapping):
@@ -185,22 +203,7 @@ def compile_model(data, source: str) -> Model:
     if not isinstance(eqs_raw, list) or not eqs_raw:
         raise ModelError('%s: equations: must be a non-empty list' % where0)
 
-    law = dict(LAW_DEFAULTS)
-    law.update(_mapping(data.get('law'), where0 + ': law'))
-    _check_keys(law, set(LAW_DEFAULTS), where0 + ': law')
-    from .laws import LAWS
-    if law['type'] not in LAWS:
-        raise ModelError("%s: law: type '%s' is not known (known: %s)"
-                         % (where0, law['type'], ', '.join(sorted(LAWS))))
-    law['gamma'] = _number(law['gamma'], where0 + ': law: gamma', positive=True)
-    if law['gain_scaling'] not in ('power', 'none'):
-        raise ModelError("%s: law: gain_scaling must be 'power' or 'none', got %r"
-                         % (where0, law['gain_scaling']))
-    law['power_window'] = _number(law['power_window'], where0 + ': law: power_window',
-                                  positive=True)
-    if law['warmup'] is None:
-        law['warmup'] = law['power_window'] if law['gain_scaling'] == 'power' else 0.0
-    law['warmup'] = _number(law['warmup'], where0 + ': law: warmup', nonneg=True)
+    law = check_law(_mapping(data.get('law'), where0 + ': law'), where0 + ': law')
     exc = dict(EXCITATION_DEFAULTS)
     exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
     _check_keys(exc, set(EXCITATION_DEFAULTS), where0 + ': excitation')
@@ -259,7 +262,7 @@ def compile_model(data, source: str) -> Model:
             raise ModelError("%s: initial: '%s' is not a model parameter (parameters: %s)"
                              % (where0, k, ', '.join(params)))
         initial[k] = _number(v, '%s: initial: %s' % (where0, k))
-    gamma = {p: law['gamma'] for p in params}
+    gamma = {p: float(law.get('gamma', 1.0)) for p in params}
     for k, v in _mapping(data.get('gamma'), where0 + ': gamma').items():
         if k not in gamma:
             raise ModelError("%s: gamma: '%s' is not a model parameter (parameters: %s)"

@@ -24,6 +24,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.identifier import Identifier, SampleError
+from tcs_identifier.core.laws import LAWS, parameter_options
 from tcs_identifier.core.models import load_model, ModelError
 from tcs_identifier.core.samples import REJECTED, SampleGate
 from tcs_identifier.core.summary import physical_identifiable
@@ -82,18 +83,7 @@ def model_specs(model):
     specs += [ParamSpec('gamma.' + p, float(model.gamma[p]),
                         'Adaptation gain gamma of %s (> 0).' % p, _POSITIVE)
               for p in model.params]
-    law = model.law
-    specs += [
-        ParamSpec('law.gain_scaling', str(law['gain_scaling']),
-                  "'power': gains normalised by the regressor power; 'none': fixed gains.",
-                  constraints='power | none'),
-        ParamSpec('law.power_window', float(law['power_window']),
-                  'Window of the regressor power used by gain_scaling power [s] (> 0).',
-                  _POSITIVE),
-        ParamSpec('law.warmup', float(law['warmup']),
-                  'Estimates are held for this long after the first sample [s] (>= 0).',
-                  _POSITIVE),
-    ]
+    specs += law_specs(model)
     specs += [ParamSpec('constants.' + c, float(v),
                         'Model constant %s (e.g. a filter pole). Changing it rebuilds the '
                         'identifier: the estimates restart from their initial values.' % c)
@@ -106,18 +96,52 @@ def _group(values, prefix):
     return {k[n:]: v for k, v in values.items() if k.startswith(prefix)}
 
 
-def _law_options(values):
-    return {'gain_scaling': values['law.gain_scaling'],
-            'power_window': values['law.power_window'], 'warmup': values['law.warmup']}
+def law_specs(model):
+    """
+    Return the ParamSpecs ``law`` and ``law.<option>`` (the options of every registered law).
+
+    Each option's declaration (:mod:`tcs_identifier.core.laws`) gives its default, help,
+    type and range; the default is the model file's value where its law has the option.
+    """
+    name = model.law['type']
+    specs = [ParamSpec('law', name,
+                       'Adaptation law (%s); changing it at run time keeps the estimates.'
+                       % ', '.join(sorted(LAWS)), constraints=' | '.join(sorted(LAWS)))]
+    laws = [LAWS[name]] + [LAWS[k] for k in sorted(LAWS) if k != name]
+    for option in parameter_options(laws).values():
+        owner = next(law for law in laws if option.name in {o.name for o in law.options})
+        value = model.law[option.name] if option.name in model.law else \
+            owner.check_options({})[option.name]
+        users = [law.name for law in laws if option.name in {o.name for o in law.options}]
+        specs.append(ParamSpec('law.' + option.name, option.kind(value),
+                               '%s [law %s]' % (option.description, ', '.join(sorted(users))),
+                               option.limits, constraints=' | '.join(option.choices)))
+    return specs
 
 
-_LAW_PARAMS = {'gain_scaling': 'law.gain_scaling', 'power_window': 'law.power_window',
-               'warmup': 'law.warmup'}
+def _law_options(values, changes=None):
+    """
+    Return ``type`` and the options of the chosen law from parameter values.
+
+    With ``changes``, only the options changed there (and ``type`` if it changed).
+    """
+    name = values['law']
+    keys = changes if changes is not None else values
+    out = {o.name: values['law.' + o.name] for o in LAWS[name].options
+           if o.parameter and 'law.' + o.name in keys}
+    if changes is None or 'law' in changes:
+        out['type'] = name
+    return out
 
 
-def check_gains(scratch, values):
-    """Check every gain parameter on a scratch Identifier; ConfigError names the first bad."""
-    for key, value in values.items():
+def check_gains(scratch, values, changes=None):
+    """
+    Check gain and law parameters on a scratch Identifier; ConfigError names the first bad.
+
+    ``values`` are all parameter values; ``changes`` (default: all of them) those to check.
+    """
+    changes = values if changes is None else changes
+    for key, value in changes.items():
         try:
             if key.startswith('chi.'):
                 scratch.set_gains(chi={key[4:]: value})
@@ -125,12 +149,22 @@ def check_gains(scratch, values):
                 scratch.set_gains(gamma={key[6:]: value})
         except ValueError as exc:
             raise ConfigError('parameter %r: %s' % (key, exc)) from None
-    for option, key in _LAW_PARAMS.items():
-        if key in values:
-            try:
-                scratch.set_gains(law_options={option: values[key]})
-            except ValueError as exc:
-                raise ConfigError('parameter %r: %s' % (key, exc)) from None
+    if 'law' in changes and values['law'] not in LAWS:
+        raise ConfigError("parameter 'law' must be one of %s, got %r"
+                          % (', '.join(sorted(LAWS)), values['law']))
+    saved = scratch.law_options
+    try:
+        options = _law_options(values)
+        options.pop('type')
+        for option, value in options.items():
+            key = 'law.' + option
+            if key in changes or 'law' in changes:
+                try:
+                    scratch.set_gains(law_options={'type': values['law'], option: value})
+                except ValueError as exc:
+                    raise ConfigError('parameter %r: %s' % (key, exc)) from None
+    finally:
+        scratch.set_gains(law_options=saved)
 
 
 def build_model(name, constants=None):
@@ -333,7 +367,7 @@ class IdentifierNode(Node):
             new = build_identifier(model, values)
             new.adaptation = self.ident.adaptation
         else:
-            check_gains(self._scratch, changes)
+            check_gains(self._scratch, values, changes)
             new = None
         gate_args = (values['loop_threshold'], values['gap_factor'])
         SampleGate(model.signals, *gate_args)
@@ -344,9 +378,13 @@ class IdentifierNode(Node):
             self.get_logger().info('model constants changed (%s): identifier rebuilt, '
                                    'estimates reset' % ', '.join(sorted(
                                        k for k in changes if k.startswith('constants.'))))
-        elif any(k.startswith(('chi.', 'gamma.', 'law.')) for k in changes):
+        elif any(k == 'law' or k.startswith(('chi.', 'gamma.', 'law.')) for k in changes):
+            before = self.ident.law_name
             self.ident.set_gains(chi=_group(values, 'chi.'), gamma=_group(values, 'gamma.'),
-                                 law_options=_law_options(values))
+                                 law_options=_law_options(values, changes))
+            if self.ident.law_name != before:
+                self.get_logger().info('law switched from %s to %s; estimates kept'
+                                       % (before, self.ident.law_name))
         if signal_map.mapping != self._signal_map.mapping:
             self._reader = RawSampleReader(signal_map)
         self._signal_map = signal_map

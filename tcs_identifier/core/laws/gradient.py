@@ -27,22 +27,23 @@ The law runs in continuous time; between samples a Heun (trapezoidal) step uses 
 regressors at both ends of each segment (method notes: hold-and-Euler biases the
 estimates by about 7 % at 100 Hz).
 
-Every law implements :class:`Law`: ``new_state`` and ``run`` over arrays of segments.
-A new law (normalised gradient, least squares, robust variants) registers in
-:data:`LAWS` and is chosen by the model file's ``law.type``.
+The class :class:`GradientLaw` declares the options of the model file's ``law:`` block
+for ``type: gradient`` (the contract of a law: :mod:`.base`).
 """
 
-from typing import Dict, Type
+from typing import Dict, Tuple
 
 import numba
 import numpy as np
+
+from .base import choice, GAMMA, Law, number, Option, POSITIVE, register
 
 
 PEAK_RATIO_INV = 0.1
 
 
 @numba.njit(cache=True)
-def _gain(gamma_i, chi_i, scaling, p_i, inst):
+def _gain(gamma_i: float, chi_i: float, scaling: bool, p_i: float, inst: float) -> float:
     if not scaling:
         return gamma_i
     d = max(p_i, inst * PEAK_RATIO_INV)
@@ -50,7 +51,8 @@ def _gain(gamma_i, chi_i, scaling, p_i, inst):
 
 
 @numba.njit(cache=True)
-def gradient_piece(h, pa, pb, za, zb, ls, lp, adapt):
+def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb: np.ndarray,
+                   ls: np.ndarray, lp: np.ndarray, adapt: bool) -> None:
     """
     One Heun step of the gradient law over a piece of length ``h``.
 
@@ -125,51 +127,39 @@ def gradient_piece(h, pa, pb, za, zb, ls, lp, adapt):
             ls[i] = ls[i] + 0.5 * h * (dth1[i] - gb[i] * acc)
 
 
-class Law:
-    """
-    Interface of an adaptation law.
-
-    A law keeps its whole state in one float array whose first n entries are the
-    estimates thetahat and next m the model outputs zhat, and its parameters in another;
-    ``step_function`` names a numba function ``f(h, pa, pb, za, zb, state, params, adapt)``
-    that advances the state over one piece (see :func:`gradient_piece`).  The identifier's
-    kernel (:mod:`.kernel`) calls it for every piece of every sample interval.
-    """
-
-    name = ''
-    step_function = ''
-
-    def __init__(self, n_params: int, n_outputs: int, chi: np.ndarray, gamma: np.ndarray,
-                 chi_per_param: np.ndarray, options: Dict[str, object]):
-        self.n = n_params
-        self.m = n_outputs
-        self.chi = np.asarray(chi, dtype=float)
-        self.gamma = np.asarray(gamma, dtype=float)
-        self.chi_p = np.asarray(chi_per_param, dtype=float)
-        self.options = dict(options)
-
-    def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
-
-    def params(self) -> np.ndarray:
-        raise NotImplementedError
-
-
+@register
 class GradientLaw(Law):
     """The paper's gradient law (21), (22), (37), (42), optionally power-normalised."""
 
     name = 'gradient'
-    step_function = 'gradient_piece'
+    step = gradient_piece
+    options = (
+        GAMMA,
+        Option('gain_scaling', 'power', choice('power', 'none'),
+               "'power': gains normalised by the regressor power; 'none': fixed gains.",
+               str, choices=('power', 'none')),
+        Option('power_window', 20.0, number(0.0, strict=True),
+               'Window of the regressor power used by gain_scaling power [s] (> 0).',
+               float, POSITIVE),
+        Option('warmup', None, number(0.0),
+               'Estimates are held for this long after the first sample [s] (>= 0; '
+               'default: power_window with gain_scaling power, else 0).', float, POSITIVE),
+    )
 
-    def new_state(self, zhat0, theta0):
-        return np.concatenate([np.asarray(theta0, dtype=float), np.asarray(zhat0, dtype=float),
-                               np.zeros(self.n), [0.0, 0.0]])
+    @classmethod
+    def complete(cls, options: Dict[str, object]) -> None:
+        """Warm-up defaults to the power window when gains are power-normalised."""
+        if options.get('warmup') is None:
+            power = options.get('gain_scaling') == 'power'
+            options['warmup'] = options.get('power_window') if power else 0.0
 
-    def params(self):
-        o = self.options
+    def state_layout(self) -> Tuple[Tuple[str, int], ...]:
+        """Return theta, zhat, then S (EWMA sums of phi_i^2), W (their weight), the clock."""
+        return (('theta', self.n), ('zhat', self.m), ('S', self.n), ('W', 1), ('clock', 1))
+
+    def params(self) -> np.ndarray:
+        """Return [chi (m), gamma (n), chi_i (n), scaling, power_window, warmup]."""
+        o = self.opts
         return np.concatenate([self.chi, self.gamma, self.chi_p,
                                [1.0 if o['gain_scaling'] == 'power' else 0.0,
                                 float(o['power_window']), float(o['warmup'])]])
-
-
-LAWS: Dict[str, Type[Law]] = {GradientLaw.name: GradientLaw}
