@@ -24,7 +24,7 @@ can never execute code.  Allowed:
 import ast
 from dataclasses import dataclass, field
 import math
-from typing import Mapping, Optional, Sequence, Tuple
+from typing import Mapping, Sequence, Tuple
 
 import numpy as np
 
@@ -329,8 +329,3 @@ def switching_arguments(node: Node):
 def filters_in(node: Node):
     """Every :class:`Filter` of a tree, inner filters first."""
     return [n for n in walk(node) if isinstance(n, Filter)]
-
-
-def to_text(node: Optional[Node]) -> str:
-    """Canonical text of a tree (for messages and docs)."""
-    return '' if node is None else node.key

@@ -28,17 +28,14 @@ class GramWindow:
 
     blocks: np.ndarray      # (BLOCKS, n, n)
     durations: np.ndarray   # (BLOCKS,)
-    cursor: np.ndarray      # (1,) int: block being filled
+    cursor: np.ndarray      # (1,): index of the block being filled (a float array may hold it)
     block_length: float
 
     @classmethod
     def new(cls, n: int, window: float) -> 'GramWindow':
+        """Return an empty window of ``window`` seconds for n parameters."""
         return cls(np.zeros((BLOCKS, n, n)), np.zeros(BLOCKS), np.zeros(1, dtype=np.int64),
                    float(window) / BLOCKS)
-
-    def copy(self) -> 'GramWindow':
-        return GramWindow(self.blocks.copy(), self.durations.copy(), self.cursor.copy(),
-                          self.block_length)
 
     @property
     def span(self) -> float:
@@ -46,18 +43,20 @@ class GramWindow:
         return float(self.durations.sum())
 
     def gram(self) -> np.ndarray:
+        """Return the Gram matrix (1/T) int sum_o phi_o phi_o^T over the window."""
         t = self.durations.sum()
         g = self.blocks.sum(axis=0)
         return g / t if t > 0 else g
 
 
 @numba.njit(cache=True)
-def gram_piece(h, pa, pb, blocks, durations, cursor, block_length):
+def gram_piece(h: float, pa: np.ndarray, pb: np.ndarray, blocks: np.ndarray,
+               durations: np.ndarray, cursor: np.ndarray, block_length: float) -> None:
     """Add one piece (regressors (m, n) at both ends) to the ring of Gram blocks."""
     nb = blocks.shape[0]
     n = blocks.shape[1]
     m = pa.shape[0]
-    c = cursor[0]
+    c = int(cursor[0])
     hh = 0.5 * h
     for i in range(n):
         for k in range(i, n):

@@ -16,14 +16,15 @@ kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may va
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Tuple, Union
+from typing import Callable, Dict, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
-from .identifiability import assess, GramWindow, Identifiability
+from .identifiability import assess, BLOCKS, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
+from .sampleloop import layout, REASONS
 
 
 def _positive(group: str, key: str, value: object) -> float:
@@ -77,8 +78,7 @@ class Identifier:
         self._pindex = {p: i for i, p in enumerate(m.params)}
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
-        self.adaptation = True
-        self._kernel = None
+        self._kernels: Dict[str, object] = {}
         self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
@@ -119,7 +119,9 @@ class Identifier:
         self.law = LAWS[self.law_name](len(m.params), len(m.equations), self.chi,
                                        self.gamma, chi_p, self._options)
         self._lp = self.law.params()
-        self._kernel = compile_kernel(m, self.law.step)
+        self._kernel = self._kernels.get(self.law_name)
+        if self._kernel is None:
+            self._kernel = self._kernels[self.law_name] = compile_kernel(m, self.law.step)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,
@@ -165,20 +167,69 @@ class Identifier:
 
     # -- state -----------------------------------------------------------------------------
 
+    def _allocate(self) -> None:
+        """Make the state array of :mod:`.sampleloop` and the views the methods read."""
+        m = self.model
+        n, k = len(m.params), len(m.equations)
+        self._parts = layout(len(m.signals), len(m.filters), n, k)
+        size = sum(part[1] for part in self._parts.values())
+        self._state = np.zeros(size)
+        self._slot = {name: off for name, (off, _) in self._parts.items()}
+        window = m.excitation['window']
+        self.window = GramWindow(self._view('gram').reshape(BLOCKS, n, n),
+                                 self._view('durations'), self._view('cursor'),
+                                 float(window) / BLOCKS)
+        self._tbuf = np.zeros(1)
+        self._vbuf = np.zeros((1, len(m.signals)))
+        self._nothing = np.zeros((0, n + 2 * k))
+        self._nsig = len(m.signals)
+
+    def _view(self, name: str) -> np.ndarray:
+        offset, size = self._parts[name]
+        return self._state[offset:offset + size]
+
     def reset(self) -> None:
         """Estimates back to their initial values; the next sample starts afresh."""
-        self.t = None
+        adapt = self.adaptation if hasattr(self, '_state') else True
+        if not hasattr(self, '_state'):
+            self._allocate()
+        self._state[:] = 0.0
+        self._state[self._slot['block_length']] = self.window.block_length
+        self.adaptation = adapt
         self.samples = 0
-        self._last = None
-        self._prev = None
-        n, m = len(self.parameter_names), len(self.output_names)
-        self._pstate = np.zeros(max(len(self.model.filters), 1))
+        self._started = False
+        m = len(self.output_names)
         self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
         self._ls = self.law.new_state(np.zeros(m), self._theta0)
-        self.window = GramWindow.new(n, self.model.excitation['window'])
-        self.errors = np.zeros(m)
-        self.regressors = np.zeros((m, n))
-        self.outputs = np.zeros(m)
+
+    @property
+    def adaptation(self) -> bool:
+        """Adaptation on (True) or frozen (False: estimates held, observer running)."""
+        return bool(self._state[self._slot['adapt']] > 0.5)
+
+    @adaptation.setter
+    def adaptation(self, on: bool) -> None:
+        self._state[self._slot['adapt']] = 1.0 if on else 0.0
+
+    @property
+    def t(self) -> Optional[float]:
+        """Return the stamp of the last processed sample [s] (None before the first)."""
+        return float(self._state[self._slot['t']]) if self._started else None
+
+    @property
+    def errors(self) -> np.ndarray:
+        """Return the prediction errors e_o = zhat_o - z_o at the last sample."""
+        return self._view('errors').copy()
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """Return the model outputs z_o (measured side) at the last sample."""
+        return self._view('z').copy()
+
+    @property
+    def regressors(self) -> np.ndarray:
+        """Return the regressors phi (m, n) at the last sample."""
+        return self._view('phi').reshape(len(self.output_names), -1).copy()
 
     @property
     def estimates(self) -> np.ndarray:
@@ -224,134 +275,119 @@ class Identifier:
         return v
 
     def step(self, t: float, values) -> None:
-        """Process one sample (see class docstring); raises :class:`SampleError` if rejected."""
-        v = self.as_vector(values)
-        t = float(t)
-        if not (math.isfinite(t) and np.all(np.isfinite(v))):
-            raise SampleError('non_finite', 'sample at t=%r has a NaN or Inf value' % t)
-        if self._last is None:
-            self._initialize(t, v)
+        """
+        Process one sample (see class docstring); raises :class:`SampleError` if rejected.
+
+        The low-level per-sample call (identifier_node reaches it through the sample
+        gate): a NaN/Inf, a stamp not after the last one, or a non-finite regressor is
+        refused with a :class:`SampleError` and changes nothing.
+        """
+        if not self._started:
+            self._first(t, self.as_vector(values))
             return
-        if not t > self.t:
-            raise SampleError('not_newer', 'sample stamp %r is not after the last one (%r)'
-                              % (t, self.t))
-        self._advance(np.array([self.t, t]), np.vstack([self._last, v]), None)
+        kind = type(values)
+        vb = self._vbuf
+        if (kind is list or kind is tuple) and len(values) == self._nsig:
+            vb[0] = values
+        elif kind is np.ndarray and values.shape == vb.shape[1:]:
+            vb[0] = values
+        else:
+            vb[0] = self.as_vector(values)
+        self._tbuf[0] = t
+        if not self._kernel.advance(self._tbuf, vb, self._state, self._ls, self._lp,
+                                    self._nothing):
+            raise self._refused(float(self._tbuf[0]), None)
+        self.samples += 1
 
     def run(self, t: np.ndarray, values: np.ndarray, record: bool = True,
-            progress=None) -> Optional[History]:
+            progress: Optional[Callable[[int, int], None]] = None) -> Optional[History]:
         """
         Process many samples; the same result as calling :meth:`step` for each.
 
         ``values`` has shape (N, len(signal_names)).  Returns the :class:`History` of the
         N samples (the first sample of a fresh identifier records its initial state).
         ``progress(done, total)`` is called between chunks.  Stops with
-        :class:`SampleError` at the first bad sample, after processing all before it.
+        :class:`SampleError` at the first bad sample, after processing all before it
+        (the error's ``history`` holds them).
         """
-        t = np.asarray(t, dtype=float).reshape(-1)
-        values = np.asarray(values, dtype=float)
-        if values.ndim != 2 or values.shape != (t.shape[0], len(self.signal_names)):
+        t = np.ascontiguousarray(t, dtype=float).reshape(-1)
+        values = np.ascontiguousarray(values, dtype=float)
+        total = t.shape[0]
+        if values.ndim != 2 or values.shape != (total, len(self.signal_names)):
             raise SampleError('missing', 'values must have shape (%d, %d), got %s'
-                              % (t.shape[0], len(self.signal_names), values.shape))
+                              % (total, len(self.signal_names), values.shape))
         n, m = len(self.parameter_names), len(self.output_names)
-        hist = History(t.copy(), np.empty((t.shape[0], n)), np.empty((t.shape[0], m)),
-                       np.empty((t.shape[0], m))) if record else None
-        bad = ~(np.isfinite(t) & np.all(np.isfinite(values), axis=1))
-        prev = self.t if self.t is not None else -math.inf
-        steps = np.diff(np.concatenate([[prev], t]))
-        bad |= ~(steps > 0)
-        stop = int(np.argmax(bad)) if bad.any() else t.shape[0]
+        out = np.empty((total, n + 2 * m)) if record else self._nothing
         k = 0
-        reason = None
         try:
-            if stop > 0 and self._last is None:
-                self._initialize(t[0], values[0])
+            if total and not self._started:
+                self._first(t[0], values[0])
                 if record:
-                    hist.theta[0], hist.errors[0], hist.zhat[0] = (self.estimates, self.errors,
-                                                                   self.zhat)
+                    out[0, :n], out[0, n:n + m], out[0, n + m:] = (self.estimates, self.zhat,
+                                                                   self.errors)
                 k = 1
-            while k < stop:
-                j = min(stop, k + _CHUNK)
-                tt = np.concatenate([[self.t], t[k:j]])
-                vv = np.vstack([self._last[None, :], values[k:j]])
-                out = (hist.theta[k:j], hist.errors[k:j], hist.zhat[k:j]) if record else None
-                self._advance(tt, vv, out)
-                k = j
+            while k < total:
+                j = min(total, k + _CHUNK)
+                done = self._kernel.advance(t[k:j], values[k:j], self._state, self._ls,
+                                            self._lp, out[k:j] if record else out)
+                self.samples += done
+                k += done
+                if k < j:
+                    raise self._refused(float(t[k]), k)
                 if progress is not None:
-                    progress(k, t.shape[0])
+                    progress(k, total)
         except SampleError as exc:
-            stop = k + getattr(exc, 'done', 0)
-            reason = exc.reason
-        if stop < t.shape[0]:
-            if record:
-                hist = History(hist.t[:stop], hist.theta[:stop], hist.errors[:stop],
-                               hist.zhat[:stop])
-            if reason is None:
-                reason = 'non_finite' if not (np.isfinite(t[stop]) and
-                                              np.all(np.isfinite(values[stop]))) else 'not_newer'
-            what = {'non_finite': 'has a NaN or Inf value',
-                    'not_newer': 'is not after the previous stamp'}.get(
-                        reason, 'gives a non-finite regressor or output (division by zero '
-                        'in the model?)')
-            err = SampleError(reason, 'sample %d (t=%r) %s' % (stop, t[stop], what))
-            err.history = hist
-            raise err
-        return hist
+            exc.history = _history(t[:k], out[:k], n, m) if record else None
+            raise
+        return _history(t, out, n, m) if record else None
 
     # -- numerics --------------------------------------------------------------------------
 
-    def _initialize(self, t0: float, v0: np.ndarray) -> None:
+    def _refused(self, t: float, index: Optional[int]) -> 'SampleError':
+        """Return the SampleError of the sample the kernel refused (``index`` in a batch)."""
+        reason = REASONS.get(int(self._state[self._slot['reason']]), 'non_finite')
+        what = {'non_finite': 'has a NaN or Inf value',
+                'not_newer': 'is not after the last one (t=%r)' % self.t,
+                'non_finite_regressor': 'gives a non-finite regressor or output (division '
+                                        'by zero in the model?)'}[reason]
+        where = 'sample at t=%r' % t if index is None else 'sample %d (t=%r)' % (index, t)
+        return SampleError(reason, '%s %s' % (where, what))
+
+    def _first(self, t0: float, v0: np.ndarray) -> None:
+        """Take the first sample: filters p(t0) (eq 35), zhat(t0) = z(t0), no step."""
+        t0 = float(t0)
+        v0 = np.asarray(v0, dtype=float)
+        if not (math.isfinite(t0) and np.all(np.isfinite(v0))):
+            raise SampleError('non_finite', 'sample at t=%r has a NaN or Inf value' % t0)
         m, n = len(self.output_names), len(self.parameter_names)
-        p = np.zeros_like(self._pstate)
+        p = np.zeros(max(len(self.model.filters), 1))
         z = np.zeros(m)
         phi = np.zeros((m, n))
         with np.errstate(all='ignore'):
-            self._kernel.initialize(np.ascontiguousarray(v0, dtype=float), p, z, phi)
+            self._kernel.initialize(np.ascontiguousarray(v0), p, z, phi)
         if not (np.all(np.isfinite(z)) and np.all(np.isfinite(p)) and np.all(np.isfinite(phi))):
             raise SampleError('non_finite_regressor', 'first sample at t=%r gives a non-finite '
                               'model output, regressor or filter state' % t0)
-        self._pstate = p
+        self._view('p')[:] = p
+        self._view('z')[:] = z
+        self._view('phi')[:] = phi.reshape(-1)
+        self._view('errors')[:] = 0.0
+        self._view('last')[:] = v0
+        self._state[self._slot['has_prev']] = 0.0
+        self._state[self._slot['t']] = t0
         self._ls = self.law.new_state(z, self._theta0)
-        self.outputs = z
-        self.regressors = phi
-        self.errors = np.zeros(m)
-        self.t = float(t0)
-        self._last = v0.copy()
-        self._prev = None
+        self._started = True
         self.samples = 1
 
-    def _advance(self, t: np.ndarray, v: np.ndarray, out) -> None:
-        """Advance over samples t[1:], v[1:]; t[0], v[0] is the last sample processed."""
-        k = t.shape[0] - 1
-        m, n = len(self.output_names), len(self.parameter_names)
-        if out is None:
-            out = (np.empty((k, n)), np.empty((k, m)), np.empty((k, m)))
-        w = self.window
-        prev = self._prev if self._prev is not None else self._last
-        done = self._kernel.advance(
-            t, np.ascontiguousarray(v), prev, self._prev is not None, self._pstate, self._ls,
-            self._lp, bool(self.adaptation), w.blocks, w.durations, w.cursor, w.block_length,
-            out[0], out[1], out[2], self.regressors, self.outputs)
-        if done:
-            self.t = float(t[done])
-            self._prev = v[done - 1].copy()
-            self._last = v[done].copy()
-            self.samples += done
-            self.errors = out[1][done - 1].copy()
-        if done < k:
-            err = SampleError('non_finite_regressor',
-                              'sample at t=%r gives a non-finite regressor or output '
-                              '(division by zero in the model?)' % float(t[done + 1]))
-            err.done = done
-            raise err
-
     # -- identifiability -------------------------------------------------------------------
-
-    def gram(self) -> np.ndarray:
-        """Sliding-window Gram matrix (1/T) int sum_o phi_o phi_o^T over ``excitation.window``."""
-        return self.window.gram()
 
     def identifiability(self) -> Identifiability:
         """Which parameters the data excited (:func:`.identifiability.assess`)."""
         exc = self.model.excitation
         return assess(self.window.gram(), self.parameter_names, exc['threshold'],
                       exc['direction_tolerance'], self.window.span)
+
+
+def _history(t: np.ndarray, out: np.ndarray, n: int, m: int) -> History:
+    """Return the History of rows ``out`` = [thetahat (n), zhat (m), e (m)] at stamps ``t``."""
+    return History(t.copy(), out[:, :n], out[:, n + m:], out[:, n:n + m])

@@ -1,32 +1,53 @@
 """
-Compile a model into one numba kernel that steps filters, law and Gram window over samples.
+Compile a model's expressions into numba functions, joined with the sample loop and a law.
 
-The identifier's whole per-sample work -- split each sample interval where an
-``abs``/``sign`` argument crosses zero, interpolate the signals (linear / hold / auto),
-evaluate the filter inputs, step the filters (35) exactly for that input, evaluate
-regressors and outputs at both ends of each piece, check them, take the law's step and
-add the piece to the Gram window -- is one straight-line function per model, generated
-from the checked expression tree (never from the file's text: only whitelisted node
-types become code) and compiled by numba.  The same kernel serves one sample (the ROS
-node) and a million (a bag), so both give the same numbers, and fast.
+Only what depends on the model is generated, from the checked expression tree (never
+from the file's text: only whitelisted node types become code):
+
+- ``pieces(sa, sb, h, pn, pa, pb, za, zb)``: over one piece of a sample interval, the
+  filters (35) stepped exactly for a linear input (:mod:`.filters`) and the regressors
+  phi_o and outputs z_o of every equation (13)-(17) at both ends;
+- ``initialize(v0, p, z, phi)``: filters, outputs and regressors at the first sample;
+- ``switch_values(s, x)``: the arguments of ``abs``/``sign`` at a sample (eq (38));
+- ``physical(th, out)``: the physical parameters of the model file's ``parameters``;
+- the sizes and state offsets the loop reads, as constants.
+
+Every emitted line says in a comment which equation and which regressor or output it
+comes from.  The hand-written sample loop (:func:`.sampleloop.advance`) is copied in
+below them and the law's step function imported, so one module per (model, law) holds
+the whole per-sample work; the gains are data (the law's parameter array), so changing
+them compiles nothing.  The same kernel serves one sample (the ROS node) and a million
+(a bag): both give the same numbers, and fast.
 
 Generated sources are written to a cache folder (``$TCS_KERNEL_CACHE``, default
-``~/.cache/tcs_identifier/kernels``) and imported from there, so numba's on-disk cache
-spares later processes the compilation.
+``~/.cache/tcs_identifier/kernels``) under a name made from the hash of their text (no
+path in it: the key does not depend on where the checkout is) and imported from there,
+so numba's on-disk cache spares later processes the compilation.
 """
 
 import hashlib
 import importlib.util
+import inspect
 import os
 from pathlib import Path
 import sys
 import tempfile
-from typing import Dict, List, Tuple
+from types import ModuleType
+from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
 
 from . import expressions as ex
+from . import sampleloop
 from .models import Model
 
-_LOADED: Dict[str, object] = {}
+_LOADED: Dict[str, ModuleType] = {}
+_MODES = {'linear': sampleloop.LINEAR, 'hold': sampleloop.HOLD, 'auto': sampleloop.AUTO}
+
+
+def _comment(text: str) -> str:
+    """Return ``text`` fit for a one-line comment (whitespace folded, printable only)."""
+    return ''.join(ch for ch in ' '.join(str(text).split()) if ch.isprintable())
 
 
 class _Gen:
@@ -40,11 +61,20 @@ class _Gen:
         self.sig = {s: i for i, s in enumerate(model.signals)}
         self.params = {p: i for i, p in enumerate(model.params)}
         self.count = 0
+        self.context = ''
 
-    def emit(self, text: str) -> None:
-        self.lines.append(text)
+    def emit(self, text: str, node: Optional[ex.Node] = None) -> None:
+        """Add one line, commented with its sub-expression and the root it is computed for."""
+        what = '%s in %s' % (node.key, self.context) if node is not None else self.context
+        self.lines.append('%s  # %s' % (text, _comment(what)) if what else text)
+
+    def root(self, n: ex.Node, context: str) -> Tuple[str, str]:
+        """Return :meth:`node` of a root expression, its lines commented with ``context``."""
+        self.context = context
+        return self.node(n)
 
     def new(self) -> int:
+        """Return a fresh variable number."""
         self.count += 1
         return self.count
 
@@ -58,6 +88,7 @@ class _Gen:
         return out
 
     def _node(self, n: ex.Node) -> Tuple[str, str]:
+        """Emit the lines computing ``n`` (its children first); return its names."""
         if isinstance(n, ex.Const):
             c = '(%r)' % float(n.value)
             return c, c
@@ -73,13 +104,14 @@ class _Gen:
             ia, ib = self.node(n.arg)
             k = n.index
             if self.mode == 'point':
-                self.emit('p[%d] = %s' % (k, ('%s / %r' % (ia, n.mu)) if n.init_input else '0.0'))
-                self.emit('%s = p[%d]' % (a, k))
+                self.emit('p[%d] = %s' % (k, ('%s / %r' % (ia, n.mu)) if n.init_input else '0.0'),
+                          n)
+                self.emit('%s = p[%d]' % (a, k), n)
                 return a, a
-            self.emit('e_, c0_, c1_ = foh_coefficients(%r, h)' % n.mu)
-            self.emit('%s = pn[%d]' % (a, k))
-            self.emit('%s = e_ * %s + c0_ * %s + c1_ * %s' % (b, a, ia, ib))
-            self.emit('pn[%d] = %s' % (k, b))
+            self.emit('e_, c0_, c1_ = foh_coefficients(%r, h)' % n.mu, n)
+            self.emit('%s = pn[%d]' % (a, k), n)
+            self.emit('%s = e_ * %s + c0_ * %s + c1_ * %s' % (b, a, ia, ib), n)
+            self.emit('pn[%d] = %s' % (k, b), n)
             return a, b
         if isinstance(n, ex.Unary):
             ia, ib = self.node(n.arg)
@@ -88,9 +120,9 @@ class _Gen:
             elif n.op in ('abs', 'sign'):
                 br = 'br%d' % j
                 if self.mode == 'point':
-                    self.emit('%s = np.sign(%s)' % (br, ia))
+                    self.emit('%s = np.sign(%s)' % (br, ia), n)
                 else:
-                    self.emit('%s = np.sign(%s + %s)' % (br, ia, ib))
+                    self.emit('%s = np.sign(%s + %s)' % (br, ia, ib), n)
                 if n.op == 'sign':
                     fa = fb = br
                 else:
@@ -104,191 +136,119 @@ class _Gen:
             fb = '(%s %s %s)' % (lb, n.op, rb)
         else:
             raise TypeError(n)
-        self.emit('%s = %s' % (a, fa))
+        self.emit('%s = %s' % (a, fa), n)
         if self.mode == 'point':
             return a, a
-        self.emit('%s = %s' % (b, fb))
+        self.emit('%s = %s' % (b, fb), n)
         return a, b
 
 
-def _indent(lines, depth):
+def _indent(lines: List[str], depth: int) -> List[str]:
     pad = '    ' * depth
     return [pad + ln for ln in lines]
 
 
-def _switch_code(model: Model) -> List[str]:
-    """Zero crossings of each switching argument between samples i and i+1."""
-    out = []
-    sig = {s: i for i, s in enumerate(model.signals)}
-    for arg in model.switching:
-        for end, row in (('0', 'i'), ('1', 'i + 1')):
-            g = _Gen(model, 'point')
-            g.sig = sig
-            va, _ = g.node(arg)
-            body = ['sa%d = v[%s, %d]' % (c, row, c) for c in sorted(sig.values())]
-            out += body + g.lines + ['x%s = %s' % (end, va)]
-        out += ['if x0 * x1 < 0.0:',
-                '    f = x0 / (x0 - x1)',
-                '    if f > 1e-12 and f < 1.0 - 1e-12:',
-                '        fr[cnt] = f',
-                '        cnt += 1']
-    return out
+def _what(e, param: str = '') -> str:
+    """Return the comment of an equation's output or one of its regressors."""
+    if not param:
+        return 'equation %s, output z' % e.name
+    return 'equation %s, regressor of %s' % (e.name, param)
 
 
-def source(model: Model, law_module: str, law_function: str) -> str:
-    """Python source of the kernel for ``model`` with the given law step function."""
+def _function(name: str, args: str, body: List[str]) -> List[str]:
+    return ['', '', "@numba.njit(cache=True, error_model='numpy')",
+            'def %s(%s):' % (name, args)] + _indent(body or ['pass'], 1)
+
+
+def model_functions(model: Model) -> List[str]:
+    """Return the generated source lines of a model's functions and constants."""
     m, n = len(model.equations), len(model.params)
     nsig, nf = len(model.signals), len(model.filters)
     pidx = {p: i for i, p in enumerate(model.params)}
-    npieces = len(model.switching) + 1
-    modes = {model.signals.index(s): mode for s, mode in model.interpolation.items()
-             if mode != 'linear' and s in model.signals}
+    loads = ['sa%d = sa[%d]  # signal %s' % (c, c, _comment(s))
+             for c, s in enumerate(model.signals)]
+    loads += ['sb%d = sb[%d]  # signal %s' % (c, c, _comment(s))
+              for c, s in enumerate(model.signals)]
 
     seg = _Gen(model, 'segment')
     stores = []
     for o, e in enumerate(model.equations):
-        za, zb = seg.node(e.output)
-        stores += ['za[q, %d] = %s' % (o, za), 'zb[q, %d] = %s' % (o, zb)]
+        za, zb = seg.root(e.output, _what(e))
+        stores += ['za[%d] = %s  # %s' % (o, za, _comment(_what(e))),
+                   'zb[%d] = %s  # %s' % (o, zb, _comment(_what(e)))]
         for p, node in zip(e.params, e.regressors):
-            a, b = seg.node(node)
-            stores += ['phia[q, %d, %d] = %s' % (o, pidx[p], a),
-                       'phib[q, %d, %d] = %s' % (o, pidx[p], b)]
+            a, b = seg.root(node, _what(e, p))
+            stores += ['pa[%d, %d] = %s  # %s' % (o, pidx[p], a, _comment(_what(e, p))),
+                       'pb[%d, %d] = %s  # %s' % (o, pidx[p], b, _comment(_what(e, p)))]
     point = _Gen(model, 'point')
     pstores = []
     for o, e in enumerate(model.equations):
-        z, _ = point.node(e.output)
-        pstores.append('z[%d] = %s' % (o, z))
+        z, _ = point.root(e.output, _what(e))
+        pstores.append('z[%d] = %s  # %s' % (o, z, _comment(_what(e))))
         for p, node in zip(e.params, e.regressors):
-            a, _ = point.node(node)
-            pstores.append('phi[%d, %d] = %s' % (o, pidx[p], a))
+            a, _ = point.root(node, _what(e, p))
+            pstores.append('phi[%d, %d] = %s  # %s' % (o, pidx[p], a, _comment(_what(e, p))))
+    switch = []
+    sw = _Gen(model, 'point')
+    for k, arg in enumerate(model.switching):
+        va, _ = sw.root(arg, 'switching argument %d: %s' % (k, arg.key))
+        switch += sw.lines + ['x[%d] = %s  # switching argument %d: %s'
+                              % (k, va, k, _comment(arg.key))]
+        sw.lines = []
+    phys = _Gen(model, 'point')
+    pout = []
+    for j, (name, node) in enumerate(model.physical.items()):
+        a, _ = phys.root(node, 'physical parameter %s = %s' % (name, node.key))
+        pout.append('out[r, %d] = %s  # %s' % (j, a, _comment(name)))
 
-    hold = []
-    for c in range(nsig):
-        mode = modes.get(c, 'linear')
-        if mode == 'hold':
-            hold.append('hold%d = True' % c)
-        elif mode == 'auto':
-            hold += ['before = v[i - 1, %d] if i > 0 else (prev[%d] if has_prev else np.nan)'
-                     % (c, c),
-                     'hold%d = v[i, %d] != v[i + 1, %d] and before == v[i, %d]' % (c, c, c, c)]
-        else:
-            hold.append('hold%d = False' % c)
-    interp = []
-    for c in range(nsig):
-        interp += [
-            'if hold%d or fa == 0.0:' % c,
-            '    sa%d = v[i, %d]' % (c, c),
-            'else:',
-            '    sa%d = v[i, %d] + fa * (v[i + 1, %d] - v[i, %d])' % (c, c, c, c),
-            'if hold%d:' % c,
-            '    sb%d = v[i, %d]' % (c, c),
-            'elif fb == 1.0:',
-            '    sb%d = v[i + 1, %d]' % (c, c),
-            'else:',
-            '    sb%d = v[i, %d] + fb * (v[i + 1, %d] - v[i, %d])' % (c, c, c, c),
-        ]
+    interp = np.array([_MODES[model.interpolation.get(s, 'linear')] for s in model.signals])
+    lines = ['NSIG = %d' % nsig, 'NF = %d' % nf, 'N = %d' % n, 'M = %d' % m,
+             'NSW = %d' % len(model.switching), 'NPIECES = %d' % (len(model.switching) + 1),
+             'INTERP = np.array(%r, dtype=np.int64)  # per signal: linear 0, hold 1, auto 2'
+             % (interp.tolist(),),
+             'LINEAR, HOLD, AUTO = %d, %d, %d'
+             % (sampleloop.LINEAR, sampleloop.HOLD, sampleloop.AUTO)]
+    for part, (offset, _) in sampleloop.layout(nsig, nf, n, m).items():
+        lines.append('O_%s = %d' % (part.upper(), offset))
+    lines += _function('pieces', 'sa, sb, h, pn, pa, pb, za, zb', loads + seg.lines + stores)
+    lines += _function('initialize', 'v0, p, z, phi',
+                       ['sa%d = v0[%d]  # signal %s' % (c, c, _comment(s))
+                        for c, s in enumerate(model.signals)] + point.lines + pstores)
+    lines += _function('switch_values', 's, x',
+                       ['sa%d = s[%d]  # signal %s' % (c, c, _comment(sig))
+                        for c, sig in enumerate(model.signals)] + switch
+                       if switch else [])
+    lines += _function('physical', 'th, out',
+                       ['for r in range(th.shape[0]):'] + _indent(phys.lines + pout or ['pass'],
+                                                                  1))
+    return lines
 
+
+def source(model: Model, law_step: Callable) -> str:
+    """Python source of the kernel module of ``model`` with the law step ``law_step``."""
+    fn = getattr(law_step, 'py_func', law_step)
+    try:
+        law_text = inspect.getsource(fn)
+    except (OSError, TypeError):
+        law_text = fn.__qualname__
+    law_hash = hashlib.sha256(law_text.encode()).hexdigest()[:16]
+    loop = inspect.getsource(sampleloop.advance)
     lines = [
-        '# Generated by tcs_identifier.core.kernel for model %r (%s); do not edit.'
-        % (model.name, model.source),
+        '# Generated by tcs_identifier.core.kernel for model %r; do not edit.'
+        % _comment(model.name),
+        '# Model functions first; then the sample loop copied from tcs_identifier/core/'
+        'sampleloop.py.',
+        '# Law step: %s.%s (source hash %s).' % (fn.__module__, fn.__name__, law_hash),
         'import numba',
         'import numpy as np',
         'from tcs_identifier.core.filters import foh_coefficients',
-        'from tcs_identifier.core.identifiability import gram_piece',
-        'from %s import %s as law_piece' % (law_module, law_function),
+        'from tcs_identifier.core.identifiability import BLOCKS, gram_piece',
+        'from %s import %s as law_step' % (fn.__module__, fn.__name__),
         '',
-        '',
-        "@numba.njit(cache=True, error_model='numpy')",
-        'def initialize(v0, p, z, phi):',
     ]
-    lines += _indent(['sa%d = v0[%d]' % (c, c) for c in range(nsig)] + point.lines + pstores
-                     + ['return 0'], 1)
-    body = [
-        'K = t.shape[0] - 1',
-        'fr = np.empty(%d)' % (npieces + 1),
-        'hs = np.empty(%d)' % npieces,
-        'phia = np.zeros((%d, %d, %d))' % (npieces, m, n),
-        'phib = np.zeros((%d, %d, %d))' % (npieces, m, n),
-        'za = np.zeros((%d, %d))' % (npieces, m),
-        'zb = np.zeros((%d, %d))' % (npieces, m),
-        'pn = np.empty(%d)' % max(nf, 1),
-        'for i in range(K):',
-        '    ti = t[i]',
-        '    tj = t[i + 1]',
-        '    hi = tj - ti',
-    ]
-    body += _indent(hold, 1)
-    body += _indent(['fr[0] = 0.0', 'cnt = 1'] + _switch_code(model), 1)
-    body += _indent([
-        '# sort the crossings, drop near-duplicates',
-        'for a_ in range(2, cnt):',
-        '    x_ = fr[a_]',
-        '    b_ = a_ - 1',
-        '    while b_ >= 1 and fr[b_] > x_:',
-        '        fr[b_ + 1] = fr[b_]',
-        '        b_ -= 1',
-        '    fr[b_ + 1] = x_',
-        'u_ = 1',
-        'for a_ in range(1, cnt):',
-        '    if fr[a_] - fr[u_ - 1] >= 1e-12:',
-        '        fr[u_] = fr[a_]',
-        '        u_ += 1',
-        'cnt = u_',
-        'fr[cnt] = 1.0',
-        'for k_ in range(%d):' % nf,
-        '    pn[k_] = p[k_]',
-        'for q in range(cnt):',
-        '    fa = fr[q]',
-        '    fb = fr[q + 1]',
-        '    ta = ti if fa == 0.0 else ti + fa * hi',
-        '    tb = tj if fb == 1.0 else ti + fb * hi',
-        '    h = tb - ta',
-        '    hs[q] = h',
-    ], 1)
-    body += _indent(interp + seg.lines + stores, 2)
-    body += _indent([
-        'for q in range(cnt):',
-        '    if not (np.all(np.isfinite(phia[q])) and np.all(np.isfinite(phib[q]))',
-        '            and np.all(np.isfinite(za[q])) and np.all(np.isfinite(zb[q]))):',
-        '        return i',
-        'for q in range(cnt):',
-        '    law_piece(hs[q], phia[q], phib[q], za[q], zb[q], ls, lp, adapt)',
-        '    gram_piece(hs[q], phia[q], phib[q], gb, gd, gc, glen)',
-        'for k_ in range(%d):' % nf,
-        '    p[k_] = pn[k_]',
-        'for k_ in range(%d):' % n,
-        '    out_theta[i, k_] = ls[k_]',
-        'for o_ in range(%d):' % m,
-        '    out_zhat[i, o_] = ls[%d + o_]' % n,
-        '    out_e[i, o_] = ls[%d + o_] - zb[cnt - 1, o_]' % n,
-        '    last_z[o_] = zb[cnt - 1, o_]',
-        '    for k_ in range(%d):' % n,
-        '        last_phi[o_, k_] = phib[cnt - 1, o_, k_]',
-    ], 1)
-    body.append('return K')
-    phys = _Gen(model, 'point')
-    pout = []
-    for j, node in enumerate(model.physical.values()):
-        a, _ = phys.node(node)
-        pout.append('out[r, %d] = %s' % (j, a))
-    lines += [
-        '',
-        '',
-        "@numba.njit(cache=True, error_model='numpy')",
-        'def physical(th, out):',
-        '    for r in range(th.shape[0]):',
-    ]
-    lines += _indent(phys.lines + pout or ['pass'], 2)
-    lines += ['    return 0']
-    lines += [
-        '',
-        '',
-        "@numba.njit(cache=True, error_model='numpy')",
-        'def advance(t, v, prev, has_prev, p, ls, lp, adapt, gb, gd, gc, glen, out_theta, '
-        'out_e, out_zhat, last_phi, last_z):',
-    ]
-    lines += _indent(body, 1)
-    return '\n'.join(lines) + '\n'
+    lines += model_functions(model)
+    lines += ['', '', "@numba.njit(cache=True, error_model='numpy')"]
+    return '\n'.join(lines) + '\n' + loop
 
 
 def cache_dir() -> Path:
@@ -300,10 +260,9 @@ def cache_dir() -> Path:
     return Path(base) / 'tcs_identifier' / 'kernels'
 
 
-def compile_kernel(model: Model, law_step):
-    """Return the generated module (``initialize``, ``advance``, ``physical``) for a model."""
-    fn = law_step.py_func
-    src = source(model, fn.__module__, fn.__name__)
+def compile_kernel(model: Model, law_step: Callable) -> ModuleType:
+    """Return the kernel module (``advance``, ``initialize``, ``physical``, ...) of a model."""
+    src = source(model, law_step)
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     mod = _LOADED.get(key)
     if mod is not None:
