@@ -140,3 +140,27 @@ def test_identifier_node_runs_switches_and_declares_the_new_law(data, nodes, mak
     assert spin.until(executor, lambda: len(col.messages['estimates']) == 500, 10.0)
     np.testing.assert_allclose(col.messages['estimates'][-1].position, want, atol=1e-9)
     assert 'drift' in LAWS
+
+
+def test_laws_of_other_packages_load_through_the_entry_point_group(monkeypatch, tmp_path):
+    from tcs_identifier.core import laws
+
+    (tmp_path / 'other_pkg_law.py').write_text(
+        'from tcs_identifier.core.laws import GradientLaw, register\n\n\n'
+        '@register\nclass OtherLaw(GradientLaw):\n    name = "other"\n')
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+    class EntryPoint:
+        name, value = 'other', 'other_pkg_law'
+
+        def load(self):
+            return __import__(self.value)
+
+    monkeypatch.setattr(laws, 'entry_points', lambda group: [EntryPoint()]
+                        if group == 'tcs_identifier.laws' else [])
+    monkeypatch.setattr(laws, '_PLUGINS_LOADED', [])
+    try:
+        assert laws.load_plugins() == ['other']
+        assert LAWS['other'].__module__ == 'other_pkg_law'
+    finally:
+        LAWS.pop('other', None)
