@@ -24,7 +24,7 @@ can never execute code.  Allowed:
 import ast
 from dataclasses import dataclass, field
 import math
-from typing import Mapping, Sequence, Tuple
+from typing import Callable, Iterator, List, Mapping, NoReturn, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -72,7 +72,7 @@ class Const(Node):
 
     value: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.key = repr(float(self.value))
 
 
@@ -83,7 +83,7 @@ class Var(Node):
     name: str
     kind: str
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.key = self.name
 
     def names(self) -> set:
@@ -97,10 +97,10 @@ class Unary(Node):
     op: str
     arg: Node
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.key = '%s(%s)' % (self.op, self.arg.key)
 
-    def children(self):
+    def children(self) -> Tuple[Node, ...]:
         return (self.arg,)
 
 
@@ -112,10 +112,10 @@ class Binary(Node):
     left: Node
     right: Node
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.key = '(%s %s %s)' % (self.left.key, self.op, self.right.key)
 
-    def children(self):
+    def children(self) -> Tuple[Node, ...]:
         return (self.left, self.right)
 
 
@@ -133,10 +133,10 @@ class Filter(Node):
     init_input: bool = False
     index: int = field(default=-1)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         self.key = 'filt%s(%s, %r)' % ('0' if self.init_input else '', self.arg.key, self.mu)
 
-    def children(self):
+    def children(self) -> Tuple[Node, ...]:
         return (self.arg,)
 
     def uses_filters(self) -> bool:
@@ -151,7 +151,9 @@ _BINOPS = {ast.Add: '+', ast.Sub: '-', ast.Mult: '*', ast.Div: '/'}
 class _Parser:
     """Turn one expression text into a checked :class:`Node` tree."""
 
-    def __init__(self, text, where, signals, constants, params, allow_filters):
+    def __init__(self, text: object, where: str, signals: Sequence[str],
+                 constants: Mapping[str, float], params: Sequence[str],
+                 allow_filters: bool) -> None:
         self.text = text
         self.where = where
         self.signals = signals
@@ -159,7 +161,8 @@ class _Parser:
         self.params = params
         self.allow_filters = allow_filters
 
-    def fail(self, message, node=None, token=None):
+    def fail(self, message: str, node: Optional[ast.AST] = None,
+             token: Optional[str] = None) -> NoReturn:
         if token is None and node is not None:
             token = ast.get_source_segment(self.text, node) or type(node).__name__
         tok = " at '%s'" % token if token is not None else ''
@@ -185,14 +188,14 @@ class _Parser:
         self.text = self.text.strip()
         return self.node(tree.body)
 
-    def const_value(self, node) -> float:
+    def const_value(self, node: ast.AST) -> float:
         """Evaluate a constant sub-expression (numbers and named constants only)."""
         tree = self.node(node)
         if tree.names() - set(self.constants):
             self.fail('filter pole must be a constant', node)
         return evaluate_scalar(tree, self.constants)
 
-    def node(self, n) -> Node:
+    def node(self, n: ast.AST) -> Node:
         if isinstance(n, ast.Constant):
             if isinstance(n.value, bool) or not isinstance(n.value, (int, float)):
                 self.fail('only numbers are allowed as literals', n)
@@ -224,7 +227,7 @@ class _Parser:
             return self.call(n)
         self.fail('not allowed in an expression', n)
 
-    def call(self, n) -> Node:
+    def call(self, n: ast.Call) -> Node:
         if not isinstance(n.func, ast.Name) or n.func.id not in FUNCTIONS:
             self.fail('unknown function (allowed: %s)' % ', '.join(FUNCTIONS), n.func)
         fname = n.func.id
@@ -248,7 +251,8 @@ class _Parser:
         return Unary(fname, self.node(n.args[0]))
 
 
-def parse(text, where: str, signals: Sequence[str] = (), constants: Mapping[str, float] = None,
+def parse(text: object, where: str, signals: Sequence[str] = (),
+          constants: Optional[Mapping[str, float]] = None,
           params: Sequence[str] = (), allow_filters: bool = True) -> Node:
     """
     Parse one expression against the names it may use.
@@ -262,7 +266,7 @@ def parse(text, where: str, signals: Sequence[str] = (), constants: Mapping[str,
 
 # -- evaluation -------------------------------------------------------------------------------
 
-def _smooth(op):
+def _smooth(op: str) -> Callable[[object], object]:
     return _SMOOTH_FUNCTIONS[op]
 
 
@@ -271,7 +275,7 @@ def evaluate_scalar(node: Node, values: Mapping[str, float]) -> float:
     return float(evaluate_point(node, values))
 
 
-def evaluate_point(node: Node, values: Mapping[str, object]):
+def evaluate_point(node: Node, values: Mapping[str, object]) -> object:
     """Evaluate a filter-free expression with numpy semantics; ``values`` maps names to arrays."""
     if isinstance(node, Const):
         return node.value
@@ -293,7 +297,7 @@ def evaluate_point(node: Node, values: Mapping[str, object]):
     raise ExpressionError('filters cannot be evaluated at a single point')
 
 
-def _apply_binary(op, a, b):
+def _apply_binary(op: str, a: object, b: object) -> object:
     if op == '+':
         return a + b
     if op == '-':
@@ -304,14 +308,14 @@ def _apply_binary(op, a, b):
         return np.divide(a, b)
 
 
-def walk(node: Node):
+def walk(node: Node) -> Iterator[Node]:
     """Yield every node of a tree, children before parents."""
     for c in node.children():
         yield from walk(c)
     yield node
 
 
-def switching_arguments(node: Node):
+def switching_arguments(node: Node) -> List[Node]:
     """
     Arguments of ``abs``/``sign`` that depend on measured signals only.
 
@@ -326,6 +330,6 @@ def switching_arguments(node: Node):
     return out
 
 
-def filters_in(node: Node):
+def filters_in(node: Node) -> List['Filter']:
     """Every :class:`Filter` of a tree, inner filters first."""
     return [n for n in walk(node) if isinstance(n, Filter)]

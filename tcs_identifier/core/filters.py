@@ -13,12 +13,14 @@ the measured signals (second order in h).  A zero-order hold (s held at s_a) wou
 add a first-order error, which biases the estimates (method notes, "the hold matters").
 """
 
+from typing import Tuple
+
 import numba
 import numpy as np
 
 
 @numba.njit(cache=True)
-def foh_coefficients(mu, h):
+def foh_coefficients(mu: float, h: float) -> Tuple[float, float, float]:
     """Return (E, c0, c1) of the exact first-order-hold step of p' = -mu p + s."""
     x = mu * h
     if x < 1e-2:

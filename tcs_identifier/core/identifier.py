@@ -16,7 +16,7 @@ kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may va
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Dict, Mapping, Optional, Tuple, Union
+from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -35,10 +35,15 @@ def _positive(group: str, key: str, value: object) -> float:
     return float(value)
 
 
+SampleValues = Union[Sequence[float], np.ndarray, Mapping[str, float]]
+"""A sample's values: in :attr:`Identifier.signal_names` order, or by name."""
+
+
 class SampleError(ValueError):
     """A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code."""
 
-    def __init__(self, reason: str, message: str):
+    def __init__(self, reason: str, message: str) -> None:
+        """Store the one-line message and the reason code."""
         super().__init__(message)
         self.reason = reason
 
@@ -259,7 +264,7 @@ class Identifier:
 
     # -- samples ---------------------------------------------------------------------------
 
-    def as_vector(self, values) -> np.ndarray:
+    def as_vector(self, values: SampleValues) -> np.ndarray:
         """Values in :attr:`signal_names` order from a sequence or a name mapping."""
         if isinstance(values, Mapping):
             try:
@@ -274,7 +279,7 @@ class Identifier:
                                  ', '.join(self.signal_names)))
         return v
 
-    def step(self, t: float, values) -> None:
+    def step(self, t: float, values: SampleValues) -> None:
         """
         Process one sample (see class docstring); raises :class:`SampleError` if rejected.
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from . import expressions as ex
 from . import sampleloop
-from .models import Model
+from .models import Equation, Model
 
 _LOADED: Dict[str, ModuleType] = {}
 _MODES = {'linear': sampleloop.LINEAR, 'hold': sampleloop.HOLD, 'auto': sampleloop.AUTO}
@@ -53,7 +53,7 @@ def _comment(text: str) -> str:
 class _Gen:
     """Emit straight-line code for the nodes of a model, each node once."""
 
-    def __init__(self, model: Model, mode: str):
+    def __init__(self, model: Model, mode: str) -> None:
         self.model = model
         self.mode = mode             # 'segment' (values at both piece ends) or 'point'
         self.lines: List[str] = []
@@ -148,7 +148,7 @@ def _indent(lines: List[str], depth: int) -> List[str]:
     return [pad + ln for ln in lines]
 
 
-def _what(e, param: str = '') -> str:
+def _what(e: Equation, param: str = '') -> str:
     """Return the comment of an equation's output or one of its regressors."""
     if not param:
         return 'equation %s, output z' % e.name

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import math
 import os
 from pathlib import Path
-from typing import Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import yaml
 
@@ -110,7 +110,8 @@ def find_model(name_or_path: str) -> Path:
                      % (name_or_path, ', '.join(names) or 'none found'))
 
 
-def load_model(name_or_path, overrides: Optional[Mapping[str, object]] = None) -> Model:
+def load_model(name_or_path: Union[str, Path, Mapping[str, object]],
+               overrides: Optional[Mapping[str, object]] = None) -> Model:
     """Read, validate and compile a model file; ``overrides`` replace top-level keys."""
     if isinstance(name_or_path, Mapping):
         return compile_model(dict(name_or_path), '<dict>')
@@ -131,7 +132,7 @@ def load_model(name_or_path, overrides: Optional[Mapping[str, object]] = None) -
     return compile_model(data, str(path))
 
 
-def _number(value, where, positive=False, nonneg=False) -> float:
+def _number(value: object, where: str, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ModelError('%s: must be a number, got %r' % (where, value))
     v = float(value)
@@ -144,7 +145,7 @@ def _number(value, where, positive=False, nonneg=False) -> float:
     return v
 
 
-def _mapping(value, where) -> dict:
+def _mapping(value: object, where: str) -> dict:
     if value is None:
         return {}
     if not isinstance(value, Mapping):
@@ -152,7 +153,7 @@ def _mapping(value, where) -> dict:
     return dict(value)
 
 
-def _check_keys(d, allowed, where):
+def _check_keys(d: Mapping[str, object], allowed: Iterable[str], where: str) -> None:
     extra = sorted(set(d) - set(allowed))
     if extra:
         raise ModelError("%s: unknown key '%s' (allowed: %s)"
@@ -178,7 +179,7 @@ def check_law(block: Mapping[str, object], where: str) -> Dict[str, object]:
     return dict(options, type=kind)
 
 
-def compile_model(data, source: str) -> Model:
+def compile_model(data: object, source: str) -> Model:
     """Validate a parsed model file and compile its expressions (see :func:`load_model`)."""
     if not isinstance(data, Mapping):
         raise ModelError('%s: a model file must be a YAML mapping' % source)
@@ -295,7 +296,7 @@ def compile_model(data, source: str) -> Model:
     return model
 
 
-def _free_names(eq, constants) -> Sequence[str]:
+def _free_names(eq: Mapping[str, object], constants: Mapping[str, float]) -> Sequence[str]:
     """Without a ``signals`` list, every unknown name in an equation is a signal."""
     import ast
     names = set()

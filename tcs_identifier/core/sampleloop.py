@@ -52,7 +52,8 @@ def pieces(sa: np.ndarray, sb: np.ndarray, h: float, pn: np.ndarray, pa: np.ndar
     raise NotImplementedError('defined by the generated kernel module')
 
 
-def law_step(h, pa, pb, za, zb, state, params, adapt) -> None:
+def law_step(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb: np.ndarray,
+             state: np.ndarray, params: np.ndarray, adapt: bool) -> None:
     """Advance the law over a piece (the contract: :mod:`.laws.base`)."""
     raise NotImplementedError('the generated kernel module imports the law step')
 
@@ -89,7 +90,8 @@ def layout(n_signals: int, n_filters: int, n_params: int,
 
 # -- the loop (copied into each generated module) ----------------------------------------------
 
-def advance(t, v, state, ls, lp, out):
+def advance(t: np.ndarray, v: np.ndarray, state: np.ndarray, ls: np.ndarray, lp: np.ndarray,
+            out: np.ndarray) -> int:
     """
     Process samples ``t`` (K,), ``v`` (K, NSIG) after the last one; return how many.
 
