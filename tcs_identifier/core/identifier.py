@@ -10,8 +10,14 @@ Between two samples the measured signals are taken as linear in time (or held, p
 the model's ``interpolation``).  The interval is split where the argument of an
 ``abs``/``sign`` crosses zero (so relay outputs such as u = |x1| sign(x2) of eq (38) are
 integrated piecewise), filters (35) are stepped exactly for that input (:mod:`.filters`),
-and the law (:mod:`.laws`) takes a Heun step over each piece; all of it runs in one
-kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may vary.
+and the law (:mod:`.laws`) takes its step over each piece; all of it runs in one
+kernel compiled per model and law (:mod:`.kernel`, loop :mod:`.sampleloop`), whatever
+the gains.  dt comes from the stamps and may vary.
+
+``step`` and ``run`` are the low-level calls: they refuse a NaN/Inf value, a stamp not
+after the last one or a non-finite regressor with a :class:`SampleError` (nothing
+changes), but keep no time origin and no policy for bad samples; the nodes and
+commands reach them through the sample gate, which owns both.
 """
 
 from dataclasses import dataclass
@@ -52,7 +58,7 @@ class SampleError(ValueError):
 class History:
     """Estimates and prediction errors after each processed sample."""
 
-    t: np.ndarray        # (K,)
+    t: np.ndarray        # (K,)   (theta, errors, zhat: views of one (K, n + 2m) array)
     theta: np.ndarray    # (K, n) model parameter estimates
     errors: np.ndarray   # (K, m) prediction errors e_o = zhat_o - z_o
     zhat: np.ndarray     # (K, m) model outputs
@@ -248,6 +254,7 @@ class Identifier:
         return self._ls[n:n + len(self.output_names)].copy()
 
     def estimates_dict(self) -> Dict[str, float]:
+        """Return the estimates by model parameter name."""
         return dict(zip(self.parameter_names, self.estimates.tolist()))
 
     def physical(self, theta: Optional[np.ndarray] = None) -> np.ndarray:
@@ -260,6 +267,7 @@ class Identifier:
         return out.reshape(th.shape[:-1] + (len(self.physical_names),))
 
     def physical_dict(self) -> Dict[str, float]:
+        """Return the physical parameters by name."""
         return dict(zip(self.physical_names, self.physical().tolist()))
 
     # -- samples ---------------------------------------------------------------------------
