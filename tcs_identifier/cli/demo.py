@@ -18,19 +18,19 @@ from .common import CliError, Progress, run_main
 from .table import format_result
 from ..core.identifier import Identifier
 from ..core.plants import make_plant, PlantConfigError, simulate
-from ..core.presets import inputs as preset_inputs, PRESETS
+from ..core.presets import inputs as preset_inputs
 from ..core.summary import summarize
+from ..core.systems import SYSTEMS
 
 PROG = 'tcs-demo'
-
-DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=PROG, description='Simulate a two-channel system and '
                                 'identify it with the adaptive laws, printing a convergence '
                                 'table and the final estimates.')
-    p.add_argument('--system', choices=sorted(PRESETS), default='tracking')
+    p.add_argument('--system', choices=sorted(n for n, s in SYSTEMS.items() if s.model),
+                   default='tracking')
     p.add_argument('--duration', type=float, help='simulated seconds (default: 300 tracking, '
                    '1000 corrector)')
     p.add_argument('--rate', type=float, help='sample rate, Hz (default 100)')
@@ -65,7 +65,7 @@ def convergence_table(ident, hist, truth, checkpoints) -> str:
 def run_offline(args) -> int:
     """Simulate, identify and print the convergence table, all in this process."""
     inputs = preset_inputs(args.system, args.input or 'rich')
-    duration = args.duration or DEFAULT_DURATION[args.system]
+    duration = args.duration or SYSTEMS[args.system].duration
     args.rate = args.rate or 100.0
     args.noise = args.noise or 0.0
     if not (duration > 0 and args.rate > 0):

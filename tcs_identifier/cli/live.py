@@ -19,11 +19,11 @@ import sys
 import tempfile
 import time
 
+from tcs_identifier.core.systems import SYSTEMS
 from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
 import yaml
 
 PROG = 'tcs-demo'
-DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
 QUIET_AFTER_PLANT = 3.0
 OUTPUTS_PER_S = 200.0
 
@@ -37,7 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG, description='Run plant_node and identifier_node as two ROS 2 processes '
         'and report how well the identifier recovers the plant parameters.')
-    p.add_argument('--system', choices=sorted(DEFAULT_DURATION), default='tracking',
+    p.add_argument('--system', choices=sorted(n for n, s in SYSTEMS.items() if s.model),
+                   default='tracking',
                    help='which shipped parameter file config/SYSTEM.yaml to use '
                    '(default tracking)')
     p.add_argument('--params-file', type=Path,
@@ -222,7 +223,7 @@ def _run(args, env, log_dir):
     params = args.params_file or share_file('config/%s.yaml' % args.system)
     plant_cfg, _ = read_params_file(params)
     system = plant_cfg.get('system', args.system)
-    duration = args.duration or DEFAULT_DURATION.get(system, 300.0)
+    duration = args.duration or SYSTEMS[system].duration
     rate = args.rate or float(plant_cfg.get('rate', 100.0))
     if not (duration > 0 and rate > 0 and args.time_scale > 0):
         raise LiveError('--duration, --rate and --time-scale must be > 0')

@@ -13,8 +13,9 @@ import sys
 import time
 
 from tcs_identifier import __version__
-from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate, SYSTEMS
+from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate
 from tcs_identifier.core.signals import SignalSpecError
+from tcs_identifier.core.systems import NAMES as SYSTEMS, SYSTEMS as REGISTRY
 from tcs_identifier.data import DataError, SampleStream, write_bag, write_csv
 import yaml
 
@@ -196,7 +197,7 @@ def run_meta(plant, settings):
     run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
     run['max_step'] = plant.max_step
     meta = {'system': plant.system, 'parameters': plant.parameters}
-    if plant.system == 'layered':
+    if REGISTRY[plant.system].structured:
         meta['structure'] = plant.config
     meta['inputs'] = {name: sig.spec for name, sig in plant.inputs.items()}
     meta['run'] = run

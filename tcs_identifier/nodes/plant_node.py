@@ -25,8 +25,9 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from tcs_identifier.core.plants import make_plant, PlantConfigError, SYSTEMS
+from tcs_identifier.core.plants import make_plant, PlantConfigError
 from tcs_identifier.core.signals import make_signal, SignalSpecError
+from tcs_identifier.core.systems import NAMES, SYSTEMS
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
@@ -37,12 +38,11 @@ from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
 
 NODE_NAME = 'plant_node'
 
-INPUTS = {'tracking': ('g', 'g1'), 'corrector': ('g',), 'layered': ('g1', 'g2')}
-
 COMMON = (
     ParamSpec('system', 'tracking',
-              'Simulated system: tracking (eqs 31-34), corrector (eq 38) or layered '
-              '(eqs 1-2).', read_only=True, constraints='one of: tracking, corrector, layered'),
+              'Simulated system: %s.' % '; '.join('%s (%s)' % (s.name, s.description)
+                                                  for s in SYSTEMS.values()),
+              read_only=True, constraints='one of: ' + ', '.join(NAMES)),
     ParamSpec('rate', 100.0, 'Sample rate [Hz]: one JointState on signals per sample.',
               (0.1, 1000.0), read_only=True),
     ParamSpec('time_scale', 1.0,
@@ -69,33 +69,9 @@ COMMON = (
               '(0 = start at once).', (0, 1000), read_only=True),
 )
 
-PLANT_PARAMETERS = {
-    'tracking': {
-        'a_x': 'a_x of eqs (31), (33): pole of the x channels',
-        'b_x': 'b_x of eqs (31), (33): gain of the x channels',
-        'a_y': 'a_y of eqs (32), (34): damping of the y channels',
-        'b_y': 'b_y of eqs (32), (34): gain of the y channels',
-        'k': 'k of eqs (32), (34): derivative gain of the cross-connections',
-    },
-    'corrector': {
-        'alpha1': 'alpha1 of eq (38): pole of the x1 channel',
-        'beta1': 'beta1 of eq (38): gain of the x1 channel',
-        'alpha2': 'alpha2 of eq (38): pole of the x2 channel',
-        'mu2': 'mu2 of eq (38): derivative gain of the x2 channel (not in the paper)',
-        'beta2': 'beta2 of eq (38): gain of the x2 channel',
-        'alpha01': 'alpha01 of eq (38): damping of the plant x6',
-        'alpha02': 'alpha02 of eq (38): stiffness of the plant x6',
-        'beta0': 'beta0 of eq (38): gain of the plant x6',
-    },
-}
-
 INPUT_HELP = ("Signal spec of input %s as a YAML/JSON mapping, e.g. '{type: sine, amplitude: "
               "1.5, omega: 0.314159}' (types: constant, sine, multisine, square, chirp, prbs, "
               "sum; docs/signals_and_plants.md); empty = the paper's input")
-
-LAYERED_HELP = ('Structure of the layered system as a YAML mapping {layers: [{A, B, C}, ...], '
-                'cross: [...], channels: {...}} (docs/signals_and_plants.md); empty = the '
-                'default two-layer system')
 
 _MAX_BATCH_WALL = 0.05
 _MAX_BATCH = 500
@@ -105,20 +81,19 @@ _BEHIND_PAUSE = 5e-4
 
 
 def default_parameters(system):
-    """Return the core's default plant parameters by name (none for 'layered')."""
-    if system == 'layered':
-        return {}
-    return dict(make_plant(system).parameters)
+    """Return the registry's default plant parameters by name (none for a structured one)."""
+    return dict(SYSTEMS[system].parameters)
 
 
 def system_specs(system):
     """Return the ParamSpecs that depend on ``system`` (plant parameters and inputs)."""
-    texts = PLANT_PARAMETERS.get(system, {})
+    entry = SYSTEMS[system]
+    texts = entry.parameter_help
     specs = [ParamSpec(name, float(default), 'True plant parameter: %s.' % texts.get(name, name))
              for name, default in default_parameters(system).items()]
-    if system == 'layered':
-        specs.append(ParamSpec('layered', '', LAYERED_HELP + '.'))
-    for name in INPUTS[system]:
+    if entry.structured:
+        specs.append(ParamSpec(system, '', entry.structure_help + '.'))
+    for name in entry.inputs:
         specs.append(ParamSpec('inputs.' + name, '', INPUT_HELP % name + '.'))
     return tuple(specs)
 
@@ -126,7 +101,7 @@ def system_specs(system):
 def build_plant(system, values):
     """Build the core plant from parameter values; raises ConfigError naming the parameter."""
     inputs = {}
-    for name in INPUTS[system]:
+    for name in SYSTEMS[system].inputs:
         key = 'inputs.' + name
         spec = parse_yaml(values[key], key)
         if spec is None:
@@ -135,11 +110,11 @@ def build_plant(system, values):
             inputs[name] = make_signal(spec)
         except SignalSpecError as exc:
             raise ConfigError('parameter %r: %s' % (key, exc)) from None
-    if system == 'layered':
-        structure = parse_yaml(values['layered'], 'layered')
+    if SYSTEMS[system].structured:
+        structure = parse_yaml(values[system], system)
         if structure is not None:
-            require_mapping(structure, 'layered')
-        where = "parameter 'layered': "
+            require_mapping(structure, system)
+        where = 'parameter %r: ' % system
     else:
         structure = {name: values[name] for name in default_parameters(system)}
         where = ''
@@ -169,7 +144,7 @@ class PlantNode(Node):
         system = declare_all(self, COMMON[:1])['system']
         if system not in SYSTEMS:
             raise ConfigError("parameter 'system' must be one of %s, got %r"
-                              % (', '.join(SYSTEMS), system))
+                              % (', '.join(NAMES), system))
         specs = COMMON[1:] + system_specs(system)
         values = declare_all(self, specs)
         self.system = system
