@@ -22,7 +22,7 @@ from tcs_identifier.cli.identify import main
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import PartialDataError, read_bag, SampleStream, write_bag
-from tcs_identifier.data.bagfile import SAMPLES_QOS
+from tcs_identifier.data.bagwriter import SAMPLES_QOS
 from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_stamps, typestore
 
 BAD_AT = 1500

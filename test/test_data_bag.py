@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 from tcs_identifier.data import (
     bag_topics, DataError, PartialDataError, read_bag, read_data, SampleStream, write_bag)
 from tcs_identifier.data import jointstate
-from tcs_identifier.data.bagfile import META_TOPIC, SAMPLES_QOS
+from tcs_identifier.data.bagwriter import META_TOPIC, SAMPLES_QOS
 import yaml
 
 STORAGES = ['mcap', 'sqlite3']

@@ -29,7 +29,7 @@ from ..core.samples import REJECTED
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
-from ..data.bagfile import topic_name
+from ..data.bagwriter import topic_name
 from ..data.outputs import write_results
 
 PROG = 'tcs-identify'

@@ -21,35 +21,18 @@ from typing import Any, TYPE_CHECKING
 import warnings
 
 import numpy as np
-from rosbags.interfaces import (
-    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
+from .bagwriter import BagWriter, META_TOPIC, STORAGES, topic_name
 from .errors import DataError, PartialDataError
 from .jointstate import Decoder, encode, JOINT_STATE, split_ns, stamp_ns, STRING, typestore
-from .streams import check_writable, json_default, meta_json, SampleStream
+from .streams import check_writable, meta_json, SampleStream
 
 if TYPE_CHECKING:
     from collections.abc import Iterator, Mapping
 
-#: Topic carrying the JSON metadata of the sample topics.
-META_TOPIC = '/tcs/meta'
 #: Messages decoded at a time.
 BATCH = 65536
-_INFINITE = QosTime(9223372036, 854775807)
-#: Offered QoS of a sample topic: an rclpy default (reliable) publisher.
-SAMPLES_QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE,
-                  _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-#: Offered QoS of the metadata topic: latched, so late subscribers of a playback get it.
-META_QOS = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
-               _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
-
-
-def topic_name(topic: str) -> str:
-    """Return the absolute topic name: 'signals' -> '/signals'."""
-    return topic if topic.startswith('/') else f'/{topic}'
 
 
 @contextmanager
@@ -284,31 +267,29 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         if merged:
             metas[key] = merged
     try:
-        _write(path, STORAGES[storage], prepared, metas)
+        _write(path, storage, prepared, metas)
     except Exception as err:  # noqa: B902 - leave no half-written bag behind
         shutil.rmtree(path, ignore_errors=True)
+        if isinstance(err, DataError):
+            raise
         raise DataError(f'{path}: cannot write bag ({one_line(err)})') from None
 
 
-def _write(path: Path, plugin: StoragePlugin,
+def _write(path: Path, storage: str,
            prepared: dict[str, tuple[tuple[str, ...], np.ndarray, list[bytes]]],
            metas: dict[str, dict[str, Any]]) -> None:
-    store = typestore()
+    """Write the encoded streams through the one streaming writer, merged by stamp."""
     keys = list(prepared)
     stamps = np.concatenate([prepared[k][1] for k in keys])
     which = np.concatenate([np.full(len(prepared[k][1]), i) for i, k in enumerate(keys)])
     index = np.concatenate([np.arange(len(prepared[k][1])) for k in keys])
     order = np.lexsort((index, which, stamps)) if len(keys) > 1 else index
-    with Writer(path, version=9, storage_plugin=plugin) as writer:
+    with BagWriter(path, storage) as writer:
         if metas:
-            conn = writer.add_connection(META_TOPIC, STRING, typestore=store,
-                                         offered_qos_profiles=[META_QOS])
-            text = json.dumps(metas, default=json_default)
-            msg = store.types[STRING](data=text)
-            writer.write(conn, int(stamps.min()), bytes(store.serialize_cdr(msg, STRING)))
-        conns = [writer.add_connection(k, JOINT_STATE, typestore=store,
-                                       offered_qos_profiles=[SAMPLES_QOS]) for k in keys]
+            writer.write_meta(metas, int(stamps.min()))
+        for key in keys:
+            writer.add_topic(key, JOINT_STATE)
         raws = [prepared[k][2] for k in keys]
         for stamp, i, j in zip(stamps[order].tolist(), which[order].tolist(),
                                index[order].tolist()):
-            writer.write(conns[i], stamp, raws[i][j])
+            writer.write(keys[i], stamp, raws[i][j])

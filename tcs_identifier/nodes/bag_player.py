@@ -29,7 +29,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.data import DataError, PartialDataError, read_bag
-from tcs_identifier.data.bagfile import META_TOPIC, topic_name
+from tcs_identifier.data.bagwriter import META_TOPIC, topic_name
 from tcs_identifier.data.jointstate import read_stamp, stamp_ns
 from tcs_identifier.nodes.messages import stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec

@@ -28,9 +28,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.data import DataError
-from tcs_identifier.data.bagfile import META_TOPIC
+from tcs_identifier.data.bagwriter import BagWriter, META_TOPIC
 from tcs_identifier.data.jointstate import deserialize
-from tcs_identifier.data.outputs import BagWriter
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
