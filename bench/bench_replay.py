@@ -19,9 +19,10 @@ times each; the best time of each is kept.  Measured:
   the sample topic, without deserializing them: the least any reader of the bag does.
 
 Printed: samples, seconds and samples/s of each, and the ratios tcs-identify / rosbags
-(target: at least 0.8) and tcs-identify / rosbags raw (target: at least 1).  The bag is a noise-free run of the tracking system (rich input,
-100 Hz, 1000 s: 100001 samples), written uncompressed by ``write_bag`` to a temporary
-folder, unless ``--bag`` names one.
+(target: at least 0.8) and tcs-identify / rosbags raw (target: at least 1).  The bag
+is a noise-free run of the tracking system (rich input, 100 Hz, 1000 s: 100001
+samples), written uncompressed by ``write_bag`` to a temporary folder, unless ``--bag``
+names one.
 """
 
 import argparse

@@ -1,12 +1,19 @@
-"""Shared pieces of the command-line tools: one-line errors, KEY=VALUE options, progress."""
+"""
+Shared pieces of the command-line tools: one-line errors, KEY=VALUE options, progress.
+
+Every command (``tcs-identify``, ``tcs-simulate``, ``tcs-demo``) runs through
+:func:`run_main` and reports progress with :class:`Progress`.
+"""
 
 import os
 import sys
 import time
 
+from ..errors import TcsError
 
-class CliError(Exception):
-    """A user-facing error: printed as one line, exit status 2."""
+
+class CliError(TcsError):
+    """A user-facing error of a command line: printed as one line, exit status 2."""
 
 
 def fail(prog: str, message: str, status: int = 2) -> int:
@@ -34,24 +41,33 @@ def key_values(items, what: str, numeric: bool = True) -> dict:
 
 
 class Progress:
-    """Report progress to stderr at most every ``every`` seconds, once a run takes > 1 s."""
+    """
+    Report progress to stderr at most every ``every`` seconds, once a run takes > 1 s.
 
-    def __init__(self, prog: str, label: str, enabled: bool = True, every: float = 2.0):
+    Called as ``progress(done, total)``; ``unit`` names what is counted (samples, or
+    simulated seconds).
+    """
+
+    def __init__(self, prog: str, label: str, enabled: bool = True, every: float = 2.0,
+                 unit: str = 'samples') -> None:
+        """Start the clock of a run."""
         self.prog = prog
         self.label = label
         self.enabled = enabled
         self.every = every
+        self.unit = unit
         self.start = time.monotonic()
         self.last = self.start
 
-    def __call__(self, done: int, total: int) -> None:
+    def __call__(self, done: float, total: float) -> None:
+        """Report ``done`` of ``total`` if it is time to."""
         now = time.monotonic()
         if not self.enabled or now - self.last < self.every or now - self.start < 1.0:
             return
         self.last = now
-        print('%s: %s %d/%d samples (%.0f %%), %.1f s' % (
-            self.prog, self.label, done, total, 100.0 * done / max(total, 1), now - self.start),
-            file=sys.stderr, flush=True)
+        print('%s: %s %.6g/%.6g %s (%.0f %%), %.1f s' % (
+            self.prog, self.label, done, total, self.unit, 100.0 * done / max(total, 1),
+            now - self.start), file=sys.stderr, flush=True)
 
 
 def quiet_broken_pipe() -> int:
@@ -65,14 +81,20 @@ def run_main(prog: str, fn, args, errors=()) -> int:
     """
     Call ``fn(args)`` and turn user-facing errors into one line and an exit status.
 
-    ``errors`` are the exception classes that mean bad input (their message is shown);
-    Ctrl-C exits 130 and a closed stdout (``| head``) exits quietly.
+    Every :class:`~tcs_identifier.errors.TcsError` and the classes in ``errors`` mean bad
+    input (their message is shown, status 2); Ctrl-C (also rclpy's shutdown on it) exits
+    130, a closed stdout (``| head``) exits quietly, and anything else is reported as an
+    internal error on one line (status 2), never as a traceback.
     """
     try:
         return fn(args)
-    except (CliError,) + tuple(errors) as exc:
+    except (TcsError,) + tuple(errors) as exc:
         return fail(prog, exc)
     except KeyboardInterrupt:
         return fail(prog, 'interrupted', 130)
     except BrokenPipeError:
         return quiet_broken_pipe()
+    except Exception as exc:  # noqa: B902 - never show a traceback to the user
+        if type(exc).__name__ == 'ExternalShutdownException':
+            return fail(prog, 'interrupted', 130)
+        return fail(prog, 'internal error: %s: %s' % (type(exc).__name__, exc))

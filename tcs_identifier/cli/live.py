@@ -19,6 +19,7 @@ import sys
 import tempfile
 import time
 
+from tcs_identifier.cli.common import CliError, fail, run_main
 from tcs_identifier.core.systems import SYSTEMS
 from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
 import yaml
@@ -26,10 +27,6 @@ import yaml
 PROG = 'tcs-demo'
 QUIET_AFTER_PLANT = 3.0
 OUTPUTS_PER_S = 200.0
-
-
-class LiveError(Exception):
-    """Bad usage or configuration: one line, exit status 2."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -71,11 +68,11 @@ def read_params_file(path: Path):
     try:
         data = yaml.safe_load(path.read_text())
     except OSError as exc:
-        raise LiveError('%s: cannot read: %s' % (path, exc.strerror)) from None
+        raise CliError('%s: cannot read: %s' % (path, exc.strerror)) from None
     except yaml.YAMLError as exc:
-        raise LiveError('%s: not valid YAML: %s' % (path, exc)) from None
+        raise CliError('%s: not valid YAML: %s' % (path, exc)) from None
     if not isinstance(data, dict):
-        raise LiveError('%s: not a ROS parameter file' % path)
+        raise CliError('%s: not a ROS parameter file' % path)
     return _section(data, 'plant_node'), _section(data, 'identifier_node')
 
 
@@ -226,7 +223,7 @@ def _run(args, env, log_dir):
     duration = args.duration or SYSTEMS[system].duration
     rate = args.rate or float(plant_cfg.get('rate', 100.0))
     if not (duration > 0 and rate > 0 and args.time_scale > 0):
-        raise LiveError('--duration, --rate and --time-scale must be > 0')
+        raise CliError('--duration, --rate and --time-scale must be > 0')
     expected = int(round(duration * rate)) + 1
     limit = duration / args.time_scale * 3.0 + 60.0
     plant_args = ['--params-file', str(params), '-p', 'duration:=%r' % float(duration),
@@ -300,9 +297,7 @@ def main(argv=None) -> int:
     """Run the main job; return the exit status."""
     args = build_parser().parse_args(argv)
     if args.params_file is not None and not args.params_file.is_file():
-        print('%s: error: %s: parameter file not found' % (PROG, args.params_file),
-              file=sys.stderr)
-        return 2
+        return fail(PROG, '%s: parameter file not found' % args.params_file)
     log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-demo-'))
     log_dir.mkdir(parents=True, exist_ok=True)
     env = ros_env(args.domain_id, os.environ.get('ROS_LOG_DIR') or str(log_dir / 'ros'))
@@ -312,19 +307,7 @@ def main(argv=None) -> int:
         os.environ.pop(name, None)
     if args.domain_id is not None:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
-    try:
-        return _run(args, env, log_dir)
-    except LiveError as exc:
-        print('%s: error: %s' % (PROG, exc), file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print('%s: interrupted' % PROG, file=sys.stderr)
-        return 130
-    except Exception as exc:  # noqa: B902 - rclpy's ExternalShutdownException on Ctrl-C
-        if type(exc).__name__ == 'ExternalShutdownException':
-            print('%s: interrupted' % PROG, file=sys.stderr)
-            return 130
-        raise
+    return run_main(PROG, lambda a: _run(a, env, log_dir), args)
 
 
 if __name__ == '__main__':

@@ -10,11 +10,10 @@ import argparse
 import math
 import os
 import sys
-import time
 
 from tcs_identifier import __version__
-from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate
-from tcs_identifier.core.signals import SignalSpecError
+from tcs_identifier.cli.common import CliError, Progress, run_main
+from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.systems import NAMES as SYSTEMS, SYSTEMS as REGISTRY
 from tcs_identifier.data import DataError, SampleStream, write_bag, write_csv
 import yaml
@@ -47,10 +46,6 @@ max_step; command-line options override it (inputs and parameters name by name).
 Errors are reported on one line and exit with status 2.
 See docs/signals_and_plants.md for the full reference.
 """
-
-
-class CliError(Exception):
-    """A user error: printed as one line, exit status 2."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -173,25 +168,6 @@ def resolve_settings(args):
     return s
 
 
-class _Progress:
-    """Report progress on stderr about every 10 % once the run has taken over a second."""
-
-    def __init__(self, duration, enabled):
-        self._duration = duration
-        self._enabled = enabled
-        self._start = time.monotonic()
-        self._next = 0.1
-
-    def __call__(self, fraction):
-        if not self._enabled or fraction < self._next:
-            return
-        self._next = math.floor(fraction * 10 + 1e-9) / 10 + 0.1
-        if time.monotonic() - self._start > 1.0:
-            print('%s: %3.0f %% (t = %.6g of %.6g s)'
-                  % (PROG, 100 * fraction, fraction * self._duration, self._duration),
-                  file=sys.stderr, flush=True)
-
-
 def run_meta(plant, settings):
     """Return the metadata of a run: system, true parameters, structure, inputs, settings."""
     run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
@@ -233,9 +209,10 @@ def _check_output(path):
 def _simulate(args, settings):
     plant = make_plant(settings['system'], settings['parameters'], settings['inputs'],
                        settings['max_step'])
-    progress = _Progress(settings['duration'], not args.quiet)
-    t, values = simulate(plant, settings['duration'], settings['rate'],
-                         settings['noise_std'], settings['seed'], progress=progress)
+    duration = settings['duration']
+    report = Progress(PROG, 'simulated', not args.quiet, unit='s')
+    t, values = simulate(plant, duration, settings['rate'], settings['noise_std'],
+                         settings['seed'], progress=lambda f: report(f * duration, duration))
     return plant, t, values
 
 
@@ -253,23 +230,7 @@ def _run(argv):
 
 def run(argv=None):
     """Run tcs-simulate with argv (default sys.argv[1:]); return the exit status."""
-    try:
-        _run(argv)
-    except BrokenPipeError:  # e.g. '-o - | head': the reader left; not an error
-        sys.stdout = open(os.devnull, 'w')
-        return 0
-    except (CliError, PlantConfigError, SignalSpecError, ValueError) as exc:
-        print('%s: error: %s' % (PROG, str(exc).replace('\n', ' ')), file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print('%s: error: interrupted' % PROG, file=sys.stderr)
-        return 130
-    except Exception as exc:  # never show a traceback to the user
-        print('%s: error: internal error: %s: %s' % (PROG, type(exc).__name__,
-                                                     str(exc).replace('\n', ' ')),
-              file=sys.stderr)
-        return 2
-    return 0
+    return run_main(PROG, lambda a: _run(a) or 0, argv, (ValueError,))
 
 
 def main(argv=None):

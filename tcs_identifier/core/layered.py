@@ -15,11 +15,13 @@ import numbers
 
 import numpy as np
 
+from tcs_identifier.errors import TcsError
+
 __all__ = ['LAYERED_DEFAULT', 'PlantConfigError', 'check_keys', 'finite', 'is_number',
            'layered_config', 'layered_config_json', 'layered_matrices', 'layered_parameters']
 
 
-class PlantConfigError(ValueError):
+class PlantConfigError(TcsError, ValueError):
     """An invalid plant configuration; the one-line message names the offending field."""
 
 

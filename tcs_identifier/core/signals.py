@@ -20,13 +20,15 @@ import numbers
 import numba
 import numpy as np
 
+from tcs_identifier.errors import TcsError
+
 __all__ = [
     'PAPER_EXAMPLE1_G', 'PAPER_EXAMPLE1_G1', 'PAPER_EXAMPLE2_G', 'Signal', 'SignalSpecError',
     'describe', 'make_signal',
 ]
 
 
-class SignalSpecError(ValueError):
+class SignalSpecError(TcsError, ValueError):
     """An invalid signal spec; the one-line message names the offending field."""
 
 

@@ -4,21 +4,19 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..errors import TcsError
+
 if TYPE_CHECKING:
     from .streams import SampleStream
 
 
-class DataError(Exception):
+class DataError(TcsError):
     """
     Data file cannot be read or written.
 
     The message is one line and names the file and the place in it
     (``file:line:column`` for CSV, topic and message index for bags).
     """
-
-    def __init__(self, message: str) -> None:
-        """Store the message, folded onto one line."""
-        super().__init__(' '.join(str(message).splitlines()))
 
 
 class PartialDataError(DataError):
@@ -29,7 +27,9 @@ class PartialDataError(DataError):
     hold a single sample); the message says where reading stopped and why.
     """
 
+    fields = ('stream',)
+    stream: SampleStream
+
     def __init__(self, message: str, stream: SampleStream) -> None:
         """Store the message and the good prefix of the data."""
-        super().__init__(message)
-        self.stream = stream
+        super().__init__(message, stream=stream)

@@ -16,10 +16,11 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.exceptions import ParameterException
+from tcs_identifier.errors import TcsError
 import yaml
 
 
-class ConfigError(ValueError):
+class ConfigError(TcsError, ValueError):
     """A bad parameter value; the one-line message names the parameter."""
 
 
