@@ -11,8 +11,8 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from sensor_msgs.msg import JointState
 from tcs_identifier.data import (
     bag_topics, DataError, PartialDataError, read_bag, read_data, SampleStream, write_bag)
-from tcs_identifier.data import jointstate
-from tcs_identifier.data.bagwriter import META_TOPIC, SAMPLES_QOS
+from tcs_identifier.data import bagfile, jointstate
+from tcs_identifier.data.bagwriter import BagWriter, META_TOPIC, SAMPLES_QOS
 import yaml
 
 STORAGES = ['mcap', 'sqlite3']
@@ -409,3 +409,31 @@ def test_salvage_of_split_bag_directory(tmp_path):
     part = info.value.stream
     assert np.array_equal(part.values, np.vstack([first.values, second.values]))
     assert part.meta == META
+
+
+@pytest.mark.parametrize('compress', [False, True])
+def test_direct_mcap_read_equals_rosbags(tmp_path, compress, monkeypatch):
+    # The one-pass MCAP read (data/mcapdirect.py) against rosbags' message iteration on
+    # two interleaved topics, chunks of both and, compressed, zstd chunks.
+    first, second = stream(n=3000, meta=META), stream(n=2000, meta=META, t0=0.0005)
+    with BagWriter(tmp_path / 'bag', compress=compress) as writer:
+        writer.write_meta({'/a': META, '/b': META}, 0)
+        stamps = np.concatenate([first.ns, second.ns])
+        order = np.argsort(stamps, kind='stable')
+        writer.write_samples({'/a': (first.names, first.values)}, first.ns[:0])
+        raws = {'/a': jointstate.encode(first.names, *jointstate.split_ns(first.ns),
+                                        first.values),
+                '/b': jointstate.encode(second.names, *jointstate.split_ns(second.ns),
+                                        second.values)}
+        writer.add_topic('/b', jointstate.JOINT_STATE)
+        for i in order.tolist():
+            topic, k = ('/a', i) if i < len(first) else ('/b', i - len(first))
+            writer.write(topic, int(stamps[i]), raws[topic][k])
+    direct = {t: read_bag(tmp_path / 'bag', t, raw=True) for t in ('a', 'b')}
+    monkeypatch.setattr(bagfile, 'DIRECT_LIMIT', 0)
+    slow = {t: read_bag(tmp_path / 'bag', t, raw=True) for t in ('a', 'b')}
+    for t in ('a', 'b'):
+        assert np.array_equal(direct[t].ns, slow[t].ns)
+        assert np.array_equal(direct[t].values, slow[t].values)
+        assert direct[t].meta == slow[t].meta == META and direct[t].raws == slow[t].raws
+    assert len(direct['a']) == 3000 and len(direct['b']) == 2000

@@ -12,11 +12,12 @@ Adding an output is one entry of :data:`OUTPUTS` (plus its docs).  No rclpy.
 """
 
 from dataclasses import dataclass
-from typing import Callable, Dict, Sequence, Tuple
+from typing import Callable, Dict, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
 
-from .identifier import History, Identifier
+if TYPE_CHECKING:  # no import of the numerics: the recorder reads this registry too
+    from .identifier import History, Identifier
 
 __all__ = ['OUTPUTS', 'Output', 'by_topic', 'history_columns']
 
@@ -34,9 +35,9 @@ class Output:
     topic: str
     prefix: str
     description: str
-    names: Callable[[Identifier], Sequence[str]]
-    now: Callable[[Identifier], np.ndarray]
-    rows: Callable[[Identifier, History], np.ndarray]
+    names: Callable[['Identifier'], Sequence[str]]
+    now: Callable[['Identifier'], np.ndarray]
+    rows: Callable[['Identifier', 'History'], np.ndarray]
     publish: bool = True
 
 
@@ -60,7 +61,8 @@ def by_topic() -> Dict[str, Output]:
     return {o.topic: o for o in OUTPUTS}
 
 
-def history_columns(ident: Identifier, hist: History) -> Tuple[Tuple[str, ...], np.ndarray]:
+def history_columns(ident: 'Identifier',
+                    hist: 'History') -> Tuple[Tuple[str, ...], np.ndarray]:
     """Return the CSV history's column names (prefix + name) and values of every output."""
     names = tuple(o.prefix + n for o in OUTPUTS for n in o.names(ident))
     values = np.hstack([np.asarray(o.rows(ident, hist), dtype=np.float64).reshape(

@@ -17,6 +17,7 @@ import json
 import os
 from pathlib import Path
 import shutil
+import struct
 from typing import Any, TYPE_CHECKING
 import warnings
 
@@ -26,6 +27,8 @@ from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
 from .bagwriter import BagWriter, META_TOPIC, STORAGES, topic_name
 from .errors import DataError, PartialDataError
 from .jointstate import Decoder, encode, JOINT_STATE, split_ns, stamp_ns, STRING, typestore
+from .mcapdirect import read_direct
+from .mcapscan import Damage
 from .streams import check_writable, meta_json, SampleStream
 
 if TYPE_CHECKING:
@@ -33,6 +36,8 @@ if TYPE_CHECKING:
 
 #: Messages decoded at a time.
 BATCH = 65536
+#: Largest MCAP bag (bytes, all files) read in one direct pass (:mod:`.mcapdirect`).
+DIRECT_LIMIT = 1 << 30
 
 
 @contextmanager
@@ -122,7 +127,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
         raise DataError(f'{path}: empty time window start={start!r} >= stop={stop!r}')
     with open_bag(path) as bag:
         key = _find_topic(path, bag, topic)
-        read = _collect(bag, key, fast, raw)
+        read = _collect_direct(bag, key, fast, raw) or _collect(bag, key, fast, raw)
         damage = bag.damage
         expected = bag.count(key)
         if not read.failure and read.count < expected:
@@ -183,6 +188,48 @@ def _collect(bag: Bag, key: str, fast: bool, raw: bool = False) -> _Read:
     if errors and not failure:
         failure = f'reading stopped at message {count} ({one_line(errors[0])})'
     return _Read(decoder.names or (), parts, meta_raws, count, failure, kept)
+
+
+def _collect_direct(bag: Bag, key: str, fast: bool, raw: bool) -> _Read | None:
+    """
+    Read the messages of ``key`` (and /tcs/meta) of an intact MCAP bag in one pass.
+
+    The result equals :func:`_collect`'s; None when the bag is not one this path reads
+    (not MCAP, too large, messages out of order, damage): then rosbags reads it.
+    """
+    files = bag.mcap_files() if fast and not bag.damage else []
+    if not files or sum(f.stat().st_size for f in files) > DIRECT_LIMIT:
+        return None
+    try:
+        runs = read_direct(files, (key, META_TOPIC))
+    except (Damage, struct.error, ValueError, UnicodeDecodeError):
+        return None
+    if runs is None:
+        return None
+    decoder = Decoder(fast)
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    meta_raws: list[bytes] = []
+    kept: list[bytes] | None = [] if raw else None
+    count = 0
+    for run in runs:
+        if run.topic != key:
+            meta_raws.extend(run.raws if run.rows is None else [r.tobytes() for r in run.rows])
+            continue
+        if run.rows is not None:
+            sec, nsec, values, bad = decoder.decode_rows(run.rows)
+        else:
+            sec, nsec, values, bad = decoder.decode(run.raws)
+        parts.append((sec, nsec, values))
+        if kept is not None:
+            kept.extend(run.raws[:len(sec)] if run.rows is None
+                        else [r.tobytes() for r in run.rows[:len(sec)]])
+        count += len(sec)
+        if bad:
+            index, reason = bad
+            return _Read(decoder.names or (), parts, meta_raws, count,
+                         f'message {count} (recorded at {run.times[index] / 1e9:.9f} s) '
+                         f'{reason}', kept)
+    return _Read(decoder.names or (), parts, meta_raws, count, '', kept)
 
 
 def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: str,

@@ -218,6 +218,35 @@ class Decoder:
         end = size if failure is None else failure[0]
         return sec[:end], nsec[:end], values[:end], failure
 
+    def decode_rows(self, rows: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, str] | None]:
+        """
+        Decode equal-sized raw messages given as the rows of a uint8 array.
+
+        The same result as :meth:`decode` on ``[bytes(r) for r in rows]``, without making
+        a bytes object per message when the rows have the first message's layout.
+        """
+        if self.names is None or self.layout is None or rows.shape[1] != self.layout.length:
+            if self.names is None and len(rows):
+                first = self.decode([rows[0].tobytes()])
+                if first[3] is not None:
+                    return first
+                rest = self.decode_rows(rows[1:])
+                return (np.concatenate([first[0], rest[0]]), np.concatenate([first[1], rest[1]]),
+                        np.concatenate([first[2], rest[2]]),
+                        None if rest[3] is None else (rest[3][0] + 1, rest[3][1]))
+            return self.decode([r.tobytes() for r in rows])
+        layout = self.layout
+        cols = layout.significant
+        match = (rows[:, cols] == layout.template[cols]).all(axis=1)
+        if not match.all():
+            return self.decode([r.tobytes() for r in rows])
+        sec = rows[:, SEC:SEC + 4].copy().view('<i4').ravel().astype(np.int64)
+        nsec = rows[:, NSEC:NSEC + 4].copy().view('<u4').ravel().astype(np.int64)
+        block = rows[:, layout.position:layout.position + 8 * layout.count]
+        values = block.copy().view('<f8').reshape(len(rows), layout.count)
+        return sec, nsec, values.astype(np.float64), None
+
     def _vectorized(self, raws: Sequence[bytes], sec: np.ndarray, nsec: np.ndarray,
                     values: np.ndarray, done: np.ndarray) -> None:
         """Decode the messages of exactly the first message's layout with numpy."""

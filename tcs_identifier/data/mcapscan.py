@@ -36,7 +36,8 @@ class Scan:
     damage: str = ''
 
 
-def _decompress(data: bytes, compression: str, size: int) -> bytes:
+def decompress(data: bytes, compression: str, size: int) -> bytes:
+    """Return the records of a compressed chunk (zstd or lz4); Damage for other kinds."""
     if compression == '':
         return data
     if compression == 'zstd':
@@ -131,7 +132,7 @@ class _Records:
             return
         if truncated:
             return
-        raw = _decompress(bytes(self.data[pos:pos + length]), compression, size)
+        raw = decompress(bytes(self.data[pos:pos + length]), compression, size)
         if len(raw) != size or (crc and crc32(raw) != crc):
             raise ValueError('chunk size or CRC does not match its contents')
         inner = _Records(memoryview(raw), self.scan, self.schemas)
