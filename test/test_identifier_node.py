@@ -101,9 +101,11 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
                                        rich):
     stamps, values = rich
     stamps, values = stamps[:1500], values[:1500]
-    node = make_node()
+    # model_outputs (zhat) is one entry of the output registry, published on request.
+    node = make_node(publish__model_outputs=True)
     col = make_collector({'estimates': (JointState, OUT), 'parameters': (JointState, OUT),
-                          'prediction_errors': (JointState, OUT)})
+                          'prediction_errors': (JointState, OUT),
+                          'model_outputs': (JointState, OUT)})
     stream = Stream(feeder, node, executor, spin)
     stream.wait_matched()
     stream.send(stamps, values)
@@ -114,33 +116,14 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
     for topic, names, expected in (
             ('estimates', ref.parameter_names, hist.theta),
             ('parameters', ref.physical_names, ref.physical(hist.theta)),
-            ('prediction_errors', ('36.1', '36.2'), hist.errors)):
+            ('prediction_errors', ('36.1', '36.2'), hist.errors),
+            ('model_outputs', ('36.1', '36.2'), hist.zhat)):
         msgs = got[topic]
         assert all(tuple(m.name) == tuple(names) for m in msgs), topic
         assert [js_ns(m) for m in msgs] == stamps.tolist(), topic
         assert all(len(m.velocity) == 0 and len(m.effort) == 0 for m in msgs)
         np.testing.assert_allclose(np.array([m.position for m in msgs]), expected, rtol=0,
                                    atol=1e-9, equal_nan=True, err_msg=topic)
-
-
-def test_model_outputs_is_one_registry_entry(make_node, make_collector, feeder, executor, spin,
-                                             rich):
-    # zhat: declared once in core/outputs.py; published when publish.model_outputs is set.
-    stamps, values = rich
-    stamps, values = stamps[:800], values[:800]
-    node = make_node(publish__model_outputs=True)
-    col = make_collector({'model_outputs': (JointState, OUT)})
-    stream = Stream(feeder, node, executor, spin)
-    stream.wait_matched()
-    stream.send(stamps, values)
-    assert spin.until(executor, lambda: len(col.messages['model_outputs']) == 800, 10.0)
-    ref = Identifier('tracking')
-    hist = ref.run(seconds(stamps), model_values(values, ref))
-    msgs = col.messages['model_outputs']
-    assert all(tuple(m.name) == ('36.1', '36.2') for m in msgs)
-    assert [js_ns(m) for m in msgs] == stamps.tolist()
-    np.testing.assert_allclose(np.array([m.position for m in msgs]), hist.zhat, rtol=0,
-                               atol=1e-9)
 
 
 def test_online_equals_offline_on_the_same_stream(make_node, make_collector, feeder, executor,
