@@ -164,3 +164,13 @@ def test_laws_of_other_packages_load_through_the_entry_point_group(monkeypatch, 
         assert LAWS['other'].__module__ == 'other_pkg_law'
     finally:
         LAWS.pop('other', None)
+
+
+def test_a_law_without_a_module_level_numba_step_is_refused():
+    def local_piece(h, pa, pb, za, zb, state, params, adapt):
+        pass
+
+    for step in (local_piece, numba.njit(local_piece)):
+        with pytest.raises(TypeError, match='law'):
+            register(type('Bad', (Law,), {'name': 'bad', 'step': step}))
+    assert 'bad' not in LAWS

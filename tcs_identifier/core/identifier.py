@@ -22,6 +22,7 @@ commands reach them through the sample gate, which owns both.
 
 from dataclasses import dataclass
 import math
+from types import ModuleType
 from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -89,7 +90,7 @@ class Identifier:
         self._pindex = {p: i for i, p in enumerate(m.params)}
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
-        self._kernels: Dict[str, object] = {}
+        self._kernels: Dict[Callable, ModuleType] = {}
         self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
@@ -119,6 +120,7 @@ class Identifier:
         return name, law.check_options(given, base)
 
     def _make_law(self) -> None:
+        """Build the law from the gains and options; its kernel is compiled once per law."""
         m = self.model
         chi_p = np.zeros(len(m.params))
         count = np.zeros(len(m.params))
@@ -130,9 +132,10 @@ class Identifier:
         self.law = LAWS[self.law_name](len(m.params), len(m.equations), self.chi,
                                        self.gamma, chi_p, self._options)
         self._lp = self.law.params()
-        self._kernel = self._kernels.get(self.law_name)
+        step = type(self.law).step      # the class's function (an instance would bind it)
+        self._kernel = self._kernels.get(step)
         if self._kernel is None:
-            self._kernel = self._kernels[self.law_name] = compile_kernel(m, self.law.step)
+            self._kernel = self._kernels[step] = compile_kernel(m, step)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,

@@ -169,7 +169,7 @@ def check_law(block: Mapping[str, object], where: str) -> Dict[str, object]:
     """
     from .laws import LAWS
     kind = block.get('type', DEFAULT_LAW)
-    if kind not in LAWS:
+    if not isinstance(kind, str) or kind not in LAWS:
         raise ModelError("%s: type '%s' is not known (known: %s)"
                          % (where, kind, ', '.join(sorted(LAWS))))
     try:

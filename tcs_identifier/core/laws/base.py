@@ -18,7 +18,9 @@ A law is one class in one file, registered with :func:`register`.  The class dec
   array (changed in place), ``params`` the float array of :meth:`Law.params` and
   ``adapt`` False while adaptation is frozen (the observer zhat still runs).  The
   identifier's kernel (:mod:`tcs_identifier.core.kernel`) calls it for every piece, so
-  a law owns the continuous-time integration of its own equations over the piece;
+  a law owns the continuous-time integration of its own equations over the piece.  It
+  is a module-level ``numba.njit(cache=True)`` function: the generated kernel imports
+  it by module and name;
 - ``state_layout``: the parts of ``state``.  The first n entries are the estimates
   thetahat and the next m the model outputs zhat (the identifier reads them there, and
   keeps them when the law is switched at run time); what follows is the law's own.
@@ -29,6 +31,7 @@ Laws of other packages register through the entry-point group ``tcs_identifier.l
 
 from dataclasses import dataclass
 import math
+import sys
 from typing import Callable, ClassVar, Dict, Mapping, Optional, Sequence, Tuple, Type
 
 import numpy as np
@@ -192,8 +195,13 @@ LAWS: Dict[str, Type[Law]] = {}
 
 def register(cls: Type[Law]) -> Type[Law]:
     """Class decorator: add a law to :data:`LAWS` under ``cls.name``."""
-    if not cls.name or not hasattr(cls, 'step'):
-        raise TypeError('a law needs a name and a step function: %r' % cls)
+    step = getattr(cls, 'step', None)
+    fn = getattr(step, 'py_func', None)
+    if not cls.name or fn is None:
+        raise TypeError('law %r needs a name and a numba step function' % cls)
+    if getattr(sys.modules.get(fn.__module__), fn.__name__, None) is not step:
+        raise TypeError('the step function of law %r must be defined at module level'
+                        % cls.name)
     for o in cls.options:
         if o.default is not None:
             o.normalise(o.default)
