@@ -28,8 +28,10 @@ from typing import Callable, Iterator, List, Mapping, NoReturn, Optional, Sequen
 
 import numpy as np
 
+from ..errors import TcsError
 
-class ExpressionError(ValueError):
+
+class ExpressionError(TcsError, ValueError):
     """A model expression is malformed or names something unknown."""
 
 

@@ -32,6 +32,7 @@ from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
 from .sampleloop import layout, REASONS
+from ..errors import TcsError
 
 
 def _positive(group: str, key: str, value: object) -> float:
@@ -46,13 +47,18 @@ SampleValues = Union[Sequence[float], np.ndarray, Mapping[str, float]]
 """A sample's values: in :attr:`Identifier.signal_names` order, or by name."""
 
 
-class SampleError(ValueError):
-    """A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code."""
+class SampleError(TcsError, ValueError):
+    """
+    A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code.
+
+    ``history`` (set by :meth:`Identifier.run`) holds the samples processed before it.
+    """
+
+    fields = ('reason', 'history')
 
     def __init__(self, reason: str, message: str) -> None:
         """Store the one-line message and the reason code."""
-        super().__init__(message)
-        self.reason = reason
+        super().__init__(message, reason=reason)
 
 
 @dataclass

@@ -19,6 +19,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Uni
 import yaml
 
 from . import expressions as ex
+from ..errors import TcsError
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
               'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
@@ -28,7 +29,7 @@ DEFAULT_LAW = 'gradient'
 EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-4, 'direction_tolerance': 0.01}
 
 
-class ModelError(ValueError):
+class ModelError(TcsError, ValueError):
     """A model file is malformed; the message names the file, the model and the field."""
 
 
