@@ -44,24 +44,28 @@ class Progress:
     """
     Report progress to stderr at most every ``every`` seconds, once a run takes > 1 s.
 
+    The first call only starts the clock, so a run that ends at its first report (a short
+    one, or one stopped at once) prints no progress line.
     Called as ``progress(done, total)``; ``unit`` names what is counted (samples, or
     simulated seconds).
     """
 
     def __init__(self, prog: str, label: str, enabled: bool = True, every: float = 2.0,
                  unit: str = 'samples') -> None:
-        """Start the clock of a run."""
+        """Prepare a report; the clock starts at the first call (the work has begun)."""
         self.prog = prog
         self.label = label
         self.enabled = enabled
         self.every = every
         self.unit = unit
-        self.start = time.monotonic()
-        self.last = self.start
+        self.start = self.last = None
 
     def __call__(self, done: float, total: float) -> None:
         """Report ``done`` of ``total`` if it is time to."""
         now = time.monotonic()
+        if self.start is None:
+            self.start = self.last = now
+            return
         if not self.enabled or now - self.last < self.every or now - self.start < 1.0:
             return
         self.last = now
