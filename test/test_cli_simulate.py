@@ -164,18 +164,24 @@ def test_bag_output_holds_the_same_run_and_its_truth(tmp_path, capsys):
     assert code == 2 and 'give a new directory' in err
 
 
-def test_simulated_csv_identifies_without_model(tmp_path, capsys):
-    # The two commands as a user runs them: the CSV records its system, so tcs-identify
-    # needs no --model; --out-csv is read back by the same reader.
-    from tcs_identifier.cli import identify
+def test_simulated_csv_identifies_without_model(tmp_path):
+    # `tcs-simulate tracking -o run.csv && tcs-identify run.csv`, both entry points run as
+    # processes: the CSV records its system, so tcs-identify needs no --model; --out-csv
+    # is written by the same CSV writer and read back by the same reader.
     out, hist = tmp_path / 'run.csv', tmp_path / 'hist.csv'
-    code, err = _run(['tracking', '--duration', '3', '--quiet', '-o', str(out)], capsys)
-    assert code == 0, err
-    code = identify.main([str(out), '--json', '--quiet', '--out-csv', str(hist)])
-    captured = capsys.readouterr()
-    assert code == 0, captured.err
-    result = json.loads(captured.out)
+
+    def command(module, *args):
+        code = 'import sys; from tcs_identifier.cli.%s import main; sys.exit(main())' % module
+        return subprocess.run([sys.executable, '-c', code, *map(str, args)],
+                              capture_output=True, text=True, timeout=300)
+
+    simulated = command('simulate', 'tracking', '--duration', '3', '--quiet', '-o', out)
+    assert simulated.returncode == 0, simulated.stderr
+    identified = command('identify', out, '--json', '--quiet', '--out-csv', hist)
+    assert identified.returncode == 0, identified.stderr
+    result = json.loads(identified.stdout)
     assert result['model'] == 'tracking' and result['samples'] == 301
     back = read_csv(hist)
     assert back.meta == {'model': 'tracking', 'system': 'tracking'}
     assert len(back) == 301 and back.names[0] == 'est_ahat_x'
+    np.testing.assert_array_equal(back.t, read_csv(out).t)
