@@ -106,18 +106,18 @@ def write_history(path, ident, hist, used: SampleStream) -> None:
 
 
 def _read(args):
-    """Read the samples; of a bag that stops early, the good part and where it stopped."""
+    """
+    Read the samples; of a bag that stops early, the good part and where it stopped.
+
+    Returns (stream, stopped, seconds the read took).
+    """
     start = time.monotonic()
     stopped = None
     try:
         stream = read_data(args.data, args.topic)
     except PartialDataError as exc:
         stream, stopped = exc.stream, str(exc)
-    took = time.monotonic() - start
-    if not args.quiet and took > 1.0:
-        print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
-              file=sys.stderr, flush=True)
-    return stream, stopped
+    return stream, stopped, time.monotonic() - start
 
 
 def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
@@ -162,8 +162,11 @@ def _where(hist, used: SampleStream) -> str:
 
 def run(args) -> int:
     _check_outputs(args)
-    stream, stopped = _read(args)
+    stream, stopped, took = _read(args)
     model = _load(args, stream)
+    if not args.quiet and took > 1.0:       # after the model: no progress before an error
+        print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
+              file=sys.stderr, flush=True)
     session = Session(Identifier(model), policy=args.on_bad_sample)
     ident = session.identifier
     values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
