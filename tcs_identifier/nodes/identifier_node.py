@@ -31,7 +31,7 @@ from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import REJECTED, SampleGate
 from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
-from tcs_identifier.data.jointstate import stamp_ns
+from tcs_identifier.data.jointstate import split_ns, stamp_ns
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
 from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
@@ -39,6 +39,8 @@ from tcs_identifier.nodes.messages import OK, RawSampleReader, SignalMap, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy, spin_with
+from tcs_identifier.nodes.topics import graph_problems, make_multisource, message_class
+from tcs_identifier.nodes.topics import QosWatch, source_specs
 
 NODE_NAME = 'identifier_node'
 
@@ -230,7 +232,7 @@ class IdentifierNode(Node):
         values = declare_all(self, STATIC)
         self._model_name = values['model']
         model = build_model(self._model_name)
-        specs = model_specs(model)
+        specs = model_specs(model) + source_specs(model)
         values.update(declare_all(self, specs))
         self._names = [s.name for s in STATIC + specs]
         constants = _group(values, 'constants.')
@@ -266,11 +268,18 @@ class IdentifierNode(Node):
                               for o in OUTPUTS if o.topic in self.output_publishers)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
                                                event_callbacks=quiet)
-        # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
-        # building a message object for every sample.
-        self._sub = self.create_subscription(
-            JointState, 'signals', self._on_sample,
-            qos.sample_qos(values['qos.profile'], values['qos.depth']), raw=True)
+        sample_qos = qos.sample_qos(values['qos.profile'], values['qos.depth'])
+        self._qos_watch = QosWatch(self)
+        self._multi = make_multisource(values, model)
+        if self._multi is None:
+            # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
+            # building a message object for every sample.
+            self._sub = self.create_subscription(
+                JointState, 'signals', self._on_sample, sample_qos, raw=True,
+                event_callbacks=self._qos_watch.callbacks(lambda: self._sub.topic_name,
+                                                          sample_qos))
+        else:
+            self._subscribe_sources(sample_qos)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/enable_adaptation', self._on_enable)
         self._last_diag = (time.monotonic(), 0, 0, 0, 0)
@@ -278,7 +287,7 @@ class IdentifierNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         add_validator(self, self._apply)
         for name in unknown_overrides(self, ('signal_map.', 'chi.', 'gamma.', 'constants.',
-                                             'law.')):
+                                             'law.', 'source.', 'align.')):
             self.get_logger().warning('ignoring unknown parameter %r (model %s has signals '
                                       '%s, equations %s, parameters %s)'
                                       % (name, model.name, ' '.join(model.signals),
@@ -286,7 +295,8 @@ class IdentifierNode(Node):
         self.get_logger().info(
             'identifying model %s (%s) from %s: signals %s (signal_map: %s)'
             % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
-               ' '.join(model.signals), self._signal_map.describe()))
+               ' '.join(model.signals), self._signal_map.describe() if self._multi is None
+               else self._multi.describe()))
 
     @property
     def ident(self):
@@ -312,6 +322,41 @@ class IdentifierNode(Node):
                 self._since_publish = 0
                 self._publish_outputs(sec, nanosec)
 
+    def _subscribe_sources(self, sample_qos):
+        """Subscribe to every topic of the signal sources (docs/nodes.md, several topics)."""
+        self._expected = {self.resolve_topic_name(t): r.msgtype
+                          for t, r in self._multi.readers.items()}
+        for problem in graph_problems(self, self._expected):
+            if problem.startswith('type mismatch'):
+                raise ConfigError('signal sources: %s' % problem)
+        self._source_subs = {}
+        for topic, reader in self._multi.readers.items():
+            sub = self.create_subscription(
+                message_class(reader.msgtype), topic,
+                lambda msg, t=topic: self._on_source(t, msg), sample_qos,
+                event_callbacks=self._qos_watch.callbacks(
+                    lambda t=topic: self._source_subs[t].topic_name, sample_qos))
+            self._source_subs[topic] = sub
+        self._sub = self._source_subs[self._multi.master]
+        self._stale_logged = False
+
+    def _on_source(self, topic, msg):
+        got = self._multi.take(topic, msg, self.get_clock().now().nanoseconds)
+        if got.rejected and not self._stale_logged:
+            self._stale_logged = True
+            self.get_logger().warning('%s [alignment: logged once; counted in /diagnostics]'
+                                      % got.rejected[0])
+        for stamp, row in got.samples:
+            verdict = self.session.feed(stamp, row)
+            if verdict.reason != 'ok':
+                self._report(verdict, None, None)
+            if verdict.processed:
+                self.last_stamp = split_ns(stamp)
+                self._since_publish += 1
+                if self._since_publish >= self._publish_every:
+                    self._since_publish = 0
+                    self._publish_outputs(*self.last_stamp)
+
     def _publish_outputs(self, sec, nanosec):
         ident = self.ident
         for now, pub, writer in self._outputs:
@@ -326,7 +371,7 @@ class IdentifierNode(Node):
             log.warning('%s (loop reset #%d)' % (verdict.message, count))
         elif verdict.first:
             extra = ''
-            if verdict.reason == 'missing':
+            if verdict.reason == 'missing' and raw is not None:
                 if msg is None:
                     msg = deserialize_message(raw, JointState)
                 extra = ('; JointState names received: %s; signal_map: %s'
@@ -434,6 +479,7 @@ class IdentifierNode(Node):
                                     % (d_rejected, d_loops))
         else:
             level, message = OK, 'identifying: all parameters identifiable'
+        level, message = self._input_status(level, message)
         if not ident.adaptation:
             message += ' (adaptation frozen)'
         nominal = gate.nominal_period
@@ -457,6 +503,7 @@ class IdentifierNode(Node):
             ('regressor excitation (min eigenvalue)', float(check.min_eigenvalue)),
             ('excitation window [s]', float(check.window)),
         ]
+        pairs += self._input_pairs()
         pairs += _latency_pairs('', self._latency.take_window())
         pairs += _latency_pairs(' since start', self._latency.since_start())
         pairs += [('identifiable ' + p, ok) for p, ok in check.identifiable.items()]
@@ -464,6 +511,35 @@ class IdentifierNode(Node):
         pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
         return diagnostic_status('%s: %s' % (self.get_fully_qualified_name(), model.name),
                                  level, message, model.system, pairs)
+
+    def _input_status(self, level, message):
+        """Raise the status for incompatible QoS or a mapped topic with another type."""
+        problems = list(self._qos_watch.problems.values())
+        if self._multi is not None:
+            problems += [p for p in graph_problems(self, self._expected)
+                         if p.startswith('type mismatch')]
+        if not problems:
+            return level, message
+        return (ERROR if level == ERROR else WARN), '; '.join(problems + [message])
+
+    def _input_pairs(self):
+        """Key-values of the signal sources (several topics) and QoS reports."""
+        pairs = [('qos ' + t, p) for t, p in self._qos_watch.problems.items()]
+        multi = self._multi
+        if multi is None:
+            return pairs
+        counts = multi.aligner.counts
+        pairs += [('signal sources', multi.describe()),
+                  ('aligned samples', counts['aligned']),
+                  ('rejected stale (alignment, align.max_age)', counts['stale']),
+                  ('messages without a mapped joint', multi.missing),
+                  ('master stamps went back', counts['restarts'])]
+        pairs += [('messages ' + t, n) for t, n in multi.aligner.messages.items()]
+        pairs += [('stamp of ' + t, 'arrival time (the type has no header)')
+                  for t in multi.unstamped()]
+        pairs += [('topic problem %d' % i, p)
+                  for i, p in enumerate(graph_problems(self, self._expected))]
+        return pairs
 
     def _publish_diagnostics(self):
         msg = DiagnosticArray()

@@ -35,6 +35,7 @@ from tcs_identifier.nodes.params import parse_yaml, require_mapping, unknown_ove
 from tcs_identifier.nodes.params import values_of
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
+from tcs_identifier.nodes.split import parse_topics, SplitPublisher
 
 NODE_NAME = 'plant_node'
 
@@ -64,6 +65,11 @@ COMMON = (
     ParamSpec('publish_clock', False,
               'Also publish /clock (rosgraph_msgs/Clock) with the newest sample stamp, so '
               'nodes with use_sim_time follow the simulation.', read_only=True),
+    ParamSpec('topics', '',
+              'Publish the signals on separate topics instead of one JointState on signals: '
+              'a YAML mapping topic -> {signals: [...], type: JointState | PointStamped, '
+              "every, phase} (docs/nodes.md); '' = one JointState on signals.",
+              read_only=True),
     ParamSpec('wait_for_subscribers', 0,
               'Start the simulation once this many subscriptions are matched on signals '
               '(0 = start at once).', (0, 1000), read_only=True),
@@ -163,7 +169,9 @@ class PlantNode(Node):
         self._lag_warned = False
         self._waiting_logged = False
         self.published = 0
-        self._pub = self.create_publisher(JointState, 'signals', qos.sample_qos())
+        self._split = SplitPublisher(self, parse_topics(values['topics'], plant.signal_names))
+        self._pub = (self._split.publishers[0] if self._split.specs else
+                     self.create_publisher(JointState, 'signals', qos.sample_qos()))
         self._truth_pub = self.create_publisher(JointState, 'true_parameters',
                                                 qos.latched_qos())
         self._clock_pub = (self.create_publisher(Clock, '/clock', qos.output_qos(10))
@@ -232,7 +240,8 @@ class PlantNode(Node):
                                                     * self._time_scale))))
 
     def _start(self):
-        if self._wait_for and self._pub.get_subscription_count() < self._wait_for:
+        pubs = self._split.publishers or [self._pub]
+        if self._wait_for and min(p.get_subscription_count() for p in pubs) < self._wait_for:
             if not self._waiting_logged:
                 self._waiting_logged = True
                 self.get_logger().info('waiting for %d subscriber(s) on %s'
@@ -261,8 +270,12 @@ class PlantNode(Node):
         k_end = min(self._pacer.due(wall), sampler.next_k + self._max_batch() - 1)
         k0, values = sampler.take(k_end)
         stamp_ns = self._schedule.stamp_ns
-        for i in range(values.shape[0]):
-            self._pub.publish(self._writer.fill_ns(stamp_ns(k0 + i), values[i]))
+        if self._split.specs:
+            for i in range(values.shape[0]):
+                self._split.publish(k0 + i, stamp_ns(k0 + i), values[i])
+        else:
+            for i in range(values.shape[0]):
+                self._pub.publish(self._writer.fill_ns(stamp_ns(k0 + i), values[i]))
         self.published += values.shape[0]
         if self._clock_pub is not None and values.shape[0]:
             self._clock_pub.publish(Clock(clock=stamp_from_ns(stamp_ns(k0 + values.shape[0]

@@ -1,0 +1,139 @@
+"""
+Model signals from several topics: read each message, align them, live or from a bag.
+
+:class:`MultiSource` holds one :class:`~.sources.TopicReader` per topic and one
+:class:`~tcs_identifier.core.align.Aligner`; :meth:`MultiSource.take` is called with
+every message in arrival order (identifier_node) or recording order
+(:func:`read_sources`, used by ``tcs-identify --source``), so both align the same way
+with the same code.  An unstamped type (std_msgs/Float64) is stamped with the arrival
+time the caller gives (the node's clock, a bag's recording time).  No rclpy.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, TYPE_CHECKING
+
+import numpy as np
+
+from ..core.align import Aligned, Aligner, DEFAULT_MAX_AGE_S, DEFAULT_MAX_WAIT_S
+from .bagsource import open_bag
+from .bagwriter import topic_name
+from .errors import DataError
+from .jointstate import typestore
+from .sources import readers, Source, SourceError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
+__all__ = ['MultiSource', 'read_sources']
+
+
+class MultiSource:
+    """
+    Read and align the messages of the topics of ``sources`` on ``master``'s stamps.
+
+    ``master`` defaults to the topic of the first signal (in ``signals`` order).
+    ``missing`` counts messages lacking a mapped joint (the first reason kept in
+    ``first_missing``).
+    """
+
+    def __init__(self, sources: Sequence[Source], signals: Sequence[str],
+                 master: str = '', max_age_s: float = DEFAULT_MAX_AGE_S,
+                 max_wait_s: float = DEFAULT_MAX_WAIT_S) -> None:
+        """Check the sources (SourceError: one line naming the bad one)."""
+        self.readers, columns = readers(sources, signals)
+        by_signal = {s.signal: s for s in sources}
+        master = master.strip() or by_signal[signals[0]].topic
+        if master not in self.readers:
+            raise SourceError('align.master %r is not a topic of the signal sources (%s)'
+                              % (master, ', '.join(sorted(self.readers))))
+        if not max_age_s > 0 or not max_wait_s > 0:
+            raise SourceError('align.max_age and align.max_wait must be > 0, got %r and %r'
+                              % (max_age_s, max_wait_s))
+        self.aligner = Aligner(columns, master, len(signals), int(round(max_age_s * 1e9)),
+                               int(round(max_wait_s * 1e9)))
+        self.missing = 0
+        self.first_missing = ''
+
+    @property
+    def master(self) -> str:
+        """Return the master topic."""
+        return self.aligner.master
+
+    def unstamped(self) -> list[str]:
+        """Return the topics stamped by arrival time (their type has no header)."""
+        return [t for t, r in self.readers.items() if not r.stamped]
+
+    def take(self, topic: str, msg: Any, arrival_ns: int) -> Aligned:
+        """Take one message of ``topic``; return the samples it completed."""
+        stamp, values = self.readers[topic].read(msg)
+        if isinstance(values, str):
+            self.missing += 1
+            self.first_missing = self.first_missing or '%s: %s' % (topic, values)
+            return Aligned([], [])
+        return self.aligner.add(topic, arrival_ns if stamp is None else stamp, values)
+
+    def describe(self) -> str:
+        """Return 'signal <- topic type field; ...; master topic' for logs."""
+        parts = ['%s <- %s' % (s.signal, s.describe())
+                 for r in self.readers.values() for s in r.sources]
+        return '%s; master %s' % ('; '.join(parts), self.master)
+
+
+def read_sources(path: str | os.PathLike[str], multi: MultiSource,
+                 progress: Callable[[int, int], None] | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """
+    Read the mapped topics of a bag in recording order and align them.
+
+    Returns the stamps (ns), the values (N, signals) and the rejection messages.
+    DataError if a topic is not in the bag or has another type (one line, listing the
+    bag's topics).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise DataError(f'{path}: no such file or directory')
+    stamps: list[int] = []
+    rows: list[np.ndarray] = []
+    rejected: list[str] = []
+    store = typestore()
+    with open_bag(path) as bag:
+        keys = {}
+        listed = ', '.join(f'{t} ({", ".join(sorted(v))})' for t, v in sorted(bag.topics.items()))
+        for topic, reader in multi.readers.items():
+            key = next((k for k in (topic, topic_name(topic)) if k in bag.topics), None)
+            if key is None:
+                raise SourceError(f'{path}: no topic {topic!r} (mapped for '
+                                  f'{", ".join(s.signal for s in reader.sources)}); '
+                                  f'the bag has: {listed}')
+            if bag.topics[key] != {reader.msgtype}:
+                raise SourceError(f'{path}: topic {key!r} has type '
+                                  f'{", ".join(sorted(bag.topics[key]))}, the mapping of '
+                                  f'{", ".join(s.signal for s in reader.sources)} says '
+                                  f'{reader.msgtype}')
+            keys[key] = topic
+        if bag.damage:
+            raise DataError(f'{path}: damaged bag ({bag.damage})')
+        done = 0
+        for channel, log_ns, raw in bag.messages(list(keys)):
+            topic = keys[channel.topic]
+            msg = store.deserialize_cdr(raw, multi.readers[topic].msgtype)
+            got = multi.take(topic, msg, log_ns)
+            _collect(got, stamps, rows, rejected)
+            done += 1
+            if progress is not None and not done % 65536:
+                progress(done, 0)
+    _collect(multi.aligner.finish(), stamps, rows, rejected)
+    n = multi.aligner.n
+    values = np.array(rows, dtype=np.float64).reshape(-1, n)
+    return np.array(stamps, dtype=np.int64), values, rejected
+
+
+def _collect(got: Aligned, stamps: list[int], rows: list[np.ndarray],
+             rejected: list[str]) -> None:
+    for stamp, row in got.samples:
+        stamps.append(stamp)
+        rows.append(row)
+    rejected += got.rejected

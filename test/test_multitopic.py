@@ -1,0 +1,173 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+Signals from several topics: plant_node publishing apart, identifier_node aligning.
+
+Three topics (JointState commands at 100 Hz, the master; PointStamped outputs at 200 Hz;
+JointState states at 66.7 Hz with stamps offset by 5 ms from the master's), identified to
+within 1 % and equal to the single-JointState result within the stated interpolation
+error; bad mappings give one clear error; a BEST_EFFORT publisher is reported.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.core.models import load_model
+from tcs_identifier.core.session import Session
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.messages import status_values, WARN
+from tcs_identifier.nodes.params import ConfigError
+from tcs_identifier.nodes.plant_node import build_plant, PlantNode
+from tcs_identifier.nodes.sampler import PlantSampler
+
+OUT = qos.output_qos(20000)
+RATE = 200.0
+DURATION = 80.0
+TIME_SCALE = 2.0
+TOPICS = ('{cmd: {signals: [g, g1], every: 2}, '
+          'meas: {signals: [y, y1], type: PointStamped}, '
+          'internal: {signals: [x, x1], every: 3, phase: 1}}')
+SOURCES = {
+    'g': ('cmd', 'sensor_msgs/JointState', 'g'),
+    'g1': ('cmd', 'sensor_msgs/msg/JointState', 'g1.position'),
+    'y': ('meas', 'geometry_msgs/PointStamped', 'point.x'),
+    'y1': ('meas', 'geometry_msgs/PointStamped', 'point.y'),
+    'x': ('internal', 'sensor_msgs/JointState', 'x'),
+}
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'tracking.yaml'
+ARGS = ['--ros-args', '--params-file', str(CONFIG)]
+#: Stated in docs/nodes.md: x interpolated from 66.7 Hz moves the final estimates by less
+#: than this (relative) from the single-JointState run on the master's stamps.
+INTERPOLATION_TOLERANCE = 2e-3
+
+
+def source_overrides(sources=SOURCES, **extra):
+    out = []
+    for s, (topic, kind, field) in sources.items():
+        out += [Parameter('source.%s.topic' % s, value=topic),
+                Parameter('source.%s.type' % s, value=kind),
+                Parameter('source.%s.field' % s, value=field)]
+    out += [Parameter('align.master', value='cmd')]
+    return out + [Parameter(k, value=v) for k, v in extra.items()]
+
+
+def single_topic_reference(plant):
+    """The same plant samples, every signal exact on the master's 100 Hz stamps."""
+    model = load_model('tracking')
+    values = {n: plant.get_parameter(n).value for n in plant._names}
+    sampler = PlantSampler(build_plant('tracking', values), RATE, 0.0, 0,
+                           PlantSampler.last_index(DURATION, RATE))
+    _, values = sampler.take(int(DURATION * RATE))
+    assert values.shape[0] == int(DURATION * RATE) + 1
+    names = list(sampler.plant.signal_names)
+    cols = [names.index(s) for s in model.signals]
+    k = np.arange(0, values.shape[0], 2)
+    session = Session(Identifier(model))
+    session.feed_batch(k * 5_000_000, values[k][:, cols])
+    return session.identifier
+
+
+def test_three_topics_identify_within_one_percent(context, executor, spin, make_collector):
+    plant = PlantNode(context=context, cli_args=ARGS, parameter_overrides=[
+        Parameter('topics', value=TOPICS), Parameter('rate', value=RATE),
+        Parameter('time_scale', value=TIME_SCALE), Parameter('duration', value=DURATION),
+        Parameter('wait_for_subscribers', value=1)])
+    ident = IdentifierNode(context=context, cli_args=ARGS,
+                           parameter_overrides=source_overrides())
+    col = make_collector({'parameters': (JointState, OUT),
+                          'true_parameters': (JointState, qos.latched_qos())})
+    try:
+        for node in (plant, ident):
+            executor.add_node(node)
+        assert spin.until(executor, lambda: plant.finished.done(), 100.0)
+        n_master = int(DURATION * RATE) // 2 + 1
+        assert spin.until(executor, lambda: ident.gate.processed >= n_master - 1, 20.0), (
+            ident._multi.aligner.counts, ident._multi.aligner.messages, ident.gate.counts)
+        spin.for_(executor, 0.3)
+        counts = ident._multi.aligner.counts
+        # The last master sample waits for an internal message after it: never sent.
+        assert counts['aligned'] == ident.gate.processed >= n_master - 1
+        assert ident.gate.rejected == 0 and counts['restarts'] == 0
+        truth = dict(zip(col.messages['true_parameters'][-1].name,
+                         col.messages['true_parameters'][-1].position))
+        final = ident.ident.physical_dict()
+        errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in truth}
+        assert max(errors.values()) < 0.01, errors
+        ref = single_topic_reference(plant).physical_dict()
+        diff = {k: abs(final[k] - ref[k]) / abs(ref[k]) for k in ref}
+        assert max(diff.values()) < INTERPOLATION_TOLERANCE, diff
+        kv = status_values(ident.diagnostic_status())
+        assert kv['aligned samples'] == str(counts['aligned'])
+        assert 'master cmd' in kv['signal sources'] or 'master /cmd' in kv['signal sources']
+    finally:
+        plant.destroy_node()
+        ident.destroy_node()
+
+
+@pytest.mark.parametrize('signal, change, expected', [
+    ('y1', ('meas', 'geometry_msgs/PointStamped', 'point.w'),
+     "parameters 'source.y1.*': geometry_msgs/msg/PointStamped has no field 'point.w'"),
+    ('y1', ('meas', 'geometry_msgs/PointStampd', 'point.x'),
+     "parameters 'source.y1.*': unknown message type 'geometry_msgs/PointStampd'"),
+    ('y1', ('meas', 'sensor_msgs/JointState', 'y1'),
+     'topic meas is given two message types'),
+    ('y1', ('meas', 'geometry_msgs/PointStamped', 'header'),
+     "field 'header' of geometry_msgs/msg/PointStamped is not a number"),
+])
+def test_bad_mapping_is_one_clear_error(context, signal, change, expected):
+    sources = dict(SOURCES, **{signal: change})
+    with pytest.raises(ConfigError) as err:
+        IdentifierNode(context=context, cli_args=ARGS,
+                       parameter_overrides=source_overrides(sources))
+    assert expected in str(err.value)
+    assert '\n' not in str(err.value)
+
+
+def test_type_mismatch_with_a_publisher_is_an_error(context):
+    import rclpy
+    other = rclpy.create_node('other_publisher', context=context)
+    try:
+        other.create_publisher(JointState, 'meas', 10)
+        with pytest.raises(ConfigError) as err:
+            IdentifierNode(context=context, cli_args=ARGS,
+                           parameter_overrides=source_overrides())
+        assert ('type mismatch: /meas is published as sensor_msgs/msg/JointState, the '
+                'mapping says geometry_msgs/msg/PointStamped') in str(err.value)
+    finally:
+        other.destroy_node()
+
+
+def test_unknown_topic_is_reported(context, executor, spin):
+    ident = IdentifierNode(context=context, cli_args=ARGS,
+                           parameter_overrides=source_overrides())
+    try:
+        kv = status_values(ident.diagnostic_status())
+        problems = [v for k, v in kv.items() if k.startswith('topic problem')]
+        assert 'no publisher on /cmd (expected sensor_msgs/msg/JointState)' in problems
+    finally:
+        ident.destroy_node()
+
+
+def test_best_effort_publisher_is_reported(context, executor, spin):
+    import rclpy
+    ident = IdentifierNode(context=context)
+    other = rclpy.create_node('sensor_publisher', context=context)
+    try:
+        other.create_publisher(JointState, 'signals', qos_profile_sensor_data)
+        executor.add_node(ident)
+        executor.add_node(other)
+        assert spin.until(executor, lambda: ident._qos_watch.problems, 10.0)
+        status = ident.diagnostic_status()
+        assert status.level == WARN
+        assert ('incompatible QoS on /signals: a publisher offers reliability BEST_EFFORT, '
+                'this subscription requests RELIABLE') in status.message
+        assert 'set parameter qos.profile' in status.message
+    finally:
+        other.destroy_node()
+        ident.destroy_node()
