@@ -219,8 +219,49 @@ class Identifier:
         self.samples = 0
         self._started = False
         m = len(self.output_names)
-        self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
+        self._theta0 = getattr(self, '_initial', None)
+        if self._theta0 is None:
+            self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
         self._ls = self.law.new_state(np.zeros(m), self._theta0)
+
+    def set_initial(self, estimates: Mapping[str, float]) -> None:
+        """
+        Start from ``estimates`` (by model parameter name) instead of the model's ``initial``.
+
+        Kept by :meth:`reset`; an identifier that has not started takes them at once.
+        ValueError for an unknown name or a non-finite value.
+        """
+        theta0 = self._theta0.copy()
+        for k, v in estimates.items():
+            if k not in self._pindex or not math.isfinite(float(v)):
+                raise ValueError("initial estimate %s=%r: not a finite value of a model "
+                                 "parameter (parameters: %s)"
+                                 % (k, v, ', '.join(self.parameter_names)))
+            theta0[self._pindex[k]] = float(v)
+        self._initial = theta0
+        self._theta0 = theta0
+        if not self._started:
+            self._ls = self.law.new_state(np.zeros(len(self.output_names)), theta0)
+
+    def export_state(self) -> Dict[str, object]:
+        """Return the whole per-sample state (sample loop, law, counts) as plain lists."""
+        return {'law_type': self.law_name, 'started': self._started, 'samples': self.samples,
+                'loop': self._state.tolist(), 'law': self._ls.tolist()}
+
+    def restore_state(self, state: Mapping[str, object]) -> None:
+        """Take a state from :meth:`export_state`; ValueError if it does not fit."""
+        loop = np.asarray(state['loop'], dtype=float)
+        law = np.asarray(state['law'], dtype=float)
+        if state['law_type'] != self.law_name or loop.shape != self._state.shape or (
+                law.shape != self._ls.shape):
+            raise ValueError('saved state is of law %s with %d + %d values; this identifier '
+                             'has law %s with %d + %d' % (state['law_type'], loop.size,
+                                                          law.size, self.law_name,
+                                                          self._state.size, self._ls.size))
+        self._state[:] = loop
+        self._ls = law.copy()
+        self._started = bool(state['started'])
+        self.samples = int(state['samples'])
 
     @property
     def adaptation(self) -> bool:

@@ -38,6 +38,7 @@ from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWr
 from tcs_identifier.nodes.messages import OK, RawSampleReader, SignalMap, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
+from tcs_identifier.nodes.persistence import PERSISTENCE, resume_from, Saver
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy, spin_with
 from tcs_identifier.nodes.topics import graph_problems, make_multisource, message_class
 from tcs_identifier.nodes.topics import QosWatch, source_specs
@@ -72,6 +73,7 @@ STATIC = (
     *(ParamSpec('publish.' + o.topic, o.publish,
                 'Publish %s (sensor_msgs/JointState) after each processed sample.'
                 % o.description, read_only=True) for o in OUTPUTS),
+    *PERSISTENCE,
     ParamSpec('gap_factor', 3.0,
               'A step longer than this many nominal sample periods is counted as a gap '
               '(and processed).', (1.01, 1e9)),
@@ -244,6 +246,7 @@ class IdentifierNode(Node):
         self._scratch = warm_up(model)
         gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
         self.session = Session(build_identifier(model, values), gate, policy='drop')
+        resume_from(self, self.session, values)
         self._publish_every = values['publish_every']
         if values['executor'] not in EXECUTORS:
             raise ConfigError("parameter 'executor' must be one of %s, got %r"
@@ -282,6 +285,7 @@ class IdentifierNode(Node):
             self._subscribe_sources(sample_qos)
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.create_service(SetBool, '~/enable_adaptation', self._on_enable)
+        self.create_service(Trigger, '~/save', Saver(self, lambda: self.session))
         self._last_diag = (time.monotonic(), 0, 0, 0, 0)
         self.create_timer(values['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))

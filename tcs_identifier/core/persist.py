@@ -1,0 +1,146 @@
+"""
+Saved estimates: a YAML file to resume identification after a restart.
+
+:func:`snapshot` turns a :class:`~tcs_identifier.core.session.Session` into a plain
+mapping, :func:`save` writes it (atomically), :func:`load` reads and checks one, and
+:func:`resume` applies one to a session.  The file holds:
+
+- ``model``, ``system``, ``law`` (type and options), ``chi``, ``gamma``, ``constants``:
+  what the estimates were made with (a resume with other values warns, see :func:`resume`);
+- ``estimates`` (thetahat by model parameter), ``physical`` (the model file's physical
+  parameters), ``uncertainty`` (per model parameter: null, since the gradient law of
+  eqs 36-37 keeps no covariance; a law that does may fill it), ``identifiable`` and
+  ``min_eigenvalue`` (the excitation check at saving time), ``samples``;
+- ``state``: the whole per-sample state (filters p of eq 35, zhat, the law's own state,
+  the excitation window), the time origin and the last stamp.
+
+**Resume**: with ``state`` (the default) the identifier continues exactly where it was
+saved: the same stream continued gives the same estimates as an uninterrupted run, bit
+for bit (test/test_persist.py).  Without it (``use_state=False``, or a file edited by
+hand to keep ``estimates`` only) the estimates start from the saved values but filters,
+observer and law state start afresh at the first sample, as after ``~/reset``: the
+estimates then differ from an uninterrupted run by a transient that decays with the
+observer and filter time constants (docs/nodes.md, "Saving and resuming").  No rclpy.
+"""
+
+import math
+import os
+from pathlib import Path
+import tempfile
+from typing import Any, Dict, List, Optional
+
+import yaml
+
+from .session import Session
+
+__all__ = ['FORMAT', 'load', 'PersistError', 'resume', 'save', 'snapshot']
+
+#: The ``format`` key of a saved file.
+FORMAT = 'tcs_identifier estimates 1'
+
+
+class PersistError(ValueError):
+    """A saved-estimates file that cannot be used; the one-line message says why."""
+
+
+def snapshot(session: Session) -> Dict[str, Any]:
+    """Return the session's estimates, settings and state as plain YAML-able values."""
+    ident = session.identifier
+    model = ident.model
+    check = ident.identifiability()
+    gate = session.gate
+    return {
+        'format': FORMAT,
+        'model': model.name,
+        'system': model.system,
+        'law': {k: _plain(v) for k, v in ident.law_options.items()},
+        'chi': dict(zip(ident.output_names, map(float, ident.chi))),
+        'gamma': dict(zip(ident.parameter_names, map(float, ident.gamma))),
+        'constants': {k: float(v) for k, v in model.constants.items()},
+        'estimates': ident.estimates_dict(),
+        'physical': {k: _finite_or_none(v) for k, v in ident.physical_dict().items()},
+        'uncertainty': dict.fromkeys(ident.parameter_names),
+        'identifiable': {k: bool(v) for k, v in check.identifiable.items()},
+        'min_eigenvalue': float(check.min_eigenvalue),
+        'samples': int(ident.samples),
+        'state': dict(ident.export_state(), origin_ns=session.origin_ns,
+                      last_t=gate.last_t),
+    }
+
+
+def save(path: str, session: Session) -> Dict[str, Any]:
+    """Write :func:`snapshot` to ``path`` (a temporary file renamed: never half written)."""
+    data = snapshot(session)
+    target = Path(path).expanduser()
+    if target.parent and not target.parent.exists():
+        raise PersistError('%s: folder %s does not exist' % (path, target.parent))
+    fd, tmp = tempfile.mkstemp(prefix='.' + target.name, dir=str(target.parent or '.'))
+    try:
+        with os.fdopen(fd, 'w') as f:
+            f.write('# tcs_identifier saved estimates (docs/nodes.md, "Saving and resuming")\n')
+            yaml.safe_dump(data, f, sort_keys=False, width=99)
+        os.replace(tmp, target)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return data
+
+
+def load(path: str) -> Dict[str, Any]:
+    """Read a saved-estimates file; PersistError (one line) if it is not one."""
+    try:
+        data = yaml.safe_load(Path(path).expanduser().read_text())
+    except OSError as exc:
+        raise PersistError('%s: %s' % (path, exc.strerror or exc)) from None
+    except yaml.YAMLError as exc:
+        raise PersistError('%s: not YAML: %s' % (path, ' '.join(str(exc).split()))) from None
+    if not isinstance(data, dict) or not isinstance(data.get('estimates'), dict):
+        raise PersistError('%s: not a saved-estimates file (no estimates: mapping)' % path)
+    return data
+
+
+def resume(session: Session, data: Dict[str, Any], use_state: bool = True,
+           where: str = 'initial_estimates') -> List[str]:
+    """
+    Start ``session`` from saved ``data``; return warnings (settings that differ).
+
+    PersistError if the file is for another model or names unknown parameters.  The
+    state is restored only when ``use_state`` and the law, gains and constants match
+    (else the estimates alone, with a warning saying so).
+    """
+    ident = session.identifier
+    model = ident.model
+    if data.get('model') not in (None, model.name):
+        raise PersistError('%s: saved for model %s, this identifier runs model %s'
+                           % (where, data.get('model'), model.name))
+    try:
+        ident.set_initial({k: float(v) for k, v in data['estimates'].items()})
+    except (TypeError, ValueError) as exc:
+        raise PersistError('%s: %s' % (where, exc)) from None
+    current = snapshot(session)
+    differ = [k for k in ('law', 'chi', 'gamma', 'constants')
+              if k in data and data[k] != current[k]]
+    warnings = []
+    state = data.get('state') if use_state else None
+    if state and differ:
+        warnings.append('%s: %s differ from the saved ones: estimates resumed, filter and '
+                        'law state start afresh' % (where, ', '.join(differ)))
+        state = None
+    if state:
+        try:
+            ident.restore_state(state)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PersistError('%s: state: %s' % (where, exc)) from None
+        session.origin_ns = state.get('origin_ns')
+        session.gate.last_t = state.get('last_t')
+    return warnings
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, float):
+        return float(value)
+    return value
+
+
+def _finite_or_none(value: float) -> Optional[float]:
+    return float(value) if math.isfinite(value) else None

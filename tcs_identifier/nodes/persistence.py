@@ -1,0 +1,80 @@
+"""
+identifier_node's ``~/save`` service and ``initial_estimates`` parameter (core/persist.py).
+
+``~/save`` (std_srvs/Trigger) writes the current estimates, physical parameters, gains,
+model and state to ``save_path``; a node started with ``initial_estimates`` set to such a
+file resumes from it (with its state unless ``initial_estimates_state`` is false).
+"""
+
+import os
+from pathlib import Path
+
+from tcs_identifier.core.persist import load, PersistError, resume, save
+from tcs_identifier.nodes.params import ConfigError, ParamSpec
+
+__all__ = ['PERSISTENCE', 'default_save_path', 'resume_from', 'Saver']
+
+PERSISTENCE = (
+    ParamSpec('save_path', '',
+              "File ~/save writes (YAML, usable as initial_estimates); '' = "
+              '$ROS_HOME/tcs_identifier/<node name>.yaml ($ROS_HOME defaults to ~/.ros).'),
+    ParamSpec('initial_estimates', '',
+              "Saved-estimates file to start from (written by ~/save or tcs-identify --save); "
+              "'' = the model file's initial values.", read_only=True),
+    ParamSpec('initial_estimates_state', True,
+              'Also restore the saved filter, observer and law state (the identification '
+              'continues exactly); false = the saved estimates only, all else afresh.',
+              read_only=True),
+)
+
+
+def default_save_path(node_name: str) -> Path:
+    """Return $ROS_HOME/tcs_identifier/<node_name>.yaml (ROS_HOME: ~/.ros by default)."""
+    home = os.environ.get('ROS_HOME') or os.path.join('~', '.ros')
+    return Path(home).expanduser() / 'tcs_identifier' / ('%s.yaml' % node_name)
+
+
+def resume_from(node, session, values) -> None:
+    """Apply ``initial_estimates`` (if set) to ``session``; ConfigError naming the file."""
+    path = str(values['initial_estimates'])
+    if not path:
+        return
+    try:
+        data = load(path)
+        warnings = resume(session, data, bool(values['initial_estimates_state']),
+                          "initial_estimates '%s'" % path)
+    except PersistError as exc:
+        raise ConfigError('parameter %r: %s' % ('initial_estimates', exc)) from None
+    for line in warnings:
+        node.get_logger().warning(line)
+    node.get_logger().info('resumed from %s: %d samples, estimates %s%s' % (
+        path, int(data.get('samples') or 0),
+        ', '.join('%s=%.6g' % kv for kv in session.identifier.estimates_dict().items()),
+        '' if values['initial_estimates_state'] and not warnings else ' (state afresh)'))
+
+
+class Saver:
+    """The ``~/save`` handler: write the session to ``save_path``."""
+
+    def __init__(self, node, session_of) -> None:
+        """``session_of()`` returns the node's current session."""
+        self._node = node
+        self._session_of = session_of
+
+    def __call__(self, request, response):
+        """Write the file; the response says where, or why not."""
+        path = str(self._node.get_parameter('save_path').value) or str(
+            default_save_path(self._node.get_name()))
+        try:
+            Path(path).expanduser().parent.mkdir(parents=True, exist_ok=True)
+            data = save(path, self._session_of())
+        except (OSError, PersistError) as exc:
+            response.success = False
+            response.message = 'cannot save to %s: %s' % (path, exc)
+            self._node.get_logger().error(response.message)
+            return response
+        response.success = True
+        response.message = 'saved %d samples of model %s to %s' % (data['samples'],
+                                                                  data['model'], path)
+        self._node.get_logger().info(response.message)
+        return response
