@@ -26,10 +26,12 @@ from ..core.identifier import Identifier
 from ..core.models import load_model, ModelError
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.samples import REJECTED
+from ..core.persist import load as load_estimates, resume, save as save_estimates
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
 from ..data.bagwriter import topic_name
+from ..data.multisource import from_parameters, node_parameters, read_sources
 from ..data.outputs import write_results
 
 PROG = 'tcs-identify'
@@ -46,7 +48,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--topic', default='signals', help='JointState topic of a bag (default: '
                    'signals)')
     p.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
-                   help='take model signal MODEL from data column/name DATA (repeatable)')
+                   help='take model signal MODEL from data column/name DATA, or, from a '
+                   'bag, from another topic: MODEL=TOPIC:TYPE:FIELD, e.g. '
+                   'y=/pan_tilt/meas:geometry_msgs/PointStamped:point.x (repeatable; the '
+                   'topics are aligned on --master as identifier_node does)')
+    p.add_argument('--sources', metavar='PARAMS.yaml',
+                   help="take the signal sources (source.*, signal_map.*, align.*) from "
+                   "identifier_node's section of a ROS parameter file, as the node does")
+    p.add_argument('--master', help='master topic of several topics (align.master; default: '
+                   'the topic of the first model signal)')
+    p.add_argument('--max-age', type=float, help='align.max_age [s] (default 0.1)')
+    p.add_argument('--initial', metavar='FILE', help='start from saved estimates (a file of '
+                   "identifier_node's ~/save or of --save), with their state")
+    p.add_argument('--save', metavar='FILE', help='write the final estimates and state to FILE '
+                   '(usable as --initial and as initial_estimates)')
     p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
                    help='true physical parameter for the error column (repeatable; default: '
                    'the true parameters recorded in the data, if any)')
@@ -162,14 +177,22 @@ def _where(hist, used: SampleStream) -> str:
 
 def run(args) -> int:
     _check_outputs(args)
-    stream, stopped, took = _read(args)
+    stream, stopped, took = _read_any(args)
     model = _load(args, stream)
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
               file=sys.stderr, flush=True)
     session = Session(Identifier(model), policy=args.on_bad_sample)
     ident = session.identifier
-    values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
+    if args.initial:
+        for line in resume(session, load_estimates(args.initial), where=args.initial):
+            print('%s: warning: %s' % (PROG, line), file=sys.stderr)
+    if isinstance(stream, _Pending):
+        stream = stream.align(ident.signal_names, args)
+        values = stream.values
+    else:
+        values = stream.columns(ident.signal_names, key_values(args.map, '--map',
+                                                               numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
     progress = Progress(PROG, 'identified', enabled=not args.quiet)
     batch = session.feed_batch(stream.ns, values, progress=progress)
@@ -195,9 +218,72 @@ def run(args) -> int:
         print(json.dumps(res, indent=2))
     else:
         print(format_result(res))
+    if args.save:
+        save_estimates(args.save, session)
     if stopped:
         return fail(PROG, '%s; %s' % (stopped, _where(hist, used)))
     return 0
+
+
+class _Pending:
+    """A bag whose signals come from several topics: aligned once the model is known."""
+
+    def __init__(self, path: str, params: dict) -> None:
+        self.path = path
+        self.params = params
+        self.meta: dict = {}
+
+    def __len__(self) -> int:
+        return 0
+
+    def align(self, signals, args) -> SampleStream:
+        """Read and align the mapped topics (data/multisource.py); print what was dropped."""
+        multi = from_parameters(self.params, signals)
+        if multi is None:
+            raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
+        progress = Progress(PROG, 'read', enabled=not args.quiet)
+        stamps, values, rejected = read_sources(self.path, multi, progress)
+        if not args.quiet:
+            print('%s: aligned %d samples on %s (%s)%s' % (
+                PROG, stamps.shape[0], multi.master, multi.describe(),
+                '; rejected %d: %s' % (len(rejected), rejected[0]) if rejected else ''),
+                file=sys.stderr)
+            if multi.missing:
+                print('%s: %d messages lacked a mapped joint: %s'
+                      % (PROG, multi.missing, multi.first_missing), file=sys.stderr)
+        return SampleStream(stamps / 1e9, tuple(signals), values, self.meta, self.path,
+                            stamps_ns=stamps)
+
+
+def _source_params(args) -> dict:
+    """Return the source.*/align.* parameters of --sources, --map T:T:F, --master, --max-age."""
+    params = node_parameters(args.sources) if args.sources else {}
+    plain = []
+    for item in args.map:
+        name, sep, value = item.partition('=')
+        if sep and value.count(':') == 2 and name:
+            topic, kind, field = value.split(':')
+            params.update({'source.%s.topic' % name: topic, 'source.%s.type' % name: kind,
+                           'source.%s.field' % name: field})
+        else:
+            plain.append(item)
+    if args.master:
+        params['align.master'] = args.master
+    if args.max_age is not None:
+        params['align.max_age'] = args.max_age
+    args.map = plain
+    return params if any(k.startswith('source.') and k.endswith('.topic') and v
+                         for k, v in params.items()) else {}
+
+
+def _read_any(args):
+    """Read one stream, or prepare several topics of a bag for alignment."""
+    params = _source_params(args)
+    if not params:
+        return _read(args)
+    if args.out_bag:
+        raise CliError('--out-bag needs the samples of one topic (not several --map topics)')
+    return _Pending(args.data, params), None, 0.0
 
 
 def main(argv=None) -> int:

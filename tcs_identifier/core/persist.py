@@ -32,6 +32,7 @@ from typing import Any, Dict, List, Optional
 import yaml
 
 from .session import Session
+from ..errors import TcsError
 
 __all__ = ['FORMAT', 'load', 'PersistError', 'resume', 'save', 'snapshot']
 
@@ -39,7 +40,7 @@ __all__ = ['FORMAT', 'load', 'PersistError', 'resume', 'save', 'snapshot']
 FORMAT = 'tcs_identifier estimates 1'
 
 
-class PersistError(ValueError):
+class PersistError(TcsError, ValueError):
     """A saved-estimates file that cannot be used; the one-line message says why."""
 
 

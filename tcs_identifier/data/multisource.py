@@ -21,13 +21,14 @@ from ..core.align import Aligned, Aligner, DEFAULT_MAX_AGE_S, DEFAULT_MAX_WAIT_S
 from .bagsource import open_bag
 from .bagwriter import topic_name
 from .errors import DataError
-from .jointstate import typestore
+from .jointstate import JOINT_STATE, typestore
 from .sources import readers, Source, SourceError
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Sequence
+    from collections.abc import Callable, Mapping, Sequence
 
-__all__ = ['MultiSource', 'read_sources']
+__all__ = ['from_parameters', 'MultiSource', 'node_parameters', 'read_sources']
+
 
 
 class MultiSource:
@@ -80,6 +81,76 @@ class MultiSource:
         parts = ['%s <- %s' % (s.signal, s.describe())
                  for r in self.readers.values() for s in r.sources]
         return '%s; master %s' % ('; '.join(parts), self.master)
+
+
+def from_parameters(values: Mapping[str, Any], signals: Sequence[str]) -> MultiSource | None:
+    """
+    Return the MultiSource of identifier_node's parameters, or None (all on ``signals``).
+
+    ``values`` holds (flat, as ROS parameters) ``source.<s>.topic``, ``.type``, ``.field``,
+    ``signal_map.<s>``, ``align.master``, ``align.max_age``, ``align.max_wait``; absent
+    ones take the node's defaults.  A signal without a topic comes from the JointState on
+    ``signals`` under the name ``signal_map.<s>``.  SourceError naming the parameter.
+    """
+    def get(key: str, default: Any) -> Any:
+        value = values.get(key, default)
+        return default if value is None else value
+
+    if not any(get('source.%s.topic' % s, '') for s in signals):
+        return None
+    sources = []
+    for s in signals:
+        topic = str(get('source.%s.topic' % s, ''))
+        if topic:
+            sources.append(Source.make(s, topic, str(get('source.%s.type' % s, JOINT_STATE)),
+                                       str(get('source.%s.field' % s, '')),
+                                       "parameters 'source.%s.*'" % s))
+        else:
+            sources.append(Source.make(s, 'signals', JOINT_STATE,
+                                       str(get('signal_map.' + s, s)),
+                                       "parameter 'signal_map.%s'" % s))
+    return MultiSource(sources, signals, str(get('align.master', '')),
+                       float(get('align.max_age', DEFAULT_MAX_AGE_S)),
+                       float(get('align.max_wait', DEFAULT_MAX_WAIT_S)))
+
+
+def node_parameters(path: str | os.PathLike[str], node: str = 'identifier_node'
+                    ) -> dict[str, Any]:
+    """
+    Return the flat ROS parameters of ``node`` in a ``--params-file`` YAML file.
+
+    Sections ``/**``, ``<node>``, ``/**/<node>`` and ``/<ns>/<node>`` apply (later ones
+    win, as in ROS); nested keys are joined with dots.  DataError if the file is unreadable.
+    """
+    import yaml
+
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise DataError(f'{path}: {exc.strerror or exc}') from None
+    except yaml.YAMLError as exc:
+        raise DataError(f'{path}: not YAML: {" ".join(str(exc).split())}') from None
+    if not isinstance(data, dict):
+        raise DataError(f'{path}: not a ROS parameter file (no node sections)')
+    out: dict[str, Any] = {}
+    for key, section in data.items():
+        name = str(key)
+        if name == '/**' or name == node or name.endswith('/' + node):
+            params = (section or {}).get('ros__parameters') if isinstance(section, dict) \
+                else None
+            if isinstance(params, dict):
+                out.update(_flatten(params))
+    return out
+
+
+def _flatten(tree: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f'{prefix}{k}.'))
+        else:
+            out[f'{prefix}{k}'] = v
+    return out
 
 
 def read_sources(path: str | os.PathLike[str], multi: MultiSource,

@@ -16,13 +16,12 @@ from typing import Callable, Dict, List, Optional
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import QoSPolicyKind
 
-from tcs_identifier.data.multisource import MultiSource
-from tcs_identifier.data.sources import Source, SourceError
+from tcs_identifier.data.jointstate import JOINT_STATE
+from tcs_identifier.data.multisource import from_parameters, MultiSource
+from tcs_identifier.data.sources import SourceError
 from tcs_identifier.nodes.params import ConfigError, ParamSpec
 
 __all__ = ['QosWatch', 'graph_problems', 'make_multisource', 'message_class', 'source_specs']
-
-JOINT_STATE = 'sensor_msgs/msg/JointState'
 
 
 def source_specs(model) -> tuple:
@@ -61,25 +60,8 @@ def source_specs(model) -> tuple:
 
 def make_multisource(values: Dict[str, object], model) -> Optional[MultiSource]:
     """Return the MultiSource of the source.* parameters, or None (all on ``signals``)."""
-    if not any(values['source.%s.topic' % s] for s in model.signals):
-        return None
-    sources = []
-    for s in model.signals:
-        topic = str(values['source.%s.topic' % s])
-        where = "parameters 'source.%s.*'" % s
-        try:
-            if topic:
-                sources.append(Source.make(s, topic, str(values['source.%s.type' % s]),
-                                           str(values['source.%s.field' % s]), where))
-            else:
-                sources.append(Source.make(s, 'signals', JOINT_STATE,
-                                           str(values['signal_map.' + s]),
-                                           "parameter 'signal_map.%s'" % s))
-        except SourceError as exc:
-            raise ConfigError(str(exc)) from None
     try:
-        return MultiSource(sources, model.signals, str(values['align.master']),
-                           float(values['align.max_age']), float(values['align.max_wait']))
+        return from_parameters(values, model.signals)
     except SourceError as exc:
         raise ConfigError(str(exc)) from None
 
