@@ -108,8 +108,8 @@ def test_sources_from_a_params_file(capsys, split_bag, tmp_path):
      "msg/PointStamped has no field 'point.q'"),
     ('y=/internal:geometry_msgs/PointStamped:point.x', 'topic /internal is given two message '
      'types'),
-    ('y1=/internal:geometry_msgs/PointStamped:point.x', 'topic /internal is given two message '
-     'types'),
+    ('y=/meas:geometry_msgs/PointStampd:point.x', "parameters 'source.y.*': unknown message "
+     "type 'geometry_msgs/PointStampd'"),
 ])
 def test_bad_mappings_are_one_line(capsys, split_bag, bad, expected):
     path, _, _ = split_bag
@@ -124,14 +124,17 @@ def test_bad_mappings_are_one_line(capsys, split_bag, bad, expected):
 
 def test_type_mismatch_with_the_bag(capsys, split_bag):
     path, _, _ = split_bag
-    maps = [m for m in MAPS if not m.startswith('x=')] + [
-        'x=/meas:sensor_msgs/JointState:x']
+    maps = [m for m in MAPS if not m.startswith('y')] + [
+        'y=/meas:sensor_msgs/JointState:y', 'y1=/meas:sensor_msgs/JointState:y1']
     args = [str(path), '--model', 'tracking']
     for m in maps:
         args += ['--map', m]
     code, _, err = run(capsys, *args)
     assert code == 2
-    assert "topic /meas is given two message types" in err or "has type" in err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1
+    assert ("topic '/meas' has type geometry_msgs/msg/PointStamped, the mapping of y, y1 says "
+            'sensor_msgs/msg/JointState') in lines[0]
 
 
 def test_save_then_initial(capsys, split_bag, tmp_path):
