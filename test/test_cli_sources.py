@@ -6,7 +6,6 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 from tcs_identifier.cli.identify import main
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
@@ -14,6 +13,7 @@ from tcs_identifier.core.presets import inputs
 from tcs_identifier.core.session import Session
 from tcs_identifier.data.bagwriter import BagWriter
 from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_ns, typestore
+import yaml
 
 POINT = 'geometry_msgs/msg/PointStamped'
 MAPS = ['g=/cmd:sensor_msgs/JointState:g', 'g1=/cmd:sensor_msgs/JointState:g1',
@@ -35,7 +35,7 @@ def point_raw(stamp, x, y):
 
 @pytest.fixture(scope='module')
 def split_bag(tmp_path_factory):
-    """A 200 Hz simulation as /cmd (100 Hz), /meas (200 Hz, PointStamped), /internal (66.7 Hz)."""
+    """Write a 200 Hz simulation as /cmd (100 Hz), /meas (200 Hz), /internal (66.7 Hz)."""
     plant = make_plant('tracking', None, inputs('tracking', 'rich'))
     t, values = simulate(plant, 80.0, 200.0)
     col = {s: plant.signal_names.index(s) for s in plant.signal_names}
@@ -51,8 +51,8 @@ def split_bag(tmp_path_factory):
         for k, stamp in enumerate(stamps.tolist()):
             if k % 2 == 0:
                 bag.write('/cmd', stamp + 200_000, cmd[k])
-            bag.write('/meas', stamp + 300_000, point_raw(stamp, values[k, col['y']],
-                                                         values[k, col['y1']]))
+            bag.write('/meas', stamp + 300_000,
+                      point_raw(stamp, values[k, col['y']], values[k, col['y1']]))
             if k % 3 == 1:
                 bag.write('/internal', stamp + 100_000, internal[k])
     ident = Identifier('tracking')
@@ -87,7 +87,7 @@ def test_sources_from_a_params_file(capsys, split_bag, tmp_path):
     path, reference, _ = split_bag
     params = tmp_path / 'p.yaml'
     lines = ['/**/identifier_node:', '  ros__parameters:', '    align:',
-             "      master: /cmd", '    source:']
+             '      master: /cmd', '    source:']
     for m in MAPS:
         signal, _, spec = m.partition('=')
         topic, kind, field = spec.split(':')

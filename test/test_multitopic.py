@@ -58,7 +58,7 @@ def source_overrides(sources=SOURCES, **extra):
 
 
 def single_topic_reference(plant):
-    """The same plant samples, every signal exact on the master's 100 Hz stamps."""
+    """Identify the same plant samples, every signal exact, on the master's 100 Hz stamps."""
     model = load_model('tracking')
     values = {n: plant.get_parameter(n).value for n in plant._names}
     sampler = PlantSampler(build_plant('tracking', values), RATE, 0.0, 0,

@@ -25,8 +25,8 @@ from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier
 from ..core.models import load_model, ModelError
 from ..core.outputs import history_columns, OUTPUTS
-from ..core.samples import REJECTED
 from ..core.persist import load as load_estimates, resume, save as save_estimates
+from ..core.samples import REJECTED
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
                    'y=/pan_tilt/meas:geometry_msgs/PointStamped:point.x (repeatable; the '
                    'topics are aligned on --master as identifier_node does)')
     p.add_argument('--sources', metavar='PARAMS.yaml',
-                   help="take the signal sources (source.*, signal_map.*, align.*) from "
+                   help='take the signal sources (source.*, signal_map.*, align.*) from '
                    "identifier_node's section of a ROS parameter file, as the node does")
     p.add_argument('--master', help='master topic of several topics (align.master; default: '
                    'the topic of the first model signal)')

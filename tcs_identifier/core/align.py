@@ -84,7 +84,7 @@ class Aligner:
         #: Counts: ``aligned`` samples made, ``stale`` master samples rejected,
         #: ``restarts`` master stamps that went back, ``messages`` per topic.
         self.counts: Dict[str, int] = {'aligned': 0, 'stale': 0, 'restarts': 0}
-        self.messages: Dict[str, int] = {t: 0 for t in columns}
+        self.messages: Dict[str, int] = dict.fromkeys(columns, 0)
 
     @property
     def topics(self) -> Tuple[str, ...]:
@@ -114,7 +114,7 @@ class Aligner:
         return self._decide(final=True)
 
     def _restart(self) -> None:
-        """The master stamps went back: forget the other topics' messages and the pending."""
+        """Forget the other topics' messages and the pending samples (stamps went back)."""
         self.counts['restarts'] += 1
         self._pending.clear()
         for t in self._others:

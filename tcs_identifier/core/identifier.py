@@ -234,8 +234,8 @@ class Identifier:
         theta0 = self._theta0.copy()
         for k, v in estimates.items():
             if k not in self._pindex or not math.isfinite(float(v)):
-                raise ValueError("initial estimate %s=%r: not a finite value of a model "
-                                 "parameter (parameters: %s)"
+                raise ValueError('initial estimate %s=%r: not a finite value of a model '
+                                 'parameter (parameters: %s)'
                                  % (k, v, ', '.join(self.parameter_names)))
             theta0[self._pindex[k]] = float(v)
         self._initial = theta0

@@ -17,18 +17,17 @@ from typing import Any, TYPE_CHECKING
 
 import numpy as np
 
-from ..core.align import Aligned, Aligner, DEFAULT_MAX_AGE_S, DEFAULT_MAX_WAIT_S
 from .bagsource import open_bag
 from .bagwriter import topic_name
 from .errors import DataError
 from .jointstate import JOINT_STATE, typestore
 from .sources import readers, Source, SourceError
+from ..core.align import Aligned, Aligner, DEFAULT_MAX_AGE_S, DEFAULT_MAX_WAIT_S
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Mapping, Sequence
 
 __all__ = ['from_parameters', 'MultiSource', 'node_parameters', 'read_sources']
-
 
 
 class MultiSource:

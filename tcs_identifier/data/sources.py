@@ -126,7 +126,7 @@ def _leaves(msgtype: str, prefix: str = '') -> list[str]:
 
 
 def _check_path(label: str, msgtype: str, path: str) -> None:
-    """SourceError unless ``path`` leads from ``msgtype`` to a number."""
+    """Raise SourceError unless ``path`` leads from ``msgtype`` to a number."""
     current = msgtype
     parts = path.split('.')
     for i, part in enumerate(parts):

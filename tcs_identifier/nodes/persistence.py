@@ -19,7 +19,7 @@ PERSISTENCE = (
               "File ~/save writes (YAML, usable as initial_estimates); '' = "
               '$ROS_HOME/tcs_identifier/<node name>.yaml ($ROS_HOME defaults to ~/.ros).'),
     ParamSpec('initial_estimates', '',
-              "Saved-estimates file to start from (written by ~/save or tcs-identify --save); "
+              'Saved-estimates file to start from (written by ~/save or tcs-identify --save); '
               "'' = the model file's initial values.", read_only=True),
     ParamSpec('initial_estimates_state', True,
               'Also restore the saved filter, observer and law state (the identification '
@@ -74,7 +74,7 @@ class Saver:
             self._node.get_logger().error(response.message)
             return response
         response.success = True
-        response.message = 'saved %d samples of model %s to %s' % (data['samples'],
-                                                                  data['model'], path)
+        response.message = ('saved %d samples of model %s to %s'
+                            % (data['samples'], data['model'], path))
         self._node.get_logger().info(response.message)
         return response

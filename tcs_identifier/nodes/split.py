@@ -23,11 +23,10 @@ from typing import List, Sequence, Tuple
 
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import JointState
-import yaml
-
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError
+import yaml
 
 __all__ = ['SplitPublisher', 'TopicSpec', 'parse_topics']
 
@@ -37,12 +36,12 @@ _AXES = ('x', 'y', 'z')
 
 @dataclass(frozen=True)
 class TopicSpec:
-    """One topic of ``topics``: name, signal indices, type, every, phase."""
+    """One topic of ``topics``: name, signals and their indices, message kind, every, phase."""
 
     topic: str
     signals: Tuple[str, ...]
     index: Tuple[int, ...]
-    type: str = 'JointState'
+    kind: str = 'JointState'
     every: int = 1
     phase: int = 0
 
@@ -103,7 +102,7 @@ class SplitPublisher:
         self.specs = tuple(specs)
         self._pubs = []
         for spec in self.specs:
-            kind = JointState if spec.type == 'JointState' else PointStamped
+            kind = JointState if spec.kind == 'JointState' else PointStamped
             writer = JointStateWriter(spec.signals) if kind is JointState else None
             self._pubs.append((spec, node.create_publisher(kind, spec.topic,
                                                            qos.sample_qos()), writer))
