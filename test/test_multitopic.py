@@ -26,7 +26,6 @@ from tcs_identifier.nodes.params import ConfigError
 from tcs_identifier.nodes.plant_node import build_plant, PlantNode
 from tcs_identifier.nodes.sampler import PlantSampler
 
-OUT = qos.output_qos(20000)
 RATE = 200.0
 DURATION = 80.0
 TIME_SCALE = 2.0
@@ -78,10 +77,12 @@ def test_three_topics_identify_within_one_percent(context, executor, spin, make_
         Parameter('topics', value=TOPICS), Parameter('rate', value=RATE),
         Parameter('time_scale', value=TIME_SCALE), Parameter('duration', value=DURATION),
         Parameter('wait_for_subscribers', value=1)])
-    ident = IdentifierNode(context=context, cli_args=ARGS,
-                           parameter_overrides=source_overrides())
-    col = make_collector({'parameters': (JointState, OUT),
-                          'true_parameters': (JointState, qos.latched_qos())})
+    # Outputs every 20th sample and a 5 s wait: the three topics, the plant and the
+    # identifier share one executor thread here, which takes one message per topic in
+    # turn, so the 200 Hz topic lags behind the others while the thread is saturated.
+    ident = IdentifierNode(context=context, cli_args=ARGS, parameter_overrides=source_overrides(
+        publish_every=20, **{'align.max_wait': 5.0}))
+    col = make_collector({'true_parameters': (JointState, qos.latched_qos())})
     try:
         for node in (plant, ident):
             executor.add_node(node)
@@ -170,4 +171,21 @@ def test_best_effort_publisher_is_reported(context, executor, spin):
         assert 'set parameter qos.profile' in status.message
     finally:
         other.destroy_node()
+        ident.destroy_node()
+
+
+def test_shipped_pan_tilt_example_loads(context):
+    from tcs_identifier.nodes.params import unknown_overrides
+    path = CONFIG.parent / 'examples' / 'pan_tilt.yaml'
+    ident = IdentifierNode(context=context, cli_args=['--ros-args', '-r', '__ns:=/robot1',
+                                                      '--params-file', str(path)])
+    try:
+        assert unknown_overrides(ident) == []
+        assert sorted(s.topic_name for s in ident._source_subs.values()) == [
+            '/joint_states', '/pan_tilt/cmd']
+        assert ident._multi.master == '/joint_states'
+        assert ident._multi.aligner.max_age_ns == 50_000_000
+        assert 'x <- /joint_states sensor_msgs/msg/JointState pan.velocity' in (
+            ident._multi.describe())
+    finally:
         ident.destroy_node()
