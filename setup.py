@@ -21,6 +21,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', _files('config/*.yaml')),
         ('share/' + package_name + '/config/models', _files('config/models/*.yaml')),
+        ('share/' + package_name + '/config/examples', _files('config/examples/*.yaml')),
         ('share/' + package_name + '/config/dds', _files('config/dds/*.xml')),
         ('share/' + package_name + '/bags', _files('bags/*.md')),
     ] + [('share/' + package_name + '/' + d.rstrip('/'), _files(d + '*'))
