@@ -1,0 +1,254 @@
+"""
+Continuous-time recursive least squares on the model's filtered regression.
+
+Every model equation z_o' = theta^T phi_o (eqs 13-17, 36, 39-41) passed through
+1/(s + chi_o) gives a static regression without derivatives,
+
+    y_o = z_o - chi_o p_z,o = theta^T psi_o,   p_z,o' = -chi_o p_z,o + z_o,
+                                                 psi_o' = -chi_o psi_o + phi_o,
+
+with p_z,o(t0) = z_o(t0) / chi_o and psi_o(t0) = 0, so y_o - theta^T psi_o is zero from
+the first sample on (no start-up transient).  Both filters are stepped exactly for
+inputs linear between the piece's ends, like the model's filters (35)
+(:func:`..filters.foh_coefficients`).  The estimate minimises
+
+    int e^{-lambda (t - s)} sum_o (y_o - theta^T psi_o)^2 ds  (+ the prior P0),
+
+in information form: R' = -lambda (R - R0) + sum_o psi_o psi_o^T, R(t0) = R0 = P0^-1,
+and thetahat' = R^-1 sum_o psi_o (y_o - psi_o^T thetahat).  Forgetting pulls R
+towards R0 rather than towards 0, so the covariance P = R^-1 never exceeds P0: when
+excitation is lost P returns to P0 instead of winding up, thetahat stays put (its rate
+is zero without excitation), and adaptation restarts with the initial gain when
+excitation returns.
+
+Over a piece of length h the step is exact in the decay and trapezoidal in the data
+(E = exp(-lambda h)):
+
+    R_b = E (R_a - R0) + R0 + h/2 sum_o (E psi_a psi_a^T + psi_b psi_b^T),
+    theta_b = theta_a + R_b^-1 h/2 sum_o (E psi_a r_a + psi_b r_b),
+
+r the residuals y - psi^T theta_a at the ends.  This is the exact least-squares update
+of the trapezoidal cost, so on noise-free data the true parameter is a fixed point and
+the only error left is the interpolation of the signals (second order in h).
+
+The model output is zhat_o = chi_o p_z,o + thetahat^T psi_o (the series-parallel model
+(15) with the current estimate), so the prediction error zhat_o - z_o is minus the
+regression residual.
+
+Uncertainty: Cov(thetahat) = R^-1 M R^-1 with M the forgetting-weighted sum of g_k g_k^T,
+g_k = int_block psi (y - psi^T thetahat) over consecutive blocks of ``std_block``
+seconds (batch means: valid for residuals correlated over less than a block, and for
+noise in the regressors too).  :meth:`RLSLaw.covariance` computes it from the state.
+"""
+
+import numba
+import numpy as np
+
+from .filters import foh_coefficients
+from .robust import dead_zone, leakage, project
+
+
+@numba.njit(cache=True)
+def _cholesky_solve(a: np.ndarray, b: np.ndarray, n: int) -> bool:
+    """Solve a x = b in place (b becomes x) for symmetric positive-definite a; a is destroyed."""
+    for j in range(n):
+        s = a[j, j]
+        for k in range(j):
+            s -= a[j, k] * a[j, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        a[j, j] = d
+        for i in range(j + 1, n):
+            s = a[i, j]
+            for k in range(j):
+                s -= a[i, k] * a[j, k]
+            a[i, j] = s / d
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= a[i, k] * b[k]
+        b[i] = s / a[i, i]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for k in range(i + 1, n):
+            s -= a[k, i] * b[k]
+        b[i] = s / a[i, i]
+    return True
+
+
+@numba.njit(cache=True)
+def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
+    """
+    Advance the RLS law over one piece (see module docstring).
+
+    State ``ls`` = [theta (n), zhat (m), p_z (m), psi (m n), R (n n), R_blk (n n),
+    r_blk (n), M (n n), t_blk, blocks, S_psi (n), S_z (m), W, clock].  Parameters ``lp`` =
+    [chi (m), lambda, 1/P0, power_window, warmup, std_block, sigma_mode, sigma,
+    dead_zone, theta_ref (n), box_lo (n), box_hi (n), proj_lo (n), proj_hi (n)].
+    """
+    m = pa.shape[0]
+    n = pa.shape[1]
+    zh = n
+    pz = zh + m
+    ps = pz + m
+    rr = ps + m * n
+    br = rr + n * n
+    bv = br + n * n
+    mm = bv + n
+    bt = mm + n * n
+    nb = bt + 1
+    sp = nb + 1
+    sz = sp + n
+    wo = sz + m
+    co = wo + 1
+    q = m
+    lam = lp[q]
+    r0 = lp[q + 1]
+    tau = lp[q + 2]
+    warm = lp[q + 3]
+    blk = lp[q + 4]
+    smode = int(lp[q + 5])
+    sigma = lp[q + 6]
+    dz = lp[q + 7]
+    ref = q + 8
+    blo = ref + n
+    bhi = blo + n
+    plo = bhi + n
+    phi_ = plo + n
+    live = adapt and ls[co] >= warm
+    # Filters of z and phi at chi_o, exact for inputs linear over the piece.
+    psa = np.empty((m, n))
+    psb = np.empty((m, n))
+    ya = np.empty(m)
+    yb = np.empty(m)
+    for o in range(m):
+        c = lp[o]
+        e_, c0, c1 = foh_coefficients(c, h)
+        pza = ls[pz + o]
+        pzb = e_ * pza + c0 * za[o] + c1 * zb[o]
+        ls[pz + o] = pzb
+        ya[o] = za[o] - c * pza
+        yb[o] = zb[o] - c * pzb
+        for i in range(n):
+            a = ls[ps + o * n + i]
+            b = e_ * a + c0 * pa[o, i] + c1 * pb[o, i]
+            psa[o, i] = a
+            psb[o, i] = b
+            ls[ps + o * n + i] = b
+    # Running powers (trapezoidal EWMA over power_window): psi for leakage, z for dead zone.
+    lw = np.exp(-h / tau)
+    ls[wo] = lw * ls[wo] + 0.5 * h * (lw + 1.0)
+    for i in range(n):
+        qa = 0.0
+        qb = 0.0
+        for o in range(m):
+            qa += psa[o, i] * psa[o, i]
+            qb += psb[o, i] * psb[o, i]
+        ls[sp + i] = lw * ls[sp + i] + 0.5 * h * (lw * qa + qb)
+    for o in range(m):
+        ls[sz + o] = lw * ls[sz + o] + 0.5 * h * (lw * za[o] * za[o] + zb[o] * zb[o])
+    ls[co] += h
+    th = ls[:n]
+    if live:
+        ee = np.exp(-lam * h)
+        a = np.empty((n, n))
+        g = np.zeros(n)
+        for i in range(n):
+            for k in range(n):
+                a[i, k] = ee * ls[rr + i * n + k]
+            a[i, i] += (1.0 - ee) * r0
+        for o in range(m):
+            d = dz * np.sqrt(ls[sz + o] / ls[wo]) if dz > 0.0 else 0.0
+            ra = ya[o]
+            rb = yb[o]
+            for i in range(n):
+                ra -= psa[o, i] * th[i]
+                rb -= psb[o, i] * th[i]
+            wa = 1.0
+            wb = 1.0
+            if d > 0.0:
+                da = dead_zone(ra, d)
+                db = dead_zone(rb, d)
+                wa = da / ra if ra != 0.0 else 0.0
+                wb = db / rb if rb != 0.0 else 0.0
+                ra = da
+                rb = db
+            fa = 0.5 * h * ee * wa
+            fb = 0.5 * h * wb
+            for i in range(n):
+                g[i] += 0.5 * h * (ee * psa[o, i] * ra + psb[o, i] * rb)
+                for k in range(n):
+                    a[i, k] += fa * psa[o, i] * psa[o, k] + fb * psb[o, i] * psb[o, k]
+        if smode > 0:
+            for i in range(n):
+                s = leakage(th[i], lp[blo + i], lp[bhi + i], smode, sigma)
+                if s > 0.0:
+                    w = s * ls[sp + i] / ls[wo] * h
+                    a[i, i] += w
+                    g[i] -= w * (th[i] - lp[ref + i])
+        for i in range(n):
+            for k in range(n):
+                ls[rr + i * n + k] = a[i, k]
+        if _cholesky_solve(a, g, n):
+            for i in range(n):
+                ls[i] = th[i] + g[i]
+        project(ls, n, lp[plo:plo + n], lp[phi_:phi_ + n])
+        # Batch means for the covariance: block integrals of psi psi^T and psi y.
+        e2 = ee * ee
+        for i in range(n * n):
+            ls[mm + i] *= e2
+        ls[nb] *= e2
+        for o in range(m):
+            for i in range(n):
+                ls[bv + i] += 0.5 * h * (psa[o, i] * ya[o] + psb[o, i] * yb[o])
+                for k in range(n):
+                    ls[br + i * n + k] += 0.5 * h * (psa[o, i] * psa[o, k]
+                                                     + psb[o, i] * psb[o, k])
+        ls[bt] += h
+        if ls[bt] >= blk:
+            gk = np.empty(n)
+            for i in range(n):
+                acc = ls[bv + i]
+                for k in range(n):
+                    acc -= ls[br + i * n + k] * ls[k]
+                gk[i] = acc
+            for i in range(n):
+                for k in range(n):
+                    ls[mm + i * n + k] += gk[i] * gk[k]
+                    ls[br + i * n + k] = 0.0
+                ls[bv + i] = 0.0
+            ls[nb] += 1.0
+            ls[bt] = 0.0
+    for o in range(m):
+        acc = lp[o] * ls[pz + o]
+        for i in range(n):
+            acc += ls[i] * psb[o, i]
+        ls[zh + o] = acc
+
+
+def rls_state(n: int, m: int, chi: np.ndarray, zhat0: np.ndarray, theta0: np.ndarray,
+              p0: float) -> np.ndarray:
+    """Return a fresh RLS state: p_z = z0 / chi (no transient), psi = 0, R = I / P0."""
+    size = n + m + m + m * n + 3 * n * n + n + 2 + n + m + 2
+    s = np.zeros(size)
+    s[:n] = theta0
+    s[n:n + m] = zhat0
+    s[n + m:n + 2 * m] = np.asarray(zhat0, dtype=float) / np.asarray(chi, dtype=float)
+    rr = n + 2 * m + m * n
+    s[rr:rr + n * n] = (np.eye(n) / p0).reshape(-1)
+    return s
+
+
+def rls_covariance(state: np.ndarray, n: int, m: int):
+    """Return (Cov(thetahat), effective number of blocks) from an RLS state (module doc)."""
+    rr = n + 2 * m + m * n
+    mm = rr + 2 * n * n + n
+    nb = mm + n * n + 1
+    r = state[rr:rr + n * n].reshape(n, n)
+    mat = state[mm:mm + n * n].reshape(n, n)
+    try:
+        ri = np.linalg.inv(r)
+    except np.linalg.LinAlgError:
+        return None, 0.0
+    return ri @ mat @ ri, float(state[nb])

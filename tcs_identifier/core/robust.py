@@ -1,0 +1,68 @@
+"""
+Robust modifications shared by every adaptation law: leakage, dead zone, projection.
+
+Under measurement noise and poor excitation an adaptive law can drift (the classic
+parameter drift of Ioannou & Sun, ch. 8).  Three standard modifications, selectable
+for every law through its options (docs/laws.md), bound the estimates:
+
+- sigma-modification (leakage) towards the initial estimates theta_ref,
+
+      thetahat_i' = (law) - Gamma_i sigma_i P_i (thetahat_i - theta_ref_i),
+
+  with P_i the regressor power, so that sigma is scale-free.  ``fixed``: sigma_i =
+  sigma always (biases the noise-free estimates by about sigma relative);
+  ``switching``: sigma_i = sigma clip(u_i - 1, 0, 1), u_i the distance from the centre
+  of the parameter's box in half-widths, i.e. no leakage inside the box [lo, hi]
+  (the model file's ``bounds``, else theta_ref +- ``sigma_bound``), full leakage
+  beyond twice its half-width (Ioannou's switching-sigma, per parameter);
+- dead zone on the prediction error: the law adapts on e - clip(e, -d, d) with
+  d = ``dead_zone`` times the running RMS of the output (continuous, so Heun's step
+  stays second order);
+- projection onto the box [lo, hi] of the model file's ``bounds``: each estimate is
+  clipped after each step (the orthogonal projection of a diagonal-gain law onto a
+  box).
+
+These helpers are numba functions the laws' piece functions call.
+"""
+
+import numba
+import numpy as np
+
+SIGMA_OFF = 0
+SIGMA_FIXED = 1
+SIGMA_SWITCHING = 2
+SIGMA_MODES = {'off': SIGMA_OFF, 'fixed': SIGMA_FIXED, 'switching': SIGMA_SWITCHING}
+
+
+@numba.njit(cache=True)
+def dead_zone(e: float, d: float) -> float:
+    """Return e with the band [-d, d] removed (continuous dead zone)."""
+    if e > d:
+        return e - d
+    if e < -d:
+        return e + d
+    return 0.0
+
+
+@numba.njit(cache=True)
+def leakage(theta_i: float, lo_i: float, hi_i: float, mode: int, sigma: float) -> float:
+    """Return the leakage sigma_i of one estimate (see module docstring)."""
+    if mode == SIGMA_FIXED:
+        return sigma
+    if mode == SIGMA_SWITCHING:
+        half = 0.5 * (hi_i - lo_i)
+        if not half > 0.0:
+            return sigma
+        u = abs(theta_i - 0.5 * (hi_i + lo_i)) / half
+        return sigma * min(max(u - 1.0, 0.0), 1.0)
+    return 0.0
+
+
+@numba.njit(cache=True)
+def project(theta: np.ndarray, n: int, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Clip theta[:n] into [lo, hi] in place."""
+    for i in range(n):
+        if theta[i] < lo[i]:
+            theta[i] = lo[i]
+        elif theta[i] > hi[i]:
+            theta[i] = hi[i]
