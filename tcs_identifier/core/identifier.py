@@ -24,6 +24,7 @@ from .identifiability import assess, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
+from .uncertainty import standard_deviations
 
 
 def _positive(group: str, key: str, value: object) -> float:
@@ -101,8 +102,11 @@ class Identifier:
         own = {o.name for o in law.options}
         base = {k: v for k, v in current.items() if k in own and k != 'type'}
         if name != current.get('type'):
-            # Options the new law shares with the model file's block keep their values.
-            base = {k: v for k, v in self.model.law.items() if k in own and k != 'type'}
+            # Options the new law shares with the model file's block keep the values
+            # written there (not values derived for the file's law, such as its warmup).
+            written = self.model.raw.get('law') or {}
+            base = {k: v for k, v in self.model.law.items()
+                    if k in own and k != 'type' and k in written}
             base = law.check_options(base) if base else None
         given = {k: v for k, v in changes.items() if k != 'type'}
         return name, law.check_options(given, base)
@@ -118,6 +122,9 @@ class Identifier:
         chi_p /= np.maximum(count, 1)
         self.law = LAWS[self.law_name](len(m.params), len(m.equations), self.chi,
                                        self.gamma, chi_p, self._options)
+        bounds = [m.bounds.get(p, (-math.inf, math.inf)) for p in m.params]
+        self.law.bind(np.array([m.initial[p] for p in m.params]),
+                      np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))
         self._lp = self.law.params()
         self._kernel = compile_kernel(m, self.law.step)
 
@@ -202,6 +209,10 @@ class Identifier:
         if out.size:
             self._kernel.physical(rows, out)
         return out.reshape(th.shape[:-1] + (len(self.physical_names),))
+
+    def standard_deviations(self) -> Tuple[Optional[np.ndarray], Optional[np.ndarray]]:
+        """Return (std of estimates, std of physical parameters), or Nones (:mod:`.uncertainty`)."""
+        return standard_deviations(self.law.covariance(self._ls), self.physical, self.estimates)
 
     def physical_dict(self) -> Dict[str, float]:
         return dict(zip(self.physical_names, self.physical().tolist()))

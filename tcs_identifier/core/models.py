@@ -21,7 +21,8 @@ import yaml
 from . import expressions as ex
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
-              'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
+              'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation',
+              'bounds'}
 INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 DEFAULT_LAW = 'gradient'
@@ -64,6 +65,7 @@ class Model:
     physical: Dict[str, ex.Node]
     physical_texts: Dict[str, str]
     interpolation: Dict[str, str] = field(default_factory=dict)
+    bounds: Dict[str, Tuple[float, float]] = field(default_factory=dict)
     filters: List[ex.Filter] = field(default_factory=list)
     switching: List[ex.Node] = field(default_factory=list)
     raw: Dict[str, object] = field(default_factory=dict)
@@ -269,6 +271,7 @@ def compile_model(data, source: str) -> Model:
                              % (where0, k, ', '.join(params)))
         gamma[k] = _number(v, '%s: gamma: %s' % (where0, k), positive=True)
 
+    bounds = _bounds(data.get('bounds'), where0 + ': bounds', initial)
     interpolation = {}
     for k, v in _mapping(data.get('interpolation'), where0 + ': interpolation').items():
         if k not in used_signals:
@@ -290,9 +293,35 @@ def compile_model(data, source: str) -> Model:
                   system=str(data.get('system', name)), signals=tuple(used_signals),
                   constants=constants, equations=tuple(equations), params=tuple(params),
                   initial=initial, gamma=gamma, law=law, excitation=exc, physical=physical,
-                  physical_texts=physical_texts, interpolation=interpolation, raw=dict(data))
+                  physical_texts=physical_texts, interpolation=interpolation, bounds=bounds,
+                  raw=dict(data))
     _index_filters(model)
     return model
+
+
+def _bounds(value, where: str, initial: Mapping[str, float]) -> Dict[str, Tuple[float, float]]:
+    """
+    Check the ``bounds`` block: model parameter -> [low, high] (null: unbounded that side).
+
+    The robust modifications project onto these boxes (docs/laws.md); the initial
+    estimate must lie inside.
+    """
+    out = {}
+    for k, v in _mapping(value, where).items():
+        if k not in initial:
+            raise ModelError("%s: '%s' is not a model parameter (parameters: %s)"
+                             % (where, k, ', '.join(initial)))
+        if not isinstance(v, (list, tuple)) or len(v) != 2:
+            raise ModelError('%s: %s: must be [low, high], got %r' % (where, k, v))
+        lo = -math.inf if v[0] is None else _number(v[0], '%s: %s: low' % (where, k))
+        hi = math.inf if v[1] is None else _number(v[1], '%s: %s: high' % (where, k))
+        if not lo < hi:
+            raise ModelError('%s: %s: low must be < high, got %r' % (where, k, list(v)))
+        if not lo <= initial[k] <= hi:
+            raise ModelError('%s: %s: the initial estimate %r is outside [%r, %r]'
+                             % (where, k, initial[k], lo, hi))
+        out[str(k)] = (lo, hi)
+    return out
 
 
 def _free_names(eq, constants) -> Sequence[str]:

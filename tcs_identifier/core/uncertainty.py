@@ -17,10 +17,6 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
-MIN_BLOCKS = 4.0
-"""Fewer batch-mean blocks than this (effective count) give no standard deviation."""
-
-
 def jacobian(f: Callable[[np.ndarray], np.ndarray], theta: np.ndarray) -> np.ndarray:
     """Return df/dtheta (k, n) by central differences, steps 1e-6 max(|theta_i|, 1)."""
     theta = np.asarray(theta, dtype=float)

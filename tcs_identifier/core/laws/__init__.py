@@ -12,9 +12,11 @@ from typing import List
 
 from .base import choice, Law, LAWS, number, Option, parameter_options, register
 from .gradient import GradientLaw
+from .normalized_gradient import NormalizedGradientLaw
+from .rls import RLSLaw
 
-__all__ = ['choice', 'GradientLaw', 'Law', 'LAWS', 'load_plugins', 'number', 'Option',
-           'parameter_options', 'register']
+__all__ = ['choice', 'GradientLaw', 'Law', 'LAWS', 'load_plugins', 'NormalizedGradientLaw',
+           'number', 'Option', 'parameter_options', 'register', 'RLSLaw']
 
 _PLUGINS_LOADED: List[str] = []
 

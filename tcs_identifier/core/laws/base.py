@@ -90,6 +90,13 @@ def choice(*allowed: str) -> Check:
     return check
 
 
+def boolean(value: object) -> bool:
+    """Check a true/false option."""
+    if not isinstance(value, bool):
+        raise ValueError('must be true or false, got %r' % (value,))
+    return value
+
+
 POSITIVE = (0.0, 1e12)
 """ROS range of a positive option (rclpy ranges are closed; the check refuses 0)."""
 
@@ -121,6 +128,20 @@ class Law:
         self.gamma = np.asarray(gamma, dtype=float)
         self.chi_p = np.asarray(chi_per_param, dtype=float)
         self.opts = dict(options)
+        # The model's initial estimates and bounds (robust modifications, :mod:`.robust`).
+        self.theta_ref = np.zeros(n_params)
+        self.lower = np.full(n_params, -np.inf)
+        self.upper = np.full(n_params, np.inf)
+
+    def bind(self, theta_ref: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+        """Give the law the model's initial estimates and parameter bounds (before params())."""
+        self.theta_ref = np.asarray(theta_ref, dtype=float)
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+
+    def covariance(self, state: np.ndarray) -> Optional[np.ndarray]:
+        """Return Cov(thetahat) from the state, or None if the law cannot tell (the default)."""
+        return None
 
     # -- options ---------------------------------------------------------------------------
 

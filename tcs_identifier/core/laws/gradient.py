@@ -37,6 +37,7 @@ import numba
 import numpy as np
 
 from .base import choice, GAMMA, Law, number, Option, POSITIVE, register
+from .robust import dead_zone, leakage, project, robust_params, ROBUST_OPTIONS
 
 
 PEAK_RATIO_INV = 0.1
@@ -57,9 +58,13 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     One Heun step of the gradient law over a piece of length ``h``.
 
     ``pa``/``pb`` (m, n) and ``za``/``zb`` (m,) are regressors and outputs at the piece's
-    ends.  State ``ls`` = [theta (n), zhat (m), S (n), W, clock]: P_i = S_i / W is the
-    bias-corrected EWMA of phi_i^2.  Parameters ``lp`` = [chi (m), gamma (n), chi_i (n),
-    scaling, power_window, warmup].
+    ends.  State ``ls`` = [theta (n), zhat (m), S (n), W, clock, S_z (m)]: P_i = S_i / W
+    is the bias-corrected EWMA of phi_i^2, S_z / W that of z_o^2.  Parameters ``lp`` =
+    [chi (m), gamma (n), chi_i (n), scaling, power_window, warmup, normalisation,
+    sigma_mode, sigma, dead_zone, theta_ref (n), box_lo (n), box_hi (n), proj_lo (n),
+    proj_hi (n)] (normalisation 0: none, 1: by (1 + phi^T P^-1 phi) / (1 + n), 2: by
+    1 + phi^T phi;
+    the robust modifications: :mod:`.robust`).
     """
     m = pa.shape[0]
     n = pa.shape[1]
@@ -67,11 +72,21 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     so = n + m
     wo = so + n
     co = wo + 1
+    zq = co + 1
     go = m
     ko = m + n
     scaling = lp[ko + n] > 0.5
     tau = lp[ko + n + 1]
     warm = lp[ko + n + 2]
+    norm = int(lp[ko + n + 3])
+    smode = int(lp[ko + n + 4])
+    sigma = lp[ko + n + 5]
+    dz = lp[ko + n + 6]
+    ref = ko + n + 7
+    blo = ref + n
+    bhi = blo + n
+    plo = bhi + n
+    phi_ = plo + n
     live = adapt and ls[co] >= warm
     # Regressor power, trapezoidal EWMA with exact decay; gains at both ends.
     lam = np.exp(-h / tau)
@@ -79,6 +94,10 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     w_b = lam * w_a + 0.5 * h * (lam + 1.0)
     ga = np.empty(n)
     gb = np.empty(n)
+    pwa = np.empty(n)
+    pwb = np.empty(n)
+    na = 1.0
+    nb = 1.0
     for i in range(n):
         qa = 0.0
         qb = 0.0
@@ -87,9 +106,31 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
             qb += pb[o, i] * pb[o, i]
         s_a = ls[so + i]
         s_b = lam * s_a + 0.5 * h * (lam * qa + qb)
-        ga[i] = _gain(lp[go + i], lp[ko + i], scaling, s_a / w_a if w_a > 0.0 else 0.0, qa)
-        gb[i] = _gain(lp[go + i], lp[ko + i], scaling, s_b / w_b, qb)
+        pwa[i] = s_a / w_a if w_a > 0.0 else 0.0
+        pwb[i] = s_b / w_b
+        ga[i] = _gain(lp[go + i], lp[ko + i], scaling, pwa[i], qa)
+        gb[i] = _gain(lp[go + i], lp[ko + i], scaling, pwb[i], qb)
         ls[so + i] = s_b
+        if norm == 1:
+            da = max(pwa[i], qa * PEAK_RATIO_INV)
+            db = max(pwb[i], qb * PEAK_RATIO_INV)
+            na += qa / da if da > 1e-300 else 0.0
+            nb += qb / db if db > 1e-300 else 0.0
+        elif norm == 2:
+            na += qa
+            nb += qb
+    if norm == 1:
+        na /= 1.0 + n
+        nb /= 1.0 + n
+    for i in range(n):
+        ga[i] /= na
+        gb[i] /= nb
+    # Dead-zone widths from the output power at the piece's start.
+    dzw = np.zeros(m)
+    for o in range(m):
+        if dz > 0.0 and w_a > 0.0:
+            dzw[o] = dz * np.sqrt(ls[zq + o] / w_a)
+        ls[zq + o] = lam * ls[zq + o] + 0.5 * h * (lam * za[o] * za[o] + zb[o] * zb[o])
     ls[wo] = w_b
     ls[co] += h
     # Heun: predictor with the regressors at a, corrector with those at b.
@@ -109,9 +150,13 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
         if live:
             acc = 0.0
             for o in range(m):
-                acc += e1[o] * pa[o, i]
+                acc += dead_zone(e1[o], dzw[o]) * pa[o, i]
+            if smode > 0:
+                acc += leakage(ls[i], lp[blo + i], lp[bhi + i], smode, sigma) * pwa[i] * (
+                    ls[i] - lp[ref + i])
             dth1[i] = -ga[i] * acc
         ths[i] = ls[i] + h * dth1[i]
+    project(ths, n, lp[plo:plo + n], lp[phi_:phi_ + n])
     e2 = np.empty(m)
     for o in range(m):
         e2[o] = zs[o] - zb[o]
@@ -123,8 +168,12 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
         for i in range(n):
             acc = 0.0
             for o in range(m):
-                acc += e2[o] * pb[o, i]
+                acc += dead_zone(e2[o], dzw[o]) * pb[o, i]
+            if smode > 0:
+                acc += leakage(ths[i], lp[blo + i], lp[bhi + i], smode, sigma) * pwb[i] * (
+                    ths[i] - lp[ref + i])
             ls[i] = ls[i] + 0.5 * h * (dth1[i] - gb[i] * acc)
+        project(ls, n, lp[plo:plo + n], lp[phi_:phi_ + n])
 
 
 @register
@@ -144,7 +193,9 @@ class GradientLaw(Law):
         Option('warmup', None, number(0.0),
                'Estimates are held for this long after the first sample [s] (>= 0; '
                'default: power_window with gain_scaling power, else 0).', float, POSITIVE),
-    )
+    ) + ROBUST_OPTIONS
+    normalisation = 0
+    """0: the paper's law; the normalised gradient law (:mod:`.normalized_gradient`) sets it."""
 
     @classmethod
     def complete(cls, options: Dict[str, object]) -> None:
@@ -155,11 +206,14 @@ class GradientLaw(Law):
 
     def state_layout(self) -> Tuple[Tuple[str, int], ...]:
         """Return theta, zhat, then S (EWMA sums of phi_i^2), W (their weight), the clock."""
-        return (('theta', self.n), ('zhat', self.m), ('S', self.n), ('W', 1), ('clock', 1))
+        return (('theta', self.n), ('zhat', self.m), ('S', self.n), ('W', 1), ('clock', 1),
+                ('S_z', self.m))
 
     def params(self) -> np.ndarray:
-        """Return [chi (m), gamma (n), chi_i (n), scaling, power_window, warmup]."""
+        """Return the parameter array :func:`gradient_piece` reads."""
         o = self.opts
         return np.concatenate([self.chi, self.gamma, self.chi_p,
                                [1.0 if o['gain_scaling'] == 'power' else 0.0,
-                                float(o['power_window']), float(o['warmup'])]])
+                                float(o['power_window']), float(o['warmup']),
+                                float(self.normalisation)],
+                               robust_params(o, self.theta_ref, self.lower, self.upper)])

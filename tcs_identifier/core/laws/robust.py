@@ -28,6 +28,8 @@ These helpers are numba functions the laws' piece functions call.
 import numba
 import numpy as np
 
+from .base import boolean, choice, number, Option, POSITIVE
+
 SIGMA_OFF = 0
 SIGMA_FIXED = 1
 SIGMA_SWITCHING = 2
@@ -66,3 +68,46 @@ def project(theta: np.ndarray, n: int, lo: np.ndarray, hi: np.ndarray) -> None:
             theta[i] = lo[i]
         elif theta[i] > hi[i]:
             theta[i] = hi[i]
+
+
+ROBUST_OPTIONS = (
+    Option('sigma_mode', 'switching', choice(*SIGMA_MODES),
+           "Leakage (sigma-modification): 'off', 'fixed' (always on; biases noise-free "
+           "estimates by about sigma) or 'switching' (only outside the parameter box).",
+           str, choices=tuple(SIGMA_MODES)),
+    Option('sigma', 0.1, number(0.0),
+           'Leakage sigma (>= 0), relative to the regressor power (scale-free).',
+           float, (0.0, 1e12)),
+    Option('sigma_bound', 100.0, number(0.0, strict=True),
+           "Half-width of the box theta_ref +- sigma_bound outside which 'switching' "
+           "leakage acts, for parameters without model-file bounds (> 0).", float, POSITIVE),
+    Option('dead_zone', 0.0, number(0.0),
+           'Dead zone on the prediction error, as a fraction of the running RMS of the '
+           'output (>= 0; 0: off).', float, (0.0, 1e12)),
+    Option('projection', True, boolean,
+           "Clip the estimates into the model file's bounds (no effect without bounds).",
+           bool),
+)
+"""The options of the robust modifications, declared by every law."""
+
+
+def robust_params(opts, theta_ref: np.ndarray, lower: np.ndarray,
+                  upper: np.ndarray) -> np.ndarray:
+    """
+    Return [sigma_mode, sigma, dead_zone, theta_ref (n), box_lo (n), box_hi (n), proj_lo (n),
+    proj_hi (n)] for a law's parameter array.
+
+    The switching box is [lower, upper] where the model gives bounds, else theta_ref +-
+    ``sigma_bound``; the projection box is [lower, upper] (infinite without bounds) when
+    ``projection`` is on.
+    """
+    ref = np.asarray(theta_ref, dtype=float)
+    lo = np.asarray(lower, dtype=float)
+    hi = np.asarray(upper, dtype=float)
+    b = float(opts['sigma_bound'])
+    box_lo = np.where(np.isfinite(lo), lo, ref - b)
+    box_hi = np.where(np.isfinite(hi), hi, ref + b)
+    inf = np.full(ref.shape, np.inf)
+    plo, phi = (lo, hi) if opts['projection'] else (-inf, inf)
+    return np.concatenate([[float(SIGMA_MODES[opts['sigma_mode']]), float(opts['sigma']),
+                            float(opts['dead_zone'])], ref, box_lo, box_hi, plo, phi])

@@ -41,11 +41,17 @@ seconds (batch means: valid for residuals correlated over less than a block, and
 noise in the regressors too).  :meth:`RLSLaw.covariance` computes it from the state.
 """
 
+from typing import Optional, Tuple
+
 import numba
 import numpy as np
 
-from .filters import foh_coefficients
-from .robust import dead_zone, leakage, project
+from .base import Law, number, Option, POSITIVE, register
+from .robust import dead_zone, leakage, project, robust_params, ROBUST_OPTIONS
+from ..filters import foh_coefficients
+
+MIN_BLOCKS = 4.0
+"""Fewer batch-mean blocks than this (effective count) give no covariance."""
 
 
 @numba.njit(cache=True)
@@ -82,10 +88,9 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
     """
     Advance the RLS law over one piece (see module docstring).
 
-    State ``ls`` = [theta (n), zhat (m), p_z (m), psi (m n), R (n n), R_blk (n n),
-    r_blk (n), M (n n), t_blk, blocks, S_psi (n), S_z (m), W, clock].  Parameters ``lp`` =
-    [chi (m), lambda, 1/P0, power_window, warmup, std_block, sigma_mode, sigma,
-    dead_zone, theta_ref (n), box_lo (n), box_hi (n), proj_lo (n), proj_hi (n)].
+    State ``ls``: :meth:`RLSLaw.state_layout`.  Parameters ``lp`` = [chi (m), lambda, 1/P0,
+    power_window, warmup, std_block, sigma_mode, sigma, dead_zone, theta_ref (n),
+    box_lo (n), box_hi (n), proj_lo (n), proj_hi (n)] (:func:`.robust.robust_params`).
     """
     m = pa.shape[0]
     n = pa.shape[1]
@@ -227,28 +232,66 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
         ls[zh + o] = acc
 
 
-def rls_state(n: int, m: int, chi: np.ndarray, zhat0: np.ndarray, theta0: np.ndarray,
-              p0: float) -> np.ndarray:
-    """Return a fresh RLS state: p_z = z0 / chi (no transient), psi = 0, R = I / P0."""
-    size = n + m + m + m * n + 3 * n * n + n + 2 + n + m + 2
-    s = np.zeros(size)
-    s[:n] = theta0
-    s[n:n + m] = zhat0
-    s[n + m:n + 2 * m] = np.asarray(zhat0, dtype=float) / np.asarray(chi, dtype=float)
-    rr = n + 2 * m + m * n
-    s[rr:rr + n * n] = (np.eye(n) / p0).reshape(-1)
-    return s
 
+@register
+class RLSLaw(Law):
+    """Recursive least squares with forgetting towards P0 on the filtered regression."""
 
-def rls_covariance(state: np.ndarray, n: int, m: int):
-    """Return (Cov(thetahat), effective number of blocks) from an RLS state (module doc)."""
-    rr = n + 2 * m + m * n
-    mm = rr + 2 * n * n + n
-    nb = mm + n * n + 1
-    r = state[rr:rr + n * n].reshape(n, n)
-    mat = state[mm:mm + n * n].reshape(n, n)
-    try:
-        ri = np.linalg.inv(r)
-    except np.linalg.LinAlgError:
-        return None, 0.0
-    return ri @ mat @ ri, float(state[nb])
+    name = 'rls'
+    step = rls_piece
+    options = (
+        Option('forgetting', 0.0, number(0.0),
+               'Forgetting rate lambda [1/s] (>= 0; memory about 1/lambda seconds; 0: '
+               'none). A per-sample factor f at rate r is lambda = -r ln f.',
+               float, (0.0, 1e12)),
+        Option('initial_covariance', 1e4, number(0.0, strict=True),
+               'Initial covariance P0 = initial_covariance I (> 0), also the bound the '
+               'covariance returns to without excitation.', float, POSITIVE),
+        Option('warmup', 0.0, number(0.0),
+               'Estimates are held for this long after the first sample [s] (>= 0).',
+               float, (0.0, 1e12)),
+        Option('power_window', 20.0, number(0.0, strict=True),
+               'Window of the running powers used by leakage and dead zone [s] (> 0).',
+               float, POSITIVE),
+        Option('std_block', 5.0, number(0.0, strict=True),
+               'Block length of the batch means behind the standard deviations [s] (> 0; '
+               'longer than the residual correlation time).', float, POSITIVE),
+    ) + ROBUST_OPTIONS
+
+    def state_layout(self) -> Tuple[Tuple[str, int], ...]:
+        """Return the parts of the state (module docstring of :func:`rls_piece`)."""
+        n, m = self.n, self.m
+        return (('theta', n), ('zhat', m), ('p_z', m), ('psi', m * n), ('R', n * n),
+                ('R_blk', n * n), ('r_blk', n), ('M', n * n), ('t_blk', 1), ('blocks', 1),
+                ('S_psi', n), ('S_z', m), ('W', 1), ('clock', 1))
+
+    def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> np.ndarray:
+        """Return a fresh state: p_z = zhat0 / chi (no transient), psi = 0, R = I / P0."""
+        s = super().new_state(zhat0, theta0)
+        n, m = self.n, self.m
+        s[n + m:n + 2 * m] = np.asarray(zhat0, dtype=float) / self.chi
+        rr = n + 2 * m + m * n
+        s[rr:rr + n * n] = (np.eye(n) / self.opts['initial_covariance']).reshape(-1)
+        return s
+
+    def params(self) -> np.ndarray:
+        """Return the parameter array :func:`rls_piece` reads."""
+        o = self.opts
+        head = [float(o['forgetting']), 1.0 / float(o['initial_covariance']),
+                float(o['power_window']), float(o['warmup']), float(o['std_block'])]
+        return np.concatenate([self.chi, head,
+                               robust_params(o, self.theta_ref, self.lower, self.upper)])
+
+    def covariance(self, state: np.ndarray) -> Optional[np.ndarray]:
+        """Return R^-1 M R^-1 (module docstring), None before MIN_BLOCKS blocks."""
+        n, m = self.n, self.m
+        rr = n + 2 * m + m * n
+        mm = rr + 2 * n * n + n
+        if state[mm + n * n + 1] < MIN_BLOCKS:
+            return None
+        r = state[rr:rr + n * n].reshape(n, n)
+        try:
+            ri = np.linalg.inv(r)
+        except np.linalg.LinAlgError:
+            return None
+        return ri @ state[mm:mm + n * n].reshape(n, n) @ ri
