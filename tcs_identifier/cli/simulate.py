@@ -21,9 +21,9 @@ import yaml
 
 PROG = 'tcs-simulate'
 CONFIG_KEYS = ('system', 'parameters', 'inputs', 'rate', 'duration', 'noise_std', 'seed',
-               'max_step')
+               'max_step', 'noise_relative')
 DEFAULTS = {'duration': 300.0, 'rate': 100.0, 'noise_std': 0.0, 'seed': None,
-            'max_step': None}
+            'max_step': None, 'noise_relative': 0.0}
 
 EPILOG = """\
 systems and their signals (CSV columns after t):
@@ -42,8 +42,9 @@ input specs (YAML or JSON; omega in rad/s, phase in rad, every type takes offset
   {type: prbs, amplitude: 1, bit_period: 0.5, seed: 0, order: 10}
   {type: sum, terms: [{type: sine, omega: 1}, 0.5]}
 
---config FILE.yaml may hold: system, parameters, inputs, rate, duration, noise_std, seed,
-max_step; command-line options override it (inputs and parameters name by name).
+--config FILE.yaml may hold: system, parameters, inputs, rate, duration, noise_std,
+noise_relative, seed, max_step; command-line options override it (inputs and parameters
+name by name).
 Errors are reported on one line and exit with status 2.
 See docs/signals_and_plants.md for the full reference.
 """
@@ -78,6 +79,10 @@ def build_parser():
     p.add_argument('--noise', type=float, metavar='STD', dest='noise_std',
                    help='standard deviation of Gaussian noise added to every measured signal '
                    '(default 0)')
+    p.add_argument('--noise-relative', type=float, metavar='FRACTION', dest='noise_relative',
+                   help='Gaussian noise with a standard deviation of FRACTION times the RMS of '
+                   'each measured signal over the run, e.g. 0.05 (default 0; combines with '
+                   '--noise as sqrt(noise^2 + (FRACTION RMS)^2))')
     p.add_argument('--seed', type=int, metavar='N', help='seed of the measurement noise')
     p.add_argument('--max-step', type=float, metavar='S', dest='max_step',
                    help='largest RK4 substep [s] (default 1e-3)')
@@ -156,7 +161,7 @@ def resolve_settings(args):
     inputs.update(_pairs(args.input, '--input'))
     s['parameters'] = params or None
     s['inputs'] = inputs or None
-    for key in ('duration', 'rate', 'noise_std', 'max_step'):
+    for key in ('duration', 'rate', 'noise_std', 'max_step', 'noise_relative'):
         value = s[key]
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
                                   or not math.isfinite(value)):
@@ -167,6 +172,8 @@ def resolve_settings(args):
         raise CliError('rate must be > 0, got %r' % s['rate'])
     if s['noise_std'] < 0:
         raise CliError('noise std must be >= 0, got %r' % s['noise_std'])
+    if s['noise_relative'] < 0:
+        raise CliError('relative noise must be >= 0, got %r' % s['noise_relative'])
     if s['seed'] is not None and (isinstance(s['seed'], bool) or not isinstance(s['seed'], int)
                                   or s['seed'] < 0):
         raise CliError('seed must be a non-negative integer, got %r' % (s['seed'],))
@@ -203,7 +210,8 @@ def header_lines(plant, settings):
     lines.append('inputs: %s' % json.dumps(inputs))
     for name, sig in plant.inputs.items():
         lines.append('input %s = %s' % (name, sig.describe()))
-    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
+    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'noise_relative',
+                                    'seed')}
     run['max_step'] = plant.max_step
     lines.append('run: %s' % json.dumps(run))
     return ['# ' + line for line in lines]
@@ -220,7 +228,8 @@ def write_csv(stream, plant, settings, t, values):
 
 def write_bag_output(args, plant, settings, t, values):
     """Write the run as a rosbag2 bag, laid out like a recording of plant_node."""
-    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
+    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'noise_relative',
+                                    'seed')}
     run['max_step'] = plant.max_step
     meta = {'system': plant.system, 'parameters': plant.parameters,
             'inputs': {name: sig.spec for name, sig in plant.inputs.items()}, 'run': run}
@@ -247,7 +256,8 @@ def _simulate(args, settings):
                        settings['max_step'])
     progress = _Progress(settings['duration'], not args.quiet)
     t, values = simulate(plant, settings['duration'], settings['rate'],
-                         settings['noise_std'], settings['seed'], progress=progress)
+                         settings['noise_std'], settings['seed'], progress=progress,
+                         noise_relative=settings['noise_relative'])
     return plant, t, values
 
 

@@ -734,37 +734,57 @@ class MeasurementNoise:
     """
     Additive Gaussian measurement noise N(0, std^2), reproducible from ``seed``.
 
+    ``std`` is one number for every signal or one per signal (:func:`signal_noise_std`).
     ``apply(values)`` returns values plus fresh noise of the same shape; the draws come from
     one stream in row-major order, so applying it sample by sample gives the same noise as
     applying it once to the whole (N, m) array.
     """
 
     def __init__(self, std=0.0, seed=None):
-        self.std = _positive_or_zero(std, 'noise std')
+        if np.ndim(std):
+            self.std = np.array([_positive_or_zero(x, 'noise std') for x in std])
+        else:
+            self.std = _positive_or_zero(std, 'noise std')
         self.seed = seed
         self._rng = np.random.default_rng(seed)
 
     def apply(self, values):
         """Return values + noise (a new float array; unchanged copy when std == 0)."""
         values = np.array(values, dtype=float)
-        if self.std == 0.0:
+        if not np.any(self.std):
             return values
         return values + self.std * self._rng.standard_normal(values.shape)
 
 
-def simulate(plant, duration, rate, noise_std=0.0, seed=None, progress=None):
+def signal_noise_std(values, absolute=0.0, relative=0.0):
+    """
+    Return the noise standard deviation of each signal (column of ``values``, noise-free).
+
+    std_j = sqrt(absolute^2 + (relative * RMS_j)^2), RMS_j the root mean square of column j:
+    ``relative`` 0.05 is noise at 5 % of each signal's RMS.
+    """
+    absolute = _positive_or_zero(absolute, 'noise std')
+    relative = _positive_or_zero(relative, 'relative noise')
+    rms = np.sqrt(np.mean(np.asarray(values, dtype=float) ** 2, axis=0))
+    return np.sqrt(absolute ** 2 + (relative * rms) ** 2)
+
+
+def simulate(plant, duration, rate, noise_std=0.0, seed=None, progress=None,
+             noise_relative=0.0):
     """
     Reset the plant and sample it at t_k = k / rate, k = 0 .. round(duration * rate).
 
     Returns (t, values): t of shape (N,), values of shape (N, len(plant.signal_names)), with
     Gaussian measurement noise of ``noise_std`` (seeded by ``seed``) added to every measured
-    signal. ``progress(fraction)`` is called as the integration proceeds, if given.
+    signal, and with ``noise_relative`` > 0 noise of that fraction of each signal's RMS over
+    the run as well (:func:`signal_noise_std`). ``progress(fraction)`` is called as the
+    integration proceeds, if given.
     """
     duration = _positive_or_zero(duration, 'duration')
     if not _is_number(rate) or not math.isfinite(rate) or not rate > 0:
         raise ValueError('rate must be a positive number, got %r' % (rate,))
-    noise = MeasurementNoise(noise_std, seed)
     plant.reset()
     t = np.arange(int(round(duration * rate)) + 1) / float(rate)
     values = plant.run(t, progress)
-    return t, noise.apply(values)
+    std = signal_noise_std(values, noise_std, noise_relative) if noise_relative else noise_std
+    return t, MeasurementNoise(std, seed).apply(values)
