@@ -17,6 +17,7 @@ import numpy as np
 from .common import CliError, Progress, run_main
 from .table import format_result
 from ..core.identifier import Identifier
+from ..core.laws import LAWS
 from ..core.plants import make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs, PRESETS
 from ..core.summary import summarize
@@ -42,6 +43,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "per channel (default), or 'paper', the paper's single sinusoid (shows what "
                    'is not identifiable)')
     p.add_argument('--noise', type=float, help='offline: measurement noise std (default 0)')
+    p.add_argument('--noise-relative', type=float, metavar='FRACTION',
+                   help="offline: noise std as a fraction of each signal's RMS (default 0)")
+    p.add_argument('--law', choices=sorted(LAWS),
+                   help="adaptation law (default: the model file's; docs/laws.md)")
     return p
 
 
@@ -74,8 +79,9 @@ def run_offline(args) -> int:
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
           file=sys.stderr)
-    t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1)
-    ident = Identifier(args.system)
+    t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1,
+                    noise_relative=args.noise_relative or 0.0)
+    ident = Identifier(args.system, {'type': args.law} if args.law else None)
     cols = dict(zip(plant.signal_names, v.T))
     hist = ident.run(t, np.column_stack([cols[s] for s in ident.signal_names]),
                      progress=Progress(PROG, 'identified'))
@@ -90,15 +96,16 @@ def run(args) -> int:
     """Run the job the options ask for."""
     if args.offline:
         return run_offline(args)
-    for name in ('input', 'noise'):
+    for name in ('input', 'noise', 'noise_relative'):
         if getattr(args, name) is not None:
             raise CliError('--%s needs --offline (the live job takes its plant from '
-                           'config/%s.yaml)' % (name, args.system))
+                           'config/%s.yaml)' % (name.replace('_', '-'), args.system))
     from .live import main as live_main
     argv = ['--system', args.system]
-    for name in ('duration', 'rate', 'time_scale'):
+    for name in ('duration', 'rate', 'time_scale', 'law'):
         if getattr(args, name) is not None:
-            argv += ['--' + name.replace('_', '-'), repr(getattr(args, name))]
+            value = getattr(args, name)
+            argv += ['--' + name.replace('_', '-'), value if name == 'law' else repr(value)]
     return live_main(argv)
 
 

@@ -22,6 +22,7 @@ from .common import CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier, SampleError
+from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream
@@ -46,6 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
                    help='true physical parameter for the error column (repeatable; default: '
                    'the true parameters recorded in the data, if any)')
+    p.add_argument('--law', choices=sorted(LAWS),
+                   help="adaptation law (default: the model file's law.type; docs/laws.md)")
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -169,7 +172,7 @@ def run(args) -> int:
     _check_outputs(args)
     stream, stopped = _read(args)
     model = _load(args, stream)
-    ident = Identifier(model)
+    ident = Identifier(model, {'type': args.law} if args.law else None)
     values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
     progress = Progress(PROG, 'identified', enabled=not args.quiet)

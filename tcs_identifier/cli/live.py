@@ -48,6 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--time-scale', type=float, default=20.0,
                    help='simulated seconds per wall-clock second (default 20)')
     p.add_argument('--rate', type=float, help="sample rate in Hz (default: the file's)")
+    p.add_argument('--law', help="identifier_node's adaptation law (default: the file's)")
     p.add_argument('--progress-every', type=float, default=3.0,
                    help='seconds between progress lines (default 3)')
     p.add_argument('--domain-id', type=int,
@@ -244,8 +245,10 @@ def _run(args, env, log_dir):
     # About 200 estimates per second are plenty to watch; the final figures come from
     # /diagnostics, which reports the estimates at the last sample.
     every = max(1, int(round(rate * args.time_scale / OUTPUTS_PER_S)))
-    ident = NodeProcess('identifier_node', ['--params-file', str(params), '-p',
-                                            'publish_every:=%d' % every], env,
+    ident_args = ['--params-file', str(params), '-p', 'publish_every:=%d' % every]
+    if args.law:
+        ident_args += ['-p', 'law:=%s' % args.law]
+    ident = NodeProcess('identifier_node', ident_args, env,
                         log_dir / 'identifier_node.log', limit)
     plant = None
     try:

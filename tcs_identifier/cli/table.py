@@ -3,8 +3,29 @@
 from typing import List
 
 
+NOT_FINAL = (
+    ('moving', 'STILL MOVING: %s strayed by more than 1 %% over the last %g s although '
+     'excited: the excitation is weak in their direction (or noise makes them wander), so '
+     'these estimates are not final; run longer or use a richer input.'),
+    ('uncertain', 'UNCERTAIN: %s have a standard deviation above 0.5 %% (window %g s): the '
+     'data leave them loose by more than +-1 %% at two standard deviations; not final.'),
+    ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
+     'measurement noise (over the last %g s), so the data cannot confirm these estimates '
+     'and this law gives no standard deviation; treat them as not final, or use --law rls.'),
+)
+
+
 def _fmt(x, spec='%.6g') -> str:
     return '-' if x is None else spec % x
+
+
+def _pm(value, std, ok) -> str:
+    """Return 'value +- std' (or the value alone without a std; 'n/a' if not identifiable)."""
+    if not ok:
+        return 'n/a'
+    if std is None or value is None:
+        return _fmt(value, '%.6g')
+    return '%.6g \u00b1 %.2g' % (value, std)
 
 
 def format_result(res: dict) -> str:
@@ -15,16 +36,19 @@ def format_result(res: dict) -> str:
     law's value there is the initial guess plus a projection (Theorem 4), not a result.
     """
     lines: List[str] = []
-    lines.append('%s model on %s data: %d samples, t_end = %s s'
-                 % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g')))
+    lines.append('%s model on %s data: %d samples, t_end = %s s, law %s'
+                 % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g'),
+                    res.get('law', '-')))
     ident = res['identifiable']
     settled = res.get('settled') or {}
     lines.append('')
     lines.append('Model parameters')
-    lines.append('  %-16s %14s  %s' % ('name', 'estimate', 'identifiable'))
+    est_std = res.get('estimates_std') or {}
+    par_std = res.get('parameters_std') or {}
+    lines.append('  %-16s %22s  %s' % ('name', 'estimate', 'identifiable'))
     for k, v in res['estimates'].items():
         ok = ident.get(k, False)
-        lines.append('  %-16s %14s  %s' % (k, _fmt(v, '%.6g') if ok else 'n/a', 'yes' if ok
+        lines.append('  %-16s %22s  %s' % (k, _pm(v, est_std.get(k), ok), 'yes' if ok
                                            else 'NO (not excited)'))
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
@@ -32,19 +56,19 @@ def format_result(res: dict) -> str:
     lines.append('')
     lines.append('Physical parameters')
     if truth:
-        lines.append('  %-10s %12s %12s %12s  %s' % ('name', 'true', 'estimate', 'error',
+        lines.append('  %-10s %12s %22s %12s  %s' % ('name', 'true', 'estimate', 'error',
                                                      'identifiable'))
     else:
-        lines.append('  %-10s %12s  %s' % ('name', 'estimate', 'identifiable'))
+        lines.append('  %-10s %22s  %s' % ('name', 'estimate', 'identifiable'))
     for k, v in res['parameters'].items():
         ok = pid.get(k, False)
-        est = _fmt(v, '%.6g') if ok else 'n/a'
+        est = _pm(v, par_std.get(k), ok)
         flag = 'yes' if ok else 'NO'
         if truth:
             err = ('%+.3f %%' % (100 * rel[k]) if ok and rel.get(k) is not None else '-')
-            lines.append('  %-10s %12s %12s %12s  %s' % (k, _fmt(truth.get(k)), est, err, flag))
+            lines.append('  %-10s %12s %22s %12s  %s' % (k, _fmt(truth.get(k)), est, err, flag))
         else:
-            lines.append('  %-10s %12s  %s' % (k, est, flag))
+            lines.append('  %-10s %22s  %s' % (k, est, flag))
     lines.append('')
     lines.append('Prediction error RMS (last 10 %% of the run): %s' % ', '.join(
         '%s: %s' % (k, _fmt(v, '%.3g')) for k, v in res['prediction_error_rms'].items()))
@@ -53,13 +77,16 @@ def format_result(res: dict) -> str:
                  '(threshold %g)' % (exc['window'], _fmt(exc['min_eigenvalue'], '%.3g'),
                                      _fmt(exc['min_relative_eigenvalue'], '%.3g'),
                                      exc['threshold']))
-    moving = [k for k, ok in ident.items() if ok and settled.get(k) is False]
-    if moving:
-        lines.append('')
-        lines.append('STILL MOVING: %s changed by more than 1 %% over the last %g s although '
-                     'excited: the excitation is weak in their direction, so these estimates '
-                     'are not final; run longer or use a richer input.'
-                     % (', '.join(moving), exc['window']))
+    reasons = res.get('settled_reasons') or {}
+    why = {}
+    for k, ok in ident.items():
+        if ok and settled.get(k) is False:
+            for r in reasons.get(k) or ['moving']:
+                why.setdefault(r, []).append(k)
+    for reason, text in NOT_FINAL:
+        if why.get(reason):
+            lines.append('')
+            lines.append(text % (', '.join(why[reason]), exc['window']))
     bad = [k for k, ok in ident.items() if not ok]
     if bad:
         lines.append('')

@@ -15,6 +15,7 @@ from .identifier import History, Identifier
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
 SETTLED = 0.01   # an estimate has settled when it moved less than 1 % over the last window
+NOISY = 0.5      # a prediction error more than half sample-to-sample noise is noise-dominated
 
 
 def _num(x) -> Optional[float]:
@@ -28,17 +29,52 @@ def physical_identifiable(ident: Identifier, identifiable: Mapping[str, bool]) -
     return {k: all(identifiable.get(p, False) for p in deps[k]) for k in ident.physical_names}
 
 
-def settled(ident: Identifier, history: Optional[History],
-            window: float) -> Dict[str, Optional[bool]]:
+def noise_fractions(ident: Identifier, history: Optional[History],
+                    window: float) -> Dict[str, Optional[float]]:
     """
-    Return, per model and physical parameter, whether its estimate has stopped moving.
+    Return, per output, the fraction of the prediction error that is sample-to-sample noise.
 
-    A physical parameter has settled when it changed by less than 1 % of its final
-    magnitude over the last ``window`` seconds; a model parameter when every physical
-    parameter computed from it has (or, if none is, by the same test on itself: model
-    parameters may be near zero, physical ones are the scale a user reads).  None when
-    the run is shorter than two windows.  An identifiable parameter that has not
-    settled needs a longer run (its excitation is weak), whatever its current value.
+    Over the last ``window`` seconds, mean((e_k+1 - e_k)^2) / (2 mean(e_k^2)), clipped to
+    [0, 1]: about 1 when e is white measurement noise (the noise of z passes into e
+    unfiltered), about 0 when e is a smooth model mismatch (a noise-free run).  Above
+    :data:`NOISY` the prediction error is dominated by noise: it no longer shows whether
+    the estimates are right.  None without two samples in the window.
+    """
+    out: Dict[str, Optional[float]] = dict.fromkeys(ident.output_names)
+    if history is None or history.t.shape[0] < 3:
+        return out
+    k = int(np.searchsorted(history.t, history.t[-1] - window))
+    e = history.errors[k:]
+    if e.shape[0] < 3:
+        return out
+    with np.errstate(all='ignore'):
+        ms = np.mean(e ** 2, axis=0)
+        fr = np.mean(np.diff(e, axis=0) ** 2, axis=0) / (2.0 * ms)
+    for o, name in enumerate(ident.output_names):
+        out[name] = float(min(max(fr[o], 0.0), 1.0)) if ms[o] > 0 else 0.0
+    return out
+
+
+def settled_reasons(ident: Identifier, history: Optional[History], window: float,
+                    std: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
+    """
+    Return, per model and physical parameter, why its estimate is not final (empty: final).
+
+    Reasons, each judged on the physical parameters (the scale a user reads):
+
+    - ``moving``: over the last ``window`` seconds it strayed by more than 1 % of its
+      final magnitude from the final value (an estimate that still converges, or that
+      wanders under noise);
+    - ``uncertain``: its standard deviation ``std`` (physical, when the law gives one)
+      is more than 0.5 % of its magnitude, i.e. +-2 std wider than +-1 %;
+    - ``noise``: the law gives no standard deviation and the prediction error of an
+      equation it depends on is dominated by noise (:func:`noise_fractions`), so the
+      data cannot confirm the estimate.
+
+    A model parameter gets the reasons of every physical parameter computed from it (or,
+    if none is, its own by the same tests).  None when the run is shorter than two
+    windows.  An identifiable parameter that is not final needs a longer run, a richer
+    input, less noise or a law with a standard deviation (``rls``).
     """
     names = tuple(ident.parameter_names) + tuple(ident.physical_names)
     if history is None or history.t.shape[0] < 2 or not window > 0:
@@ -48,18 +84,54 @@ def settled(ident: Identifier, history: Optional[History],
         return dict.fromkeys(names)
     k = int(np.searchsorted(t, t[-1] - window))
     with np.errstate(all='ignore'):
-        now = np.concatenate([history.theta[-1], ident.physical(history.theta[-1])])
-        then = np.concatenate([history.theta[k], ident.physical(history.theta[k])])
-        moved = np.abs(now - then) / np.abs(now)
-    own = {n: bool(m < SETTLED) for n, m in zip(names, moved.tolist())}
+        tail = np.hstack([history.theta[k:], ident.physical(history.theta[k:])])
+        now = tail[-1]
+        moved = np.max(np.abs(tail - now), axis=0) / np.abs(now)
+    own = {n: (['moving'] if not moved[i] < SETTLED else []) for i, n in enumerate(names)}
+    if std is not None:
+        with np.errstate(all='ignore'):
+            rel = np.asarray(std, dtype=float) / np.abs(now[len(ident.parameter_names):])
+        for q, r in zip(ident.physical_names, rel.tolist()):
+            if not r <= 0.5 * SETTLED:
+                own[q].append('uncertain')
+    else:
+        noisy = {o for o, f in noise_fractions(ident, history, window).items()
+                 if f is not None and f > NOISY}
+        for e in ident.model.equations:
+            if e.name in noisy:
+                for p in e.params:
+                    if 'noise' not in own[p]:
+                        own[p].append('noise')
+    deps = ident.model.physical_dependencies()
+    for q in ident.physical_names:
+        for p in deps[q]:
+            if 'noise' in own[p] and 'noise' not in own[q]:
+                own[q].append('noise')
     users: Dict[str, list] = {p: [] for p in ident.parameter_names}
-    for phys, deps in ident.model.physical_dependencies().items():
-        for p in deps:
+    for phys, used in deps.items():
+        for p in used:
             users[p].append(phys)
-    out = {p: (all(own[q] for q in users[p]) if users[p] else own[p])
-           for p in ident.parameter_names}
+    out: Dict[str, Optional[list]] = {}
+    for p in ident.parameter_names:
+        if users[p]:
+            out[p] = sorted({r for q in users[p] for r in own[q]})
+        else:
+            out[p] = own[p]
     out.update({q: own[q] for q in ident.physical_names})
     return out
+
+
+def settled(ident: Identifier, history: Optional[History], window: float,
+            std: Optional[np.ndarray] = None) -> Dict[str, Optional[bool]]:
+    """Return, per parameter, whether its estimate is final (:func:`settled_reasons` empty)."""
+    return {k: (None if r is None else not r)
+            for k, r in settled_reasons(ident, history, window, std).items()}
+
+
+def _std_dict(names, values) -> Dict[str, Optional[float]]:
+    if values is None:
+        return dict.fromkeys(names)
+    return {k: _num(v) for k, v in zip(names, values.tolist())}
 
 
 def summarize(ident: Identifier, history: Optional[History],
@@ -68,10 +140,13 @@ def summarize(ident: Identifier, history: Optional[History],
     Build the result object of a run.
 
     Keys: ``system``, ``model``, ``samples``, ``t_end``, ``estimates`` (model parameters),
-    ``parameters`` (physical), ``prediction_error_rms`` (per output, last 10 % of the
-    run), ``identifiable`` (per model parameter), ``parameters_identifiable`` (per
-    physical parameter), ``settled`` (per model and physical parameter, see
-    :func:`settled`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
+    ``parameters`` (physical), ``law``, ``estimates_std`` and ``parameters_std`` (standard
+    deviations, None where the law gives none, :mod:`.uncertainty`),
+    ``prediction_error_rms`` (per output, last 10 % of the run), ``identifiable`` (per
+    model parameter), ``parameters_identifiable`` (per physical parameter), ``settled``
+    and ``settled_reasons`` (per model and physical parameter, see
+    :func:`settled_reasons`), ``prediction_error_noise_fraction`` (per output,
+    :func:`noise_fractions`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
     given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
     """
     idf = ident.identifiability()
@@ -85,6 +160,8 @@ def summarize(ident: Identifier, history: Optional[History],
     else:
         rms = dict.fromkeys(ident.output_names)
     phys = ident.physical_dict()
+    std_est, std_phys = ident.standard_deviations()
+    reasons = settled_reasons(ident, history, idf.window, std_phys)
     out = {
         'system': ident.model.system,
         'model': ident.model.name,
@@ -95,7 +172,12 @@ def summarize(ident: Identifier, history: Optional[History],
         'prediction_error_rms': rms,
         'identifiable': dict(idf.identifiable),
         'parameters_identifiable': physical_identifiable(ident, idf.identifiable),
-        'settled': settled(ident, history, idf.window),
+        'law': ident.law_name,
+        'estimates_std': _std_dict(ident.parameter_names, std_est),
+        'parameters_std': _std_dict(ident.physical_names, std_phys),
+        'settled': {k: (None if r is None else not r) for k, r in reasons.items()},
+        'settled_reasons': reasons,
+        'prediction_error_noise_fraction': noise_fractions(ident, history, idf.window),
         'excitation': {
             'window': idf.window,
             'min_eigenvalue': _num(idf.min_eigenvalue),
