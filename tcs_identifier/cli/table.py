@@ -4,9 +4,10 @@ from typing import List
 
 
 NOT_FINAL = (
-    ('moving', 'STILL MOVING: %s strayed by more than 1 %% over the last %g s although '
-     'excited: the excitation is weak in their direction (or noise makes them wander), so '
-     'these estimates are not final; run longer or use a richer input.'),
+    ('moving', 'STILL MOVING: %s changed by more than 1 %% over the last %g s (or strayed '
+     'by more than 2 %% within them) although excited: the excitation is weak in their '
+     'direction, or noise makes them wander, so these estimates are not final; run longer, '
+     'use a richer input or a law with a standard deviation (--law rls).'),
     ('uncertain', 'UNCERTAIN: %s have a standard deviation above 0.5 %% (window %g s): the '
      'data leave them loose by more than +-1 %% at two standard deviations; not final.'),
     ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '

@@ -15,6 +15,7 @@ from .identifier import History, Identifier
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
 SETTLED = 0.01   # an estimate has settled when it moved less than 1 % over the last window
+WANDER = 0.02   # ... and strayed less than 2 % from its final value within that window
 NOISY = 0.5      # a prediction error more than half sample-to-sample noise is noise-dominated
 
 
@@ -62,9 +63,9 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
 
     Reasons, each judged on the physical parameters (the scale a user reads):
 
-    - ``moving``: over the last ``window`` seconds it strayed by more than 1 % of its
-      final magnitude from the final value (an estimate that still converges, or that
-      wanders under noise);
+    - ``moving``: it changed by more than 1 % of its final magnitude over the last
+      ``window`` seconds (it still converges), or strayed from its final value by more
+      than 2 % within them (it wanders, e.g. under noise);
     - ``uncertain``: its standard deviation ``std`` (physical, when the law gives one)
       is more than 0.5 % of its magnitude, i.e. +-2 std wider than +-1 %;
     - ``noise``: the law gives no standard deviation and the prediction error of an
@@ -86,8 +87,10 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
     with np.errstate(all='ignore'):
         tail = np.hstack([history.theta[k:], ident.physical(history.theta[k:])])
         now = tail[-1]
-        moved = np.max(np.abs(tail - now), axis=0) / np.abs(now)
-    own = {n: (['moving'] if not moved[i] < SETTLED else []) for i, n in enumerate(names)}
+        moved = np.abs(tail[0] - now) / np.abs(now)
+        strayed = np.max(np.abs(tail - now), axis=0) / np.abs(now)
+    own = {n: (['moving'] if not (moved[i] < SETTLED and strayed[i] < WANDER) else [])
+           for i, n in enumerate(names)}
     if std is not None:
         with np.errstate(all='ignore'):
             rel = np.asarray(std, dtype=float) / np.abs(now[len(ident.parameter_names):])
