@@ -456,6 +456,7 @@ class IdentifierNode(Node):
         pairs += [('identifiable ' + p, ok) for p, ok in check.identifiable.items()]
         pairs += [('identifiable ' + p, ok) for p, ok in phys_ok.items()]
         pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
+        pairs += std_pairs(ident)
         return diagnostic_status('%s: %s' % (self.get_fully_qualified_name(), model.name),
                                  level, message, model.system, pairs)
 
@@ -464,6 +465,16 @@ class IdentifierNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.status = [self.diagnostic_status()]
         self._diag_pub.publish(msg)
+
+
+def std_pairs(ident):
+    """Key-values 'law' and 'std <name>' per model and physical parameter ('n/a': none)."""
+    std_est, std_phys = ident.standard_deviations()
+    pairs = [('law', ident.law_name)]
+    for names, std in ((ident.parameter_names, std_est), (ident.physical_names, std_phys)):
+        pairs += [('std ' + p, 'n/a' if std is None else '%.6g' % v)
+                  for p, v in zip(names, std if std is not None else names)]
+    return pairs
 
 
 def _latency_pairs(suffix, summary):
