@@ -31,20 +31,32 @@ def g1(t):
     return np.sin(7.0 * t) + np.sin(7.7 * t)
 
 
-def plant_and_law(t, s):
-    """Plant (31)-(34) with q = y' + b_y k (g1 - y1), and model (36) with its law."""
+def plant_and_filters(t, s):
+    """
+    Plant (31)-(34) with q = y' + b_y k (g1 - y1) (s[:6]) and the filters (35) (s[6:9]).
+
+    Returns (derivatives of s[:9], phi of (36.1)-(36.2), x, y).
+    """
     x, x1, y, q, y1, q1 = s[:6]
     py, pth, pw = s[6:9]            # filt(y), filt(x - g1 + y1), filt0(g1 - y1)
-    xh, yh = s[9:11]
-    th = s[11:17]
-    ps = s[17:23]
-    pw_w = s[23]
     w1, w = g1(t) - y1, g(t) - y
     yd, y1d = q - BY * K * w1, q1 + BY * K * w
     plant = [-AX * x + BX * w, -AX * x1 + BX * w1, yd, -AY * yd + BY * (x - w1),
              y1d, -AY * y1d + BY * (x1 + w)]
     phi = np.array([x, w, y, py, pth, w1 - MU * pw])
     filt = [-MU * py + y, -MU * pth + (x - w1), -MU * pw + w1]
+    return plant + filt, phi, x, y
+
+
+def plant_and_law(t, s, normalised=False):
+    """
+    Plant and filters, and model (36) with its law (normalised: the normalized-gradient law).
+    """
+    head, phi, x, y = plant_and_filters(t, s)
+    xh, yh = s[9:11]
+    th = s[11:17]
+    ps = s[17:23]
+    pw_w = s[23]
     ex, ey = xh - x, yh - y
     obs = [-CHI_X * ex + th[0] * phi[0] + th[1] * phi[1],
            -CHI_Y * ey + th[2:6] @ phi[2:6]]
@@ -53,21 +65,27 @@ def plant_and_law(t, s):
     p = ps / pw_w if pw_w > 0 else np.zeros(6)
     d = np.maximum(p, 0.1 * phi ** 2)
     gain = np.divide(GAMMA * chi, d, out=np.zeros(6), where=d > 1e-300)
+    if normalised:
+        gain /= (1.0 + np.sum(np.divide(phi ** 2, d, out=np.zeros(6), where=d > 1e-300))) / 7.0
     dth = -gain * err * phi if t >= WARMUP else np.zeros(6)
     dps = -ps / TAU_P + phi ** 2
     dw = -pw_w / TAU_P + 1.0
-    return np.concatenate([plant, filt, obs, dth, dps, [dw]])
+    return np.concatenate([head, obs, dth, dps, [dw]])
+
+
+def solve(rhs, n_states):
+    rate = 1000.0
+    t = np.arange(int(DURATION * rate) + 1) / rate
+    # zhat(0) = z(0) = 0; filt0 starts at (g1(0) - y1(0)) / mu = 0.
+    sol = solve_ivp(rhs, (0.0, DURATION), np.zeros(n_states), t_eval=t, method='DOP853',
+                    rtol=1e-10, atol=1e-12)
+    assert sol.success
+    return t, sol.y
 
 
 @pytest.fixture(scope='module')
 def reference():
-    rate = 1000.0
-    t = np.arange(int(DURATION * rate) + 1) / rate
-    # zhat(0) = z(0) = 0; filt0 starts at (g1(0) - y1(0)) / mu = 0.
-    sol = solve_ivp(plant_and_law, (0.0, DURATION), np.zeros(24), t_eval=t, method='DOP853',
-                    rtol=1e-10, atol=1e-12)
-    assert sol.success
-    return t, sol.y
+    return solve(plant_and_law, 24)
 
 
 def samples(reference, rate):
@@ -79,14 +97,14 @@ def samples(reference, rate):
     return ts, cols
 
 
-def identify(ts, cols):
+def identify(ts, cols, law='gradient', record=False, **options):
     model = load_model('tracking', {'constants': {'mu1': MU},
                                     'law': {'gamma': GAMMA, 'gain_scaling': 'power',
                                             'power_window': TAU_P}})
     assert [e.chi for e in model.equations] == [CHI_X, CHI_Y]
-    ident = Identifier(model)
-    ident.run(ts, np.column_stack([cols[s] for s in ident.signal_names]), record=False)
-    return ident.estimates
+    ident = Identifier(model, dict(type=law, **options))
+    hist = ident.run(ts, np.column_stack([cols[s] for s in ident.signal_names]), record=record)
+    return hist.theta if record else ident.estimates
 
 
 @pytest.mark.parametrize('rate', [100.0, 1000.0])
