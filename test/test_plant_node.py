@@ -56,6 +56,17 @@ def test_samples_equal_simulate_and_stamps_from_the_counter(make_plant_node, mak
     np.testing.assert_array_equal(np.array([m.position for m in msgs]), ref)
 
 
+def test_relative_noise_equals_simulate(make_plant_node, make_collector, executor, spin):
+    node = make_plant_node(time_scale=50.0, duration=4.0, noise_std=0.01, noise_relative=0.05,
+                           seed=7, inputs__g=G, inputs__g1=G1, wait_for_subscribers=1)
+    col = make_collector({'signals': (JointState, qos.sample_qos())})
+    msgs = col.messages['signals']
+    assert spin.until(executor, lambda: node.finished.done() and len(msgs) >= 401, 20.0)
+    _, ref = simulate(make_plant('tracking', None, RICH), 4.0, 100.0, noise_std=0.01, seed=7,
+                      noise_relative=0.05)
+    np.testing.assert_array_equal(np.array([m.position for m in msgs]), ref)
+
+
 def test_clock_and_true_parameters(make_plant_node, make_collector, executor, spin):
     node = make_plant_node(time_scale=20.0, duration=1.0, publish_clock=True, a_x=1.5,
                            wait_for_subscribers=1)

@@ -11,6 +11,7 @@ stamps.  The executor only serves the service and the parameters.  Service ``~/r
 (std_srvs/Trigger) restarts the plant from rest.  Parameters and topics: ``docs/nodes.md``.
 """
 
+import copy
 from fractions import Fraction
 import math
 import sys
@@ -25,7 +26,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from tcs_identifier.core.plants import make_plant, PlantConfigError, SYSTEMS
+from tcs_identifier.core.plants import make_plant, PlantConfigError, signal_noise_std, simulate
+from tcs_identifier.core.plants import SYSTEMS
 from tcs_identifier.core.signals import make_signal, SignalSpecError
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
@@ -58,6 +60,10 @@ COMMON = (
     ParamSpec('noise_std', 0.0,
               'Standard deviation of the Gaussian noise added to every published value.',
               (0.0, 1e6)),
+    ParamSpec('noise_relative', 0.0,
+              "Noise as a fraction of each signal's RMS (e.g. 0.05), the RMS of a noise-free "
+              'preview of the run (duration, at most 1000 s; 300 s when unbounded); '
+              'combines with noise_std as sqrt(noise_std^2 + (fraction RMS)^2).', (0.0, 1e6)),
     ParamSpec('seed', 0, 'Seed of the measurement noise; -1 = a different stream every run.',
               (-1, 2 ** 31 - 1)),
     ParamSpec('max_step', 1e-3, 'Largest RK4 substep of the simulation [s].', (1e-6, 1.0)),
@@ -123,6 +129,22 @@ def system_specs(system):
     return tuple(specs)
 
 
+def noise_std_of(plant, values):
+    """
+    Return the noise std of the published values: ``noise_std``, or per signal with
+    ``noise_relative`` (the RMS of a noise-free preview run, as tcs-simulate takes it).
+    """
+    if not values['noise_relative']:
+        return values['noise_std']
+    duration = values['duration'] or RMS_PREVIEW
+    _, clean = simulate(copy.deepcopy(plant), min(duration, MAX_PREVIEW), values['rate'])
+    return signal_noise_std(clean, values['noise_std'], values['noise_relative'])
+
+
+RMS_PREVIEW = 300.0   # s of preview for noise_relative when the run is unbounded
+MAX_PREVIEW = 1000.0  # s of preview at most
+
+
 def build_plant(system, values):
     """Build the core plant from parameter values; raises ConfigError naming the parameter."""
     inputs = {}
@@ -177,7 +199,7 @@ class PlantNode(Node):
         self._plant_keys = {s.name for s in system_specs(system)} | {'max_step'}
         plant = build_plant(system, values)
         self.rate = values['rate']
-        self._sampler = PlantSampler(plant, self.rate, values['noise_std'],
+        self._sampler = PlantSampler(plant, self.rate, noise_std_of(plant, values),
                                      _seed(values['seed']),
                                      PlantSampler.last_index(values['duration'], self.rate))
         self._start_time = values['start_time']
@@ -373,8 +395,10 @@ class PlantNode(Node):
             self.get_logger().info('plant rebuilt (%s): restarting from rest at sample %d'
                                    % (', '.join(sorted(self._plant_keys & set(changes))),
                                       self._sampler.next_k))
-        if 'noise_std' in changes or 'seed' in changes:
-            self._sampler.set_noise(values['noise_std'], _seed(values['seed']))
+        if {'noise_std', 'noise_relative', 'seed'} & set(changes) or (
+                plant is not None and values['noise_relative']):
+            self._sampler.set_noise(noise_std_of(self._sampler.plant, values),
+                                    _seed(values['seed']))
         if 'duration' in changes:
             self._sampler.last_k = PlantSampler.last_index(values['duration'], self.rate)
         if 'time_scale' in changes:

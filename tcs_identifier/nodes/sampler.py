@@ -91,13 +91,13 @@ class PlantSampler:
     final sample: ``round(duration * rate)``.
     """
 
-    def __init__(self, plant, rate: float, noise_std: float = 0.0, seed: Optional[int] = None,
+    def __init__(self, plant, rate: float, noise_std=0.0, seed: Optional[int] = None,
                  last_k: Optional[int] = None):
         self.plant = plant
         self.rate = float(rate)
         self.last_k = last_k
         self.next_k = 0
-        self._noise_args = (float(noise_std), seed)
+        self._noise_args = (noise_std, seed)
         self.noise = MeasurementNoise(*self._noise_args)
         self._k_restart = 0
         self._ahead = None
@@ -170,7 +170,7 @@ class PlantSampler:
         self.plant = plant
         self.restart()
 
-    def set_noise(self, noise_std: float, seed: Optional[int]) -> None:
-        """Use a fresh noise stream of ``noise_std`` seeded by ``seed`` from now on."""
-        self._noise_args = (float(noise_std), seed)
+    def set_noise(self, noise_std, seed: Optional[int]) -> None:
+        """Use a fresh noise stream of ``noise_std`` (one or per signal) seeded by ``seed``."""
+        self._noise_args = (noise_std, seed)
         self.noise = MeasurementNoise(*self._noise_args)
