@@ -73,17 +73,17 @@ def worker(model: str, data: str, batch: int, steps: int) -> dict:
             'estimates': ident.estimates.tolist()}
 
 
-def padasip_cost(samples: int = 20000):
-    """Return padasip FilterRLS(n=4) predict+adapt cost [us/sample], or None if absent."""
+def padasip_cost(samples: int = 20000, n: int = 4):
+    """Return padasip FilterRLS(n) predict+adapt cost [us/sample], or None if absent."""
     try:
         import padasip
     except ImportError:
         return None
     import numpy as np
     rng = np.random.default_rng(1)
-    x = rng.standard_normal((samples, 4))
-    d = x @ np.array([1.0, -2.0, 0.5, 3.0])
-    f = padasip.filters.FilterRLS(n=4, mu=0.99, w='zeros')
+    x = rng.standard_normal((samples, n))
+    d = x @ rng.standard_normal(n)
+    f = padasip.filters.FilterRLS(n=n, mu=0.99, w='zeros')
     start = time.process_time()
     for k in range(samples):
         f.predict(x[k])
