@@ -24,6 +24,7 @@ from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier, SampleError
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
+from ..core.noisecheck import noise_bias, noise_levels
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream
 from ..data.bagfile import topic_name
@@ -49,6 +50,9 @@ def build_parser() -> argparse.ArgumentParser:
                    'the true parameters recorded in the data, if any)')
     p.add_argument('--law', choices=sorted(LAWS),
                    help="adaptation law (default: the model file's law.type; docs/laws.md)")
+    p.add_argument('--no-noise-check', action='store_true',
+                   help='skip the check of noise-induced bias (two extra runs on the data '
+                   'with added noise; docs/laws.md)')
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -107,6 +111,18 @@ def write_history(path, ident, hist) -> None:
                 f.write(','.join(map(repr, row)) + '\n')
     except OSError as exc:
         raise CliError('%s: cannot write: %s' % (path, exc.strerror)) from None
+
+
+def noise_check(ident, t, values) -> dict:
+    """Return the noise levels of the signals and the SIMEX bias of the physical estimates."""
+    options = ident.law_options
+
+    def run(v):
+        other = Identifier(ident.model, options)
+        other.run(t, v, record=False)
+        return other.physical()
+    levels = noise_levels(values)
+    return {'levels': levels, 'bias': noise_bias(run, values, ident.physical(), levels)}
 
 
 def _read(args):
@@ -187,7 +203,10 @@ def run(args) -> int:
         write_history(args.out_csv, ident, hist)
     if args.out_bag and hist is not None:
         write_bag(args, ident, hist, stream, stopped)
-    res = summarize(ident, hist, truth)
+    noise = None
+    if not args.no_noise_check and hist is not None and hist.t.shape[0] > 8:
+        noise = noise_check(ident, stream.t[:hist.t.shape[0]], values[:hist.t.shape[0]])
+    res = summarize(ident, hist, truth, noise)
     if stopped:
         res['error'] = error or stopped
     if args.json:

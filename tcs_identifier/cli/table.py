@@ -10,6 +10,9 @@ NOT_FINAL = (
      'use a richer input or a law with a standard deviation (--law rls).'),
     ('uncertain', 'UNCERTAIN: %s have a standard deviation above 0.5 %% (window %g s): the '
      'data leave them loose by more than +-1 %% at two standard deviations; not final.'),
+    ('noise_bias', 'NOISE-BIASED: %s move by more than 0.5 %% when noise of the level '
+     'measured in the data is added (the check of docs/laws.md; window %g s): measurement '
+     'noise biases them, so they are not final; reduce the noise or filter the signals.'),
     ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
      'measurement noise (over the last %g s), so the data cannot confirm these estimates '
      'and this law gives no standard deviation; treat them as not final, or use --law rls.'),

@@ -57,7 +57,8 @@ def noise_fractions(ident: Identifier, history: Optional[History],
 
 
 def settled_reasons(ident: Identifier, history: Optional[History], window: float,
-                    std: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
+                    std: Optional[np.ndarray] = None,
+                    bias: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
     """
     Return, per model and physical parameter, why its estimate is not final (empty: final).
 
@@ -67,10 +68,14 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
       ``window`` seconds (it still converges), or strayed from its final value by more
       than 2 % within them (it wanders, e.g. under noise);
     - ``uncertain``: its standard deviation ``std`` (physical, when the law gives one)
-      is more than 0.5 % of its magnitude, i.e. +-2 std wider than +-1 %;
+      is more than 0.5 % of its magnitude, i.e. +-2 std wider than +-1 %, or that of
+      another physical parameter computed from the same equation is (one equation's
+      estimates are solved together and share their errors);
     - ``noise``: the law gives no standard deviation and the prediction error of an
       equation it depends on is dominated by noise (:func:`noise_fractions`), so the
-      data cannot confirm the estimate.
+      data cannot confirm the estimate;
+    - ``noise_bias``: the estimated noise-induced bias ``bias`` (physical, from
+      :mod:`.noisecheck`, when given) is more than 0.5 % of its magnitude.
 
     A model parameter gets the reasons of every physical parameter computed from it (or,
     if none is, its own by the same tests).  None when the run is shorter than two
@@ -94,8 +99,17 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
     if std is not None:
         with np.errstate(all='ignore'):
             rel = np.asarray(std, dtype=float) / np.abs(now[len(ident.parameter_names):])
+        loose = set()
         for q, r in zip(ident.physical_names, rel.tolist()):
             if not r <= 0.5 * SETTLED:
+                loose.update(ident.model.physical_dependencies()[q])
+        # One equation's estimates are solved together and share their errors: when one
+        # is loose, none of that equation is final.
+        for e in ident.model.equations:
+            if loose & set(e.params):
+                loose.update(e.params)
+        for q, used in ident.model.physical_dependencies().items():
+            if loose & set(used):
                 own[q].append('uncertain')
     else:
         noisy = {o for o, f in noise_fractions(ident, history, window).items()
@@ -105,6 +119,12 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
                 for p in e.params:
                     if 'noise' not in own[p]:
                         own[p].append('noise')
+    if bias is not None:
+        with np.errstate(all='ignore'):
+            rb = np.abs(np.asarray(bias, dtype=float)) / np.abs(now[len(ident.parameter_names):])
+        for q, r in zip(ident.physical_names, rb.tolist()):
+            if not r <= 0.5 * SETTLED:
+                own[q].append('noise_bias')
     deps = ident.model.physical_dependencies()
     for q in ident.physical_names:
         for p in deps[q]:
@@ -138,7 +158,8 @@ def _std_dict(names, values) -> Dict[str, Optional[float]]:
 
 
 def summarize(ident: Identifier, history: Optional[History],
-              truth: Optional[Mapping[str, float]] = None) -> dict:
+              truth: Optional[Mapping[str, float]] = None,
+              noise: Optional[Mapping[str, object]] = None) -> dict:
     """
     Build the result object of a run.
 
@@ -149,7 +170,9 @@ def summarize(ident: Identifier, history: Optional[History],
     model parameter), ``parameters_identifiable`` (per physical parameter), ``settled``
     and ``settled_reasons`` (per model and physical parameter, see
     :func:`settled_reasons`), ``prediction_error_noise_fraction`` (per output,
-    :func:`noise_fractions`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
+    :func:`noise_fractions`), ``excitation`` (windowed Gram figures), with ``noise``
+    (:func:`.noisecheck` results: ``levels`` per signal, ``bias`` per physical parameter)
+    ``noise_check``, and, when ``truth`` is
     given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
     """
     idf = ident.identifiability()
@@ -164,7 +187,8 @@ def summarize(ident: Identifier, history: Optional[History],
         rms = dict.fromkeys(ident.output_names)
     phys = ident.physical_dict()
     std_est, std_phys = ident.standard_deviations()
-    reasons = settled_reasons(ident, history, idf.window, std_phys)
+    bias = None if not noise else noise.get('bias')
+    reasons = settled_reasons(ident, history, idf.window, std_phys, bias)
     out = {
         'system': ident.model.system,
         'model': ident.model.name,
@@ -189,6 +213,12 @@ def summarize(ident: Identifier, history: Optional[History],
             'threshold': ident.model.excitation['threshold'],
         },
     }
+    if noise:
+        out['noise_check'] = {
+            'signal_noise_std': {k: _num(v) for k, v in zip(ident.signal_names,
+                                                             noise['levels'].tolist())},
+            'parameters_noise_bias': _std_dict(ident.physical_names, bias),
+        }
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
         out['true_parameters'] = known

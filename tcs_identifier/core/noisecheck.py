@@ -1,0 +1,55 @@
+"""
+How much measurement noise biases the estimates: noise level per signal and a SIMEX check.
+
+Noise in the regressors biases every least-squares-like estimate (errors in variables),
+and neither the prediction error nor a standard deviation shows it.  This module
+measures it on the recorded data by simulation-extrapolation (SIMEX, Cook & Stefanski
+1994), offline:
+
+1. the white-noise level sigma_s of each measured signal, from its fourth differences
+   (var(Delta^4 n) = 70 sigma^2 for white n; a smooth signal sampled fast contributes
+   (h omega)^4, negligible) with a median-absolute-deviation estimate, so that rare steps
+   (a PRBS input) do not count;
+2. the identification re-run ``repeats`` times on the data with fresh noise of the same
+   levels added: the noise variance doubles, so the mean change of the estimates is the
+   bias that the noise already in the data causes (first order in sigma^2).
+
+``tcs-identify`` runs it after the identification and flags parameters whose estimated
+bias exceeds 0.5 % (``settled_reasons`` reason ``noise_bias``, docs/laws.md).  It
+changes no estimate: live, from a bag and from a CSV the estimates stay the core's.
+"""
+
+from typing import Callable, Optional
+
+import numpy as np
+
+MAD_TO_STD = 1.4826
+DELTA4 = 70.0
+
+
+def noise_levels(values: np.ndarray) -> np.ndarray:
+    """Return the white-noise standard deviation of each column of ``values`` (N, k)."""
+    v = np.asarray(values, dtype=float)
+    if v.shape[0] < 9:
+        return np.zeros(v.shape[1])
+    d4 = np.diff(v, n=4, axis=0)
+    mad = np.median(np.abs(d4 - np.median(d4, axis=0)), axis=0) * MAD_TO_STD
+    return mad / np.sqrt(DELTA4)
+
+
+def noise_bias(run: Callable[[np.ndarray], np.ndarray], values: np.ndarray,
+               base: np.ndarray, levels: Optional[np.ndarray] = None, repeats: int = 2,
+               seed: int = 0) -> Optional[np.ndarray]:
+    """
+    Return the SIMEX estimate of the noise-induced bias of the estimates ``base``, or None.
+
+    ``run`` maps an (N, k) array of samples to the final physical estimates; ``base`` is
+    ``run(values)``.  None when no signal carries measurable noise (``levels`` all zero).
+    """
+    v = np.asarray(values, dtype=float)
+    levels = noise_levels(v) if levels is None else np.asarray(levels, dtype=float)
+    if not np.any(levels > 0):
+        return None
+    rng = np.random.default_rng(seed)
+    more = [run(v + rng.standard_normal(v.shape) * levels) for _ in range(repeats)]
+    return np.mean(more, axis=0) - base
