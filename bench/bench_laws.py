@@ -29,16 +29,16 @@ share of (parameter, seed) pairs whose error is within 1 and 2 standard deviatio
 """
 
 import argparse
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_core import padasip_cost  # noqa: E402
+from bench_core import padasip_cost  # noqa: E402, I100
 from tcs_identifier.core.filters import foh_coefficients  # noqa: E402
 from tcs_identifier.core.identifier import Identifier  # noqa: E402
 from tcs_identifier.core.plants import make_plant, simulate  # noqa: E402

@@ -49,9 +49,7 @@ def plant_and_filters(t, s):
 
 
 def plant_and_law(t, s, normalised=False):
-    """
-    Plant and filters, and model (36) with its law (normalised: the normalized-gradient law).
-    """
+    """Plant, filters and model (36) with its law (normalised: normalized-gradient)."""
     head, phi, x, y = plant_and_filters(t, s)
     xh, yh = s[9:11]
     th = s[11:17]

@@ -14,8 +14,8 @@ convergence and at the end.
 
 import numpy as np
 import pytest
-from test_discretisation import CHI_X, CHI_Y, DURATION, identify, plant_and_law, \
-    plant_and_filters, samples, solve, WARMUP
+from test_discretisation import CHI_X, CHI_Y, DURATION, identify, plant_and_filters, \
+    plant_and_law, samples, solve, WARMUP
 
 P0 = 1.0
 RLS_TIMES = (2.0, 5.0, 20.0, DURATION)

@@ -59,8 +59,8 @@ def test_laws_are_registered_with_robust_options():
     for name in LAW_NAMES:
         opts = {o.name for o in LAWS[name].options}
         assert {'sigma_mode', 'sigma', 'sigma_bound', 'dead_zone', 'projection'} <= opts
-    assert {'forgetting', 'initial_covariance', 'std_block'} <= {o.name for o in
-                                                                  LAWS['rls'].options}
+    rls = {o.name for o in LAWS['rls'].options}
+    assert {'forgetting', 'initial_covariance', 'std_block'} <= rls
 
 
 @pytest.mark.parametrize('law', LAW_NAMES)
@@ -103,9 +103,9 @@ def test_plain_gradient_drifts_and_each_modification_bounds_it(tracking_paper_no
     _, plain = run('tracking', 'gradient', plant, t, v, sigma_mode='off')
     drift = np.max(np.abs(plain.theta))
     assert drift > 4.0
-    for options in (dict(sigma_mode='fixed', sigma=0.1),
-                    dict(sigma_mode='switching', sigma_bound=1.0),
-                    dict(sigma_mode='off', dead_zone=0.05)):
+    for options in ({'sigma_mode': 'fixed', 'sigma': 0.1},
+                    {'sigma_mode': 'switching', 'sigma_bound': 1.0},
+                    {'sigma_mode': 'off', 'dead_zone': 0.05}):
         _, hist = run('tracking', 'gradient', plant, t, v, **options)
         assert np.max(np.abs(hist.theta)) < 0.7 * drift, options
 

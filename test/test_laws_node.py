@@ -1,9 +1,11 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
 """
-identifier_node with the laws of docs/laws.md: ``law`` switched at run time keeps the
-estimates and the result equals the offline identifier switched at the same sample; the
-diagnostics carry the law and the standard deviations.
+identifier_node with the laws of docs/laws.md.
+
+``law`` switched at run time keeps the estimates, and the result equals the offline
+identifier switched at the same samples; the diagnostics carry the law and the standard
+deviations.
 """
 
 from conftest import params

@@ -267,7 +267,7 @@ class Identifier:
         return out.reshape(th.shape[:-1] + (len(self.physical_names),))
 
     def standard_deviations(self) -> Tuple[Optional[np.ndarray], Optional[np.ndarray]]:
-        """Return (std of estimates, std of physical parameters), or Nones (:mod:`.uncertainty`)."""
+        """Return (std of estimates, std of physical parameters) or Nones (:mod:`.uncertainty`)."""
         return standard_deviations(self.law.covariance(self._ls), self.physical, self.estimates)
 
     def physical_dict(self) -> Dict[str, float]:

@@ -215,8 +215,8 @@ def summarize(ident: Identifier, history: Optional[History],
     }
     if noise:
         out['noise_check'] = {
-            'signal_noise_std': {k: _num(v) for k, v in zip(ident.signal_names,
-                                                             noise['levels'].tolist())},
+            'signal_noise_std': {k: _num(v) for k, v in
+                                 zip(ident.signal_names, noise['levels'].tolist())},
             'parameters_noise_bias': _std_dict(ident.physical_names, bias),
         }
     if truth:

@@ -17,6 +17,7 @@ from typing import Callable, Optional, Tuple
 
 import numpy as np
 
+
 def jacobian(f: Callable[[np.ndarray], np.ndarray], theta: np.ndarray) -> np.ndarray:
     """Return df/dtheta (k, n) by central differences, steps 1e-6 max(|theta_i|, 1)."""
     theta = np.asarray(theta, dtype=float)

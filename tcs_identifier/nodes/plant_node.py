@@ -131,8 +131,10 @@ def system_specs(system):
 
 def noise_std_of(plant, values):
     """
-    Return the noise std of the published values: ``noise_std``, or per signal with
-    ``noise_relative`` (the RMS of a noise-free preview run, as tcs-simulate takes it).
+    Return the noise std of the published values (one, or one per signal).
+
+    ``noise_std``, and with ``noise_relative`` per signal from the RMS of a noise-free
+    preview run, as tcs-simulate takes it.
     """
     if not values['noise_relative']:
         return values['noise_std']

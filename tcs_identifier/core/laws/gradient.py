@@ -37,7 +37,7 @@ import numba
 import numpy as np
 
 from .base import choice, GAMMA, Law, number, Option, POSITIVE, register
-from .robust import dead_zone, leakage, project, robust_params, ROBUST_OPTIONS
+from .robust import dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 
 
 PEAK_RATIO_INV = 0.1

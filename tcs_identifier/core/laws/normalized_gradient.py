@@ -7,9 +7,9 @@ with m^2 = (1 + sum_i sum_o phi_o,i^2 / P_i) / (1 + n) (``normalization: power``
 default: P_i the running power of regressor i, so m^2 is scale-free and about 1 on
 average, and the same gamma adapts about as fast as the gradient law) or
 m^2 = 1 + sum_o phi_o^T phi_o (``normalization: unit``, the textbook form; not
-scale-free, slower by about 1 + |phi|^2).  The normalisation bounds the adaptation rate when a regressor bursts
-far above its usual level (a start-up, a step, an outlier), where the plain law takes
-a large step on a large, possibly noisy error.  Everything else (observer, power-
+scale-free, slower by about 1 + |phi|^2).  The normalisation bounds the adaptation
+rate when a regressor bursts far above its usual level (a start-up, a step, an
+outlier), where the plain law takes a large step on a large, possibly noisy error.  Everything else (observer, power-
 scaled gains, warm-up, Heun step, robust modifications) is the gradient law's
 (:mod:`.gradient`), the same step function with the normalisation switched on.
 """
@@ -22,7 +22,7 @@ NORMALIZATIONS = {'power': 1, 'unit': 2}
 
 @register
 class NormalizedGradientLaw(GradientLaw):
-    """The gradient law normalised by (1 + phi^T P^-1 phi) / (1 + n) (or 1 + phi^T phi)."""
+    """The gradient law normalised by (1 + phi^T P^-1 phi) / (1 + n), or by 1 + phi^T phi."""
 
     name = 'normalized-gradient'
     options = GradientLaw.options + (

@@ -47,7 +47,7 @@ import numba
 import numpy as np
 
 from .base import Law, number, Option, POSITIVE, register
-from .robust import dead_zone, leakage, project, robust_params, ROBUST_OPTIONS
+from .robust import dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 from ..filters import foh_coefficients
 
 MIN_BLOCKS = 4.0
@@ -230,7 +230,6 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
         for i in range(n):
             acc += ls[i] * psb[o, i]
         ls[zh + o] = acc
-
 
 
 @register

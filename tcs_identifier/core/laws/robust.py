@@ -79,13 +79,13 @@ ROBUST_OPTIONS = (
            'Leakage sigma (>= 0), relative to the regressor power (scale-free).',
            float, (0.0, 1e12)),
     Option('sigma_bound', 100.0, number(0.0, strict=True),
-           "Half-width of the box theta_ref +- sigma_bound outside which 'switching' "
-           "leakage acts, for parameters without model-file bounds (> 0).", float, POSITIVE),
+           'Half-width of the box theta_ref +- sigma_bound outside which switching '
+           'leakage acts, for parameters without model-file bounds (> 0).', float, POSITIVE),
     Option('dead_zone', 0.0, number(0.0),
            'Dead zone on the prediction error, as a fraction of the running RMS of the '
            'output (>= 0; 0: off).', float, (0.0, 1e12)),
     Option('projection', True, boolean,
-           "Clip the estimates into the model file's bounds (no effect without bounds).",
+           'Clip the estimates into the bounds of the model file (no effect without bounds).',
            bool),
 )
 """The options of the robust modifications, declared by every law."""
@@ -94,9 +94,10 @@ ROBUST_OPTIONS = (
 def robust_params(opts, theta_ref: np.ndarray, lower: np.ndarray,
                   upper: np.ndarray) -> np.ndarray:
     """
-    Return [sigma_mode, sigma, dead_zone, theta_ref (n), box_lo (n), box_hi (n), proj_lo (n),
-    proj_hi (n)] for a law's parameter array.
+    Return the robust part of a law's parameter array.
 
+    [sigma_mode, sigma, dead_zone, theta_ref (n), box_lo (n), box_hi (n), proj_lo (n),
+    proj_hi (n)].
     The switching box is [lower, upper] where the model gives bounds, else theta_ref +-
     ``sigma_bound``; the projection box is [lower, upper] (infinite without bounds) when
     ``projection`` is on.
