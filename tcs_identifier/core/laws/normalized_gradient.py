@@ -9,9 +9,10 @@ average, and the same gamma adapts about as fast as the gradient law) or
 m^2 = 1 + sum_o phi_o^T phi_o (``normalization: unit``, the textbook form; not
 scale-free, slower by about 1 + |phi|^2).  The normalisation bounds the adaptation
 rate when a regressor bursts far above its usual level (a start-up, a step, an
-outlier), where the plain law takes a large step on a large, possibly noisy error.  Everything else (observer, power-
-scaled gains, warm-up, Heun step, robust modifications) is the gradient law's
-(:mod:`.gradient`), the same step function with the normalisation switched on.
+outlier), where the plain law takes a large step on a large, possibly noisy error.
+Everything else (observer, power-scaled gains, warm-up, Heun step, robust
+modifications) is the gradient law's (:mod:`.gradient`): the same step function with
+the normalisation switched on.
 """
 
 from .base import choice, Option, register
