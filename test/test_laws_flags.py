@@ -1,0 +1,76 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+Honest flags under noise, through ``tcs-identify`` as a user runs it (docs/laws.md).
+
+On the tracking example at 5 % relative noise the gradient law is several per cent off:
+its estimates must not be final (``noise``); rls is within 0.5 % with a standard deviation
+and is final.  The noise check measures the noise level of each signal and reports no
+bias on noise-free data.  ``--law`` picks the law; the table prints value +- std.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from tcs_identifier.cli import identify, simulate
+from tcs_identifier.core.noisecheck import noise_bias, noise_levels
+
+RICH = ['--input', 'g={type: multisine, components: [{omega: 0.2}, {omega: 0.9}, {omega: 5.0}]}',
+        '--input', 'g1={type: multisine, components: [{omega: 7.0}, {omega: 7.7}]}']
+
+
+@pytest.fixture(scope='module')
+def noisy(tmp_path_factory):
+    path = tmp_path_factory.mktemp('flags') / 'tracking5.csv'
+    assert simulate.run(['tracking', '--duration', '150', '--noise-relative', '0.05',
+                          '--seed', '2', '--quiet', '-o', str(path)] + RICH) == 0
+    return path
+
+
+def result(capsys, path, *args):
+    assert identify.main([str(path), '--model', 'tracking', '--json', '--quiet'] + list(args)) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_gradient_under_noise_is_not_final(noisy, capsys):
+    res = result(capsys, noisy, '--law', 'gradient')
+    assert res['law'] == 'gradient'
+    assert max(abs(e) for e in res['relative_errors'].values()) > 0.02
+    assert all(v is None for v in res['parameters_std'].values())
+    for k in res['parameters']:
+        assert res['settled'][k] is False and 'noise' in res['settled_reasons'][k]
+    assert all(f > 0.5 for f in res['prediction_error_noise_fraction'].values())
+
+
+def test_rls_under_noise_is_accurate_with_std_and_final(noisy, capsys):
+    res = result(capsys, noisy, '--law', 'rls')
+    err = res['relative_errors']
+    assert max(abs(e) for e in err.values()) < 0.005
+    for k, v in res['parameters'].items():
+        std = res['parameters_std'][k]
+        assert 0 < std < 0.005 * abs(v)
+        assert abs(err[k] * res['true_parameters'][k]) < 4 * std
+        assert res['settled'][k] is True, (k, res['settled_reasons'][k])
+    levels = res['noise_check']['signal_noise_std']
+    assert set(levels) == {'g', 'g1', 'x', 'y', 'y1'}
+    assert all(v > 0 for v in levels.values())
+
+
+def test_table_prints_value_plus_minus_std(noisy, capsys):
+    assert identify.main([str(noisy), '--model', 'tracking', '--law', 'rls', '--quiet',
+                          '--no-noise-check']) == 0
+    out = capsys.readouterr().out
+    assert 'law rls' in out and '\u00b1' in out
+
+
+def test_noise_levels_and_no_bias_without_noise():
+    rng = np.random.default_rng(0)
+    t = np.arange(20000) / 100.0
+    clean = np.column_stack([np.sin(0.9 * t), np.sin(7.7 * t), np.sign(np.sin(0.3 * t))])
+    np.testing.assert_allclose(noise_levels(clean)[:2], 0.0, atol=2e-4)
+    assert noise_levels(clean)[2] == 0.0          # a square wave's rare steps do not count
+    noisy = clean + rng.standard_normal(clean.shape) * np.array([0.01, 0.05, 0.02])
+    np.testing.assert_allclose(noise_levels(noisy), [0.01, 0.05, 0.02], rtol=0.05)
+    assert noise_bias(lambda v: v.mean(axis=0), np.zeros((100, 2)), np.zeros(2)) is None
