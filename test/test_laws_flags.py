@@ -24,8 +24,9 @@ RICH = ['--input', 'g={type: multisine, components: [{omega: 0.2}, {omega: 0.9},
 @pytest.fixture(scope='module')
 def noisy(tmp_path_factory):
     path = tmp_path_factory.mktemp('flags') / 'tracking5.csv'
-    assert simulate.run(['tracking', '--duration', '150', '--noise-relative', '0.05',
-                          '--seed', '2', '--quiet', '-o', str(path)] + RICH) == 0
+    argv = ['tracking', '--duration', '150', '--noise-relative', '0.05', '--seed', '2',
+            '--quiet', '-o', str(path)]
+    assert simulate.run(argv + RICH) == 0
     return path
 
 

@@ -37,7 +37,7 @@ import numba
 import numpy as np
 
 from .base import choice, GAMMA, Law, number, Option, POSITIVE, register
-from .robust import dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
+from .robust import column_power, dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 
 
 PEAK_RATIO_INV = 0.1
@@ -49,6 +49,21 @@ def _gain(gamma_i: float, chi_i: float, scaling: bool, p_i: float, inst: float) 
         return gamma_i
     d = max(p_i, inst * PEAK_RATIO_INV)
     return gamma_i * chi_i / d if d > 1e-300 else 0.0
+
+
+@numba.njit(cache=True)
+def _descent(e: np.ndarray, dzw: np.ndarray, p: np.ndarray, i: int, theta_i: float,
+             power_i: float, lp: np.ndarray, ref: int, smode: int, sigma: float) -> float:
+    """Return sum_o dz(e_o) phi_o,i + sigma_i P_i (theta_i - theta_ref_i) (rate / -Gamma_i)."""
+    acc = 0.0
+    for o in range(p.shape[0]):
+        acc += dead_zone(e[o], dzw[o]) * p[o, i]
+    if smode > 0:
+        n = p.shape[1]
+        lo = lp[ref + n + i]
+        hi = lp[ref + 2 * n + i]
+        acc += leakage(theta_i, lo, hi, smode, sigma) * power_i * (theta_i - lp[ref + i])
+    return acc
 
 
 @numba.njit(cache=True)
@@ -83,9 +98,7 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     sigma = lp[ko + n + 5]
     dz = lp[ko + n + 6]
     ref = ko + n + 7
-    blo = ref + n
-    bhi = blo + n
-    plo = bhi + n
+    plo = ref + 3 * n
     phi_ = plo + n
     live = adapt and ls[co] >= warm
     # Regressor power, trapezoidal EWMA with exact decay; gains at both ends.
@@ -99,11 +112,8 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     na = 1.0
     nb = 1.0
     for i in range(n):
-        qa = 0.0
-        qb = 0.0
-        for o in range(m):
-            qa += pa[o, i] * pa[o, i]
-            qb += pb[o, i] * pb[o, i]
+        qa = column_power(pa, i)
+        qb = column_power(pb, i)
         s_a = ls[so + i]
         s_b = lam * s_a + 0.5 * h * (lam * qa + qb)
         pwa[i] = s_a / w_a if w_a > 0.0 else 0.0
@@ -148,13 +158,7 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     ths = np.empty(n)
     for i in range(n):
         if live:
-            acc = 0.0
-            for o in range(m):
-                acc += dead_zone(e1[o], dzw[o]) * pa[o, i]
-            if smode > 0:
-                acc += leakage(ls[i], lp[blo + i], lp[bhi + i], smode, sigma) * pwa[i] * (
-                    ls[i] - lp[ref + i])
-            dth1[i] = -ga[i] * acc
+            dth1[i] = -ga[i] * _descent(e1, dzw, pa, i, ls[i], pwa[i], lp, ref, smode, sigma)
         ths[i] = ls[i] + h * dth1[i]
     project(ths, n, lp[plo:plo + n], lp[phi_:phi_ + n])
     e2 = np.empty(m)
@@ -166,12 +170,7 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
         ls[zo + o] = ls[zo + o] + 0.5 * h * (dz1[o] + acc)
     if live:
         for i in range(n):
-            acc = 0.0
-            for o in range(m):
-                acc += dead_zone(e2[o], dzw[o]) * pb[o, i]
-            if smode > 0:
-                acc += leakage(ths[i], lp[blo + i], lp[bhi + i], smode, sigma) * pwb[i] * (
-                    ths[i] - lp[ref + i])
+            acc = _descent(e2, dzw, pb, i, ths[i], pwb[i], lp, ref, smode, sigma)
             ls[i] = ls[i] + 0.5 * h * (dth1[i] - gb[i] * acc)
         project(ls, n, lp[plo:plo + n], lp[phi_:phi_ + n])
 

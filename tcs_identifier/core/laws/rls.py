@@ -47,7 +47,7 @@ import numba
 import numpy as np
 
 from .base import Law, number, Option, POSITIVE, register
-from .robust import dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
+from .robust import column_power, dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 from ..filters import foh_coefficients
 
 MIN_BLOCKS = 4.0
@@ -145,11 +145,8 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
     lw = np.exp(-h / tau)
     ls[wo] = lw * ls[wo] + 0.5 * h * (lw + 1.0)
     for i in range(n):
-        qa = 0.0
-        qb = 0.0
-        for o in range(m):
-            qa += psa[o, i] * psa[o, i]
-            qb += psb[o, i] * psb[o, i]
+        qa = column_power(psa, i)
+        qb = column_power(psb, i)
         ls[sp + i] = lw * ls[sp + i] + 0.5 * h * (lw * qa + qb)
     for o in range(m):
         ls[sz + o] = lw * ls[sz + o] + 0.5 * h * (lw * za[o] * za[o] + zb[o] * zb[o])

@@ -61,6 +61,15 @@ def leakage(theta_i: float, lo_i: float, hi_i: float, mode: int, sigma: float) -
 
 
 @numba.njit(cache=True)
+def column_power(p: np.ndarray, i: int) -> float:
+    """Return sum_o p[o, i]^2, the instantaneous power of regressor i over the outputs."""
+    acc = 0.0
+    for o in range(p.shape[0]):
+        acc += p[o, i] * p[o, i]
+    return acc
+
+
+@numba.njit(cache=True)
 def project(theta: np.ndarray, n: int, lo: np.ndarray, hi: np.ndarray) -> None:
     """Clip theta[:n] into [lo, hi] in place."""
     for i in range(n):
