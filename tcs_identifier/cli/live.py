@@ -183,8 +183,10 @@ def final_table(watcher):
         err = None
         if true is not None and value is not None:
             err = abs(value - true) / abs(true) if true else abs(value - true)
-        rows.append((name, '%.6g' % true if true is not None else '-',
-                     '%.6g' % value if value is not None else '-',
+        std = values.get('std ' + name, 'n/a')
+        shown = '-' if value is None else '%.6g' % value + (
+            '' if std == 'n/a' else ' \u00b1 %.2g' % float(std))
+        rows.append((name, '%.6g' % true if true is not None else '-', shown,
                      _pct(err) if ident == 'true' else 'n/a (%s)' % _pct(err),
                      {'true': 'yes', 'false': 'NO'}.get(ident, ident)))
     widths = [max(len(r[i]) for r in rows) for i in range(5)]
@@ -197,6 +199,7 @@ def final_table(watcher):
     lines.append('')
     lines.append('not identifiable (model parameters): %s' % (', '.join(weak) or 'none'))
     lines.append('diagnostics: %s' % (watcher.status.message if watcher.status else 'none'))
+    lines.append('law: %s' % values.get('law', 'unknown'))
     return '\n'.join(lines)
 
 
