@@ -74,14 +74,20 @@ def test_rls_is_within_one_percent_in_seconds(tracking_rich):
     plant, t, v = tracking_rich
     ident, hist = run('tracking', 'rls', plant, t, v)
     err = worst(ident, hist.theta, plant.parameters)
-    assert np.all(err[t >= 15.0] < 0.01)
+    assert np.all(err[t >= 5.0] < 0.01)
     assert err[-1] < 1e-3
 
 
-def test_rls_corrector_noise_free_within_one_percent_after_200_s():
-    plant, t, v = sim('corrector', 200.0)
+OTHER_CORRECTOR = {'alpha1': 2.0, 'beta1': 1.5, 'alpha2': 1.5, 'mu2': 4.0, 'beta2': 3.0,
+                   'alpha01': 2.0, 'alpha02': 3.0, 'beta0': 2.0}
+
+
+@pytest.mark.parametrize('parameters', [None, OTHER_CORRECTOR], ids=['paper', 'other'])
+def test_rls_corrector_noise_free_within_one_percent_from_20_s(parameters):
+    plant, t, v = sim('corrector', 200.0, parameters=parameters)
     ident, hist = run('corrector', 'rls', plant, t, v)
-    assert worst(ident, hist.theta[-1], plant.parameters) < 0.01
+    err = worst(ident, hist.theta, plant.parameters)
+    assert np.all(err[t >= 20.0] < 0.01)
 
 
 @pytest.mark.parametrize('law', LAW_NAMES)

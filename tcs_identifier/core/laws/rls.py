@@ -240,7 +240,7 @@ class RLSLaw(Law):
                'Forgetting rate lambda [1/s] (>= 0; memory about 1/lambda seconds; 0: '
                'none). A per-sample factor f at rate r is lambda = -r ln f.',
                float, (0.0, 1e12)),
-        Option('initial_covariance', 1e4, number(0.0, strict=True),
+        Option('initial_covariance', 1e8, number(0.0, strict=True),
                'Initial covariance P0 = initial_covariance I (> 0), also the bound the '
                'covariance returns to without excitation.', float, POSITIVE),
         Option('warmup', 0.0, number(0.0),
