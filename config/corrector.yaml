@@ -60,6 +60,7 @@ identifier_node:
     # gamma:                    # adaptation gain gamma per model parameter (> 0)
     #   alphahat_1: 3.0
     #   alphahat_pu: 3.0
+    # (the law itself is the parameter law: -p law:=rls; docs/laws.md)
     # law:
     #   gain_scaling: power     # power: gains normalised by regressor power; none: fixed
     #   power_window: 20.0      # window of that regressor power [s]
