@@ -10,12 +10,19 @@ Between two samples the measured signals are taken as linear in time (or held, p
 the model's ``interpolation``).  The interval is split where the argument of an
 ``abs``/``sign`` crosses zero (so relay outputs such as u = |x1| sign(x2) of eq (38) are
 integrated piecewise), filters (35) are stepped exactly for that input (:mod:`.filters`),
-and the law (:mod:`.laws`) takes a Heun step over each piece; all of it runs in one
-kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may vary.
+and the law (:mod:`.laws`) takes its step over each piece; all of it runs in one
+kernel compiled per model and law (:mod:`.kernel`, loop :mod:`.sampleloop`), whatever
+the gains.  dt comes from the stamps and may vary.
+
+``step`` and ``run`` are the low-level calls: they refuse a NaN/Inf value, a stamp not
+after the last one or a non-finite regressor with a :class:`SampleError` (nothing
+changes), but keep no time origin and no policy for bad samples; the nodes and
+commands reach them through the sample gate, which owns both.
 """
 
 from dataclasses import dataclass
 import math
+from types import ModuleType
 from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -26,6 +33,7 @@ from .laws import LAWS
 from .models import load_model, Model
 from .sampleloop import layout, REASONS
 from .uncertainty import standard_deviations
+from ..errors import TcsError
 
 
 def _positive(group: str, key: str, value: object) -> float:
@@ -40,20 +48,25 @@ SampleValues = Union[Sequence[float], np.ndarray, Mapping[str, float]]
 """A sample's values: in :attr:`Identifier.signal_names` order, or by name."""
 
 
-class SampleError(ValueError):
-    """A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code."""
+class SampleError(TcsError, ValueError):
+    """
+    A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code.
+
+    ``history`` (set by :meth:`Identifier.run`) holds the samples processed before it.
+    """
+
+    fields = ('reason', 'history')
 
     def __init__(self, reason: str, message: str) -> None:
         """Store the one-line message and the reason code."""
-        super().__init__(message)
-        self.reason = reason
+        super().__init__(message, reason=reason)
 
 
 @dataclass
 class History:
     """Estimates and prediction errors after each processed sample."""
 
-    t: np.ndarray        # (K,)
+    t: np.ndarray        # (K,)   (theta, errors, zhat: views of one (K, n + 2m) array)
     theta: np.ndarray    # (K, n) model parameter estimates
     errors: np.ndarray   # (K, m) prediction errors e_o = zhat_o - z_o
     zhat: np.ndarray     # (K, m) model outputs
@@ -84,7 +97,7 @@ class Identifier:
         self._pindex = {p: i for i, p in enumerate(m.params)}
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
-        self._kernels: Dict[str, object] = {}
+        self._kernels: Dict[Callable, ModuleType] = {}
         self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
@@ -117,6 +130,7 @@ class Identifier:
         return name, law.check_options(given, base)
 
     def _make_law(self) -> None:
+        """Build the law from the gains and options; its kernel is compiled once per law."""
         m = self.model
         chi_p = np.zeros(len(m.params))
         count = np.zeros(len(m.params))
@@ -131,9 +145,10 @@ class Identifier:
         self.law.bind(np.array([m.initial[p] for p in m.params]),
                       np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))
         self._lp = self.law.params()
-        self._kernel = self._kernels.get(self.law_name)
+        step = type(self.law).step      # the class's function (an instance would bind it)
+        self._kernel = self._kernels.get(step)
         if self._kernel is None:
-            self._kernel = self._kernels[self.law_name] = compile_kernel(m, self.law.step)
+            self._kernel = self._kernels[step] = compile_kernel(m, step)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,
@@ -255,6 +270,7 @@ class Identifier:
         return self._ls[n:n + len(self.output_names)].copy()
 
     def estimates_dict(self) -> Dict[str, float]:
+        """Return the estimates by model parameter name."""
         return dict(zip(self.parameter_names, self.estimates.tolist()))
 
     def physical(self, theta: Optional[np.ndarray] = None) -> np.ndarray:
@@ -271,6 +287,7 @@ class Identifier:
         return standard_deviations(self.law.covariance(self._ls), self.physical, self.estimates)
 
     def physical_dict(self) -> Dict[str, float]:
+        """Return the physical parameters by name."""
         return dict(zip(self.physical_names, self.physical().tolist()))
 
     # -- samples ---------------------------------------------------------------------------

@@ -17,39 +17,27 @@ import json
 import os
 from pathlib import Path
 import shutil
+import struct
 from typing import Any, TYPE_CHECKING
 import warnings
 
 import numpy as np
-from rosbags.interfaces import (
-    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
+from .bagwriter import BagWriter, META_TOPIC, STORAGES, topic_name
 from .errors import DataError, PartialDataError
-from .jointstate import Decoder, encode, JOINT_STATE, split_stamps, STRING, typestore
-from .streams import check_writable, first_bad_sample, json_default, meta_json, SampleStream
+from .jointstate import Decoder, encode, JOINT_STATE, split_ns, stamp_ns, STRING, typestore
+from .mcapdirect import read_direct
+from .mcapscan import Damage
+from .streams import check_writable, meta_json, SampleStream
 
 if TYPE_CHECKING:
     from collections.abc import Iterator, Mapping
 
-#: Topic carrying the JSON metadata of the sample topics.
-META_TOPIC = '/tcs/meta'
 #: Messages decoded at a time.
 BATCH = 65536
-_INFINITE = QosTime(9223372036, 854775807)
-#: Offered QoS of a sample topic: an rclpy default (reliable) publisher.
-SAMPLES_QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE,
-                  _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-#: Offered QoS of the metadata topic: latched, so late subscribers of a playback get it.
-META_QOS = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
-               _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
-
-
-def topic_name(topic: str) -> str:
-    """Return the absolute topic name: 'signals' -> '/signals'."""
-    return topic if topic.startswith('/') else f'/{topic}'
+#: Largest MCAP bag (bytes, all files) read in one direct pass (:mod:`.mcapdirect`).
+DIRECT_LIMIT = 1 << 30
 
 
 @contextmanager
@@ -112,31 +100,34 @@ def _read_meta(path: Path, raws: list[bytes], topic: str) -> dict[str, Any]:
 
 def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
              start: float | None = None, stop: float | None = None, *,
-             fast: bool = True) -> SampleStream:
+             fast: bool = True, raw: bool = False) -> SampleStream:
     """
     Read the JointState samples of ``topic`` from a rosbag2 bag.
 
     ``path`` is a bag directory, or one .mcap or .db3 file.  t is
-    header.stamp (sec + nanosec * 1e-9), the names come from msg.name (the
+    header.stamp (integer ns in ``stamps_ns``, ns / 1e9 in t), the names come from msg.name (the
     same in every message) and the values from msg.position.  ``start`` and
     ``stop`` (seconds, on t) keep the samples with start <= t < stop.
     ``fast=False`` deserializes every message with the rosbags typestore
     instead of reading the shared layout with numpy; the results are equal.
+    ``raw=True`` also keeps the recorded CDR bytes of each sample in
+    ``stream.raws`` (bag_player publishes them unchanged): one pass, one decode.
 
     Raises DataError for a missing path, something that is not a bag, a
     missing topic (the message lists the bag's topics and types), a topic
     of another type, messages without names, and fewer than 2 samples.  If
     reading stops part way (damaged or truncated bag, a message that cannot
-    be decoded, names that change, NaN or Inf, a stamp that does not
-    increase) it raises PartialDataError, whose ``stream`` holds the good
-    samples before the problem.
+    be decoded, names that change) it raises PartialDataError, whose
+    ``stream`` holds the good samples before the problem.  NaN, Inf and
+    stamps out of order are read as recorded (``stream.stamps_ns``): the
+    session that identifies the samples checks them.
     """
     path = Path(path)
     if start is not None and stop is not None and not start < stop:
         raise DataError(f'{path}: empty time window start={start!r} >= stop={stop!r}')
     with open_bag(path) as bag:
         key = _find_topic(path, bag, topic)
-        read = _collect(bag, key, fast)
+        read = _collect_direct(bag, key, fast, raw) or _collect(bag, key, fast, raw)
         damage = bag.damage
         expected = bag.count(key)
         if not read.failure and read.count < expected:
@@ -148,7 +139,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
             if files:
                 rescan = ScanBag(files)
                 if key in rescan.topics:
-                    read = _collect(rescan, key, fast)
+                    read = _collect(rescan, key, fast, raw)
                     damage = rescan.damage or (damage if read.count < expected else '')
     meta = _read_meta(path, read.meta, key)
     return _assemble(path, key, read, meta, damage, start, stop)
@@ -163,10 +154,12 @@ class _Read:
     meta: list[bytes]
     count: int
     failure: str
+    raws: list[bytes] | None = None
 
 
-def _collect(bag: Bag, key: str, fast: bool) -> _Read:
+def _collect(bag: Bag, key: str, fast: bool, raw: bool = False) -> _Read:
     """Read and decode the messages of ``key`` (and of /tcs/meta) in batches."""
+    kept: list[bytes] | None = [] if raw else None
     decoder = Decoder(fast)
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     errors: list[Exception] = []
@@ -183,15 +176,60 @@ def _collect(bag: Bag, key: str, fast: bool) -> _Read:
             if len(topics) > 1:
                 meta_raws.extend(x[2] for x in items if x[0].topic != key)
                 items = [x for x in items if x[0].topic == key]
-        sec, nsec, values, bad = decoder.decode([x[2] for x in items])
+        raws = [x[2] for x in items]
+        sec, nsec, values, bad = decoder.decode(raws)
         parts.append((sec, nsec, values))
+        if kept is not None:
+            kept.extend(raws[:len(sec)])
         count += len(sec)
         if bad:
             index, reason = bad
             failure = f'message {count} (recorded at {items[index][1] / 1e9:.9f} s) {reason}'
     if errors and not failure:
         failure = f'reading stopped at message {count} ({one_line(errors[0])})'
-    return _Read(decoder.names or (), parts, meta_raws, count, failure)
+    return _Read(decoder.names or (), parts, meta_raws, count, failure, kept)
+
+
+def _collect_direct(bag: Bag, key: str, fast: bool, raw: bool) -> _Read | None:
+    """
+    Read the messages of ``key`` (and /tcs/meta) of an intact MCAP bag in one pass.
+
+    The result equals :func:`_collect`'s; None when the bag is not one this path reads
+    (not MCAP, too large, messages out of order, damage): then rosbags reads it.
+    """
+    files = bag.mcap_files() if fast and not bag.damage else []
+    if not files or sum(f.stat().st_size for f in files) > DIRECT_LIMIT:
+        return None
+    try:
+        runs = read_direct(files, (key, META_TOPIC))
+    except (Damage, struct.error, ValueError, UnicodeDecodeError):
+        return None
+    if runs is None:
+        return None
+    decoder = Decoder(fast)
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    meta_raws: list[bytes] = []
+    kept: list[bytes] | None = [] if raw else None
+    count = 0
+    for run in runs:
+        if run.topic != key:
+            meta_raws.extend(run.raws if run.rows is None else [r.tobytes() for r in run.rows])
+            continue
+        if run.rows is not None:
+            sec, nsec, values, bad = decoder.decode_rows(run.rows)
+        else:
+            sec, nsec, values, bad = decoder.decode(run.raws)
+        parts.append((sec, nsec, values))
+        if kept is not None:
+            kept.extend(run.raws[:len(sec)] if run.rows is None
+                        else [r.tobytes() for r in run.rows[:len(sec)]])
+        count += len(sec)
+        if bad:
+            index, reason = bad
+            return _Read(decoder.names or (), parts, meta_raws, count,
+                         f'message {count} (recorded at {run.times[index] / 1e9:.9f} s) '
+                         f'{reason}', kept)
+    return _Read(decoder.names or (), parts, meta_raws, count, '', kept)
 
 
 def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: str,
@@ -202,12 +240,9 @@ def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: s
     nsec = np.concatenate([x[1] for x in parts]) if parts else np.zeros(0, np.int64)
     values = (np.concatenate([x[2] for x in parts]) if parts and names
               else np.zeros((len(sec), len(names))))
-    t = sec + nsec / 1e9
-    problem = first_bad_sample(t, values, names)
-    if problem:
-        t, values = t[:problem.index], values[:problem.index]
-        failure = f'message {problem.index}: {problem.reason}'
-    elif not failure and damage:
+    stamps = stamp_ns(sec, nsec)
+    t = stamps / 1e9
+    if not failure and damage:
         failure = f'damaged bag ({damage})'
     keep = np.ones(len(t), bool)
     if start is not None:
@@ -216,7 +251,10 @@ def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: s
         keep &= t < stop
         if failure and len(t) and t[-1] >= stop:
             failure = ''
-    stream = SampleStream(t[keep], names, values[keep], meta, f'{path} topic {key}')
+    stream = SampleStream(t[keep], names, values[keep], meta, f'{path} topic {key}',
+                          stamps[keep])
+    if read.raws is not None:
+        stream.raws = [x for x, k in zip(read.raws, keep.tolist()) if k]
     window = '' if start is None and stop is None else f' in [{start}, {stop})'
     if failure:
         text = f'{path}: topic {key!r} {failure}'
@@ -260,12 +298,12 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         if key in prepared or key == META_TOPIC:
             raise DataError(f'{where} is given twice or is reserved')
         check_writable(stream, where)
-        sec, nsec = split_stamps(stream.t)
-        if sec[0] < 0 or sec[-1] >= 2**31:
+        stamps = stream.ns
+        sec, nsec = split_ns(stamps)
+        if sec.min() < 0 or sec.max() >= 2**31:
             raise DataError(f'{where}: stamps must lie in [0, 2**31) s, got '
-                            f'{stream.t[0]!r} .. {stream.t[-1]!r}')
-        stamps = sec * 1_000_000_000 + nsec
-        same = np.flatnonzero(np.diff(stamps) <= 0)
+                            f'{stream.t.min()!r} .. {stream.t.max()!r}')
+        same = np.flatnonzero((np.diff(stamps) == 0) & (np.diff(stream.t) != 0))
         if same.size:
             i = int(same[0]) + 1
             raise DataError(f'{where}: samples {i - 1} and {i} (t={float(stream.t[i])!r}) '
@@ -276,31 +314,29 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         if merged:
             metas[key] = merged
     try:
-        _write(path, STORAGES[storage], prepared, metas)
+        _write(path, storage, prepared, metas)
     except Exception as err:  # noqa: B902 - leave no half-written bag behind
         shutil.rmtree(path, ignore_errors=True)
+        if isinstance(err, DataError):
+            raise
         raise DataError(f'{path}: cannot write bag ({one_line(err)})') from None
 
 
-def _write(path: Path, plugin: StoragePlugin,
+def _write(path: Path, storage: str,
            prepared: dict[str, tuple[tuple[str, ...], np.ndarray, list[bytes]]],
            metas: dict[str, dict[str, Any]]) -> None:
-    store = typestore()
+    """Write the encoded streams through the one streaming writer, merged by stamp."""
     keys = list(prepared)
     stamps = np.concatenate([prepared[k][1] for k in keys])
     which = np.concatenate([np.full(len(prepared[k][1]), i) for i, k in enumerate(keys)])
     index = np.concatenate([np.arange(len(prepared[k][1])) for k in keys])
     order = np.lexsort((index, which, stamps)) if len(keys) > 1 else index
-    with Writer(path, version=9, storage_plugin=plugin) as writer:
+    with BagWriter(path, storage) as writer:
         if metas:
-            conn = writer.add_connection(META_TOPIC, STRING, typestore=store,
-                                         offered_qos_profiles=[META_QOS])
-            text = json.dumps(metas, default=json_default)
-            msg = store.types[STRING](data=text)
-            writer.write(conn, int(stamps.min()), bytes(store.serialize_cdr(msg, STRING)))
-        conns = [writer.add_connection(k, JOINT_STATE, typestore=store,
-                                       offered_qos_profiles=[SAMPLES_QOS]) for k in keys]
+            writer.write_meta(metas, int(stamps.min()))
+        for key in keys:
+            writer.add_topic(key, JOINT_STATE)
         raws = [prepared[k][2] for k in keys]
         for stamp, i, j in zip(stamps[order].tolist(), which[order].tolist(),
                                index[order].tolist()):
-            writer.write(conns[i], stamp, raws[i][j])
+            writer.write(keys[i], stamp, raws[i][j])

@@ -40,6 +40,39 @@ def typestore() -> Typestore:
     return get_typestore(Stores.ROS2_JAZZY)
 
 
+_STAMP_LE = struct.Struct('<iI')
+_STAMP_BE = struct.Struct('>iI')
+
+
+def read_stamp(raw: bytes) -> tuple[int, int]:
+    """
+    Return header.stamp (sec, nanosec) of a serialized message that starts with a Header.
+
+    The one raw stamp read (little- or big-endian CDR, by the encapsulation header).
+    """
+    return (_STAMP_LE if raw[1] & 1 else _STAMP_BE).unpack_from(raw, SEC)
+
+
+def deserialize(raw: bytes, msgtype: str) -> tuple[Any, int]:
+    """
+    Deserialize CDR bytes with the typestore; return the message and its length in bytes.
+
+    rclpy's serialize_message leaves up to 8 bytes after the message, which rclpy reads
+    back but the typestore refuses (more than 3): they are accepted here, and the
+    length says where the message ends.  Other errors propagate (SerdeError and others).
+    """
+    store = typestore()
+    try:
+        return store.deserialize_cdr(raw, msgtype), len(raw)
+    except SerdeError as err:
+        if 'size mismatch' not in str(err):
+            raise
+    msgdef = store.get_msgdef(msgtype)
+    func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+    msg, end = func(raw[4:], 0, msgdef.cls, store)
+    return msg, 4 + end
+
+
 class BadMessage(Exception):
     """A message that cannot be used; the text says why."""
 
@@ -135,20 +168,8 @@ class Decoder:
         return sec, nsec, names, position
 
     def _deserialize(self, raw: bytes) -> Any:
-        """
-        Deserialize with the typestore, accepting trailing bytes as rclpy does.
-
-        rclpy's serialize_message leaves up to 8 bytes after the message; the
-        typestore refuses more than 3.
-        """
-        try:
-            return self.store.deserialize_cdr(raw, JOINT_STATE)
-        except SerdeError as err:
-            if 'size mismatch' not in str(err):
-                raise
-        msgdef = self.store.get_msgdef(JOINT_STATE)
-        func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
-        return func(raw[4:], 0, msgdef.cls, self.store)[0]
+        """Deserialize with the typestore, accepting trailing bytes (:func:`deserialize`)."""
+        return deserialize(raw, JOINT_STATE)[0]
 
     def _start(self, raw: bytes) -> None:
         _, _, names, position = self._full(raw)
@@ -197,6 +218,35 @@ class Decoder:
         end = size if failure is None else failure[0]
         return sec[:end], nsec[:end], values[:end], failure
 
+    def decode_rows(self, rows: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, str] | None]:
+        """
+        Decode equal-sized raw messages given as the rows of a uint8 array.
+
+        The same result as :meth:`decode` on ``[bytes(r) for r in rows]``, without making
+        a bytes object per message when the rows have the first message's layout.
+        """
+        if self.names is None or self.layout is None or rows.shape[1] != self.layout.length:
+            if self.names is None and len(rows):
+                first = self.decode([rows[0].tobytes()])
+                if first[3] is not None:
+                    return first
+                rest = self.decode_rows(rows[1:])
+                return (np.concatenate([first[0], rest[0]]), np.concatenate([first[1], rest[1]]),
+                        np.concatenate([first[2], rest[2]]),
+                        None if rest[3] is None else (rest[3][0] + 1, rest[3][1]))
+            return self.decode([r.tobytes() for r in rows])
+        layout = self.layout
+        cols = layout.significant
+        match = (rows[:, cols] == layout.template[cols]).all(axis=1)
+        if not match.all():
+            return self.decode([r.tobytes() for r in rows])
+        sec = rows[:, SEC:SEC + 4].copy().view('<i4').ravel().astype(np.int64)
+        nsec = rows[:, NSEC:NSEC + 4].copy().view('<u4').ravel().astype(np.int64)
+        block = rows[:, layout.position:layout.position + 8 * layout.count]
+        values = block.copy().view('<f8').reshape(len(rows), layout.count)
+        return sec, nsec, values.astype(np.float64), None
+
     def _vectorized(self, raws: Sequence[bytes], sec: np.ndarray, nsec: np.ndarray,
                     values: np.ndarray, done: np.ndarray) -> None:
         """Decode the messages of exactly the first message's layout with numpy."""
@@ -228,7 +278,7 @@ class Decoder:
             head = np.frombuffer(raw, np.uint8, layout.position)
             cols = layout.significant
             if (head[cols] == layout.template[cols]).all():
-                sec, nsec = struct.unpack_from('<iI', raw, SEC)
+                sec, nsec = read_stamp(raw)
                 position = np.frombuffer(raw, '<f8', layout.count, layout.position)
                 return sec, nsec, self.names or (), position
         return self._full(raw)
@@ -245,6 +295,30 @@ def describe_names(names: Sequence[str], expected: Sequence[str]) -> str:
         parts.append(f'extra {", ".join(map(repr, extra))}')
     how = '; '.join(parts) or 'same names in another order'
     return f'has names {list(names)} instead of {list(expected)} ({how})'
+
+
+#: Nanoseconds per second.
+NS_PER_S = 1_000_000_000
+
+
+def stamp_ns(sec: Any, nanosec: Any) -> Any:
+    """
+    Return header.stamp (sec, nanosec) as integer nanoseconds: the one conversion.
+
+    Works on Python ints (a live sample) and on int64 arrays (a batch from a bag).
+    """
+    return sec * NS_PER_S + nanosec
+
+
+def split_ns(stamps: Any) -> tuple[Any, Any]:
+    """Return integer nanoseconds as (sec, nanosec), the inverse of :func:`stamp_ns`."""
+    return divmod(stamps, NS_PER_S)
+
+
+def seconds_to_ns(t: np.ndarray) -> np.ndarray:
+    """Return stamps in seconds as integer nanoseconds (rounded; as :func:`split_stamps`)."""
+    sec, nsec = split_stamps(np.asarray(t, dtype=np.float64))
+    return stamp_ns(sec, nsec)
 
 
 def split_stamps(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

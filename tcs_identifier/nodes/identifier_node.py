@@ -2,8 +2,9 @@
 identifier_node: online identification of a plant from its JointState samples.
 
 Subscribes to ``signals`` (sensor_msgs/JointState), maps the names the model needs
-(``signal_map.<signal>``), and runs every sample through a :class:`SampleGate` into the
-core :class:`Identifier`, with dt taken from the stamps.  After each processed sample it
+(``signal_map.<signal>``), and feeds every sample to a :class:`~.core.session.Session`
+(the sample gate, the time origin and the core :class:`Identifier`: the same path as
+``tcs-identify``), with dt taken from the stamps.  After each processed sample it
 publishes, stamped with that sample's stamp: ``estimates`` (model parameters),
 ``parameters`` (physical parameters) and ``prediction_errors`` (e per model equation);
 about once a second ``/diagnostics``.  Services: ``~/reset`` (std_srvs/Trigger) and
@@ -26,8 +27,11 @@ from std_srvs.srv import SetBool, Trigger
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
 from tcs_identifier.core.models import load_model, ModelError
+from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import REJECTED, SampleGate
+from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
+from tcs_identifier.data.jointstate import stamp_ns
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
 from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
@@ -63,6 +67,9 @@ STATIC = (
               'A stamp more than this many seconds before the last one means the stream '
               'restarted (a bag replayed in a loop): the identifier resets. Smaller steps '
               'back are dropped.', (1e-6, 1e9)),
+    *(ParamSpec('publish.' + o.topic, o.publish,
+                'Publish %s (sensor_msgs/JointState) after each processed sample.'
+                % o.description, read_only=True) for o in OUTPUTS),
     ParamSpec('gap_factor', 3.0,
               'A step longer than this many nominal sample periods is counted as a gap '
               '(and processed).', (1.01, 1e9)),
@@ -233,8 +240,8 @@ class IdentifierNode(Node):
         self._reader = RawSampleReader(self._signal_map)
         self._latency = LatencyMeter()
         self._scratch = warm_up(model)
-        self.ident = build_identifier(model, values)
-        self.gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        self.session = Session(build_identifier(model, values), gate, policy='drop')
         self._publish_every = values['publish_every']
         if values['executor'] not in EXECUTORS:
             raise ConfigError("parameter 'executor' must be one of %s, got %r"
@@ -243,21 +250,20 @@ class IdentifierNode(Node):
         if values['qos.profile'] not in qos.SAMPLE_PROFILES:
             raise ConfigError("parameter 'qos.profile' must be one of %s, got %r"
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
-        self._origin = None
         self._since_publish = 0
         self.last_stamp = None
-        self._make_writers()
         # Outputs without rclpy's default QoS-event handlers: each adds waitables that the
         # executor checks on every sample (a subscriber with an incompatible QoS is still
         # reported on its own side).
         out = qos.output_qos()
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._est_pub = self.create_publisher(JointState, 'estimates', out,
-                                              event_callbacks=quiet)
-        self._phys_pub = self.create_publisher(JointState, 'parameters', out,
-                                               event_callbacks=quiet)
-        self._err_pub = self.create_publisher(JointState, 'prediction_errors', out,
-                                              event_callbacks=quiet)
+        # One publisher per output of the registry that is switched on (publish.<topic>).
+        self.output_publishers = {
+            o.topic: self.create_publisher(JointState, o.topic, out, event_callbacks=quiet)
+            for o in OUTPUTS if values['publish.' + o.topic]}
+        self._outputs = tuple((o.now, self.output_publishers[o.topic],
+                               JointStateWriter(o.names(self.ident)))
+                              for o in OUTPUTS if o.topic in self.output_publishers)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
                                                event_callbacks=quiet)
         # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
@@ -282,14 +288,21 @@ class IdentifierNode(Node):
             % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
                ' '.join(model.signals), self._signal_map.describe()))
 
+    @property
+    def ident(self):
+        """Return the session's Identifier."""
+        return self.session.identifier
+
+    @property
+    def gate(self):
+        """Return the session's SampleGate."""
+        return self.session.gate
+
     # -- samples -----------------------------------------------------------------------------
 
     def _on_sample(self, raw):
         sec, nanosec, values, msg = self._reader.read(raw)
-        if self._origin is None:
-            self._origin = sec
-        # Seconds from the first sample's whole second (as messages.stamp_seconds).
-        verdict = self.gate.feed(self.ident, (sec - self._origin) + nanosec * 1e-9, values)
+        verdict = self.session.feed(stamp_ns(sec, nanosec), values)
         if verdict.reason != 'ok':
             self._report(verdict, raw, msg)
         if verdict.processed:
@@ -301,9 +314,8 @@ class IdentifierNode(Node):
 
     def _publish_outputs(self, sec, nanosec):
         ident = self.ident
-        self._est_pub.publish(self._est_writer.fill_sec(sec, nanosec, ident.estimates))
-        self._phys_pub.publish(self._phys_writer.fill_sec(sec, nanosec, ident.physical()))
-        self._err_pub.publish(self._err_writer.fill_sec(sec, nanosec, ident.errors))
+        for now, pub, writer in self._outputs:
+            pub.publish(writer.fill_sec(sec, nanosec, now(ident)))
         self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
     def _report(self, verdict, raw, msg):
@@ -350,12 +362,6 @@ class IdentifierNode(Node):
                                   "got ''" % s)
         return SignalMap(model.signals, mapping)
 
-    def _make_writers(self):
-        ident = self.ident
-        self._est_writer = JointStateWriter(ident.parameter_names)
-        self._phys_writer = JointStateWriter(ident.physical_names)
-        self._err_writer = JointStateWriter(ident.output_names)
-
     def _apply(self, changes):
         values = values_of(self, self._names)
         values.update(changes)
@@ -373,7 +379,7 @@ class IdentifierNode(Node):
         SampleGate(model.signals, *gate_args)
         # Everything is checked: apply.
         if new is not None:
-            self.ident = new
+            self.session.identifier = new
             self._scratch = warm_up(model)
             self.get_logger().info('model constants changed (%s): identifier rebuilt, '
                                    'estimates reset' % ', '.join(sorted(

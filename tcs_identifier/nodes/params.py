@@ -10,17 +10,17 @@ rejects it with a reason and leaves the node unchanged.
 """
 
 from dataclasses import dataclass
-import math
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.exceptions import ParameterException
+from tcs_identifier.errors import TcsError
 import yaml
 
 
-class ConfigError(ValueError):
+class ConfigError(TcsError, ValueError):
     """A bad parameter value; the one-line message names the parameter."""
 
 
@@ -162,11 +162,4 @@ def require_mapping(value, name: str) -> Mapping:
     if not isinstance(value, Mapping):
         raise ConfigError('parameter %r must be a YAML mapping ({key: value, ...}), got %r'
                           % (name, value))
-    return value
-
-
-def require_finite(value: float, name: str) -> float:
-    """Check that a double parameter is finite (ROS doubles may be .nan or .inf)."""
-    if not math.isfinite(value):
-        raise ConfigError('parameter %r must be finite, got %r' % (name, value))
     return value
