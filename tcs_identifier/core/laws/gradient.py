@@ -52,18 +52,23 @@ def _gain(gamma_i: float, chi_i: float, scaling: bool, p_i: float, inst: float) 
 
 
 @numba.njit(cache=True)
-def _descent(e: np.ndarray, dzw: np.ndarray, p: np.ndarray, i: int, theta_i: float,
-             power_i: float, lp: np.ndarray, ref: int, smode: int, sigma: float) -> float:
-    """Return sum_o dz(e_o) phi_o,i + sigma_i P_i (theta_i - theta_ref_i) (rate / -Gamma_i)."""
-    acc = 0.0
-    for o in range(p.shape[0]):
-        acc += dead_zone(e[o], dzw[o]) * p[o, i]
-    if smode > 0:
-        n = p.shape[1]
-        lo = lp[ref + n + i]
-        hi = lp[ref + 2 * n + i]
-        acc += leakage(theta_i, lo, hi, smode, sigma) * power_i * (theta_i - lp[ref + i])
-    return acc
+def _leak(theta_i: float, i: int, n: int, lp: np.ndarray, ref: int, smode: int, sigma: float,
+          power_i: float) -> float:
+    """Return sigma_i P_i (theta_i - theta_ref_i), the leakage term of :mod:`.robust`."""
+    lo = lp[ref + n + i]
+    hi = lp[ref + 2 * n + i]
+    return leakage(theta_i, lo, hi, smode, sigma) * power_i * (theta_i - lp[ref + i])
+
+
+@numba.njit(cache=True)
+def _dead_zoned(e: np.ndarray, dz: float, ls: np.ndarray, zq: int, w: float) -> np.ndarray:
+    """Return e_o - clip(e_o, -d_o, d_o), d_o = dz sqrt(S_z,o / w) (e itself when dz = 0)."""
+    if not dz > 0.0:
+        return e
+    out = np.empty(e.shape[0])
+    for o in range(e.shape[0]):
+        out[o] = dead_zone(e[o], dz * np.sqrt(ls[zq + o] / w))
+    return out
 
 
 @numba.njit(cache=True)
@@ -107,8 +112,6 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
     w_b = lam * w_a + 0.5 * h * (lam + 1.0)
     ga = np.empty(n)
     gb = np.empty(n)
-    pwa = np.empty(n)
-    pwb = np.empty(n)
     na = 1.0
     nb = 1.0
     for i in range(n):
@@ -116,30 +119,27 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
         qb = column_power(pb, i)
         s_a = ls[so + i]
         s_b = lam * s_a + 0.5 * h * (lam * qa + qb)
-        pwa[i] = s_a / w_a if w_a > 0.0 else 0.0
-        pwb[i] = s_b / w_b
-        ga[i] = _gain(lp[go + i], lp[ko + i], scaling, pwa[i], qa)
-        gb[i] = _gain(lp[go + i], lp[ko + i], scaling, pwb[i], qb)
+        pwa = s_a / w_a if w_a > 0.0 else 0.0
+        pwb = s_b / w_b
+        ga[i] = _gain(lp[go + i], lp[ko + i], scaling, pwa, qa)
+        gb[i] = _gain(lp[go + i], lp[ko + i], scaling, pwb, qb)
         ls[so + i] = s_b
         if norm == 1:
-            da = max(pwa[i], qa * PEAK_RATIO_INV)
-            db = max(pwb[i], qb * PEAK_RATIO_INV)
+            da = max(pwa, qa * PEAK_RATIO_INV)
+            db = max(pwb, qb * PEAK_RATIO_INV)
             na += qa / da if da > 1e-300 else 0.0
             nb += qb / db if db > 1e-300 else 0.0
         elif norm == 2:
             na += qa
             nb += qb
-    if norm == 1:
-        na /= 1.0 + n
-        nb /= 1.0 + n
-    for i in range(n):
-        ga[i] /= na
-        gb[i] /= nb
-    # Dead-zone widths from the output power at the piece's start.
-    dzw = np.zeros(m)
+    if norm > 0:
+        if norm == 1:
+            na /= 1.0 + n
+            nb /= 1.0 + n
+        for i in range(n):
+            ga[i] /= na
+            gb[i] /= nb
     for o in range(m):
-        if dz > 0.0 and w_a > 0.0:
-            dzw[o] = dz * np.sqrt(ls[zq + o] / w_a)
         ls[zq + o] = lam * ls[zq + o] + 0.5 * h * (lam * za[o] * za[o] + zb[o] * zb[o])
     ls[wo] = w_b
     ls[co] += h
@@ -154,11 +154,17 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
             acc += ls[i] * pa[o, i]
         dz1[o] = acc
         zs[o] = ls[zo + o] + h * acc
+    u1 = _dead_zoned(e1, dz, ls, zq, w_b)
     dth1 = np.zeros(n)
     ths = np.empty(n)
     for i in range(n):
         if live:
-            dth1[i] = -ga[i] * _descent(e1, dzw, pa, i, ls[i], pwa[i], lp, ref, smode, sigma)
+            acc = 0.0
+            for o in range(m):
+                acc += u1[o] * pa[o, i]
+            if smode > 0:
+                acc += _leak(ls[i], i, n, lp, ref, smode, sigma, ls[so + i] / w_b)
+            dth1[i] = -ga[i] * acc
         ths[i] = ls[i] + h * dth1[i]
     project(ths, n, lp[plo:plo + n], lp[phi_:phi_ + n])
     e2 = np.empty(m)
@@ -169,8 +175,13 @@ def gradient_piece(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb:
             acc += ths[i] * pb[o, i]
         ls[zo + o] = ls[zo + o] + 0.5 * h * (dz1[o] + acc)
     if live:
+        u2 = _dead_zoned(e2, dz, ls, zq, w_b)
         for i in range(n):
-            acc = _descent(e2, dzw, pb, i, ths[i], pwb[i], lp, ref, smode, sigma)
+            acc = 0.0
+            for o in range(m):
+                acc += u2[o] * pb[o, i]
+            if smode > 0:
+                acc += _leak(ths[i], i, n, lp, ref, smode, sigma, ls[so + i] / w_b)
             ls[i] = ls[i] + 0.5 * h * (dth1[i] - gb[i] * acc)
         project(ls, n, lp[plo:plo + n], lp[phi_:phi_ + n])
 
