@@ -75,3 +75,17 @@ def test_noise_levels_and_no_bias_without_noise():
     noisy = clean + rng.standard_normal(clean.shape) * np.array([0.01, 0.05, 0.02])
     np.testing.assert_allclose(noise_levels(noisy), [0.01, 0.05, 0.02], rtol=0.05)
     assert noise_bias(lambda v: v.mean(axis=0), np.zeros((100, 2)), np.zeros(2)) is None
+
+
+def test_bad_law_options_name_the_field(tmp_path, capsys):
+    from tcs_identifier.core.models import load_model, ModelError
+    with pytest.raises(ModelError, match='law: forgetting must be >= 0, got -1'):
+        load_model('tracking', {'law': {'type': 'rls', 'forgetting': -1}})
+    with pytest.raises(ModelError, match="law: sigma_mode must be 'off' or 'fixed' or "
+                       "'switching', got 'always'"):
+        load_model('tracking', {'law': {'type': 'gradient', 'sigma_mode': 'always'}})
+    with pytest.raises(ModelError, match="law: unknown key 'forgetting'"):
+        load_model('tracking', {'law': {'type': 'gradient', 'forgetting': 0.1}})
+    with pytest.raises(SystemExit):
+        identify.build_parser().parse_args(['x.csv', '--law', 'kalman'])
+    assert "invalid choice: 'kalman'" in capsys.readouterr().err

@@ -214,6 +214,9 @@ def run(args) -> int:
         write_bag(args, ident, hist, used, stopped)
     noise = None
     if not args.no_noise_check and batch.index.shape[0] > 8:
+        if not args.quiet and batch.index.shape[0] > 1_000_000:
+            print('%s: checking the noise bias (up to three more runs; --no-noise-check '
+                  'skips it)' % PROG, file=sys.stderr, flush=True)
         noise = noise_check(ident, used.t, values[batch.index])
     res = summarize(ident, hist, truth, noise)
     if stopped:
