@@ -137,5 +137,6 @@ def test_weakly_excited_estimates_are_reported_as_still_moving():
     assert res['settled']['alpha1'] and res['settled']['beta1']
     text = tcs_identify(bags / 'corrector_paper', '-q').stdout
     assert 'STILL MOVING: alphahat_2, muhat_2, betahat_2' in text
-    rich = json.loads(tcs_identify(bags / 'corrector_rich', '--json', '-q').stdout)
+    rich = json.loads(tcs_identify(bags / 'corrector_rich', '--json', '-q',
+                                   '--no-noise-check').stdout)
     assert all(rich['settled'].values())

@@ -89,3 +89,40 @@ def test_bad_law_options_name_the_field(tmp_path, capsys):
     with pytest.raises(SystemExit):
         identify.build_parser().parse_args(['x.csv', '--law', 'kalman'])
     assert "invalid choice: 'kalman'" in capsys.readouterr().err
+
+
+def test_sampling_check_flags_a_first_order_error(tmp_path, capsys):
+    """A PRBS input into the corrector's (40) direct feedthrough, noise-free: x2 steps."""
+    path = tmp_path / 'corrector_prbs.csv'
+    argv = ['corrector', '--duration', '200', '--quiet', '-o', str(path), '--input',
+            'g={type: prbs, amplitude: 1.0, bit_period: 1.0, seed: 3}']
+    for pair in ('alpha1=2.0', 'beta1=1.5', 'alpha2=1.5', 'mu2=4.0', 'beta2=3.0',
+                 'alpha01=2.0', 'alpha02=3.0', 'beta0=2.0'):
+        argv += ['--param', pair]
+    assert simulate.run(argv) == 0
+    assert identify.main([str(path), '--model', 'corrector', '--law', 'rls', '--json',
+                          '--quiet']) == 0
+    res = json.loads(capsys.readouterr().out)
+    off = [k for k, e in res['relative_errors'].items() if abs(e) > 0.01]
+    assert {'alpha01', 'alpha02', 'beta0'} <= set(off)
+    for k in off:      # none of them final; (40) is also loose (std 3 %)
+        assert res['settled'][k] is False, k
+    change = res['noise_check']['parameters_sampling_change']
+    for k in ('alpha01', 'alpha02', 'beta0'):      # first order: the estimate is the error
+        assert 'sampling' in res['settled_reasons'][k]
+        assert change[k] == pytest.approx(res['parameters'][k] - res['true_parameters'][k],
+                                          rel=0.3)
+
+
+def test_sampling_check_on_the_shipped_corrector_bag(capsys):
+    """The gradient law's (41) depends on the sampling at the 1.5 % level; rls's does not."""
+    from pathlib import Path
+    bag = Path(__file__).resolve().parents[1] / 'bags' / 'corrector_rich'
+    flagged = {}
+    for law in ('gradient', 'rls'):
+        assert identify.main([str(bag), '--law', law, '--json', '--quiet']) == 0
+        res = json.loads(capsys.readouterr().out)
+        flagged[law] = {k for k, r in res['settled_reasons'].items() if 'sampling' in r}
+    assert flagged['gradient'] == {'alphahat_01', 'alphahat_px6', 'alphahat_pu', 'alpha01',
+                                   'alpha02', 'beta0'}
+    assert flagged['rls'] == set()

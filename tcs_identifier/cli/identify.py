@@ -25,7 +25,7 @@ from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
-from ..core.noisecheck import noise_bias, noise_levels
+from ..core.noisecheck import noise_bias, noise_levels, sampling_bias
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.samples import REJECTED
 from ..core.session import POLICIES, Session
@@ -55,8 +55,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--law', choices=sorted(LAWS),
                    help="adaptation law (default: the model file's law.type; docs/laws.md)")
     p.add_argument('--no-noise-check', action='store_true',
-                   help='skip the check of noise-induced bias (two extra runs on the data '
-                   'with added noise; docs/laws.md)')
+                   help='skip the checks of noise-induced bias (two extra runs on the data '
+                   'with added noise) and of sampling bias (runs on every second and fourth '
+                   'sample; docs/laws.md)')
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -114,21 +115,21 @@ def write_history(path, ident, hist, used: SampleStream) -> None:
 
 def noise_check(ident, t, values) -> dict:
     """
-    Return the noise levels of the signals and the SIMEX bias of the physical estimates.
+    Return the noise levels, the SIMEX bias and the sampling check of the physical estimates.
 
     The re-runs and their base run are one Identifier each over ``t``, ``values`` (the
     samples the session identified), with the law and options of ``ident``.
     """
     options = ident.law_options
 
-    def run(v):
+    def run(tt, v):
         other = Identifier(ident.model, options)
-        other.run(t, v, record=False)
+        other.run(tt, v, record=False)
         return other.physical()
     levels = noise_levels(values)
-    if not levels.any():
-        return {'levels': levels, 'bias': None}
-    return {'levels': levels, 'bias': noise_bias(run, values, run(values), levels)}
+    base = run(t, values)
+    bias = noise_bias(lambda v: run(t, v), values, base, levels) if levels.any() else None
+    return {'levels': levels, 'bias': bias, 'sampling': sampling_bias(run, t, values, base)}
 
 
 def _read(args):
@@ -215,8 +216,8 @@ def run(args) -> int:
     noise = None
     if not args.no_noise_check and batch.index.shape[0] > 8:
         if not args.quiet and batch.index.shape[0] > 1_000_000:
-            print('%s: checking the noise bias (up to three more runs; --no-noise-check '
-                  'skips it)' % PROG, file=sys.stderr, flush=True)
+            print('%s: checking noise and sampling bias (up to five more runs; '
+                  '--no-noise-check skips them)' % PROG, file=sys.stderr, flush=True)
         noise = noise_check(ident, used.t, values[batch.index])
     res = summarize(ident, hist, truth, noise)
     if stopped:

@@ -13,6 +13,10 @@ NOT_FINAL = (
     ('noise_bias', 'NOISE-BIASED: %s move by more than 0.5 %% when noise of the level '
      'measured in the data is added (the check of docs/laws.md; window %g s): measurement '
      'noise biases them, so they are not final; reduce the noise or filter the signals.'),
+    ('sampling', 'SAMPLING-BIASED: %s carry a sampling error above 0.5 %% (estimated from '
+     'every second and fourth sample, docs/laws.md; window %g s): the sampling rate or the '
+     'interpolation of steps biases them, so they are not final; sample faster, or mark '
+     'stepped inputs interpolation: hold/auto in the model file.'),
     ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
      'measurement noise (over the last %g s), so the data cannot confirm these estimates '
      'and this law gives no standard deviation; treat them as not final, or use --law rls.'),

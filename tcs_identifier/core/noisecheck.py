@@ -14,9 +14,12 @@ measures it on the recorded data by simulation-extrapolation (SIMEX, Cook & Stef
    levels added: the noise variance doubles, so the mean change of the estimates is the
    bias that the noise already in the data causes (first order in sigma^2).
 
-``tcs-identify`` runs it after the identification and flags parameters whose estimated
-bias exceeds 0.5 % (``settled_reasons`` reason ``noise_bias``, docs/laws.md).  It
-changes no estimate: live, from a bag and from a CSV the estimates stay the core's.
+The same module checks the sampling: the estimates from every second and every fourth
+sample against those from all give the error the sampling leaves
+(:func:`sampling_bias`).  ``tcs-identify`` runs both after the identification and flags
+parameters whose estimated bias exceeds 0.5 % (``settled_reasons`` reasons
+``noise_bias`` and ``sampling``, docs/laws.md).  It changes no estimate: live, from a
+bag and from a CSV the estimates stay the core's.
 """
 
 from typing import Callable, Optional
@@ -53,3 +56,28 @@ def noise_bias(run: Callable[[np.ndarray], np.ndarray], values: np.ndarray,
     rng = np.random.default_rng(seed)
     more = [run(v + rng.standard_normal(v.shape) * levels) for _ in range(repeats)]
     return np.mean(more, axis=0) - base
+
+
+def sampling_bias(run: Callable[[np.ndarray, np.ndarray], np.ndarray], t: np.ndarray,
+                  values: np.ndarray, base: np.ndarray) -> Optional[np.ndarray]:
+    """
+    Return the sampling error of the estimates ``base`` = ``run(t, values)`` (Richardson).
+
+    With d1 and d2 the changes of the estimates from every sample to every second, and
+    from every second to every fourth, an error of order p in the sample interval h
+    gives d2 = 2^p d1 and an error at the full rate of d1 / (2^p - 1).  Where d2 / d1
+    shows an order above 1 (ratio >= 3), the error is d1 / (ratio - 1); otherwise
+    (first order, a step the data sample as a ramp or a noisy input whose holds are no
+    longer seen; or no clear order) it is taken as d1 itself, the conservative
+    choice.  None for fewer than 40 samples.
+    """
+    if t.shape[0] < 40:
+        return None
+    half = run(t[::2], values[::2])
+    quarter = run(t[::4], values[::4])
+    d1 = half - base
+    d2 = quarter - half
+    with np.errstate(all='ignore'):
+        ratio = d2 / d1
+    high = np.isfinite(ratio) & (ratio >= 3.0)
+    return np.where(high, d1 / np.where(high, ratio - 1.0, 1.0), d1)

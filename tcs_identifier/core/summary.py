@@ -57,8 +57,8 @@ def noise_fractions(ident: Identifier, history: Optional[History],
 
 
 def settled_reasons(ident: Identifier, history: Optional[History], window: float,
-                    std: Optional[np.ndarray] = None,
-                    bias: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
+                    std: Optional[np.ndarray] = None, bias: Optional[np.ndarray] = None,
+                    sampling: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
     """
     Return, per model and physical parameter, why its estimate is not final (empty: final).
 
@@ -75,7 +75,10 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
       equation it depends on is dominated by noise (:func:`noise_fractions`), so the
       data cannot confirm the estimate;
     - ``noise_bias``: the estimated noise-induced bias ``bias`` (physical, from
-      :mod:`.noisecheck`, when given) is more than 0.5 % of its magnitude.
+      :mod:`.noisecheck`, when given) is more than 0.5 % of its magnitude;
+    - ``sampling``: the sampling error ``sampling`` (:func:`.noisecheck.sampling_bias`,
+      from the estimates on every second and fourth sample) is more than 0.5 % of its
+      magnitude, and more than 3 standard deviations where there is one.
 
     A model parameter gets the reasons of every physical parameter computed from it (or,
     if none is, its own by the same tests).  None when the run is shorter than two
@@ -125,6 +128,15 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
         for q, r in zip(ident.physical_names, rb.tolist()):
             if not r <= 0.5 * SETTLED:
                 own[q].append('noise_bias')
+    if sampling is not None:
+        with np.errstate(all='ignore'):
+            move = np.abs(np.asarray(sampling, dtype=float))
+            rs = move / np.abs(now[len(ident.parameter_names):])
+            loose = move > 3.0 * np.asarray(std, dtype=float) if std is not None else \
+                np.ones(move.shape, dtype=bool)
+        for q, r, big in zip(ident.physical_names, rs.tolist(), loose.tolist()):
+            if not r <= 0.5 * SETTLED and big:
+                own[q].append('sampling')
     deps = ident.model.physical_dependencies()
     for q in ident.physical_names:
         for p in deps[q]:
@@ -171,7 +183,8 @@ def summarize(ident: Identifier, history: Optional[History],
     and ``settled_reasons`` (per model and physical parameter, see
     :func:`settled_reasons`), ``prediction_error_noise_fraction`` (per output,
     :func:`noise_fractions`), ``excitation`` (windowed Gram figures), with ``noise``
-    (:func:`.noisecheck` results: ``levels`` per signal, ``bias`` per physical parameter)
+    (:mod:`.noisecheck` results: ``levels`` per signal, ``bias`` and ``sampling`` per
+    physical parameter)
     ``noise_check``, and, when ``truth`` is
     given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
     """
@@ -188,7 +201,8 @@ def summarize(ident: Identifier, history: Optional[History],
     phys = ident.physical_dict()
     std_est, std_phys = ident.standard_deviations()
     bias = None if not noise else noise.get('bias')
-    reasons = settled_reasons(ident, history, idf.window, std_phys, bias)
+    sampling = None if not noise else noise.get('sampling')
+    reasons = settled_reasons(ident, history, idf.window, std_phys, bias, sampling)
     out = {
         'system': ident.model.system,
         'model': ident.model.name,
@@ -218,6 +232,7 @@ def summarize(ident: Identifier, history: Optional[History],
             'signal_noise_std': {k: _num(v) for k, v in
                                  zip(ident.signal_names, noise['levels'].tolist())},
             'parameters_noise_bias': _std_dict(ident.physical_names, bias),
+            'parameters_sampling_change': _std_dict(ident.physical_names, sampling),
         }
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
