@@ -20,9 +20,9 @@ import yaml
 
 PROG = 'tcs-simulate'
 CONFIG_KEYS = ('system', 'parameters', 'inputs', 'rate', 'duration', 'noise_std', 'seed',
-               'max_step')
+               'max_step', 'noise_relative')
 DEFAULTS = {'duration': 300.0, 'rate': 100.0, 'noise_std': 0.0, 'seed': None,
-            'max_step': None}
+            'max_step': None, 'noise_relative': 0.0}
 
 EPILOG = """\
 systems and their signals (CSV columns after t):
@@ -41,8 +41,9 @@ input specs (YAML or JSON; omega in rad/s, phase in rad, every type takes offset
   {type: prbs, amplitude: 1, bit_period: 0.5, seed: 0, order: 10}
   {type: sum, terms: [{type: sine, omega: 1}, 0.5]}
 
---config FILE.yaml may hold: system, parameters, inputs, rate, duration, noise_std, seed,
-max_step; command-line options override it (inputs and parameters name by name).
+--config FILE.yaml may hold: system, parameters, inputs, rate, duration, noise_std,
+noise_relative, seed, max_step; command-line options override it (inputs and parameters
+name by name).
 Errors are reported on one line and exit with status 2.
 See docs/signals_and_plants.md for the full reference.
 """
@@ -73,6 +74,10 @@ def build_parser():
     p.add_argument('--noise', type=float, metavar='STD', dest='noise_std',
                    help='standard deviation of Gaussian noise added to every measured signal '
                    '(default 0)')
+    p.add_argument('--noise-relative', type=float, metavar='FRACTION', dest='noise_relative',
+                   help='Gaussian noise with a standard deviation of FRACTION times the RMS of '
+                   'each measured signal over the run, e.g. 0.05 (default 0; combines with '
+                   '--noise as sqrt(noise^2 + (FRACTION RMS)^2))')
     p.add_argument('--seed', type=int, metavar='N', help='seed of the measurement noise')
     p.add_argument('--max-step', type=float, metavar='S', dest='max_step',
                    help='largest RK4 substep [s] (default 1e-3)')
@@ -151,7 +156,7 @@ def resolve_settings(args):
     inputs.update(_pairs(args.input, '--input'))
     s['parameters'] = params or None
     s['inputs'] = inputs or None
-    for key in ('duration', 'rate', 'noise_std', 'max_step'):
+    for key in ('duration', 'rate', 'noise_std', 'max_step', 'noise_relative'):
         value = s[key]
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
                                   or not math.isfinite(value)):
@@ -162,6 +167,8 @@ def resolve_settings(args):
         raise CliError('rate must be > 0, got %r' % s['rate'])
     if s['noise_std'] < 0:
         raise CliError('noise std must be >= 0, got %r' % s['noise_std'])
+    if s['noise_relative'] < 0:
+        raise CliError('relative noise must be >= 0, got %r' % s['noise_relative'])
     if s['seed'] is not None and (isinstance(s['seed'], bool) or not isinstance(s['seed'], int)
                                   or s['seed'] < 0):
         raise CliError('seed must be a non-negative integer, got %r' % (s['seed'],))
@@ -170,7 +177,8 @@ def resolve_settings(args):
 
 def run_meta(plant, settings):
     """Return the metadata of a run: system, true parameters, structure, inputs, settings."""
-    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'seed')}
+    run = {k: settings[k] for k in ('duration', 'rate', 'noise_std', 'noise_relative',
+                                    'seed')}
     run['max_step'] = plant.max_step
     meta = {'system': plant.system, 'parameters': plant.parameters}
     if REGISTRY[plant.system].structured:
@@ -212,7 +220,8 @@ def _simulate(args, settings):
     duration = settings['duration']
     report = Progress(PROG, 'simulated', not args.quiet, unit='s')
     t, values = simulate(plant, duration, settings['rate'], settings['noise_std'],
-                         settings['seed'], progress=lambda f: report(f * duration, duration))
+                         settings['seed'], progress=lambda f: report(f * duration, duration),
+                         noise_relative=settings['noise_relative'])
     return plant, t, values
 
 
