@@ -44,7 +44,9 @@ def test_save_then_resume_equals_uninterrupted(rich, tmp_path):
     data = load(str(path))
     assert set(data['estimates']) == set(first.identifier.parameter_names)
     assert set(data['physical']) == {'a_x', 'b_x', 'a_y', 'b_y', 'k'}
+    # The gradient law keeps no covariance: no uncertainty is claimed.
     assert data['uncertainty'] == dict.fromkeys(first.identifier.parameter_names)
+    assert data['physical_uncertainty'] == dict.fromkeys(first.identifier.physical_names)
     assert data['model'] == 'tracking' and data['samples'] == HALF
     second = Session(Identifier('tracking'))
     assert resume(second, data) == []
@@ -70,6 +72,24 @@ def test_resume_estimates_only_differs_by_a_transient(rich, tmp_path):
     # Stated in docs/nodes.md: filters, observer and warm-up restart; 80 s later the
     # physical parameters differ from the uninterrupted run by about 3e-6 (not 1e-9).
     assert 1e-9 < rel < 1e-4, rel
+
+
+def test_rls_saves_its_uncertainty_and_resumes_exactly(rich, tmp_path):
+    stamps, values = rich
+    first = Session(Identifier('tracking', law_options={'type': 'rls'}))
+    first.feed_batch(stamps[:HALF], values[:HALF])
+    std, std_phys = first.identifier.standard_deviations()
+    path = tmp_path / 'rls.yaml'
+    data = save(str(path), first)
+    assert std is not None                    # 40 s of rich data: RLS has its covariance
+    assert list(data['uncertainty'].values()) == list(std)
+    assert list(data['physical_uncertainty'].values()) == list(std_phys)
+    second = Session(Identifier('tracking', law_options={'type': 'rls'}))
+    assert resume(second, load(str(path))) == []
+    second.feed_batch(stamps[HALF:], values[HALF:])
+    ref = Session(Identifier('tracking', law_options={'type': 'rls'}))
+    ref.feed_batch(stamps, values)
+    assert np.max(np.abs(second.identifier.estimates - ref.identifier.estimates)) <= 1e-9
 
 
 def test_bad_files_are_one_line_errors(tmp_path):

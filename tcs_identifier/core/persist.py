@@ -8,9 +8,11 @@ mapping, :func:`save` writes it (atomically), :func:`load` reads and checks one,
 - ``model``, ``system``, ``law`` (type and options), ``chi``, ``gamma``, ``constants``:
   what the estimates were made with (a resume with other values warns, see :func:`resume`);
 - ``estimates`` (thetahat by model parameter), ``physical`` (the model file's physical
-  parameters), ``uncertainty`` (per model parameter: null, since the gradient law of
-  eqs 36-37 keeps no covariance; a law that does may fill it), ``identifiable`` and
-  ``min_eigenvalue`` (the excitation check at saving time), ``samples``;
+  parameters), ``uncertainty`` and ``physical_uncertainty`` (standard deviations per
+  model and physical parameter from the law's covariance, :mod:`.uncertainty`: the RLS
+  law gives them once it can; null for the gradient laws, which keep no covariance),
+  ``identifiable`` and ``min_eigenvalue`` (the excitation check at saving time),
+  ``samples``;
 - ``state``: the whole per-sample state (filters p of eq 35, zhat, the law's own state,
   the excitation window), the time origin and the last stamp.
 
@@ -50,6 +52,7 @@ def snapshot(session: Session) -> Dict[str, Any]:
     model = ident.model
     check = ident.identifiability()
     gate = session.gate
+    std_theta, std_physical = ident.standard_deviations()
     return {
         'format': FORMAT,
         'model': model.name,
@@ -60,7 +63,8 @@ def snapshot(session: Session) -> Dict[str, Any]:
         'constants': {k: float(v) for k, v in model.constants.items()},
         'estimates': ident.estimates_dict(),
         'physical': {k: _finite_or_none(v) for k, v in ident.physical_dict().items()},
-        'uncertainty': dict.fromkeys(ident.parameter_names),
+        'uncertainty': _stds(ident.parameter_names, std_theta),
+        'physical_uncertainty': _stds(ident.physical_names, std_physical),
         'identifiable': {k: bool(v) for k, v in check.identifiable.items()},
         'min_eigenvalue': float(check.min_eigenvalue),
         'samples': int(ident.samples),
@@ -135,6 +139,13 @@ def resume(session: Session, data: Dict[str, Any], use_state: bool = True,
         session.origin_ns = state.get('origin_ns')
         session.gate.last_t = state.get('last_t')
     return warnings
+
+
+def _stds(names, values) -> Dict[str, Optional[float]]:
+    """Return standard deviations by name (None for all when the law gives none)."""
+    if values is None:
+        return dict.fromkeys(names)
+    return {k: _finite_or_none(float(v)) for k, v in zip(names, values)}
 
 
 def _plain(value: Any) -> Any:
