@@ -110,6 +110,19 @@ def spin():
     return Spin
 
 
+def rich_tracking(duration, start_ns=0):
+    """Return (stamps in ns from ``start_ns``, values in the model's order): tracking, rich."""
+    import numpy as np
+    from tcs_identifier.core.identifier import Identifier
+    from tcs_identifier.core.plants import make_plant, simulate
+    from tcs_identifier.core.presets import inputs
+
+    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
+    t, values = simulate(plant, duration, 100.0)
+    order = [plant.signal_names.index(s) for s in Identifier('tracking').signal_names]
+    return np.round(t * 1e9).astype(np.int64) + start_ns, values[:, order]
+
+
 def ros_env():
     """Return the environment for node subprocesses (the same DDS settings as this one)."""
     env = dict(os.environ)

@@ -189,3 +189,16 @@ def test_shipped_pan_tilt_example_loads(context):
             ident._multi.describe())
     finally:
         ident.destroy_node()
+
+
+def test_float64_source_is_stamped_by_arrival_and_says_so(context):
+    sources = dict(SOURCES, x=('internal_x', 'std_msgs/Float64', ''))
+    ident = IdentifierNode(context=context, cli_args=ARGS,
+                           parameter_overrides=source_overrides(sources))
+    try:
+        assert ident._multi.unstamped() == ['internal_x']
+        kv = status_values(ident.diagnostic_status())
+        assert kv['stamp of internal_x'] == 'arrival time (the type has no header)'
+        assert 'x <- internal_x std_msgs/msg/Float64 data' in kv['signal sources']
+    finally:
+        ident.destroy_node()

@@ -2,14 +2,13 @@
 # Licensed under the Apache License, Version 2.0.
 """Saving and resuming: save then resume equals an uninterrupted run (core and node)."""
 
+from conftest import rich_tracking
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.persist import load, PersistError, resume, save
-from tcs_identifier.core.plants import make_plant, simulate
-from tcs_identifier.core.presets import inputs
 from tcs_identifier.core.session import Session
 from tcs_identifier.nodes.identifier_node import IdentifierNode
 from tcs_identifier.nodes.params import ConfigError
@@ -23,10 +22,7 @@ NODE_HALF, NODE_TOTAL = 1500, 3000
 
 @pytest.fixture(scope='module')
 def rich():
-    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
-    t, values = simulate(plant, 120.0, 100.0)
-    order = [plant.signal_names.index(s) for s in Identifier('tracking').signal_names]
-    return np.round(t * 1e9).astype(np.int64) + WALL, values[:, order]
+    return rich_tracking(120.0, WALL)
 
 
 def uninterrupted(stamps, values):
@@ -35,12 +31,19 @@ def uninterrupted(stamps, values):
     return session.identifier
 
 
+def first_half(rich, path, law='gradient'):
+    """Identify the first HALF samples and save them to ``path``; return the session."""
+    stamps, values = rich
+    first = Session(Identifier('tracking', law_options={'type': law}))
+    first.feed_batch(stamps[:HALF], values[:HALF])
+    save(str(path), first)
+    return first
+
+
 def test_save_then_resume_equals_uninterrupted(rich, tmp_path):
     stamps, values = rich
-    first = Session(Identifier('tracking'))
-    first.feed_batch(stamps[:HALF], values[:HALF])
     path = tmp_path / 'est.yaml'
-    save(str(path), first)
+    first = first_half(rich, path)
     data = load(str(path))
     assert set(data['estimates']) == set(first.identifier.parameter_names)
     assert set(data['physical']) == {'a_x', 'b_x', 'a_y', 'b_y', 'k'}
@@ -58,10 +61,8 @@ def test_save_then_resume_equals_uninterrupted(rich, tmp_path):
 
 def test_resume_estimates_only_differs_by_a_transient(rich, tmp_path):
     stamps, values = rich
-    first = Session(Identifier('tracking'))
-    first.feed_batch(stamps[:HALF], values[:HALF])
     path = tmp_path / 'est.yaml'
-    save(str(path), first)
+    first = first_half(rich, path)
     second = Session(Identifier('tracking'))
     resume(second, load(str(path)), use_state=False)
     assert np.array_equal(second.identifier.estimates, first.identifier.estimates)
@@ -76,11 +77,10 @@ def test_resume_estimates_only_differs_by_a_transient(rich, tmp_path):
 
 def test_rls_saves_its_uncertainty_and_resumes_exactly(rich, tmp_path):
     stamps, values = rich
-    first = Session(Identifier('tracking', law_options={'type': 'rls'}))
-    first.feed_batch(stamps[:HALF], values[:HALF])
-    std, std_phys = first.identifier.standard_deviations()
     path = tmp_path / 'rls.yaml'
-    data = save(str(path), first)
+    first = first_half(rich, path, 'rls')
+    std, std_phys = first.identifier.standard_deviations()
+    data = load(str(path))
     assert std is not None                    # 40 s of rich data: RLS has its covariance
     assert list(data['uncertainty'].values()) == list(std)
     assert list(data['physical_uncertainty'].values()) == list(std_phys)

@@ -2,13 +2,12 @@
 # Licensed under the Apache License, Version 2.0.
 """Session: one sample path, live (per sample) and offline (per batch) give the same result."""
 
+from conftest import rich_tracking
 import numpy as np
 import pytest
 
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.models import load_model
-from tcs_identifier.core.plants import make_plant, simulate
-from tcs_identifier.core.presets import inputs
 from tcs_identifier.core.samples import SampleGate
 from tcs_identifier.core.session import origin_of, seconds, Session
 
@@ -18,10 +17,7 @@ WALL = 1_790_000_000_123_456_789     # a wall-clock stamp (ns), off the whole se
 @pytest.fixture(scope='module')
 def rich():
     """Return (stamps in ns from WALL, values in the tracking model's signal order)."""
-    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
-    t, values = simulate(plant, 30.0, 100.0)
-    order = [plant.signal_names.index(s) for s in Identifier('tracking').signal_names]
-    return np.round(t * 1e9).astype(np.int64) + WALL, values[:, order]
+    return rich_tracking(30.0, WALL)
 
 
 def spoiled(stamps, values):
