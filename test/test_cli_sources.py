@@ -3,6 +3,7 @@
 """tcs-identify on a bag whose signals are on three topics (--map TOPIC:TYPE:FIELD, --sources)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -159,3 +160,23 @@ def test_save_then_initial(capsys, split_bag, tmp_path):
     row = dict(zip(header.split(','), first.split(',')))
     for p, v in data['estimates'].items():
         assert float(row['est_' + p]) == pytest.approx(v, rel=1e-12)
+
+
+def test_one_topic_mapped_as_sources_equals_the_plain_run(capsys):
+    bag = str(Path(__file__).resolve().parents[1] / 'bags' / 'tracking_paper')
+    code, plain, err = run(capsys, bag, '--json', '-q')
+    assert code == 0, err
+    code, mapped, err = run(capsys, bag, '--model', 'tracking', '--json', '-q',
+                            '--map', 'y=/signals:sensor_msgs/JointState:y')
+    assert code == 0, err
+    # Every stamp of the other "topic" equals a master stamp: nothing is interpolated.
+    assert json.loads(mapped)['estimates'] == json.loads(plain)['estimates']
+
+
+def test_no_aligned_sample_is_an_error(capsys):
+    bag = str(Path(__file__).resolve().parents[1] / 'bags' / 'tracking_paper')
+    code, _, err = run(capsys, bag, '--model', 'tracking', '-q',
+                       '--map', 'y=/signals:sensor_msgs/JointState:nope')
+    assert code == 2
+    assert 'no sample could be aligned on signals' in err
+    assert "JointState has no position of joint 'nope'" in err

@@ -277,6 +277,12 @@ class _Pending:
             raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
         progress = Progress(PROG, 'read', enabled=not args.quiet)
         stamps, values, rejected = read_sources(self.path, multi, progress)
+        if not stamps.shape[0]:
+            raise CliError('%s: no sample could be aligned on %s (%s)%s' % (
+                self.path, multi.master, multi.describe(),
+                '; %s' % multi.first_missing if multi.first_missing else
+                '; first rejection: %s' % rejected[0] if rejected else
+                '; no message on %s' % multi.master))
         if not args.quiet:
             print('%s: aligned %d samples on %s (%s)%s' % (
                 PROG, stamps.shape[0], multi.master, multi.describe(),

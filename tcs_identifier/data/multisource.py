@@ -170,7 +170,7 @@ def read_sources(path: str | os.PathLike[str], multi: MultiSource,
     rejected: list[str] = []
     store = typestore()
     with open_bag(path) as bag:
-        keys = {}
+        keys: dict[str, list[str]] = {}
         listed = ', '.join(f'{t} ({", ".join(sorted(v))})' for t, v in sorted(bag.topics.items()))
         for topic, reader in multi.readers.items():
             key = next((k for k in (topic, topic_name(topic)) if k in bag.topics), None)
@@ -183,15 +183,15 @@ def read_sources(path: str | os.PathLike[str], multi: MultiSource,
                                   f'{", ".join(sorted(bag.topics[key]))}, the mapping of '
                                   f'{", ".join(s.signal for s in reader.sources)} says '
                                   f'{reader.msgtype}')
-            keys[key] = topic
+            keys.setdefault(key, []).append(topic)
         if bag.damage:
             raise DataError(f'{path}: damaged bag ({bag.damage})')
         done = 0
         for channel, log_ns, raw in bag.messages(list(keys)):
-            topic = keys[channel.topic]
-            msg = store.deserialize_cdr(raw, multi.readers[topic].msgtype)
-            got = multi.take(topic, msg, log_ns)
-            _collect(got, stamps, rows, rejected)
+            topics = keys[channel.topic]
+            msg = store.deserialize_cdr(raw, multi.readers[topics[0]].msgtype)
+            for topic in topics:        # 'signals' and '/signals' name one bag topic
+                _collect(multi.take(topic, msg, log_ns), stamps, rows, rejected)
             done += 1
             if progress is not None and not done % 65536:
                 progress(done, 0)
