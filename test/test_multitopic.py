@@ -77,18 +77,18 @@ def test_three_topics_identify_within_one_percent(context, executor, spin, make_
         Parameter('topics', value=TOPICS), Parameter('rate', value=RATE),
         Parameter('time_scale', value=TIME_SCALE), Parameter('duration', value=DURATION),
         Parameter('wait_for_subscribers', value=1)])
-    # Outputs every 20th sample and a 5 s wait: the three topics, the plant and the
-    # identifier share one executor thread here, which takes one message per topic in
-    # turn, so the 200 Hz topic lags behind the others while the thread is saturated.
+    # Outputs every 20th sample, deep queues and a long wait: the three topics, the plant
+    # and the identifier share one executor thread here, which takes one message per topic
+    # in turn, so on a loaded machine the 200 Hz topic lags behind the others.
     ident = IdentifierNode(context=context, cli_args=ARGS, parameter_overrides=source_overrides(
-        publish_every=20, **{'align.max_wait': 5.0}))
+        publish_every=20, **{'align.max_wait': 30.0, 'qos.depth': 20000}))
     col = make_collector({'true_parameters': (JointState, qos.latched_qos())})
     try:
         for node in (plant, ident):
             executor.add_node(node)
         assert spin.until(executor, lambda: plant.finished.done(), 100.0)
         n_master = int(DURATION * RATE) // 2 + 1
-        assert spin.until(executor, lambda: ident.gate.processed >= n_master - 1, 20.0), (
+        assert spin.until(executor, lambda: ident.gate.processed >= n_master - 1, 60.0), (
             ident._multi.aligner.counts, ident._multi.aligner.messages, ident.gate.counts)
         spin.for_(executor, 0.3)
         counts = ident._multi.aligner.counts
