@@ -68,3 +68,19 @@ parameters:
   alpha01: mu6 - alphahat_01
   alpha02: (mu6 - alphahat_01) * mu6 - mu6 * mu6 - alphahat_px6
   beta0: alphahat_pu
+structures:         # for tcs-analyze (docs/analysis.md); format: docs/models.md
+  inputs: [g]       # one master input; the corrector's two channels (amplitude x1, phase x2)
+                    # share it, so no structure pairs (secant test (18)) are declared
+  layers:           # (39), (40) see g - x6 directly (layer 1); (41) sees the regulator u
+    '39': 1
+    '40': 1
+    '41': 2
+  true_values:
+    alphahat_1: -alpha1
+    betahat_1: beta1
+    alphahat_2: -alpha2
+    muhat_2: mu2
+    betahat_2: beta2
+    alphahat_01: mu6 - alpha01
+    alphahat_px6: alpha01 * mu6 - mu6 * mu6 - alpha02
+    alphahat_pu: beta0

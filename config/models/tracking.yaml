@@ -46,3 +46,25 @@ parameters:
   a_y: mu1 - ahat_y
   b_y: ahat_theta
   k: -ahat_upsilon / ahat_theta
+structures:         # for tcs-analyze (docs/analysis.md); format: docs/models.md
+  inputs: [g, g1]   # master inputs of channel 1 and channel 2
+  delta: 0.2        # slope threshold of the secant test (18) (Example 1: 0.2)
+  pairs:            # structures S_{u,y} of section 1.2: the cross-connection input of a channel
+    - name: y ~ eps1    # channel 1: y against eps1 = g1 - y1 (enters (32))
+      u: g1 - y1
+      y: y
+      input: g
+    - name: y1 ~ eps    # channel 2: y1 against eps = g - y (enters (34))
+      u: g - y
+      y: y1
+      input: g1
+  layers:           # (36.1) is layer 1 (Theorem 4); (36.2) is layer 2, with the cross-connection
+    '36.1': 1
+    '36.2': 2
+  true_values:      # model parameters from the physical ones (V_Delta against a known truth)
+    ahat_x: -a_x
+    bhat_x: b_x
+    ahat_y: mu1 - a_y
+    ahat_py: mu1 * (a_y - mu1)
+    ahat_theta: b_y
+    ahat_upsilon: -b_y * k

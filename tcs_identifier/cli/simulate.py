@@ -27,7 +27,8 @@ DEFAULTS = {'duration': 300.0, 'rate': 100.0, 'noise_std': 0.0, 'seed': None,
 
 EPILOG = """\
 systems and their signals (CSV columns after t):
-  tracking   g g1 x x1 y y1          parameters a_x b_x a_y b_y k; inputs g g1
+  tracking   g g1 x x1 y y1          parameters a_x b_x a_y b_y k, cross (antisymmetric |
+                                     symmetric); inputs g g1
   corrector  g x1 x2 x6              parameters alpha1 beta1 alpha2 mu2 beta2 alpha01
                                      alpha02 beta0; input g
   layered    g1 g2 y1_1 y2_1 ...     structured parameters (layers, cross, channels) from
@@ -198,6 +199,8 @@ def header_lines(plant, settings):
     lines = ['tcs-simulate %s' % __version__,
              'system: %s' % plant.system,
              'parameters: %s' % json.dumps(plant.parameters, sort_keys=False)]
+    if getattr(plant, 'cross', 'antisymmetric') != 'antisymmetric':
+        lines.append('cross: %s' % json.dumps(plant.cross))   # the variant of (34)
     if plant.system == 'layered':
         lines.append('structure: %s' % json.dumps(plant.config))
     lines.append('inputs: %s' % json.dumps(inputs))
@@ -226,6 +229,8 @@ def write_bag_output(args, plant, settings, t, values):
             'inputs': {name: sig.spec for name, sig in plant.inputs.items()}, 'run': run}
     if plant.system == 'layered':
         meta['structure'] = plant.config
+    if getattr(plant, 'cross', 'antisymmetric') != 'antisymmetric':
+        meta['cross'] = plant.cross
     try:
         write_bag(args.output, SampleStream(t, plant.signal_names, values, meta=meta),
                   topic=args.topic, storage=args.storage)

@@ -19,9 +19,11 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 import yaml
 
 from . import expressions as ex
+from .structures import compile_structures, Structures
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
-              'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
+              'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation',
+              'structures'}
 INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 LAW_DEFAULTS = {'type': 'gradient', 'gamma': 1.0, 'gain_scaling': 'power',
@@ -68,6 +70,7 @@ class Model:
     filters: List[ex.Filter] = field(default_factory=list)
     switching: List[ex.Node] = field(default_factory=list)
     raw: Dict[str, object] = field(default_factory=dict)
+    structures: Optional[Structures] = None   # the analysis block (core/structures.py)
 
     @property
     def output_names(self) -> Tuple[str, ...]:
@@ -288,6 +291,9 @@ def compile_model(data, source: str) -> Model:
                   constants=constants, equations=tuple(equations), params=tuple(params),
                   initial=initial, gamma=gamma, law=law, excitation=exc, physical=physical,
                   physical_texts=physical_texts, interpolation=interpolation, raw=dict(data))
+    model.structures = compile_structures(
+        data.get('structures'), where0, tuple(signals or used_signals), constants,
+        model.output_names, model.params, tuple(physical), ModelError)
     _index_filters(model)
     return model
 

@@ -270,6 +270,7 @@ class _LinearPlant(Plant):
 # Example 1: the tracking system, eqs (31)-(34).
 
 _TRACKING_DEFAULTS = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
+TRACKING_CROSS = ('antisymmetric', 'symmetric')   # (34) as printed | the test variant
 
 
 class TrackingPlant(_LinearPlant):
@@ -284,6 +285,10 @@ class TrackingPlant(_LinearPlant):
     Original state X = (x, y, y', x1, y1, y1'); the k g1' and k g' terms are absorbed by
     q = y' + b_y k g1 and q1 = y1' - b_y k g (the ``_LinearPlant`` transformation). At rest at
     t = 0 with the inputs switched on then, y'(0+) = -b_y k g1(0) and y1'(0+) = b_y k g(0).
+
+    ``cross='symmetric'`` is a test variant of (34) for the secant test (18): channel 2
+    receives -(g - y) - k (g - y)' as channel 1 receives -(g1 - y1) - k (g1 - y1)'; it is
+    unstable for strong coupling (b_y k of about 3.5 and more, the paper's values included).
     """
 
     system = 'tracking'
@@ -291,8 +296,10 @@ class TrackingPlant(_LinearPlant):
     input_names = ('g', 'g1')
     state_names = ('x', 'y', 'dy', 'x1', 'y1', 'dy1')
 
-    def __init__(self, parameters, inputs, max_step):
+    def __init__(self, parameters, inputs, max_step, cross='antisymmetric'):
         ax, bx, ay, by, k = (parameters[n] for n in ('a_x', 'b_x', 'a_y', 'b_y', 'k'))
+        self.cross = cross
+        c = 1.0 if cross == 'antisymmetric' else -1.0   # sign of channel 2's cross input
         m = np.zeros((6, 6))
         n = np.zeros((6, 2))
         p = np.zeros((6, 2))
@@ -302,8 +309,8 @@ class TrackingPlant(_LinearPlant):
         n[2, 1], p[2, 1] = -by, -by * k
         m[3, 3], m[3, 4], n[3, 1] = -ax, -bx, bx
         m[4, 5] = 1.0
-        m[5, 5], m[5, 3], m[5, 1], m[5, 2] = -ay, by, -by, -by * k
-        n[5, 0], p[5, 0] = by, by * k
+        m[5, 5], m[5, 3], m[5, 1], m[5, 2] = -ay, by, -c * by, -c * by * k
+        n[5, 0], p[5, 0] = c * by, c * by * k
         cx = np.zeros((6, 6))
         dx = np.zeros((6, 2))
         dx[0, 0] = dx[1, 1] = 1.0
@@ -706,7 +713,8 @@ def make_plant(system, parameters=None, inputs=None, max_step=None):
     Build a plant: 'tracking' (eqs 31-34), 'corrector' (eq 38) or 'layered' (eqs 1-2).
 
     ``parameters`` overrides the defaults by name for 'tracking' (a_x b_x a_y b_y k) and
-    'corrector' (alpha1 beta1 alpha2 mu2 beta2 alpha01 alpha02 beta0); for 'layered' it is
+    'corrector' (alpha1 beta1 alpha2 mu2 beta2 alpha01 alpha02 beta0; 'tracking' also takes
+    ``cross``: 'antisymmetric' (default, eq 34) or 'symmetric'); for 'layered' it is
     the structured mapping {layers, cross, channels} (see docs/signals_and_plants.md).
     ``inputs`` maps input names to signal specs or Signals; ``max_step`` (default 1e-3 s)
     bounds the RK4 substep. Raises PlantConfigError naming the offending field.
@@ -719,8 +727,13 @@ def make_plant(system, parameters=None, inputs=None, max_step=None):
         raise PlantConfigError('max_step must be a positive number, got %r' % (max_step,))
     signals = _inputs(system, inputs)
     if system == 'tracking':
-        return TrackingPlant(_flat_parameters(_TRACKING_DEFAULTS, parameters), signals,
-                             float(max_step))
+        given = dict(parameters or {})
+        cross = given.pop('cross', 'antisymmetric')
+        if cross not in TRACKING_CROSS:
+            raise PlantConfigError("parameter 'cross' must be one of %s, got %r"
+                                   % (', '.join(TRACKING_CROSS), cross))
+        return TrackingPlant(_flat_parameters(_TRACKING_DEFAULTS, given), signals,
+                             float(max_step), cross)
     if system == 'corrector':
         return CorrectorPlant(_flat_parameters(_CORRECTOR_DEFAULTS, parameters), signals,
                               float(max_step))

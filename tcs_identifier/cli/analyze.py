@@ -1,0 +1,143 @@
+"""
+tcs-analyze: the paper's analysis of recorded data (CSV or rosbag2), offline.
+
+Reads the data exactly as ``tcs-identify`` does, runs the same identifier, and reports
+the excitation-constancy condition (8), the excited and unexcited directions of each
+equation, excitation advice, the secant test (18) of the cross-connection type and
+Theorems 1-5 (:mod:`tcs_identifier.core.analysis`; ``docs/analysis.md``).  Tables by
+default, one JSON object with ``--json``.  Bad input: one error line, exit status 2.
+"""
+
+import argparse
+import json
+import sys
+
+from .common import CliError, key_values, Progress, run_main
+from .identify import _read
+from ..core.analysis import analyze, AnalysisError, needed_signals
+from ..core.expressions import ExpressionError
+from ..core.models import load_model, ModelError
+from ..data import DataError
+
+PROG = 'tcs-analyze'
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog=PROG, description='The paper\'s analysis of recorded samples: excitation '
+        'constancy (8), excited directions, excitation advice, the secant test (18) of the '
+        'cross-connections, Theorems 1-5.')
+    p.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
+    p.add_argument('--model', '-m', help="model: 'tracking', 'corrector' or a path to a model "
+                   "file; default: the data's recorded system")
+    p.add_argument('--json', action='store_true', help='print one JSON object instead of tables')
+    p.add_argument('--window', type=float, metavar='S', help='window T of (8) and of the '
+                   "sliding Gram matrices [s] (default: the model's excitation.window)")
+    p.add_argument('--t0', type=float, metavar='S', help='start of the analysed (steady-state) '
+                   'span [s] (default: one window after the first sample)')
+    p.add_argument('--delta', type=float, metavar='D', help='slope threshold of the secant '
+                   "test (default: the model's structures.delta, 0.2)")
+    p.add_argument('--topic', default='signals', help='JointState topic of a bag (default: '
+                   'signals)')
+    p.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
+                   help='take model signal MODEL from data column/name DATA (repeatable)')
+    p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
+                   help='true physical parameter (repeatable; default: the parameters '
+                   'recorded in the data, if any)')
+    p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+    return p
+
+
+def _fmt(x, spec='%.4g') -> str:
+    return 'n/a' if x is None else (spec % x)
+
+
+def format_report(r: dict) -> str:
+    """Human-readable tables of an analysis result."""
+    w = r['window']
+    lines = ['model %s, system %s; analysed t = %.6g .. %.6g s (%d samples), window T = %g s'
+             % (r['model'], r['system'], w['t0'], w['t1'], r['data']['analysed_samples'],
+                w['T'])]
+    ec = r['excitation_constancy']
+    lines += ['', 'Excitation constancy (8): (1/T) int s^2 over windows of T = %g s' % w['T'],
+              '  %-22s %-34s %11s %11s  %s' % ('signal', 'role', 'alpha_min', 'alpha_max',
+                                                'holds')]
+    for name, e in ec['signals'].items():
+        lines.append('  %-22s %-34s %11s %11s  %s' % (name, e['role'][:34], _fmt(e['alpha_min']),
+                                                     _fmt(e['alpha_max']),
+                                                     'yes' if e['holds'] else 'NO'))
+    for name, e in ec['generalised_inputs'].items():
+        lines.append('  %-22s %-34s %11s %11s  %s' % ('P of (%s)' % name, 'generalised input',
+                                                     _fmt(e['alpha_min']), _fmt(e['alpha_max']),
+                                                     'yes' if e['holds'] else 'NO'))
+    lines += ['', 'Excited directions (Gram matrix of P over the span):']
+    for name, g in r['excitation']['equations'].items():
+        lines.append('  (%s) rank %d of %d, condition %s, relative eigenvalues %s'
+                     % (name, g['rank'], len(g['parameters']), _fmt(g['condition_number']),
+                        ' '.join(_fmt(x, '%.2g') for x in g['relative_eigenvalues'])))
+        for u in g['unexcited']:
+            lines.append('    - ' + u['text'])
+            if u['physical']:
+                lines.append('      physical parameters affected: ' + ', '.join(u['physical']))
+    adv = r['advice']
+    lines += ['', 'Advice: ' + (adv.get('text') or adv['reason'])]
+    cc = r['cross_connection']
+    lines += ['', 'Secant test (18), delta = %s:' % _fmt(cc['delta'])]
+    for p in cc['pairs'] or []:
+        lines.append('  %-12s %s against %s: slope %s, intercept %s'
+                     % (p['name'], p['y'], p['u'], _fmt(p['slope']), _fmt(p['intercept'])))
+    lines.append('  verdict: %s' % (cc['verdict'] or 'none (%s)' % cc['reason']))
+    if cc['verdict']:
+        lines[-1] += ' (|slope difference| %.4g)' % cc['slope_difference']
+    for c in cc.get('caveats') or []:
+        lines.append('  caveat: ' + c)
+    lines += ['', 'Theorems 4-5:']
+    for name, th in r['theorems_4_5']['equations'].items():
+        lines.append('  (%s) Theorem %d: %s: %s > %s: %s; lambda_min(Gamma) %s, pi_P %s, '
+                     'theta_P %s, upsilon %s'
+                     % (name, th['theorem'], th['condition'], _fmt(th['lhs']), _fmt(th['rhs']),
+                        'holds' if th['holds'] else 'FAILS', _fmt(th['lambda_min_gamma']),
+                        _fmt(th['pi_P']), _fmt(th['theta_P']), _fmt(th['upsilon'])))
+        if th.get('bound_held') is not None:
+            lines.append('    bound on V_e, V_Delta %s over the span'
+                         % ('held' if th['bound_held'] else 'VIOLATED'))
+        lines.append('    ' + th['meaning'])
+    lines += ['', 'Theorems 1-3:']
+    for name, th in r['theorems_1_3'].items():
+        if th['evaluated']:
+            lines.append('  (%s) %s: held over %.0f %% of the span'
+                         % (name, th['implements'], 100 * th['fraction_of_span_held']))
+        else:
+            lines.append('  (%s) not evaluated: missing %s' % (name, th['missing']))
+    return '\n'.join(lines)
+
+
+def run(args) -> int:
+    stream, stopped = _read(args)
+    name = args.model or stream.meta.get('system')
+    if not name:
+        raise CliError('no --model given and the data records no system')
+    model = load_model(str(name))
+    names = needed_signals(model)
+    cols = stream.columns(names, key_values(args.map, '--map', numeric=False))
+    truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
+    progress = Progress(PROG, 'traced', enabled=not args.quiet)
+    a = analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
+                args.window, args.t0, args.delta, progress)
+    res = a.result
+    if stopped:
+        res['data']['stopped'] = stopped
+    print(json.dumps(res, indent=2) if args.json else format_report(res))
+    if stopped:
+        raise CliError('%s; the analysis covers the samples before' % stopped)
+    return 0
+
+
+def main(argv=None) -> int:
+    """Entry point of ``tcs-analyze``."""
+    return run_main(PROG, run, build_parser().parse_args(argv),
+                    (DataError, ModelError, ExpressionError, AnalysisError))
+
+
+if __name__ == '__main__':
+    sys.exit(main())

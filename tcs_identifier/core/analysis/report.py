@@ -1,0 +1,210 @@
+"""
+The whole analysis of one record: :func:`analyze` returns what ``tcs-analyze --json`` prints.
+
+Parts (each states the equation or theorem it implements and the span it used):
+``excitation_constancy`` (8), ``excitation`` (Gram directions), ``advice``,
+``cross_connection`` (secants (18)), ``theorems_4_5``, ``theorems_1_3`` and a per-equation
+``summary``.
+"""
+
+from dataclasses import dataclass, field
+import math
+from typing import Dict, Mapping, Optional
+
+import numpy as np
+
+from .advice import advise
+from .directions import directions
+from .excitation import excitation_constancy
+from .secants import secant_test
+from .theorems import effective_gains, IMPLEMENTS_45, theorem45, theorems13
+from .trace import record, Trace
+from .windows import AnalysisError, choose_span
+from .. import expressions as ex
+from ..identifier import Identifier
+from ..models import Model
+
+
+@dataclass
+class Analysis:
+    """The result of :func:`analyze`: ``result`` (the JSON dict), ``trace`` and arrays."""
+
+    result: dict
+    trace: Trace
+    arrays: Dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def needed_signals(model: Model) -> tuple:
+    """Signals the analysis reads: the model's, and those of the structure pairs."""
+    out = list(model.signals)
+    st = model.structures
+    if st is not None:
+        for p in st.pairs:
+            for n in sorted(p.u.names() | p.y.names()) + ([p.input] if p.input else []):
+                if n not in out:
+                    out.append(n)
+        for n in st.inputs:
+            if n not in out:
+                out.append(n)
+    return tuple(out)
+
+
+def true_thetas(model: Model, truth: Optional[Mapping[str, float]]) -> Optional[Dict[str, float]]:
+    """The true model parameters from known physical ones (``structures.true_values``)."""
+    st = model.structures
+    if not truth or st is None or not st.true_values:
+        return None
+    values = dict(model.constants)
+    values.update({k: float(v) for k, v in truth.items()
+                   if isinstance(v, (int, float)) and not isinstance(v, bool)})
+    out = {}
+    for p, node in st.true_values.items():
+        try:
+            out[p] = float(ex.evaluate_point(node, values))
+        except KeyError:
+            return None
+    return out
+
+
+def _chi_per_param(model: Model) -> np.ndarray:
+    chi = np.zeros(len(model.params))
+    cnt = np.zeros(len(model.params))
+    for e in model.equations:
+        for p in e.params:
+            chi[model.params.index(p)] += e.chi
+            cnt[model.params.index(p)] += 1
+    return chi / np.maximum(cnt, 1)
+
+
+def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
+            truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
+            t0: Optional[float] = None, delta: Optional[float] = None,
+            progress=None) -> Analysis:
+    """
+    Analyse one record (see module docstring); ``signals`` maps each name of
+    :func:`needed_signals` to its samples.  Raises :class:`AnalysisError` (one line) when
+    the data cannot be analysed as asked.
+    """
+    ident = Identifier(model)
+    values = np.column_stack([np.asarray(signals[s], dtype=float) for s in ident.signal_names])
+    tr = record(ident, t, values, progress)
+    if tr.t.shape[0] < 2:
+        raise AnalysisError('no sample could be processed: %s' % (tr.stopped or 'no data'))
+    k = tr.t.shape[0]
+    sig = {n: np.asarray(v, dtype=float)[:k] for n, v in signals.items()}
+    window = float(window if window is not None else model.excitation['window'])
+    span = choose_span(tr.t, window, t0)
+    thr = model.excitation['threshold']
+    st = model.structures
+    inputs = st.inputs if st else ()
+    pindex = {p: i for i, p in enumerate(model.params)}
+
+    ec_signals = {}
+    for s in model.signals:
+        ec_signals[s] = ('input g_i' if s in inputs else 'measured', sig[s])
+    pair_u = []
+    for p in (st.pairs if st else ()):
+        with np.errstate(all='ignore'):
+            u = np.broadcast_to(ex.evaluate_point(p.u, sig), (k,)).astype(float)
+            y = np.broadcast_to(ex.evaluate_point(p.y, sig), (k,)).astype(float)
+        pair_u.append((p, u, y))
+        ec_signals.setdefault(p.u_text, ('cross-connection input v_i (pair %s)' % p.name, u))
+    vectors = {}
+    eq_list = []
+    for o, e in enumerate(model.equations):
+        idx = [pindex[p] for p in e.params]
+        eq_list.append((e.name, list(e.params), idx))
+        vectors[e.name] = tr.phi[:, o][:, idx]
+        for j, p in enumerate(e.params):
+            ec_signals['%s:%s' % (e.name, p)] = ('regressor P (%s)' % e.regressor_texts[j],
+                                                  tr.phi[:, o, pindex[p]])
+    ec = excitation_constancy(tr.t, ec_signals, vectors, span, thr)
+    exc = directions(tr.t, tr.phi, eq_list, model.physical_dependencies(), span, thr)
+
+    sl = slice(span.lo, span.hi)
+    under = {e: len(exc['equations'][e]['parameters']) for e in exc['equations']
+             if exc['equations'][e]['unexcited']}
+    rms = {n: float(np.sqrt(np.mean(sig[n][sl] ** 2))) for n in inputs}
+    adv = advise(model, under, rms, window)
+
+    if st is None or not st.pairs:
+        cross = {'verdict': None, 'slopes': None, 'intercepts': None,
+                 'delta': delta if delta is not None else (st.delta if st else None),
+                 'window': span.as_dict(), 'pairs': None,
+                 'reason': 'model %r declares no structure pairs (structures.pairs in the '
+                           'model file, docs/models.md): the secant test (18) needs them'
+                           % model.name}
+    else:
+        d = float(delta if delta is not None else st.delta)
+        cross = secant_test(tr.t, [(p.name, p.u_text, p.y_text, u, y) for p, u, y in pair_u],
+                            span, d, [sig[p.input] if p.input else None for p, _, _ in pair_u])
+
+    thetas = true_thetas(model, truth)
+    gamma = np.array([model.gamma[p] for p in model.params])
+    gains = effective_gains(model, tr.phi[sl], tr.t[sl], gamma, _chi_per_param(model))
+    th45 = {'implements': IMPLEMENTS_45, 'window': span.as_dict(), 'equations': {}}
+    for o, (name, params, idx) in enumerate(eq_list):
+        known = None
+        if thetas is not None and all(p in thetas for p in params):
+            known = np.array([thetas[p] for p in params])
+        layer = st.layers.get(name, 1) if st else 1
+        th45['equations'][name] = theorem45(
+            name, layer, tr.t[sl], vectors[name][sl], tr.errors[sl, o], tr.theta[sl][:, idx],
+            model.equations[o].chi, gains[idx], ec['generalised_inputs'][name]['alpha_min'] or 0,
+            known, window)
+        th45['equations'][name]['gains'] = dict(zip(params, [float(g) for g in gains[idx]]))
+    th13 = theorems13(model, model.signals, st.layers if st else {}, ec['signals'],
+                      tr.t[sl], tr.errors[sl], tr.theta[sl], thetas, pindex)
+
+    result = {
+        'model': model.name, 'system': model.system,
+        'data': {'samples': int(t.shape[0]), 'analysed_samples': int(span.hi - span.lo),
+                 't_start': float(tr.t[0]), 't_end': float(tr.t[-1]), 'stopped': tr.stopped},
+        'window': span.as_dict(),
+        'truth': dict(thetas) if thetas else None,
+        'excitation_constancy': ec, 'excitation': exc, 'advice': adv,
+        'cross_connection': cross, 'theorems_4_5': th45, 'theorems_1_3': th13,
+    }
+    result['summary'] = summary(result)
+    arrays = {'t': tr.t, 'theta': tr.theta, 'errors': tr.errors}
+    for p, u, y in pair_u:
+        arrays['pair:%s:u' % p.name] = u
+        arrays['pair:%s:y' % p.name] = y
+    return Analysis(_clean(result), tr, arrays)
+
+
+def summary(result: dict) -> Dict[str, dict]:
+    """Per equation: EC verdict, unexcited directions, the theorem's condition, and verdict."""
+    out = {}
+    exc = result['excitation']['equations']
+    for name, th in result['theorems_4_5']['equations'].items():
+        ecv = result['excitation_constancy']['generalised_inputs'][name]
+        un = exc[name]['unexcited']
+        out[name] = {
+            'ec_holds': ecv['holds'],
+            'unexcited': len(un),
+            'unexcited_parameters': sorted({p for u in un for p in u['parameters']}),
+            'physical_not_identifiable': exc[name]['physical_not_identifiable'],
+            'theorem': th['theorem'], 'condition': th['condition'],
+            'condition_holds': th['holds'], 'bound_held': th.get('bound_held'),
+        }
+    out['cross_connection'] = {'verdict': result['cross_connection']['verdict'],
+                               'reason': result['cross_connection'].get('reason')}
+    return out
+
+
+def _clean(x):
+    """Replace non-finite floats by None (JSON has no NaN)."""
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, np.floating):
+        return _clean(float(x))
+    if isinstance(x, np.bool_):
+        return bool(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
