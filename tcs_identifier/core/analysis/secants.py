@@ -14,6 +14,15 @@ which no reading tried reproduces (steady-state intercepts of a stable linear sy
 zero-mean periodic input are about 0): see ``docs/analysis.md``.  The test assumes both
 channels comparably excited: with different inputs per channel the slopes differ even for
 a symmetric connection, which is reported as a caveat.
+
+When both channels have the same input (the pairs' ``input`` signals agree), the channels
+being identical (section 1.1), a symmetric connection makes the two structures coincide
+exactly (y = y1, eps = eps1) and an antisymmetric one does not.  The slope rule misses
+weakly coupled antisymmetric systems (slope differences 0.02-0.12 measured, below
+delta = 0.2), so the verdict then follows the structures' relative distance (tolerance
+:data:`STRUCTURES_COINCIDE`, or twice the inputs' own relative distance when measurement
+noise makes them differ), and a disagreeing slope rule is reported as a caveat.  Inputs
+count as the same when their relative RMS distance is at most :data:`INPUTS_DIFFER`.
 """
 
 from typing import Optional, Sequence
@@ -24,7 +33,9 @@ from .windows import Span
 
 IMPLEMENTS = ('secants (18) xi = a0 + a1 u of the structures S_{u,y} by least squares; '
               'section 1.2: |a1,1 - a1,2| <= delta -> symmetric, > delta -> antisymmetric')
-INPUTS_DIFFER = 0.01   # relative RMS difference above which the channels' inputs differ
+INPUTS_DIFFER = 0.1    # relative RMS difference above which the channels' inputs differ
+STRUCTURES_COINCIDE = 0.05   # relative distance below which two structures are one
+NOISE_MARGIN = 2.0     # ... or below this many times the inputs' own distance (noise)
 
 
 def _num(x) -> Optional[float]:
@@ -51,6 +62,36 @@ def secant(u: np.ndarray, y: np.ndarray) -> dict:
             'r2': _num(1 - np.sum(res ** 2) / sy) if sy > 0 else None, 'reason': None}
 
 
+def _relative_distance(a, b) -> float:
+    """RMS of a - b over the RMS of a and b (lists of equally long arrays)."""
+    num = sum(float(np.mean((x - y) ** 2)) for x, y in zip(a, b))
+    den = sum(0.5 * float(np.mean(x ** 2) + np.mean(y ** 2)) for x, y in zip(a, b))
+    return float(np.sqrt(num / den)) if den > 0 else 0.0
+
+
+def _structure_test(out: dict, us, ys, input_distance: float) -> None:
+    """
+    With identical inputs the structures of a symmetric connection coincide (identical
+    channels, same input: y = y1, eps = eps1), those of an antisymmetric one do not.
+    The verdict then follows that comparison; a disagreeing slope test is a caveat.
+    """
+    dist = _relative_distance([us[0], ys[0]], [us[1], ys[1]])
+    tol = max(STRUCTURES_COINCIDE, NOISE_MARGIN * input_distance)
+    out['structure_distance'] = dist
+    out['structure_tolerance'] = tol
+    verdict = 'symmetric' if dist <= tol else 'antisymmetric'
+    out['verdict'] = verdict
+    out['decided_by'] = 'structures with identical inputs (slopes (18) agree)'
+    if verdict != out['slope_verdict']:
+        out['decided_by'] = 'structures with identical inputs (slopes (18) disagree)'
+        out['caveats'].append(
+            'the slope test (18) alone says %s (|slope difference| %.3g vs delta %.3g), but '
+            'with identical inputs the two structures %s (relative distance %.3g): the '
+            'verdict follows the structures (docs/analysis.md)'
+            % (out['slope_verdict'], out['slope_difference'], out['delta'],
+               'coincide' if verdict == 'symmetric' else 'differ', dist))
+
+
 def secant_test(t: np.ndarray, pairs: Sequence[tuple], span: Span, delta: float,
                 inputs: Sequence[Optional[np.ndarray]] = ()) -> dict:
     """
@@ -75,17 +116,24 @@ def secant_test(t: np.ndarray, pairs: Sequence[tuple], span: Span, delta: float,
         return out
     diff = abs(fits[0]['slope'] - fits[1]['slope'])
     out['slope_difference'] = diff
-    out['verdict'] = 'symmetric' if diff <= delta else 'antisymmetric'
+    slope_verdict = 'symmetric' if diff <= delta else 'antisymmetric'
+    out['slope_verdict'] = slope_verdict
+    out['verdict'] = slope_verdict
+    out['decided_by'] = 'slopes (18)'
     given = [np.asarray(g)[sl] for g in inputs if g is not None]
+    out['input_difference'] = None
+    out['structure_distance'] = None
     if len(given) == 2:
-        rms = np.sqrt(0.5 * (np.mean(given[0] ** 2) + np.mean(given[1] ** 2)))
-        rel = float(np.sqrt(np.mean((given[0] - given[1]) ** 2)) / rms) if rms > 0 else 0.0
+        rel = _relative_distance([given[0]], [given[1]])
         out['input_difference'] = rel
         if rel > INPUTS_DIFFER:
             out['caveats'].append(
                 'the channels have different inputs (relative RMS difference %.2f): the '
                 'slopes then differ even for a symmetric connection, so the verdict '
                 'reflects the inputs as much as the connection (docs/analysis.md)' % rel)
+        else:
+            _structure_test(out, [np.asarray(p[3])[sl] for p in pairs],
+                            [np.asarray(p[4])[sl] for p in pairs], rel)
     if any(abs(f['intercept']) > 0.1 * max(np.std(np.asarray(p[4])[sl]), 1e-300)
            for f, p in zip(fits, pairs)):
         out['caveats'].append('intercepts are not near 0: the window may include a transient '

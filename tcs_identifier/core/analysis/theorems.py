@@ -174,7 +174,7 @@ def _bound_check(t, e, dtheta, gains, a_s, b_s, hurwitz, lmax, window) -> dict:
     if not held:
         bad = np.nonzero(~ok)[0]
         first, last = float(t[bad[0]]), float(t[bad[-1]])
-    final = float(np.sqrt(2 * lmax * s[-1, 1])) if np.isfinite(s[-1, 1]) else None
+    final = float(np.sqrt(2 * lmax * max(s[-1, 1], 0.0))) if np.isfinite(s[-1, 1]) else None
     return {'bound_held': held, 'bound_first_violation_t': first,
             'bound_last_violation_t': last,
             'bound_violated_fraction': float(np.mean(~ok)),
