@@ -35,6 +35,7 @@ IMPLEMENTS = ('secants (18) xi = a0 + a1 u of the structures S_{u,y} by least sq
               'section 1.2: |a1,1 - a1,2| <= delta -> symmetric, > delta -> antisymmetric')
 INPUTS_DIFFER = 0.1    # relative RMS difference above which the channels' inputs differ
 STRUCTURES_COINCIDE = 0.05   # relative distance below which two structures are one
+U_STILL = 1e-3         # u varying by less than this fraction of RMS(u, y): constant
 NOISE_MARGIN = 2.0     # ... or below this many times the inputs' own distance (noise)
 
 
@@ -50,10 +51,12 @@ def secant(u: np.ndarray, y: np.ndarray) -> dict:
                 'reason': 'non-finite values (the system diverged?)'}
     du = u - u.mean()
     su = float(np.sum(du ** 2))
-    scale = float(np.sum(u ** 2)) + 1e-300
-    if su <= 1e-12 * scale or su == 0.0:
+    level = float(np.sqrt(np.mean(u ** 2) + np.mean(y ** 2)))
+    if su == 0.0 or np.sqrt(su / u.shape[0]) <= U_STILL * level:
         return {'slope': None, 'intercept': None, 'r2': None,
-                'reason': 'u is constant over the window: no secant can be fitted'}
+                'reason': 'u is constant over the window (its RMS variation is below %g of '
+                          'the RMS of u and y; a constant input?): no secant can be fitted'
+                          % U_STILL}
     a1 = float(np.sum(du * (y - y.mean())) / su)
     a0 = float(y.mean() - a1 * u.mean())
     res = y - a0 - a1 * u

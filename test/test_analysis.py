@@ -1,0 +1,227 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""The paper's analysis (core/analysis): EC (8), directions, advice, secants (18), Theorem 4."""
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from tcs_identifier.core.analysis import analyze, AnalysisError, needed_signals, true_thetas
+from tcs_identifier.core.analysis.excitation import scalar_ec, vector_ec
+from tcs_identifier.core.analysis.trace import record
+from tcs_identifier.core.analysis.windows import sliding_means
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.core.models import find_model, load_model
+from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.presets import inputs
+
+
+def _analyze(model, plant, duration=200.0, rate=50.0, **kw):
+    t, v = simulate(plant, duration, rate)
+    sig = dict(zip(plant.signal_names, v.T))
+    truth = {k: v for k, v in plant.parameters.items()}
+    return analyze(model, t, {n: sig[n] for n in needed_signals(model)}, truth, **kw)
+
+
+@pytest.fixture(scope='module')
+def tracking():
+    return load_model('tracking')
+
+
+@pytest.fixture(scope='module')
+def paper(tracking):
+    return _analyze(tracking, make_plant('tracking', None, inputs('tracking', 'paper')))
+
+
+@pytest.fixture(scope='module')
+def rich(tracking):
+    return _analyze(tracking, make_plant('tracking', None, inputs('tracking', 'rich')))
+
+
+# -- excited directions ---------------------------------------------------------------------
+
+def test_paper_input_leaves_two_unexcited_directions_in_36_2(paper):
+    exc = paper.result['excitation']
+    assert exc['equations']['36.1']['unexcited'] == []
+    assert exc['equations']['36.1']['rank'] == 2
+    un = exc['equations']['36.2']['unexcited']
+    assert len(un) == 2
+    assert exc['equations']['36.2']['rank'] == 2
+    assert [u['equation'] for u in exc['unexcited']] == ['36.2', '36.2']
+    for u in un:
+        assert u['eigenvalue'] < 1e-8
+        assert set(u['parameters']) <= {'ahat_y', 'ahat_py', 'ahat_theta', 'ahat_upsilon'}
+        assert len(u['parameters']) >= 2
+        assert 'not separately identifiable' in u['text']
+        w = np.array(list(u['parameters'].values()))
+        assert np.linalg.norm(w) == pytest.approx(1.0, abs=0.05)   # unit direction
+    # the weakest direction is the one of the issue: 0.71 ahat_y - 0.70 ahat_py (+ a little)
+    first = un[0]['parameters']
+    assert first['ahat_y'] == pytest.approx(0.7, abs=0.05)
+    assert first['ahat_py'] == pytest.approx(-0.7, abs=0.05)
+    assert exc['equations']['36.2']['physical_not_identifiable'] == ['a_y', 'b_y', 'k']
+    assert paper.result['summary']['36.2']['unexcited'] == 2
+    assert paper.result['summary']['36.1']['unexcited'] == 0
+
+
+def test_unexcited_directions_leave_the_prediction_unchanged(paper):
+    # Moving the (36.2) estimates along an unexcited direction (raw units) changes
+    # theta^T P by a negligible amount over the span, against a unit move of one parameter.
+    tr = paper.trace
+    sl = tr.t >= paper.result['window']['t0']
+    idx = [2, 3, 4, 5]
+    p = tr.phi[sl, 1][:, idx]
+    for u in paper.result['excitation']['equations']['36.2']['unexcited']:
+        w = np.array([u['parameters_raw'][n] for n in ('ahat_y', 'ahat_py', 'ahat_theta',
+                                                        'ahat_upsilon')])
+        moved = np.sqrt(np.mean((p @ w) ** 2))
+        assert moved < 1e-6 * np.sqrt(np.mean(p[:, 0] ** 2))
+
+
+def test_rich_input_excites_every_direction(rich):
+    exc = rich.result['excitation']
+    assert exc['unexcited'] == []
+    assert exc['equations']['36.2']['rank'] == 4
+    assert exc['equations']['36.2']['condition_number'] < 1e3
+    assert rich.result['advice']['needed'] is False
+    assert all(rich.result['excitation_constancy']['generalised_inputs'][e]['holds']
+               for e in ('36.1', '36.2'))
+
+
+def test_paper_input_fails_ec_of_p_and_theorem_5(paper):
+    ec = paper.result['excitation_constancy']
+    assert ec['generalised_inputs']['36.1']['holds'] is True
+    assert ec['generalised_inputs']['36.2']['holds'] is False
+    assert ec['signals']['g']['holds'] is True       # a sinusoid has power: (8) holds for g
+    th = paper.result['theorems_4_5']['equations']['36.2']
+    assert th['theorem'] == 5 and th['holds'] is False
+    assert th['pi_P'] == pytest.approx(0.0, abs=1e-9)
+    assert 'biased estimates' in th['meaning']
+
+
+# -- EC (8) against a hand computation -------------------------------------------------------
+
+def test_ec_bounds_match_hand_computation():
+    # s = c + A sin(w t): (1/T) int_tau^{tau+T} s^2 dt in closed form.
+    c, a, w, big_t = 0.5, 2.0, 1.3, 4.0
+    t = np.linspace(0.0, 60.0, 60001)
+    s = c + a * np.sin(w * t)
+    res = scalar_ec(t, s, big_t, 1e-4)
+    starts, _ = sliding_means(t, s ** 2, big_t)
+
+    def mean(tau):
+        b = tau + big_t
+        return (c ** 2 + a ** 2 / 2 - a ** 2 / (4 * w * big_t) * (np.sin(2 * w * b)
+                                                                  - np.sin(2 * w * tau))
+                + 2 * a * c / (w * big_t) * (np.cos(w * tau) - np.cos(w * b)))
+    exact = mean(starts)
+    assert res['alpha_min'] == pytest.approx(exact.min(), rel=1e-6)
+    assert res['alpha_max'] == pytest.approx(exact.max(), rel=1e-6)
+    assert res['pointwise_max'] == pytest.approx((c + a) ** 2, rel=1e-6)
+    assert res['pointwise_min'] == pytest.approx(0.0, abs=1e-6)   # s crosses zero
+    assert res['holds'] is True
+
+
+def test_ec_of_constant_zero_and_decaying_signals():
+    t = np.linspace(0.0, 100.0, 10001)
+    const = scalar_ec(t, np.full_like(t, 2.0), 10.0, 1e-4)
+    assert const['holds'] is True and const['constant'] is True
+    assert const['alpha_min'] == pytest.approx(4.0) and const['alpha_max'] == pytest.approx(4.0)
+    assert 'constant' in const['reason']
+    zero = scalar_ec(t, np.zeros_like(t), 10.0, 1e-4)
+    assert zero['holds'] is False and 'zero' in zero['reason']
+    decay = scalar_ec(t, np.exp(-t), 10.0, 1e-4)
+    assert decay['holds'] is False
+
+
+def test_vector_ec_of_quadrature_pair():
+    t = np.linspace(0.0, 20 * math.pi, 40001)
+    p = np.column_stack([np.sin(t), np.cos(t)])
+    res = vector_ec(t, p, 2 * math.pi, 1e-4)     # whole periods: Gram = I / 2 in every window
+    assert res['alpha_min'] == pytest.approx(0.5, rel=1e-4)
+    assert res['alpha_max'] == pytest.approx(0.5, rel=1e-4)
+    assert res['holds'] is True
+    one = vector_ec(t, np.column_stack([np.sin(t), 2 * np.sin(t)]), 2 * math.pi, 1e-4)
+    assert one['holds'] is False and one['alpha_min'] == pytest.approx(0.0, abs=1e-9)
+
+
+# -- trace: the analysis sees what the identifier sees ---------------------------------------
+
+def test_trace_regressors_equal_the_identifiers(tracking):
+    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
+    t, v = simulate(plant, 20.0, 50.0)
+    ident = Identifier(tracking)
+    values = v[:, [plant.signal_names.index(s) for s in ident.signal_names]]
+    tr = record(ident, t, values)
+    other = Identifier(tracking)
+    for k in (0, 1, 250, t.shape[0] - 1):
+        other.reset()
+        other.run(t[:k + 1], values[:k + 1])
+        np.testing.assert_allclose(tr.phi[k], other.regressors, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(tr.theta[k], other.estimates, rtol=0, atol=0)
+
+
+# -- Theorem 4 ---------------------------------------------------------------------------------
+
+def test_theorem4_bound_holds_when_the_condition_does():
+    raw = yaml.safe_load(find_model('tracking').read_text())
+    raw['equations'][0]['chi'] = 4.0     # chi_x = 4: the condition of Theorem 4 then holds
+    model = load_model(raw)
+    res = _analyze(model, make_plant('tracking', None, inputs('tracking', 'rich')),
+                   duration=250.0, rate=100.0)
+    th = res.result['theorems_4_5']['equations']['36.1']
+    assert th['theorem'] == 4
+    assert th['holds'] is True and th['comparison_hurwitz'] is True
+    assert th['lhs'] > th['rhs']
+    assert 0 < th['upsilon'] < 0.5
+    s = th['series']
+    assert len(s['t']) == len(s['V_e']) == len(s['bound_V_e'])
+    # From a majorant start (largest V over the first window) the bound holds throughout;
+    # from s(t0) = V(t0) it is exceeded only during the first second (docs/analysis.md).
+    assert th['bound_held_from_window_max'] is True
+    assert th['bound_violated_fraction'] < 0.01
+    if not th['bound_held']:
+        assert th['bound_last_violation_t'] - res.result['window']['t0'] < 1.0
+    assert th['V_Delta_final'] <= th['bound_final'][1]
+
+
+def test_theorem4_fails_as_reported_for_the_shipped_gains(rich):
+    th = rich.result['theorems_4_5']['equations']['36.1']
+    assert th['holds'] is False
+    assert th['lhs'] == pytest.approx(1.5 ** 2 * th['eta'])
+    assert th['eta'] == pytest.approx(th['pi_P'] * th['lambda_min_gamma'] ** 2)
+    assert th['rhs'] == pytest.approx(8 * th['theta_P'])
+    assert 'would hold with' in th['meaning']
+
+
+# -- true values ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize('name, truth', [
+    ('tracking', {'a_x': 0.8, 'b_x': 1.5, 'a_y': 4.0, 'b_y': 2.0, 'k': 1.5}),
+    ('corrector', {'alpha1': 1.05, 'beta1': 3.5, 'alpha2': 2.2, 'mu2': 2.7, 'beta2': 2.2,
+                   'alpha01': 3.0, 'alpha02': 5.03, 'beta0': 5.2}),
+])
+def test_true_values_invert_the_parameter_map(name, truth):
+    model = load_model(name)
+    th = true_thetas(model, truth)
+    ident = Identifier(model)
+    back = ident.physical(np.array([th[p] for p in model.params]))
+    np.testing.assert_allclose(back, [truth[k] for k in ident.physical_names], rtol=1e-12)
+
+
+# -- bad input -----------------------------------------------------------------------------------
+
+def test_data_too_short_for_the_window(tracking):
+    plant = make_plant('tracking')
+    with pytest.raises(AnalysisError, match='less than one window'):
+        _analyze(tracking, plant, duration=30.0, rate=20.0, window=50.0, t0=0.0)
+
+
+def test_model_without_pairs_gives_null_verdict_with_reason():
+    model = load_model('corrector')
+    res = _analyze(model, make_plant('corrector'), duration=120.0, rate=20.0)
+    cc = res.result['cross_connection']
+    assert cc['verdict'] is None
+    assert 'declares no structure pairs' in cc['reason']
