@@ -6,22 +6,21 @@ import math
 
 import numpy as np
 import pytest
-import yaml
-
-from tcs_identifier.core.analysis import analyze, AnalysisError, needed_signals, true_thetas
+from tcs_identifier.core.analysis import AnalysisError, analyze, needed_signals, true_thetas
 from tcs_identifier.core.analysis.excitation import scalar_ec, vector_ec
-from tcs_identifier.core.analysis.trace import record
+from tcs_identifier.core.analysis.recording import record
 from tcs_identifier.core.analysis.windows import sliding_means
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.models import find_model, load_model
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs
+import yaml
 
 
 def _analyze(model, plant, duration=200.0, rate=50.0, **kw):
     t, v = simulate(plant, duration, rate)
     sig = dict(zip(plant.signal_names, v.T))
-    truth = {k: v for k, v in plant.parameters.items()}
+    truth = dict(plant.parameters)
     return analyze(model, t, {n: sig[n] for n in needed_signals(model)}, truth, **kw)
 
 
@@ -74,8 +73,8 @@ def test_unexcited_directions_leave_the_prediction_unchanged(paper):
     idx = [2, 3, 4, 5]
     p = tr.phi[sl, 1][:, idx]
     for u in paper.result['excitation']['equations']['36.2']['unexcited']:
-        w = np.array([u['parameters_raw'][n] for n in ('ahat_y', 'ahat_py', 'ahat_theta',
-                                                        'ahat_upsilon')])
+        names = ('ahat_y', 'ahat_py', 'ahat_theta', 'ahat_upsilon')
+        w = np.array([u['parameters_raw'][n] for n in names])
         moved = np.sqrt(np.mean((p @ w) ** 2))
         assert moved < 1e-6 * np.sqrt(np.mean(p[:, 0] ** 2))
 

@@ -144,4 +144,4 @@ def test_no_traceback_for_a_bad_model_file(tmp_path):
                         '--model', str(model)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert 'Traceback' not in r.stderr and r.stderr.count('\n') == 1
-    assert "structures: pairs[0]: u" in r.stderr
+    assert 'structures: pairs[0]: u' in r.stderr

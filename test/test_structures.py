@@ -78,7 +78,7 @@ def test_structures_block_compiles():
     st = m.structures
     assert st.inputs == ('u',) and st.delta == 0.3 and st.layers == {'e1': 1}
     assert [p.name for p in st.pairs] == ['c1', 'y * 2 ~ w']
-    assert st.pairs[0].input == 'u'
+    assert st.pairs[0].channel_input == 'u'
     assert set(st.true_values) == {'a', 'b'}
     assert load_model(BASE).structures is None
     shipped = load_model('tracking').structures
@@ -94,7 +94,7 @@ def test_structures_block_compiles():
     ({'pairs': [{'u': 'u', 'y': 'y'}]}, 'structures: pairs: must be a list of two'),
     ({'pairs': [{'u': 'u'}, {'u': 'u', 'y': 'y'}]}, 'structures: pairs[0]: y: missing'),
     ({'pairs': [{'u': 'q', 'y': 'y'}, {'u': 'u', 'y': 'y'}]},
-     "structures: pairs[0]: u: unknown name"),
+     'structures: pairs[0]: u: unknown name'),
     ({'pairs': [{'u': 'u', 'y': 'y'}, {'u': 'filt(u, 1)', 'y': 'y'}]}, 'structures: pairs[1]: u'),
     ({'pairs': [{'u': 'u', 'y': 'y', 'input': 'z'}, {'u': 'u', 'y': 'y'}]},
      "structures: pairs[0]: input: 'z' is not a signal"),

@@ -14,7 +14,7 @@ import sys
 
 from .common import CliError, key_values, Progress, run_main
 from .identify import _read
-from ..core.analysis import analyze, AnalysisError, needed_signals
+from ..core.analysis import AnalysisError, analyze, needed_signals
 from ..core.expressions import ExpressionError
 from ..core.models import load_model, ModelError
 from ..data import DataError
@@ -23,8 +23,9 @@ PROG = 'tcs-analyze'
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """Return the argparse parser of tcs-analyze."""
     p = argparse.ArgumentParser(
-        prog=PROG, description='The paper\'s analysis of recorded samples: excitation '
+        prog=PROG, description="The paper's analysis of recorded samples: excitation "
         'constancy (8), excited directions, excitation advice, the secant test (18) of the '
         'cross-connections, Theorems 1-5.')
     p.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
@@ -61,15 +62,14 @@ def format_report(r: dict) -> str:
     ec = r['excitation_constancy']
     lines += ['', 'Excitation constancy (8): (1/T) int s^2 over windows of T = %g s' % w['T'],
               '  %-22s %-34s %11s %11s  %s' % ('signal', 'role', 'alpha_min', 'alpha_max',
-                                                'holds')]
-    for name, e in ec['signals'].items():
-        lines.append('  %-22s %-34s %11s %11s  %s' % (name, e['role'][:34], _fmt(e['alpha_min']),
-                                                     _fmt(e['alpha_max']),
-                                                     'yes' if e['holds'] else 'NO'))
-    for name, e in ec['generalised_inputs'].items():
-        lines.append('  %-22s %-34s %11s %11s  %s' % ('P of (%s)' % name, 'generalised input',
-                                                     _fmt(e['alpha_min']), _fmt(e['alpha_max']),
-                                                     'yes' if e['holds'] else 'NO'))
+                                               'holds')]
+    rows = [(name, e['role'], e) for name, e in ec['signals'].items()]
+    rows += [('P of (%s)' % name, 'generalised input', e)
+             for name, e in ec['generalised_inputs'].items()]
+    for name, role, e in rows:
+        lines.append('  %-22s %-34s %11s %11s  %s' % (
+            name, role[:34], _fmt(e['alpha_min']), _fmt(e['alpha_max']),
+            'yes' if e['holds'] else 'NO'))
     lines += ['', 'Excited directions (Gram matrix of P over the span):']
     for name, g in r['excitation']['equations'].items():
         lines.append('  (%s) rank %d of %d, condition %s, relative eigenvalues %s'
@@ -113,6 +113,7 @@ def format_report(r: dict) -> str:
 
 
 def run(args) -> int:
+    """Analyse the data of ``args`` and print the result; return the exit status."""
     stream, stopped = _read(args)
     name = args.model or stream.meta.get('system')
     if not name:

@@ -9,7 +9,7 @@ analysis (``tcs-analyze``, :mod:`tcs_identifier.core.analysis`) reads it from th
 ``pairs``
     the structures S_{u,y} of section 1.2, one per channel: ``u`` and ``y`` are
     filter-free expressions of measured signals (Example 1: y against eps1 = g1 - y1 and
-    y1 against eps = g - y), ``input`` optionally the channel's master input; the secant
+    y1 against eps = g - y), ``input`` optionally the channel's master input g_i; the secant
     test (18) compares the slopes of their least-squares secants;
 ``delta``
     the slope threshold delta_xi of the test (default 0.2, as in Example 1);
@@ -44,7 +44,7 @@ class Pair:
     y_text: str
     u: ex.Node
     y: ex.Node
-    input: Optional[str] = None
+    channel_input: Optional[str] = None   # the channel's master input g_i
 
 
 @dataclass

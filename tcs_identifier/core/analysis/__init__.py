@@ -3,7 +3,7 @@ The paper's analysis of a record: excitation constancy, directions, secants, The
 
 Plain Python, no rclpy.  One module per part:
 
-* :mod:`.trace` -- the identifier's run with every sample's regressors P, outputs,
+* :mod:`.recording` -- the identifier's run with every sample's regressors P, outputs,
   estimates and prediction errors (the one :class:`~tcs_identifier.core.identifier.Identifier`);
 * :mod:`.windows` -- the analysed span [t0, t1] and sliding windows of length T;
 * :mod:`.excitation` -- the EC condition (8) per signal and per generalised input P;

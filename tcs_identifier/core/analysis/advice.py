@@ -40,8 +40,10 @@ def _round(x: float) -> float:
 
 def advise(model, under: Dict[str, int], rms: Dict[str, float], window: float) -> dict:
     """
-    The ``advice`` part: ``under`` maps each under-excited equation to its parameter
-    count, ``rms`` the model inputs (``structures.inputs``) to their RMS over the span.
+    Build the ``advice`` part.
+
+    ``under`` maps each under-excited equation to its parameter count, ``rms`` the model
+    inputs (``structures.inputs``) to their RMS over the span.
     """
     out = {'implements': IMPLEMENTS, 'needed': bool(under), 'equations': sorted(under),
            'inputs': None, 'command': None, 'reason': None}

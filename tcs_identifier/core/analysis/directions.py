@@ -11,8 +11,8 @@ D theta (each parameter times its regressor's RMS, so weights compare across
 regressors of any size); ``parameters_raw`` gives the same direction in parameter units,
 w = D^-1 v normalised.  Moving thetahat along w changes the prediction by (almost)
 nothing, so the parameters with weight in v cannot be told apart; only the combinations
-orthogonal to the unexcited directions are identified.  The physical parameters computed from a parameter with weight
-above :data:`WEIGHT_SHOWN` are named as affected.
+orthogonal to the unexcited directions are identified.  The physical parameters computed
+from a parameter with weight above :data:`WEIGHT_SHOWN` are named as affected.
 """
 
 from typing import Dict, List, Sequence
@@ -69,7 +69,7 @@ def gram_directions(gram: np.ndarray, names: Sequence[str], threshold: float) ->
 
 
 def describe(direction: dict) -> str:
-    """A sentence for one unexcited direction."""
+    """Return a sentence describing one unexcited direction."""
     terms = ' '.join('%+.2f %s' % (w, p) for p, w in direction['parameters'].items())
     names = list(direction['parameters'])
     if len(names) == 1:
@@ -83,9 +83,11 @@ def describe(direction: dict) -> str:
 def directions(t: np.ndarray, phi: np.ndarray, equations: Sequence[tuple],
                physical_deps: Dict[str, Sequence[str]], span: Span, threshold: float) -> dict:
     """
-    The ``excitation`` part: per equation (name, parameter names, parameter indices) the
-    Gram analysis over ``span``, the unexcited directions as named combinations and the
-    physical parameters they touch, and a timeline of sliding-window relative eigenvalues.
+    Build the ``excitation`` part.
+
+    Per equation (name, parameter names, parameter indices): the Gram analysis over
+    ``span``, the unexcited directions as named combinations and the physical parameters
+    they touch, and a timeline of sliding-window relative eigenvalues.
     """
     sl = slice(span.lo, span.hi)
     tt = t[sl]

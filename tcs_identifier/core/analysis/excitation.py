@@ -86,7 +86,7 @@ def vector_ec(t: np.ndarray, p: np.ndarray, window: float, threshold: float) -> 
 def excitation_constancy(t: np.ndarray, signals: Dict[str, tuple], vectors: Dict[str, np.ndarray],
                          span: Span, threshold: float) -> dict:
     """
-    The ``excitation_constancy`` part: (8) per scalar signal and per generalised input.
+    Build the ``excitation_constancy`` part: (8) per signal and per generalised input.
 
     ``signals`` maps a name to (role, samples over the whole record); ``vectors`` maps an
     equation name to its regressor samples (K, n).  Only samples in ``span`` are used.

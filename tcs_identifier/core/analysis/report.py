@@ -16,9 +16,9 @@ import numpy as np
 from .advice import advise
 from .directions import directions
 from .excitation import excitation_constancy
+from .recording import record, Trace
 from .secants import secant_test
 from .theorems import effective_gains, IMPLEMENTS_45, theorem45, theorems13
-from .trace import record, Trace
 from .windows import AnalysisError, choose_span
 from .. import expressions as ex
 from ..identifier import Identifier
@@ -40,7 +40,8 @@ def needed_signals(model: Model) -> tuple:
     st = model.structures
     if st is not None:
         for p in st.pairs:
-            for n in sorted(p.u.names() | p.y.names()) + ([p.input] if p.input else []):
+            extra = [p.channel_input] if p.channel_input else []
+            for n in sorted(p.u.names() | p.y.names()) + extra:
                 if n not in out:
                     out.append(n)
         for n in st.inputs:
@@ -50,7 +51,7 @@ def needed_signals(model: Model) -> tuple:
 
 
 def true_thetas(model: Model, truth: Optional[Mapping[str, float]]) -> Optional[Dict[str, float]]:
-    """The true model parameters from known physical ones (``structures.true_values``)."""
+    """Return the true model parameters from known physical ones (``true_values``)."""
     st = model.structures
     if not truth or st is None or not st.true_values:
         return None
@@ -81,9 +82,10 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
             t0: Optional[float] = None, delta: Optional[float] = None,
             progress=None) -> Analysis:
     """
-    Analyse one record (see module docstring); ``signals`` maps each name of
-    :func:`needed_signals` to its samples.  Raises :class:`AnalysisError` (one line) when
-    the data cannot be analysed as asked.
+    Analyse one record (see module docstring).
+
+    ``signals`` maps each name of :func:`needed_signals` to its samples.  Raises
+    :class:`AnalysisError` (one line) when the data cannot be analysed as asked.
     """
     ident = Identifier(model)
     values = np.column_stack([np.asarray(signals[s], dtype=float) for s in ident.signal_names])
@@ -116,8 +118,8 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
         eq_list.append((e.name, list(e.params), idx))
         vectors[e.name] = tr.phi[:, o][:, idx]
         for j, p in enumerate(e.params):
-            ec_signals['%s:%s' % (e.name, p)] = ('regressor P (%s)' % e.regressor_texts[j],
-                                                  tr.phi[:, o, pindex[p]])
+            role = 'regressor P (%s)' % e.regressor_texts[j]
+            ec_signals['%s:%s' % (e.name, p)] = (role, tr.phi[:, o, pindex[p]])
     ec = excitation_constancy(tr.t, ec_signals, vectors, span, thr)
     exc = directions(tr.t, tr.phi, eq_list, model.physical_dependencies(), span, thr)
 
@@ -136,8 +138,9 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
                            % model.name}
     else:
         d = float(delta if delta is not None else st.delta)
+        given = [sig[p.channel_input] if p.channel_input else None for p, _, _ in pair_u]
         cross = secant_test(tr.t, [(p.name, p.u_text, p.y_text, u, y) for p, u, y in pair_u],
-                            span, d, [sig[p.input] if p.input else None for p, _, _ in pair_u])
+                            span, d, given)
 
     thetas = true_thetas(model, truth)
     gamma = np.array([model.gamma[p] for p in model.params])

@@ -74,6 +74,8 @@ def _relative_distance(a, b) -> float:
 
 def _structure_test(out: dict, us, ys, input_distance: float) -> None:
     """
+    Decide by comparing the structures (identical inputs).
+
     With identical inputs the structures of a symmetric connection coincide (identical
     channels, same input: y = y1, eps = eps1), those of an antisymmetric one do not.
     The verdict then follows that comparison; a disagreeing slope test is a caveat.
@@ -98,7 +100,7 @@ def _structure_test(out: dict, us, ys, input_distance: float) -> None:
 def secant_test(t: np.ndarray, pairs: Sequence[tuple], span: Span, delta: float,
                 inputs: Sequence[Optional[np.ndarray]] = ()) -> dict:
     """
-    The ``cross_connection`` part.
+    Build the ``cross_connection`` part.
 
     ``pairs``: (name, u text, y text, u samples, y samples) per channel over the whole
     record; ``inputs``: the channels' master inputs (or None) for the caveat.

@@ -43,8 +43,9 @@ from .windows import cumulative, mean_over
 
 IMPLEMENTS_45 = ('Theorems 4 (layer 1, (24), chi^2 eta > 8 theta_P, eta = pi_P '
                  'lambda_min(Gamma)^2) and 5 (layer k >= 2, (27), chi^2 eta > 32 theta_P, '
-                 'eta = pi_P lambda_min(Gamma)); comparison system S\' = A_S S + B_S')
+                 "eta = pi_P lambda_min(Gamma)); comparison system S' = A_S S + B_S")
 SERIES_POINTS = 400
+CROSS_MISSING = ', and the cross-connection operator d_{k-1} with its bound omega'
 
 
 def _num(x) -> Optional[float]:
@@ -192,7 +193,7 @@ def _bound_check(t, e, dtheta, gains, a_s, b_s, hurwitz, lmax, window) -> dict:
 def _meaning(which, holds, hurwitz, pi_p, chi, lmin, theta_p, factor) -> str:
     if pi_p <= 0 or not np.isfinite(pi_p):
         return ('P is not exciting in every direction (pi_P = 0): no gain satisfies the '
-                'condition; this is Theorem %d\'s case of biased estimates: the estimates '
+                "condition; this is Theorem %d's case of biased estimates: the estimates "
                 'converge only in the excited directions, the others stay where they '
                 'started. Change the input (see the advice).' % which)
     if holds:
@@ -231,9 +232,7 @@ def theorems13(model, signals: Sequence[str], layer_of: Dict[str, int],
                 'missing': ('the state vector X_{i,%d} of this layer and the matrices of its '
                             'state-space model (5): the data hold only outputs (information '
                             'structure (3)), the model is an input-output representation '
-                            '(13)-(17)%s' % (layer, '' if layer == 1 else
-                                              ', and the cross-connection operator d_{k-1} '
-                                              'with its bound omega'))}
+                            '(13)-(17)%s' % (layer, '' if layer == 1 else CROSS_MISSING))}
             continue
         out[eq.name] = _condition9(eq, ec, t, e[:, o], theta, truth, index)
     return out

@@ -33,8 +33,10 @@ class Span:
 
 def choose_span(t: np.ndarray, window: float, t0=None) -> Span:
     """
-    Pick the analysed span: from ``t0`` (default: one window after the first sample, to
-    leave out the start-up transient) to the end; it must hold at least one window.
+    Pick the analysed span, from ``t0`` to the end.
+
+    ``t0`` defaults to one window after the first sample (leaving out the start-up
+    transient); the span must hold at least one window.
     """
     if t.shape[0] < 2:
         raise AnalysisError('the data hold %d sample(s); at least two are needed' % t.shape[0])

@@ -38,7 +38,7 @@ class Trace:
 
 
 def probe_model(model: Model) -> Model:
-    """The probe: one equation per regressor ('o:p') and per output ('o'), nothing adapted."""
+    """Return the probe: one equation per regressor ('o:p') and per output ('o')."""
     raw = {k: v for k, v in model.raw.items()
            if k in ('name', 'system', 'signals', 'constants', 'interpolation', 'excitation')}
     eqs = []
