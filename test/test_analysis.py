@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from tcs_identifier.core.analysis import AnalysisError, analyze, needed_signals, true_thetas
 from tcs_identifier.core.analysis.excitation import scalar_ec, vector_ec
+from tcs_identifier.core.analysis.live import LiveAnalysis
 from tcs_identifier.core.analysis.recording import record
 from tcs_identifier.core.analysis.windows import sliding_means
 from tcs_identifier.core.identifier import Identifier
@@ -224,3 +225,40 @@ def test_model_without_pairs_gives_null_verdict_with_reason():
     cc = res.result['cross_connection']
     assert cc['verdict'] is None
     assert 'declares no structure pairs' in cc['reason']
+
+
+# -- live -------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize('preset', ['paper', 'rich'])
+def test_live_analysis_agrees_with_offline(tracking, preset, paper, rich):
+    offline = {'paper': paper, 'rich': rich}[preset].result
+    plant = make_plant('tracking', None, inputs('tracking', preset))
+    t, v = simulate(plant, 200.0, 50.0)
+    ident = Identifier(tracking)
+    values = v[:, [plant.signal_names.index(s) for s in ident.signal_names]]
+    live = LiveAnalysis(tracking)
+    for k in range(t.shape[0]):
+        ident.step(t[k], values[k])
+        live.add(t[k], values[k], ident)
+        if k == 3000:       # 60 s: not yet a window of steady-state data
+            assert live.status(ident)['cross_connection']['verdict'] is None
+            assert 'waiting' in live.status(ident)['cross_connection']['reason']
+    st = live.status(ident)
+    for eq in ('36.1', '36.2'):
+        assert len(st[eq]['unexcited']) == len(offline['excitation']['equations'][eq]['unexcited'])
+        assert st[eq]['ec_holds'] == offline['excitation_constancy']['generalised_inputs'][eq][
+            'holds']
+        assert st[eq]['theorem'] == offline['theorems_4_5']['equations'][eq]['theorem']
+        assert st[eq]['condition_holds'] is False
+    cc = st['cross_connection']
+    assert cc['verdict'] == offline['cross_connection']['verdict'] == 'antisymmetric'
+    np.testing.assert_allclose(cc['slopes'], offline['cross_connection']['slopes'], rtol=1e-9)
+    kv = dict(live.key_values(ident))
+    assert kv['(36.2) unexcited directions'] == (2 if preset == 'paper' else 0)
+    assert kv['cross-connection (18)'].startswith('antisymmetric')
+    assert kv['(36.2) Theorem 5 condition'].startswith('fails')
+    # a reset of the identifier starts the live analysis afresh
+    ident.reset()
+    ident.step(t[0], values[0])
+    live.add(t[0], values[0], ident)
+    assert live.status(ident)['cross_connection']['verdict'] is None

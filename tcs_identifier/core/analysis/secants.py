@@ -25,7 +25,7 @@ noise makes them differ), and a disagreeing slope rule is reported as a caveat. 
 count as the same when their relative RMS distance is at most :data:`INPUTS_DIFFER`.
 """
 
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -44,35 +44,113 @@ def _num(x) -> Optional[float]:
     return x if np.isfinite(x) else None
 
 
-def secant(u: np.ndarray, y: np.ndarray) -> dict:
-    """Least-squares line y = a0 + a1 u; slope None (with the reason) when u is constant."""
-    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
-        return {'slope': None, 'intercept': None, 'r2': None,
-                'reason': 'non-finite values (the system diverged?)'}
-    du = u - u.mean()
-    su = float(np.sum(du ** 2))
-    level = float(np.sqrt(np.mean(u ** 2) + np.mean(y ** 2)))
-    if su == 0.0 or np.sqrt(su / u.shape[0]) <= U_STILL * level:
-        return {'slope': None, 'intercept': None, 'r2': None,
-                'reason': 'u is constant over the window (its RMS variation is below %g of '
-                          'the RMS of u and y; a constant input?): no secant can be fitted'
-                          % U_STILL}
-    a1 = float(np.sum(du * (y - y.mean())) / su)
-    a0 = float(y.mean() - a1 * u.mean())
-    res = y - a0 - a1 * u
-    sy = float(np.sum((y - y.mean()) ** 2))
-    return {'slope': _num(a1), 'intercept': _num(a0),
-            'r2': _num(1 - np.sum(res ** 2) / sy) if sy > 0 else None, 'reason': None}
+class SecantSums:
+    """
+    Running sums of the two structures (and the channels' inputs) over a window.
+
+    The offline test adds the whole span at once, the node adds chunks as samples arrive;
+    :meth:`result` gives the same ``cross_connection`` dict from either.  Per pair: n, sum
+    u, sum y, sum u^2, sum u y, sum y^2; between the pairs: sum (u1 - u2)^2, sum (y1 - y2)^2;
+    between the inputs: sum (g1 - g2)^2, sum g1^2, sum g2^2.
+    """
+
+    def __init__(self, with_inputs: bool):
+        self.with_inputs = with_inputs
+        self.pair = np.zeros((2, 6))
+        self.cross = np.zeros(2)
+        self.inputs = np.zeros(3)
+        self.finite = True
+
+    @property
+    def samples(self) -> int:
+        return int(self.pair[0, 0])
+
+    def add(self, us: Sequence[np.ndarray], ys: Sequence[np.ndarray],
+            gs: Sequence[np.ndarray] = ()) -> None:
+        """Add samples: u and y of both pairs (and both inputs)."""
+        arrays = list(us) + list(ys) + list(gs)
+        if not all(np.all(np.isfinite(a)) for a in arrays):
+            self.finite = False
+            return
+        for j in range(2):
+            u, y = us[j], ys[j]
+            self.pair[j] += [u.shape[0], u.sum(), y.sum(), u @ u, u @ y, y @ y]
+        self.cross += [np.sum((us[0] - us[1]) ** 2), np.sum((ys[0] - ys[1]) ** 2)]
+        if self.with_inputs and len(gs) == 2:
+            self.inputs += [np.sum((gs[0] - gs[1]) ** 2), gs[0] @ gs[0], gs[1] @ gs[1]]
+
+    def fit(self, j: int) -> dict:
+        """Least-squares line y = a0 + a1 u of pair j; None (with the reason) if u is constant."""
+        n, su, sy, suu, suy, syy = self.pair[j]
+        none = {'slope': None, 'intercept': None, 'r2': None}
+        if not self.finite:
+            return dict(none, reason='non-finite values (the system diverged?)')
+        if n < 2:
+            return dict(none, reason='fewer than two samples in the window')
+        var_u = suu / n - (su / n) ** 2
+        var_y = syy / n - (sy / n) ** 2
+        cov = suy / n - su * sy / n ** 2
+        level2 = (suu + syy) / n
+        if var_u <= (U_STILL ** 2) * level2 or var_u <= 0.0:
+            return dict(none, reason='u is constant over the window (its RMS variation is '
+                        'below %g of the RMS of u and y; a constant input?): no secant can '
+                        'be fitted' % U_STILL)
+        a1 = cov / var_u
+        a0 = sy / n - a1 * su / n
+        return {'slope': _num(a1), 'intercept': _num(a0),
+                'r2': _num(cov ** 2 / (var_u * var_y)) if var_y > 0 else None, 'reason': None,
+                'y_std': float(np.sqrt(max(var_y, 0.0)))}
+
+    def distances(self):
+        """Relative RMS distances of the inputs (or None) and of the two structures."""
+        n = self.pair[0, 0]
+        den = 0.5 * (self.pair[0, 3] + self.pair[1, 3] + self.pair[0, 5] + self.pair[1, 5])
+        structure = float(np.sqrt(self.cross.sum() / den)) if den > 0 else 0.0
+        inputs = None
+        if self.with_inputs and n > 0:
+            d = 0.5 * (self.inputs[1] + self.inputs[2])
+            inputs = float(np.sqrt(self.inputs[0] / d)) if d > 0 else 0.0
+        return inputs, structure
+
+    def result(self, names: Sequence[tuple], delta: float, window: dict) -> dict:
+        """Return the ``cross_connection`` dict (``names``: (name, u, y text) per pair)."""
+        fits = []
+        for j, (name, u_text, y_text) in enumerate(names):
+            f = self.fit(j)
+            f.update({'name': name, 'u': u_text, 'y': y_text})
+            fits.append(f)
+        out = {'implements': IMPLEMENTS, 'window': window, 'delta': delta,
+               'pairs': fits, 'slopes': [f['slope'] for f in fits],
+               'intercepts': [f['intercept'] for f in fits], 'slope_difference': None,
+               'slope_verdict': None, 'verdict': None, 'decided_by': None,
+               'input_difference': None, 'structure_distance': None, 'reason': None,
+               'caveats': []}
+        bad = [f for f in fits if f['slope'] is None]
+        if bad:
+            out['reason'] = '%s: %s' % (bad[0]['name'], bad[0]['reason'])
+            return out
+        diff = abs(fits[0]['slope'] - fits[1]['slope'])
+        out['slope_difference'] = diff
+        out['slope_verdict'] = out['verdict'] = 'symmetric' if diff <= delta else 'antisymmetric'
+        out['decided_by'] = 'slopes (18)'
+        inputs, structure = self.distances()
+        out['input_difference'] = inputs
+        if inputs is not None and inputs > INPUTS_DIFFER:
+            out['caveats'].append(
+                'the channels have different inputs (relative RMS difference %.2f): the '
+                'slopes then differ even for a symmetric connection, so the verdict '
+                'reflects the inputs as much as the connection (docs/analysis.md)' % inputs)
+        elif inputs is not None:
+            _structure_test(out, structure, inputs)
+        if any(abs(f['intercept']) > 0.1 * max(f['y_std'], 1e-300) for f in fits):
+            out['caveats'].append('intercepts are not near 0: the window may include a '
+                                  'transient or the inputs have a mean')
+        for f in fits:
+            f.pop('y_std', None)
+        return out
 
 
-def _relative_distance(a, b) -> float:
-    """RMS of a - b over the RMS of a and b (lists of equally long arrays)."""
-    num = sum(float(np.mean((x - y) ** 2)) for x, y in zip(a, b))
-    den = sum(0.5 * float(np.mean(x ** 2) + np.mean(y ** 2)) for x, y in zip(a, b))
-    return float(np.sqrt(num / den)) if den > 0 else 0.0
-
-
-def _structure_test(out: dict, us, ys, input_distance: float) -> None:
+def _structure_test(out: dict, dist: float, input_distance: float) -> None:
     """
     Decide by comparing the structures (identical inputs).
 
@@ -80,7 +158,6 @@ def _structure_test(out: dict, us, ys, input_distance: float) -> None:
     channels, same input: y = y1, eps = eps1), those of an antisymmetric one do not.
     The verdict then follows that comparison; a disagreeing slope test is a caveat.
     """
-    dist = _relative_distance([us[0], ys[0]], [us[1], ys[1]])
     tol = max(STRUCTURES_COINCIDE, NOISE_MARGIN * input_distance)
     out['structure_distance'] = dist
     out['structure_tolerance'] = tol
@@ -103,44 +180,11 @@ def secant_test(t: np.ndarray, pairs: Sequence[tuple], span: Span, delta: float,
     Build the ``cross_connection`` part.
 
     ``pairs``: (name, u text, y text, u samples, y samples) per channel over the whole
-    record; ``inputs``: the channels' master inputs (or None) for the caveat.
+    record; ``inputs``: the channels' master inputs (or None) for the identical-input test.
     """
     sl = slice(span.lo, span.hi)
-    fits = []
-    for name, u_text, y_text, u, y in pairs:
-        f = secant(np.asarray(u)[sl], np.asarray(y)[sl])
-        f.update({'name': name, 'u': u_text, 'y': y_text})
-        fits.append(f)
-    out = {'implements': IMPLEMENTS, 'window': span.as_dict(), 'delta': delta,
-           'pairs': fits, 'slopes': [f['slope'] for f in fits],
-           'intercepts': [f['intercept'] for f in fits], 'slope_difference': None,
-           'verdict': None, 'reason': None, 'caveats': []}
-    bad = [f for f in fits if f['slope'] is None]
-    if bad:
-        out['reason'] = '%s: %s' % (bad[0]['name'], bad[0]['reason'])
-        return out
-    diff = abs(fits[0]['slope'] - fits[1]['slope'])
-    out['slope_difference'] = diff
-    slope_verdict = 'symmetric' if diff <= delta else 'antisymmetric'
-    out['slope_verdict'] = slope_verdict
-    out['verdict'] = slope_verdict
-    out['decided_by'] = 'slopes (18)'
-    given = [np.asarray(g)[sl] for g in inputs if g is not None]
-    out['input_difference'] = None
-    out['structure_distance'] = None
-    if len(given) == 2:
-        rel = _relative_distance([given[0]], [given[1]])
-        out['input_difference'] = rel
-        if rel > INPUTS_DIFFER:
-            out['caveats'].append(
-                'the channels have different inputs (relative RMS difference %.2f): the '
-                'slopes then differ even for a symmetric connection, so the verdict '
-                'reflects the inputs as much as the connection (docs/analysis.md)' % rel)
-        else:
-            _structure_test(out, [np.asarray(p[3])[sl] for p in pairs],
-                            [np.asarray(p[4])[sl] for p in pairs], rel)
-    if any(abs(f['intercept']) > 0.1 * max(np.std(np.asarray(p[4])[sl]), 1e-300)
-           for f, p in zip(fits, pairs)):
-        out['caveats'].append('intercepts are not near 0: the window may include a transient '
-                              'or the inputs have a mean')
-    return out
+    given: List[np.ndarray] = [np.asarray(g)[sl] for g in inputs if g is not None]
+    sums = SecantSums(len(given) == 2)
+    sums.add([np.asarray(p[3])[sl] for p in pairs], [np.asarray(p[4])[sl] for p in pairs],
+             given)
+    return sums.result([p[:3] for p in pairs], delta, span.as_dict())
