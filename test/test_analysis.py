@@ -262,3 +262,18 @@ def test_live_analysis_agrees_with_offline(tracking, preset, paper, rich):
     ident.step(t[0], values[0])
     live.add(t[0], values[0], ident)
     assert live.status(ident)['cross_connection']['verdict'] is None
+
+
+def test_every_part_states_what_it_implements_and_its_window(paper):
+    r = paper.result
+    for part in ('excitation_constancy', 'excitation', 'advice', 'cross_connection',
+                 'theorems_4_5', 'theorems_1_3'):
+        assert r[part]['implements'], part
+        assert r[part]['window'] == {'t0': 50.0, 't1': 200.0, 'T': 50.0}, part
+    assert '(8)' in r['excitation_constancy']['implements']
+    assert '(18)' in r['cross_connection']['implements']
+    th = r['theorems_1_3']['equations']
+    assert th['36.1']['evaluated'] is True and '(9)' in th['36.1']['implements']
+    assert th['36.1']['A'] == ['ahat_x'] and th['36.1']['B'] == ['bhat_x']
+    assert 0.0 <= th['36.1']['fraction_of_span_held'] <= 1.0
+    assert th['36.2']['evaluated'] is False and 'state vector' in th['36.2']['missing']

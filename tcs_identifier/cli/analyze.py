@@ -103,7 +103,7 @@ def format_report(r: dict) -> str:
                          % ('held' if th['bound_held'] else 'VIOLATED'))
         lines.append('    ' + th['meaning'])
     lines += ['', 'Theorems 1-3:']
-    for name, th in r['theorems_1_3'].items():
+    for name, th in r['theorems_1_3']['equations'].items():
         if th['evaluated']:
             lines.append('  (%s) %s: held over %.0f %% of the span'
                          % (name, th['implements'], 100 * th['fraction_of_span_held']))

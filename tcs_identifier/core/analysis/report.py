@@ -156,8 +156,11 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
             model.equations[o].chi, gains[idx], ec['generalised_inputs'][name]['alpha_min'] or 0,
             known, window)
         th45['equations'][name]['gains'] = dict(zip(params, [float(g) for g in gains[idx]]))
-    th13 = theorems13(model, model.signals, st.layers if st else {}, ec['signals'],
-                      tr.t[sl], tr.errors[sl], tr.theta[sl], thetas, pindex)
+    th13 = {'implements': 'Theorems 1-3, conditions (9), (11), (12)', 'window': span.as_dict(),
+            'equations': theorems13(model, model.signals, st.layers if st else {},
+                                    ec['signals'], tr.t[sl], tr.errors[sl], tr.theta[sl],
+                                    thetas, pindex)}
+    adv['window'] = span.as_dict()
 
     result = {
         'model': model.name, 'system': model.system,
