@@ -123,8 +123,15 @@ def run(args) -> int:
     cols = stream.columns(names, key_values(args.map, '--map', numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
     progress = Progress(PROG, 'traced', enabled=not args.quiet)
-    a = analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
-                args.window, args.t0, args.delta, progress)
+    try:
+        a = analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
+                    args.window, args.t0, args.delta, progress)
+    except (AnalysisError, DataError, ModelError):
+        raise
+    except Exception as exc:   # never a traceback: name what failed on one line
+        raise CliError('internal error while analysing: %s: %s' % (type(exc).__name__, exc))
+    for w in a.result['warnings']:
+        print('%s: warning: %s' % (PROG, w), file=sys.stderr)
     res = a.result
     if stopped:
         res['data']['stopped'] = stopped

@@ -25,6 +25,9 @@ from ..identifier import Identifier
 from ..models import Model
 
 
+DIVERGED = 1e60   # beyond this a record is taken as diverging (squares stay finite)
+
+
 @dataclass
 class Analysis:
     """The result of :func:`analyze`: ``result`` (the JSON dict), ``trace`` and arrays."""
@@ -90,11 +93,19 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
     ident = Identifier(model)
     values = np.column_stack([np.asarray(signals[s], dtype=float) for s in ident.signal_names])
     tr = record(ident, t, values, progress)
+    warnings = []
+    tr = _until_divergence(tr, signals, warnings)
     if tr.t.shape[0] < 2:
         raise AnalysisError('no sample could be processed: %s' % (tr.stopped or 'no data'))
     k = tr.t.shape[0]
     sig = {n: np.asarray(v, dtype=float)[:k] for n, v in signals.items()}
-    window = float(window if window is not None else model.excitation['window'])
+    given = window is not None
+    window = float(window if given else model.excitation['window'])
+    length = float(tr.t[-1] - tr.t[0])
+    if warnings and not given and t0 is None and length < 2 * window:
+        window = length / 2          # diverging data: the span the record allows
+        warnings.append('window shortened to %.6g s (half of the record before it diverges)'
+                        % window)
     span = choose_span(tr.t, window, t0)
     thr = model.excitation['threshold']
     st = model.structures
@@ -167,6 +178,7 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
         'data': {'samples': int(t.shape[0]), 'analysed_samples': int(span.hi - span.lo),
                  't_start': float(tr.t[0]), 't_end': float(tr.t[-1]), 'stopped': tr.stopped},
         'window': span.as_dict(),
+        'warnings': warnings,
         'truth': dict(thetas) if thetas else None,
         'excitation_constancy': ec, 'excitation': exc, 'advice': adv,
         'cross_connection': cross, 'theorems_4_5': th45, 'theorems_1_3': th13,
@@ -177,6 +189,23 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
         arrays['pair:%s:u' % p.name] = u
         arrays['pair:%s:y' % p.name] = y
     return Analysis(_clean(result), tr, arrays)
+
+
+def _until_divergence(tr: Trace, signals: Mapping[str, np.ndarray], warnings: list) -> Trace:
+    """Cut the record where a signal or regressor exceeds :data:`DIVERGED` (unstable data)."""
+    k = tr.t.shape[0]
+    big = np.zeros(k, dtype=bool)
+    with np.errstate(invalid='ignore'):
+        for v in signals.values():
+            big |= ~(np.abs(np.asarray(v, dtype=float)[:k]) <= DIVERGED)
+        big |= ~np.all(np.abs(tr.phi.reshape(k, -1)) <= DIVERGED, axis=1)
+    if not big.any():
+        return tr
+    j = int(np.argmax(big))
+    warnings.append('the data diverge (a signal or regressor exceeds %.0e at t = %.6g s): the '
+                    'system is unstable; analysed up to there' % (DIVERGED, tr.t[j]))
+    return Trace(tr.t[:j], tr.phi[:j], tr.z[:j], tr.theta[:j], tr.errors[:j],
+                 tr.stopped or 'diverged at t = %.6g s' % tr.t[j])
 
 
 def summary(result: dict) -> Dict[str, dict]:
