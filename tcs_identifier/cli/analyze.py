@@ -99,8 +99,13 @@ def format_report(r: dict) -> str:
                         'holds' if th['holds'] else 'FAILS', _fmt(th['lambda_min_gamma']),
                         _fmt(th['pi_P']), _fmt(th['theta_P']), _fmt(th['upsilon'])))
         if th.get('bound_held') is not None:
-            lines.append('    bound on V_e, V_Delta %s over the span'
-                         % ('held' if th['bound_held'] else 'VIOLATED'))
+            text = 'held over the span' if th['bound_held'] else (
+                'exceeded on %.2g %% of the span (t = %.6g .. %.6g s)'
+                % (100 * th['bound_violated_fraction'], th['bound_first_violation_t'],
+                   th['bound_last_violation_t']))
+            if th['bound_vacuous']:
+                text += ' (A_S is not Hurwitz: the bound grows without limit)'
+            lines.append('    actual V_e, V_Delta against the comparison bound: ' + text)
         lines.append('    ' + th['meaning'])
     lines += ['', 'Theorems 1-3:']
     for name, th in r['theorems_1_3']['equations'].items():

@@ -196,6 +196,11 @@ def _meaning(which, holds, hurwitz, pi_p, chi, lmin, theta_p, factor) -> str:
                 "condition; this is Theorem %d's case of biased estimates: the estimates "
                 'converge only in the excited directions, the others stay where they '
                 'started. Change the input (see the advice).' % which)
+    if holds and not hurwitz:
+        return ('the condition holds as printed, but its comparison matrix A_S is not Hurwitz '
+                '(that needs chi^2 eta > 32 theta_P): the bound grows, so the theorem '
+                'guarantees no decay; expect the estimates to converge only as fast as the '
+                'excitation allows')
     if holds:
         return ('the condition holds: the identification error system is exponentially '
                 'dissipative and V_e, V_Delta stay below the comparison bound')
