@@ -14,7 +14,7 @@ import sys
 
 from .common import CliError, key_values, Progress, run_main
 from .identify import _read
-from ..core.analysis import AnalysisError, analyze, needed_signals
+from ..core.analysis import AnalysisError, analyze_stream
 from ..core.expressions import ExpressionError
 from ..core.models import load_model, ModelError
 from ..data import DataError
@@ -124,13 +124,12 @@ def run(args) -> int:
     if not name:
         raise CliError('no --model given and the data records no system')
     model = load_model(str(name))
-    names = needed_signals(model)
-    cols = stream.columns(names, key_values(args.map, '--map', numeric=False))
-    truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
+    mapping = key_values(args.map, '--map', numeric=False)
+    truth = key_values(args.truth, '--truth') or None
     progress = Progress(PROG, 'traced', enabled=not args.quiet)
     try:
-        a = analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
-                    args.window, args.t0, args.delta, progress)
+        a = analyze_stream(model, stream, mapping, truth, args.window, args.t0, args.delta,
+                           progress)
     except (AnalysisError, DataError, ModelError):
         raise
     except Exception as exc:   # never a traceback: name what failed on one line

@@ -26,6 +26,10 @@ API (also for plotting)::
     a.trace         # Trace: t (K,), phi (K, m, n), z (K, m), theta (K, n), errors (K, m)
     a.arrays        # 't', 'theta', 'errors', 'pair:<name>:u', 'pair:<name>:y' (K,) arrays
 
+    # or from a CSV / bag, exactly as tcs-analyze reads it:
+    from tcs_identifier.data import read_data
+    a = analyze_stream(model, read_data('run.csv'))   # truth: the recorded parameters
+
 ``a.result`` keys: ``excitation_constancy`` (signals and generalised_inputs, each with
 alpha_min, alpha_max, holds, reason), ``excitation`` (per equation eigenvalues,
 condition_number, rank, unexcited; ``unexcited``: list of {parameters: {name: weight},
@@ -38,7 +42,8 @@ bound_held), ``theorems_1_3`` and ``summary``.  Each part has ``implements`` and
 ({t0, t1, T}).  ``docs/analysis.md`` explains every reading and decision.
 """
 
-from .report import Analysis, analyze, needed_signals, true_thetas
+from .report import Analysis, analyze, analyze_stream, needed_signals, true_thetas
 from .windows import AnalysisError
 
-__all__ = ['Analysis', 'AnalysisError', 'analyze', 'needed_signals', 'true_thetas']
+__all__ = ['Analysis', 'AnalysisError', 'analyze', 'analyze_stream', 'needed_signals',
+           'true_thetas']

@@ -208,6 +208,24 @@ def _until_divergence(tr: Trace, signals: Mapping[str, np.ndarray], warnings: li
                  tr.stopped or 'diverged at t = %.6g s' % tr.t[j])
 
 
+def analyze_stream(model: Model, stream, mapping: Optional[Mapping[str, str]] = None,
+                   truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
+                   t0: Optional[float] = None, delta: Optional[float] = None,
+                   progress=None) -> Analysis:
+    """
+    Analyse a :class:`~tcs_identifier.data.SampleStream` (what ``tcs-analyze`` does).
+
+    ``mapping`` maps model signals to the data's names (``--map``); ``truth`` defaults to
+    the parameters recorded in the stream's metadata.
+    """
+    names = needed_signals(model)
+    cols = stream.columns(names, mapping)
+    if truth is None:
+        truth = stream.meta.get('parameters') or None
+    return analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
+                   window, t0, delta, progress)
+
+
 def summary(result: dict) -> Dict[str, dict]:
     """Per equation: EC verdict, unexcited directions, the theorem's condition, and verdict."""
     out = {}
