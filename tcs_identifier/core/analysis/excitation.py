@@ -74,7 +74,8 @@ def vector_ec(t: np.ndarray, p: np.ndarray, window: float, threshold: float) -> 
             rel[k] = ev[0] / ev[-1] if ev[-1] > 0 else 0.0
     worst = int(np.argmin(rel))
     holds = bool(rel[worst] >= threshold)
-    return {'alpha_min': _num(lam[:, 0].min()), 'alpha_max': _num(lam[:, -1].max()),
+    # A Gram matrix is positive semidefinite: a negative eigenvalue is rounding (about -1e-15).
+    return {'alpha_min': _num(max(lam[:, 0].min(), 0.0)), 'alpha_max': _num(lam[:, -1].max()),
             'min_relative_eigenvalue': _num(rel[worst]),
             'pointwise_max_norm2': _num(np.max(np.sum(p ** 2, axis=1))),
             'holds': holds,
