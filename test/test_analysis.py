@@ -64,6 +64,9 @@ def test_paper_input_leaves_two_unexcited_directions_in_36_2(paper):
     assert exc['equations']['36.2']['physical_not_identifiable'] == ['a_y', 'b_y', 'k']
     assert paper.result['summary']['36.2']['unexcited'] == 2
     assert paper.result['summary']['36.1']['unexcited'] == 0
+    assert paper.result['summary']['36.1']['c1y_identifiable'] is True
+    assert paper.result['summary']['36.2']['c1y_identifiable'] is False
+    assert paper.result['summary']['input_s_synchronising'] is False
 
 
 def test_unexcited_directions_leave_the_prediction_unchanged(paper):
@@ -86,6 +89,7 @@ def test_rich_input_excites_every_direction(rich):
     assert exc['equations']['36.2']['rank'] == 4
     assert exc['equations']['36.2']['condition_number'] < 1e3
     assert rich.result['advice']['needed'] is False
+    assert rich.result['summary']['input_s_synchronising'] is True
     assert all(rich.result['excitation_constancy']['generalised_inputs'][e]['holds']
                for e in ('36.1', '36.2'))
 

@@ -235,12 +235,14 @@ def summary(result: dict) -> Dict[str, dict]:
         un = exc[name]['unexcited']
         out[name] = {
             'ec_holds': ecv['holds'],
+            'c1y_identifiable': bool(ecv['holds'] and not un),
             'unexcited': len(un),
             'unexcited_parameters': sorted({p for u in un for p in u['parameters']}),
             'physical_not_identifiable': exc[name]['physical_not_identifiable'],
             'theorem': th['theorem'], 'condition': th['condition'],
             'condition_holds': th['holds'], 'bound_held': th.get('bound_held'),
         }
+    out['input_s_synchronising'] = all(v['c1y_identifiable'] for v in out.values())
     out['cross_connection'] = {'verdict': result['cross_connection']['verdict'],
                                'reason': result['cross_connection'].get('reason')}
     return out
