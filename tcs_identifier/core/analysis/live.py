@@ -5,7 +5,8 @@ The analysis while samples arrive: what identifier_node puts in ``/diagnostics``
 copied into a buffer, nothing else on the sample path) and evaluated when diagnostics are
 due (:meth:`LiveAnalysis.status`, :meth:`LiveAnalysis.key_values`).  Per equation, from
 the identifier's own sliding-window Gram matrix (``excitation.window``; an equation's block
-of it, exact when equations share no parameter, as in the shipped models):
+of it, exact when equations share no parameter, as in the shipped models) and its current
+gains (chi, gamma as set at run time):
 
 * the EC verdict of its generalised input P (8): the block's relative smallest eigenvalue
   against ``excitation.threshold``;
@@ -26,6 +27,7 @@ import numpy as np
 
 from .directions import gram_directions
 from .secants import SecantSums
+from .theorems import effective_gains
 from .. import expressions as ex
 
 _CHUNK = 4096
@@ -54,22 +56,15 @@ class LiveAnalysis:
         self.inputs = [p.channel_input for p in self.pairs]
         self.with_inputs = bool(self.pairs) and all(g in names for g in self.inputs if g) \
             and all(self.inputs)
-        chi_p = np.zeros(len(model.params))
-        cnt = np.zeros(len(model.params))
-        for e in model.equations:
-            for p in e.params:
-                chi_p[pidx[p]] += e.chi
-                cnt[pidx[p]] += 1
-        self.chi_p = chi_p / np.maximum(cnt, 1)
-        self.gamma = np.array([model.gamma[p] for p in model.params])
         self.reset()
 
     def reset(self) -> None:
         """Forget everything (the identifier was reset)."""
-        nsig, m = len(self.model.signals), len(self.model.equations)
+        nsig, m, n = (len(self.model.signals), len(self.model.equations),
+                      len(self.model.params))
         self._t = np.empty(_CHUNK)
         self._v = np.empty((_CHUNK, nsig))
-        self._p2 = np.empty((_CHUNK, m))
+        self._phi = np.empty((_CHUNK, m, n))
         self._k = 0
         self.t_first = None
         self.t_last = None
@@ -87,8 +82,7 @@ class LiveAnalysis:
         k = self._k
         self._t[k] = t
         self._v[k] = values
-        r = ident.regressors
-        self._p2[k] = np.einsum('on,on->o', r, r)
+        self._phi[k] = ident.regressors
         self._k = k + 1
         if self._k == _CHUNK:
             self._flush()
@@ -97,7 +91,8 @@ class LiveAnalysis:
         k = self._k
         if not k:
             return
-        t, v, p2 = self._t[:k], self._v[:k], self._p2[:k]
+        t, v = self._t[:k], self._v[:k]
+        p2 = np.einsum('kon,kon->ko', self._phi[:k], self._phi[:k])
         self.p2_blocks.append((float(t[-1]), p2.max(axis=0)))
         while self.p2_blocks and self.p2_blocks[0][0] < t[-1] - self.window:
             self.p2_blocks.popleft()
@@ -127,13 +122,9 @@ class LiveAnalysis:
         theta_p = (np.max([b for _, b in self.p2_blocks], axis=0) if self.p2_blocks
                    else np.zeros(len(self.blocks)))
         out: Dict[str, object] = {'window': span}
-        power = np.diag(gram)
-        if self.model.law['gain_scaling'] == 'power':
-            with np.errstate(divide='ignore', invalid='ignore'):
-                gains = np.where(power > 1e-300, self.gamma * self.chi_p / power, 0.0)
-        else:
-            gains = self.gamma
-        for o, (name, params, idx, chi) in enumerate(self.blocks):
+        gains = effective_gains(ident.law, ident.gamma, np.diag(gram))
+        for o, (name, params, idx, _) in enumerate(self.blocks):
+            chi = float(ident.chi[o])
             g = gram[np.ix_(idx, idx)]
             res = gram_directions(g, params, self.threshold)
             rel = res['relative_eigenvalues'][0] or 0.0

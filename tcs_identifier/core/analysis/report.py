@@ -19,7 +19,7 @@ from .excitation import excitation_constancy
 from .recording import record, Trace
 from .secants import secant_test
 from .theorems import effective_gains, IMPLEMENTS_45, theorem45, theorems13
-from .windows import AnalysisError, choose_span
+from .windows import AnalysisError, choose_span, mean_over
 from .. import expressions as ex
 from ..identifier import Identifier
 from ..models import Model
@@ -68,16 +68,6 @@ def true_thetas(model: Model, truth: Optional[Mapping[str, float]]) -> Optional[
         except KeyError:
             return None
     return out
-
-
-def _chi_per_param(model: Model) -> np.ndarray:
-    chi = np.zeros(len(model.params))
-    cnt = np.zeros(len(model.params))
-    for e in model.equations:
-        for p in e.params:
-            chi[model.params.index(p)] += e.chi
-            cnt[model.params.index(p)] += 1
-    return chi / np.maximum(cnt, 1)
 
 
 def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
@@ -154,8 +144,8 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
                             span, d, given)
 
     thetas = true_thetas(model, truth)
-    gamma = np.array([model.gamma[p] for p in model.params])
-    gains = effective_gains(model, tr.phi[sl], tr.t[sl], gamma, _chi_per_param(model))
+    power = mean_over(tr.t[sl], np.sum(tr.phi[sl] ** 2, axis=1))
+    gains = effective_gains(ident.law, ident.gamma, power)
     th45 = {'implements': IMPLEMENTS_45, 'window': span.as_dict(), 'equations': {}}
     for o, (name, params, idx) in enumerate(eq_list):
         known = None
@@ -164,7 +154,7 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
         layer = st.layers.get(name, 1) if st else 1
         th45['equations'][name] = theorem45(
             name, layer, tr.t[sl], vectors[name][sl], tr.errors[sl, o], tr.theta[sl][:, idx],
-            model.equations[o].chi, gains[idx], ec['generalised_inputs'][name]['alpha_min'] or 0,
+            float(ident.chi[o]), gains[idx], ec['generalised_inputs'][name]['alpha_min'] or 0,
             known, window)
         th45['equations'][name]['gains'] = dict(zip(params, [float(g) for g in gains[idx]]))
     th13 = {'implements': 'Theorems 1-3, conditions (9), (11), (12)', 'window': span.as_dict(),

@@ -39,7 +39,7 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from .windows import cumulative, mean_over
+from .windows import cumulative
 
 IMPLEMENTS_45 = ('Theorems 4 (layer 1, (24), chi^2 eta > 8 theta_P, eta = pi_P '
                  'lambda_min(Gamma)^2) and 5 (layer k >= 2, (27), chi^2 eta > 32 theta_P, '
@@ -86,14 +86,16 @@ def comparison_solution(a: np.ndarray, b: np.ndarray, s0: np.ndarray,
     return hom + forced
 
 
-def effective_gains(model, phi: np.ndarray, t: np.ndarray, gamma: np.ndarray,
-                    chi_p: np.ndarray) -> np.ndarray:
-    """Gamma_i of the law over the span: gamma_i, or gamma_i chi_i / mean power of phi_i."""
-    if model.law['gain_scaling'] != 'power':
-        return gamma.copy()
-    power = mean_over(t, np.sum(phi ** 2, axis=1))
-    with np.errstate(divide='ignore'):
-        return np.where(power > 1e-300, gamma * chi_p / power, 0.0)
+def effective_gains(law, gamma: np.ndarray, power: np.ndarray) -> np.ndarray:
+    """
+    Return Gamma_i of ``law`` (an identifier's) at regressor power ``power`` (mean phi_i^2).
+
+    gamma_i with constant gains, gamma_i chi_i / power_i with ``gain_scaling: power``.
+    """
+    if law.options['gain_scaling'] != 'power':
+        return np.array(gamma, dtype=float)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        return np.where(power > 1e-300, gamma * law.chi_p / power, 0.0)
 
 
 def theorem45(name: str, layer: int, t: np.ndarray, p: np.ndarray, e: np.ndarray,
