@@ -117,7 +117,7 @@ class LiveAnalysis:
     def status(self, ident) -> Dict[str, object]:
         """Per equation and for the cross-connection: verdicts as plain data."""
         self._flush()
-        gram = ident.gram()
+        gram = ident.window.gram()
         span = ident.window.span
         theta_p = (np.max([b for _, b in self.p2_blocks], axis=0) if self.p2_blocks
                    else np.zeros(len(self.blocks)))
