@@ -11,8 +11,8 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from sensor_msgs.msg import JointState
 from tcs_identifier.data import (
     bag_topics, DataError, PartialDataError, read_bag, read_data, SampleStream, write_bag)
-from tcs_identifier.data import jointstate
-from tcs_identifier.data.bagfile import META_TOPIC, SAMPLES_QOS
+from tcs_identifier.data import bagfile, jointstate
+from tcs_identifier.data.bagwriter import BagWriter, META_TOPIC, SAMPLES_QOS
 import yaml
 
 STORAGES = ['mcap', 'sqlite3']
@@ -237,8 +237,6 @@ def test_message_without_names(tmp_path):
     (cdr(0, 7, ['y', 'u'], [1.0, 2.0]), '(same names in another order)'),
     (cdr(0, 7, [], []), 'message 7 (recorded at 0.008000000 s) has no joint names'),
     (cdr(0, 7, ['u', 'y'], [1.0]), 'message 7 (recorded at 0.008000000 s) has 2 names but 1 '),
-    (cdr(0, 7, ['u', 'y'], [1.0, np.nan]), "message 7: 'y' is nan, not a finite number"),
-    (cdr(0, 6, ['u', 'y'], [1.0, 2.0]), 'message 7: t=6e-09 is not after the previous t=6e-09'),
     (b'\x00\x01\x00\x00\x01', 'message 7 (recorded at 0.008000000 s) cannot be deserialized'),
 ])
 def test_bad_message_keeps_the_good_prefix(tmp_path, bad, expected):
@@ -251,6 +249,20 @@ def test_bad_message_keeps_the_good_prefix(tmp_path, bad, expected):
         assert expected in one_line(info)
         assert 'kept the 7 samples before it, up to t=6e-09 s' in one_line(info)
         assert info.value.stream.values[:, 0].tolist() == list(range(7))
+
+
+@pytest.mark.parametrize('fast', [True, False])
+def test_bad_samples_are_read_as_recorded(tmp_path, fast):
+    # NaN and a repeated stamp are not format errors: the reader hands them over with the
+    # exact integer stamps, and the session that identifies them decides (test_session).
+    raws = [cdr(0, i, ['u', 'y'], [i, -i]) for i in range(12)]
+    raws[7] = cdr(0, 7, ['u', 'y'], [1.0, np.nan])
+    raws[9] = cdr(0, 8, ['u', 'y'], [1.0, 2.0])
+    write_raw(tmp_path / 'bag', raws)
+    back = read_bag(tmp_path / 'bag', fast=fast)
+    assert back.ns.tolist() == [0, 1, 2, 3, 4, 5, 6, 7, 8, 8, 10, 11]
+    assert np.isnan(back.values[7, 1]) and back.values[9].tolist() == [1.0, 2.0]
+    np.testing.assert_array_equal(back.t, back.ns / 1e9)
 
 
 def test_problem_after_the_window_is_no_error(tmp_path):
@@ -376,7 +388,6 @@ def test_write_errors(tmp_path):
         ({'/tcs/meta': good}, 'is given twice or is reserved'),
         ({'a': good, '/a': good}, 'is given twice or is reserved'),
         ({}, 'no streams to write'),
-        (SampleStream([0.0, 1.0], ('u',), [[0.0], [np.nan]]), "sample 1: 'u' is nan"),
         (stream(meta={1: 2}), 'metadata key 1 is not a name'),
     ]
     for i, (streams, expected) in enumerate(cases):
@@ -398,3 +409,31 @@ def test_salvage_of_split_bag_directory(tmp_path):
     part = info.value.stream
     assert np.array_equal(part.values, np.vstack([first.values, second.values]))
     assert part.meta == META
+
+
+@pytest.mark.parametrize('compress', [False, True])
+def test_direct_mcap_read_equals_rosbags(tmp_path, compress, monkeypatch):
+    # The one-pass MCAP read (data/mcapdirect.py) against rosbags' message iteration on
+    # two interleaved topics, chunks of both and, compressed, zstd chunks.
+    first, second = stream(n=3000, meta=META), stream(n=2000, meta=META, t0=0.0005)
+    with BagWriter(tmp_path / 'bag', compress=compress) as writer:
+        writer.write_meta({'/a': META, '/b': META}, 0)
+        stamps = np.concatenate([first.ns, second.ns])
+        order = np.argsort(stamps, kind='stable')
+        writer.write_samples({'/a': (first.names, first.values)}, first.ns[:0])
+        raws = {'/a': jointstate.encode(first.names, *jointstate.split_ns(first.ns),
+                                        first.values),
+                '/b': jointstate.encode(second.names, *jointstate.split_ns(second.ns),
+                                        second.values)}
+        writer.add_topic('/b', jointstate.JOINT_STATE)
+        for i in order.tolist():
+            topic, k = ('/a', i) if i < len(first) else ('/b', i - len(first))
+            writer.write(topic, int(stamps[i]), raws[topic][k])
+    direct = {t: read_bag(tmp_path / 'bag', t, raw=True) for t in ('a', 'b')}
+    monkeypatch.setattr(bagfile, 'DIRECT_LIMIT', 0)
+    slow = {t: read_bag(tmp_path / 'bag', t, raw=True) for t in ('a', 'b')}
+    for t in ('a', 'b'):
+        assert np.array_equal(direct[t].ns, slow[t].ns)
+        assert np.array_equal(direct[t].values, slow[t].values)
+        assert direct[t].meta == slow[t].meta == META and direct[t].raws == slow[t].raws
+    assert len(direct['a']) == 3000 and len(direct['b']) == 2000

@@ -22,9 +22,10 @@ from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.session import origin_of, seconds as session_seconds
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.identifier_node import IdentifierNode
-from tcs_identifier.nodes.messages import level_name, stamp_seconds, status_values
+from tcs_identifier.nodes.messages import level_name, status_values
 from tcs_identifier.nodes.params import ConfigError
 
 RICH = {'g': {'type': 'multisine', 'components': [{'amplitude': 1.0, 'omega': 0.2},
@@ -83,10 +84,9 @@ class Stream:
 
 
 def seconds(stamps_ns):
-    """Return the identifier's times for integer-ns stamps: seconds from the first whole s."""
-    origin = int(stamps_ns[0]) // 1_000_000_000
-    return np.array([(s // 1_000_000_000 - origin) + (s % 1_000_000_000) * 1e-9
-                     for s in (int(x) for x in stamps_ns)])
+    """Return the identifier's times for integer-ns stamps: the session's one rule."""
+    stamps = np.asarray(stamps_ns, dtype=np.int64)
+    return session_seconds(stamps, origin_of(int(stamps[0])))
 
 
 def model_values(values, ident):
@@ -101,9 +101,11 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
                                        rich):
     stamps, values = rich
     stamps, values = stamps[:1500], values[:1500]
-    node = make_node()
+    # model_outputs (zhat) is one entry of the output registry, published on request.
+    node = make_node(publish__model_outputs=True)
     col = make_collector({'estimates': (JointState, OUT), 'parameters': (JointState, OUT),
-                          'prediction_errors': (JointState, OUT)})
+                          'prediction_errors': (JointState, OUT),
+                          'model_outputs': (JointState, OUT)})
     stream = Stream(feeder, node, executor, spin)
     stream.wait_matched()
     stream.send(stamps, values)
@@ -114,7 +116,8 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
     for topic, names, expected in (
             ('estimates', ref.parameter_names, hist.theta),
             ('parameters', ref.physical_names, ref.physical(hist.theta)),
-            ('prediction_errors', ('36.1', '36.2'), hist.errors)):
+            ('prediction_errors', ('36.1', '36.2'), hist.errors),
+            ('model_outputs', ('36.1', '36.2'), hist.zhat)):
         msgs = got[topic]
         assert all(tuple(m.name) == tuple(names) for m in msgs), topic
         assert [js_ns(m) for m in msgs] == stamps.tolist(), topic
@@ -389,7 +392,8 @@ def test_qos_namespace_and_remapping(make_node, make_feeder, executor, spin, ric
     best = make_node(namespace='/robot1', qos__profile='sensor_data', qos__depth=50)
     assert best._sub.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
     assert best._sub.topic_name == '/robot1/signals'
-    assert best._phys_pub.topic_name == '/robot1/parameters'
+    assert best.output_publishers['parameters'].topic_name == '/robot1/parameters'
+    assert 'model_outputs' not in best.output_publishers       # off unless asked for
     assert best._diag_pub.topic_name == '/diagnostics'
     remapped = make_node(cli_args=['--ros-args', '-r', 'signals:=/plant/samples', '-r',
                                    '__node:=ident2'])
@@ -425,10 +429,3 @@ def test_main_bad_configuration_is_one_line(node_runner):
     assert rc == 2
     lines = [ln for ln in out.splitlines() if ln.strip()]
     assert len(lines) == 1 and 'ERROR' in lines[0] and "'model'" in lines[0], out
-
-
-def test_stamp_seconds_keeps_nanoseconds():
-    from builtin_interfaces.msg import Time
-
-    stamp = Time(sec=1_790_000_123, nanosec=1)
-    assert stamp_seconds(stamp, 1_790_000_000) == 123 + 1e-9

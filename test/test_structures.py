@@ -1,49 +1,12 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
-"""The tracking plant's symmetric cross-connection variant and the model files' structures."""
+"""The tracking plant's symmetric variant (reference: test_plants.py) and model structures."""
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from tcs_identifier.core.models import load_model, ModelError
 from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate
-from tcs_identifier.core.signals import make_signal
-
-
-def _symmetric_rhs(p, g, g1):
-    """Eqs (31)-(33) and (34) with channel 2 receiving -(g - y) - k (g - y)'."""
-    ax, bx, ay, by, k = p['a_x'], p['b_x'], p['a_y'], p['b_y'], p['k']
-
-    def rhs(t, s):
-        x, y, dy, x1, y1, dy1 = s
-        e, e1 = g.value(t) - y, g1.value(t) - y1
-        de, de1 = g.derivative(t) - dy, g1.derivative(t) - dy1
-        return [-ax * x + bx * e, dy, -ay * dy + by * (x - e1 - k * de1),
-                -ax * x1 + bx * e1, dy1, -ay * dy1 + by * (x1 - e - k * de)]
-    return rhs
-
-
-def test_symmetric_variant_matches_reference():
-    p = {'a_x': 0.8, 'b_x': 1.5, 'a_y': 4.0, 'b_y': 0.5, 'k': 0.8}
-    specs = {'g': {'type': 'multisine', 'components': [{'omega': 0.2}, {'omega': 0.9}]},
-             'g1': {'type': 'sine', 'amplitude': 1.2, 'omega': 1.7, 'phase': 0.4}}
-    plant = make_plant('tracking', dict(p, cross='symmetric'), specs)
-    assert plant.cross == 'symmetric' and plant.parameters == p
-    t, values = simulate(plant, 40.0, 100.0)
-    g, g1 = make_signal(specs['g'], 'g'), make_signal(specs['g1'], 'g1')
-    kick = p['b_y'] * p['k']     # at rest, inputs switched on at 0: y' and y1' jump
-    x0 = [0, 0, -kick * g1.value(0.0), 0, 0, -kick * g.value(0.0)]
-    r = solve_ivp(_symmetric_rhs(p, g, g1), (0.0, 40.0), x0, method='DOP853', rtol=1e-10,
-                  atol=1e-12, t_eval=t)
-    ref = r.y.T
-    want = np.column_stack([g.value(t), g1.value(t), ref[:, 0], ref[:, 3], ref[:, 1],
-                            ref[:, 4]])
-    np.testing.assert_allclose(values, want, rtol=0, atol=1e-6)
-    anti = make_plant('tracking', p, specs)
-    assert anti.cross == 'antisymmetric'
-    _, other = simulate(anti, 40.0, 100.0)
-    assert np.max(np.abs(other[:, 5] - values[:, 5])) > 0.1   # the variants differ in y1
 
 
 def test_symmetric_variant_with_identical_inputs_gives_identical_channels():

@@ -12,7 +12,7 @@ import argparse
 import json
 import sys
 
-from .common import CliError, key_values, Progress, run_main
+from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
 from ..core.analysis import AnalysisError, analyze_stream
 from ..core.expressions import ExpressionError
@@ -28,23 +28,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG, description="The paper's analysis of recorded samples: excitation "
         'constancy (8), excited directions, excitation advice, the secant test (18) of the '
         'cross-connections, Theorems 1-5.')
-    p.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
-    p.add_argument('--model', '-m', help="model: 'tracking', 'corrector' or a path to a model "
-                   "file; default: the data's recorded system")
-    p.add_argument('--json', action='store_true', help='print one JSON object instead of tables')
+    add_data_arguments(p, 'for V_e, V_Delta and the true thetas')
     p.add_argument('--window', type=float, metavar='S', help='window T of (8) and of the '
                    "sliding Gram matrices [s] (default: the model's excitation.window)")
     p.add_argument('--t0', type=float, metavar='S', help='start of the analysed (steady-state) '
                    'span [s] (default: one window after the first sample)')
     p.add_argument('--delta', type=float, metavar='D', help='slope threshold of the secant '
                    "test (default: the model's structures.delta, 0.2)")
-    p.add_argument('--topic', default='signals', help='JointState topic of a bag (default: '
-                   'signals)')
-    p.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
-                   help='take model signal MODEL from data column/name DATA (repeatable)')
-    p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
-                   help='true physical parameter (repeatable; default: the parameters '
-                   'recorded in the data, if any)')
     p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
     return p
 

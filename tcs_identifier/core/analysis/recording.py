@@ -3,9 +3,12 @@ The identifier's run with its regressors recorded: the raw material of the analy
 
 The analysis needs, per sample, what the law saw: the generalised inputs P_o (the
 regressors phi_o of each equation, filters (35) included), the outputs z_o, the estimates
-thetahat and the prediction errors e_o.  :func:`record` gets them from the one
-:class:`~tcs_identifier.core.identifier.Identifier` (the same object ``tcs-identify`` and
-the node run), so the analysis never re-implements filters, interpolation or the law:
+thetahat and the prediction errors e_o.  :func:`record` gets them from the one sample
+path, a :class:`~tcs_identifier.core.session.Session` around the
+:class:`~tcs_identifier.core.identifier.Identifier` (what ``tcs-identify`` and the node run:
+integer-nanosecond stamps, the session's time origin, the gate's checks, the ``stop``
+policy of ``tcs-identify``), so the analysis never re-implements filters, interpolation,
+time or the law:
 
 * the model's own run gives thetahat and e_o (its :class:`History`);
 * a *probe* model, the same file with one equation per regressor (and per output) whose
@@ -19,8 +22,9 @@ from typing import Optional
 
 import numpy as np
 
-from ..identifier import History, Identifier, SampleError
+from ..identifier import Identifier
 from ..models import load_model, Model
+from ..session import Session
 
 _UNUSED = 'probe_unused'
 
@@ -51,29 +55,28 @@ def probe_model(model: Model) -> Model:
     return load_model(raw)
 
 
-def _run(ident: Identifier, t, values):
-    try:
-        return ident.run(t, values), None
-    except SampleError as exc:
-        hist = getattr(exc, 'history', None)
-        if hist is None:
-            hist = History(t[:0], np.zeros((0, len(ident.parameter_names))),
-                           np.zeros((0, len(ident.output_names))),
-                           np.zeros((0, len(ident.output_names))))
-        return hist, str(exc)
+def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
+           stamps_ns: Optional[np.ndarray] = None) -> Trace:
+    """
+    Run ``ident`` (fresh) over the samples; record estimates, errors and regressors.
 
-
-def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None) -> Trace:
-    """Run ``ident`` (fresh) over the samples; record estimates, errors and regressors."""
+    ``t`` are the data's times [s] (reported); ``stamps_ns`` the recorded integer stamps
+    the session integrates on (default: ``t`` in ns).  The record ends at the first
+    sample the session refuses (``stopped`` says which and why).
+    """
     ident.reset()
     t = np.asarray(t, dtype=float)
     values = np.asarray(values, dtype=float)
-    hist, stopped = _run(ident, t, values)
+    ns = (np.round(t * 1e9).astype(np.int64) if stamps_ns is None
+          else np.asarray(stamps_ns, dtype=np.int64))
+    batch = Session(ident, policy='stop').feed_batch(ns, values)
+    hist = batch.history
+    stopped = batch.stop.message if batch.stop is not None else None
     k = hist.t.shape[0]
     probe = Identifier(probe_model(ident.model))
     col = {s: i for i, s in enumerate(ident.signal_names)}
     pvals = values[:k][:, [col[s] for s in probe.signal_names]]
-    ph, _ = _run(probe, t[:k], pvals)
+    ph = Session(probe, policy='stop').feed_batch(ns[:k], pvals).history
     zs = ph.zhat - ph.errors
     out = {name: zs[:, j] for j, name in enumerate(probe.output_names)}
     m, n = len(ident.output_names), len(ident.parameter_names)
@@ -86,4 +89,4 @@ def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None) 
             phi[:, o, pindex[p]] = out['%s:%s' % (e.name, p)]
     if progress is not None:
         progress(k, t.shape[0])
-    return Trace(hist.t.copy(), phi, z, hist.theta, hist.errors, stopped)
+    return Trace(t[:k].copy(), phi, z, hist.theta, hist.errors, stopped)

@@ -73,16 +73,17 @@ def true_thetas(model: Model, truth: Optional[Mapping[str, float]]) -> Optional[
 def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
             truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
             t0: Optional[float] = None, delta: Optional[float] = None,
-            progress=None) -> Analysis:
+            progress=None, stamps_ns: Optional[np.ndarray] = None) -> Analysis:
     """
     Analyse one record (see module docstring).
 
-    ``signals`` maps each name of :func:`needed_signals` to its samples.  Raises
+    ``signals`` maps each name of :func:`needed_signals` to its samples, ``t`` their
+    times [s] (``stamps_ns``: the recorded integer stamps, if any).  Raises
     :class:`AnalysisError` (one line) when the data cannot be analysed as asked.
     """
     ident = Identifier(model)
     values = np.column_stack([np.asarray(signals[s], dtype=float) for s in ident.signal_names])
-    tr = record(ident, t, values, progress)
+    tr = record(ident, t, values, progress, stamps_ns)
     warnings = []
     tr = _until_divergence(tr, signals, warnings)
     if tr.t.shape[0] < 2:
@@ -213,7 +214,7 @@ def analyze_stream(model: Model, stream, mapping: Optional[Mapping[str, str]] = 
     if truth is None:
         truth = stream.meta.get('parameters') or None
     return analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
-                   window, t0, delta, progress)
+                   window, t0, delta, progress, stream.ns)
 
 
 def summary(result: dict) -> Dict[str, dict]:

@@ -92,7 +92,7 @@ def effective_gains(law, gamma: np.ndarray, power: np.ndarray) -> np.ndarray:
 
     gamma_i with constant gains, gamma_i chi_i / power_i with ``gain_scaling: power``.
     """
-    if law.options['gain_scaling'] != 'power':
+    if law.opts.get('gain_scaling') != 'power':
         return np.array(gamma, dtype=float)
     with np.errstate(divide='ignore', invalid='ignore'):
         return np.where(power > 1e-300, gamma * law.chi_p / power, 0.0)
