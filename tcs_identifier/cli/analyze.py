@@ -109,11 +109,14 @@ def format_report(r: dict) -> str:
 
 def run(args) -> int:
     """Analyse the data of ``args`` and print the result; return the exit status."""
-    stream, stopped = _read(args)
+    stream, stopped, took = _read(args)
     name = args.model or stream.meta.get('system')
     if not name:
         raise CliError('no --model given and the data records no system')
     model = load_model(str(name))
+    if not args.quiet and took > 1.0:
+        print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
+              file=sys.stderr, flush=True)
     mapping = key_values(args.map, '--map', numeric=False)
     truth = key_values(args.truth, '--truth') or None
     progress = Progress(PROG, 'traced', enabled=not args.quiet)
