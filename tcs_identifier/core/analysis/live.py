@@ -1,9 +1,11 @@
 """
 The analysis while samples arrive: what identifier_node puts in ``/diagnostics``.
 
-:class:`LiveAnalysis` is fed every processed sample (:meth:`LiveAnalysis.add`: a row
-copied into a buffer, nothing else on the sample path) and evaluated when diagnostics are
-due (:meth:`LiveAnalysis.status`, :meth:`LiveAnalysis.key_values`).  Per equation, from
+:class:`LiveAnalysis` is fed every processed sample (:meth:`LiveAnalysis.add`: the stamp
+and values appended to a list, nothing else on the sample path) and evaluated when
+diagnostics are due (:meth:`LiveAnalysis.status`, :meth:`LiveAnalysis.key_values`), when
+the buffered samples go through a :class:`.recording.Probe` (the model's regressors, at the
+kernel's speed) and into the running sums.  Per equation, from
 the identifier's own sliding-window Gram matrix (``excitation.window``; an equation's block
 of it, exact when equations share no parameter, as in the shipped models) and its current
 gains (chi, gamma as set at run time):
@@ -26,11 +28,12 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from .directions import gram_directions
+from .recording import Probe
 from .secants import SecantSums
 from .theorems import effective_gains
 from .. import expressions as ex
 
-_CHUNK = 4096
+_CHUNK = 8192     # samples buffered before they are processed (also at each status)
 
 
 class LiveAnalysis:
@@ -56,16 +59,24 @@ class LiveAnalysis:
         self.inputs = [p.channel_input for p in self.pairs]
         self.with_inputs = bool(self.pairs) and all(g in names for g in self.inputs if g) \
             and all(self.inputs)
+        self.probe = Probe(model)
+        self._warm_up()
         self.reset()
+
+    def _warm_up(self) -> None:
+        """Load the probe's compiled kernel now, not at the first diagnostics."""
+        n = len(self.model.signals)
+        ramp = 0.5 + 0.1 * np.arange(3)[:, None] + 0.01 * np.arange(n)[None, :]
+        try:
+            self.probe.feed(np.array([0.0, 0.01, 0.02]), ramp)
+        except ValueError:   # a model that divides by zero on the ramp: loads at first use
+            pass
 
     def reset(self) -> None:
         """Forget everything (the identifier was reset)."""
-        nsig, m, n = (len(self.model.signals), len(self.model.equations),
-                      len(self.model.params))
-        self._t = np.empty(_CHUNK)
-        self._v = np.empty((_CHUNK, nsig))
-        self._phi = np.empty((_CHUNK, m, n))
-        self._k = 0
+        self._t: List[float] = []
+        self._v: List[object] = []
+        self.probe.reset()
         self.t_first = None
         self.t_last = None
         self.sums = SecantSums(self.with_inputs)
@@ -79,20 +90,19 @@ class LiveAnalysis:
         if self.t_first is None:
             self.t_first = t
         self.t_last = t
-        k = self._k
-        self._t[k] = t
-        self._v[k] = values
-        self._phi[k] = ident.regressors
-        self._k = k + 1
-        if self._k == _CHUNK:
+        self._t.append(t)
+        self._v.append(values)
+        if len(self._t) >= _CHUNK:
             self._flush()
 
     def _flush(self) -> None:
-        k = self._k
-        if not k:
+        if not self._t:
             return
-        t, v = self._t[:k], self._v[:k]
-        p2 = np.einsum('kon,kon->ko', self._phi[:k], self._phi[:k])
+        t = np.array(self._t)
+        v = np.array(self._v, dtype=float)
+        self._t, self._v = [], []
+        phi, _ = self.probe.feed(t, v)
+        p2 = np.einsum('kon,kon->ko', phi, phi)
         self.p2_blocks.append((float(t[-1]), p2.max(axis=0)))
         while self.p2_blocks and self.p2_blocks[0][0] < t[-1] - self.window:
             self.p2_blocks.popleft()
@@ -110,7 +120,6 @@ class LiveAnalysis:
             gs = [sig[g] for g in self.inputs] if self.with_inputs else []
             self.sums.add([np.asarray(u, dtype=float) for u in us],
                           [np.asarray(y, dtype=float) for y in ys], gs)
-        self._k = 0
 
     # -- evaluation --------------------------------------------------------------------------
 

@@ -55,6 +55,40 @@ def probe_model(model: Model) -> Model:
     return load_model(raw)
 
 
+class Probe:
+    """
+    A model's regressors P_o and outputs z_o at given samples: the probe model's run.
+
+    Stateful like the identifier (its filters carry on from one :meth:`feed` to the next),
+    so the node can feed it chunk by chunk and the offline record all at once.
+    """
+
+    def __init__(self, model: Model):
+        self.model = model
+        self.ident = Identifier(probe_model(model))
+        self._cols = [model.signals.index(s) for s in self.ident.signal_names]
+        self._pindex = {p: i for i, p in enumerate(model.params)}
+
+    def reset(self) -> None:
+        """Start afresh (filters at rest)."""
+        self.ident.reset()
+
+    def feed(self, t: np.ndarray, values: np.ndarray):
+        """Return (phi (K, m, n), z (K, m)) at times ``t`` [s] of ``values`` (model order)."""
+        hist = self.ident.run(np.asarray(t, dtype=float),
+                              np.asarray(values, dtype=float)[:, self._cols])
+        zs = hist.zhat - hist.errors
+        out = {name: zs[:, j] for j, name in enumerate(self.ident.output_names)}
+        k, m, n = zs.shape[0], len(self.model.equations), len(self.model.params)
+        phi = np.zeros((k, m, n))
+        z = np.zeros((k, m))
+        for o, e in enumerate(self.model.equations):
+            z[:, o] = out[e.name]
+            for p in e.params:
+                phi[:, o, self._pindex[p]] = out['%s:%s' % (e.name, p)]
+        return phi, z
+
+
 def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
            stamps_ns: Optional[np.ndarray] = None) -> Trace:
     """
@@ -73,20 +107,7 @@ def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
     hist = batch.history
     stopped = batch.stop.message if batch.stop is not None else None
     k = hist.t.shape[0]
-    probe = Identifier(probe_model(ident.model))
-    col = {s: i for i, s in enumerate(ident.signal_names)}
-    pvals = values[:k][:, [col[s] for s in probe.signal_names]]
-    ph = Session(probe, policy='stop').feed_batch(ns[:k], pvals).history
-    zs = ph.zhat - ph.errors
-    out = {name: zs[:, j] for j, name in enumerate(probe.output_names)}
-    m, n = len(ident.output_names), len(ident.parameter_names)
-    phi = np.zeros((k, m, n))
-    z = np.zeros((k, m))
-    pindex = {p: i for i, p in enumerate(ident.parameter_names)}
-    for o, e in enumerate(ident.model.equations):
-        z[:, o] = out[e.name]
-        for p in e.params:
-            phi[:, o, pindex[p]] = out['%s:%s' % (e.name, p)]
+    phi, z = Probe(ident.model).feed(hist.t, values[:k])   # the session's times
     if progress is not None:
         progress(k, t.shape[0])
     return Trace(t[:k].copy(), phi, z, hist.theta, hist.errors, stopped)
