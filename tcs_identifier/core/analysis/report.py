@@ -147,7 +147,11 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
     thetas = true_thetas(model, truth)
     power = mean_over(tr.t[sl], np.sum(tr.phi[sl] ** 2, axis=1))
     gains = effective_gains(ident.law, ident.gamma, power)
-    th45 = {'implements': IMPLEMENTS_45, 'window': span.as_dict(), 'equations': {}}
+    th45 = {'implements': IMPLEMENTS_45, 'window': span.as_dict(), 'equations': {},
+            'law': ident.law_name, 'note': None}
+    if ident.law_name != 'gradient':
+        th45['note'] = ('Theorems 4-5 are stated for the gradient law (21); the model uses %r, '
+                        'so Gamma is read from its gamma only as a reference' % ident.law_name)
     for o, (name, params, idx) in enumerate(eq_list):
         known = None
         if thetas is not None and all(p in thetas for p in params):
