@@ -19,11 +19,12 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Uni
 import yaml
 
 from . import expressions as ex
+from .structures import compile_structures, Structures
 from ..errors import TcsError
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
               'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation',
-              'bounds'}
+              'bounds', 'structures'}
 INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 DEFAULT_LAW = 'gradient'
@@ -70,6 +71,7 @@ class Model:
     filters: List[ex.Filter] = field(default_factory=list)
     switching: List[ex.Node] = field(default_factory=list)
     raw: Dict[str, object] = field(default_factory=dict)
+    structures: Optional[Structures] = None   # the analysis block (core/structures.py)
 
     @property
     def output_names(self) -> Tuple[str, ...]:
@@ -297,6 +299,9 @@ def compile_model(data: object, source: str) -> Model:
                   initial=initial, gamma=gamma, law=law, excitation=exc, physical=physical,
                   physical_texts=physical_texts, interpolation=interpolation, bounds=bounds,
                   raw=dict(data))
+    model.structures = compile_structures(
+        data.get('structures'), where0, tuple(signals or used_signals), constants,
+        model.output_names, model.params, tuple(physical), ModelError)
     _index_filters(model)
     return model
 
