@@ -24,6 +24,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
+from tcs_identifier.core.analysis.live import LiveAnalysis
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
 from tcs_identifier.core.models import load_model, ModelError
@@ -247,6 +248,7 @@ class IdentifierNode(Node):
         gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
         self.session = Session(build_identifier(model, values), gate, policy='drop')
         resume_from(self, self.session, values)
+        self.analysis = LiveAnalysis(model)     # the paper's analysis, in /diagnostics
         self._publish_every = values['publish_every']
         if values['executor'] not in EXECUTORS:
             raise ConfigError("parameter 'executor' must be one of %s, got %r"
@@ -320,11 +322,16 @@ class IdentifierNode(Node):
         if verdict.reason != 'ok':
             self._report(verdict, raw, msg)
         if verdict.processed:
-            self.last_stamp = (sec, nanosec)
-            self._since_publish += 1
-            if self._since_publish >= self._publish_every:
-                self._since_publish = 0
-                self._publish_outputs(sec, nanosec)
+            self._processed(verdict, sec, nanosec)
+
+    def _processed(self, verdict, sec, nanosec):
+        """After a processed sample: the analysis, the last stamp, the outputs when due."""
+        self.analysis.add(self.ident.t, verdict.values, self.ident)
+        self.last_stamp = (sec, nanosec)
+        self._since_publish += 1
+        if self._since_publish >= self._publish_every:
+            self._since_publish = 0
+            self._publish_outputs(sec, nanosec)
 
     def _subscribe_sources(self, sample_qos):
         """Subscribe to every topic of the signal sources (docs/nodes.md, several topics)."""
@@ -355,11 +362,7 @@ class IdentifierNode(Node):
             if verdict.reason != 'ok':
                 self._report(verdict, None, None)
             if verdict.processed:
-                self.last_stamp = split_ns(stamp)
-                self._since_publish += 1
-                if self._since_publish >= self._publish_every:
-                    self._since_publish = 0
-                    self._publish_outputs(*self.last_stamp)
+                self._processed(verdict, *split_ns(stamp))
 
     def _publish_outputs(self, sec, nanosec):
         ident = self.ident
@@ -429,6 +432,7 @@ class IdentifierNode(Node):
         # Everything is checked: apply.
         if new is not None:
             self.session.identifier = new
+            self.analysis = LiveAnalysis(model)
             self._scratch = warm_up(model)
             self.get_logger().info('model constants changed (%s): identifier rebuilt, '
                                    'estimates reset' % ', '.join(sorted(
@@ -514,6 +518,7 @@ class IdentifierNode(Node):
         pairs += [('identifiable ' + p, ok) for p, ok in phys_ok.items()]
         pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
         pairs += std_pairs(ident)
+        pairs += self.analysis.key_values(ident)
         return diagnostic_status('%s: %s' % (self.get_fully_qualified_name(), model.name),
                                  level, message, model.system, pairs)
 
