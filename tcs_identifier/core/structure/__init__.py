@@ -1,0 +1,8 @@
+"""
+From a declared system structure to its identification model and its simulation.
+
+``description`` reads a system description (docs/systems.md), ``representation`` derives
+the noncanonical identification representations (13), (17) with the filters (35) and the
+map back to the physical parameters, ``writer`` writes them as an ordinary model file
+(docs/models.md), ``plant`` simulates the described system.  No rclpy here.
+"""
