@@ -21,6 +21,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', _files('config/*.yaml')),
         ('share/' + package_name + '/config/models', _files('config/models/*.yaml')),
+        ('share/' + package_name + '/config/systems', _files('config/systems/*.yaml')),
         ('share/' + package_name + '/config/dds', _files('config/dds/*.xml')),
         ('share/' + package_name + '/bags', _files('bags/*.md')),
     ] + [('share/' + package_name + '/' + d.rstrip('/'), _files(d + '*'))
@@ -39,6 +40,7 @@ setup(
             'tcs-identify = tcs_identifier.cli.identify:main',
             'tcs-simulate = tcs_identifier.cli.simulate:main',
             'tcs-demo = tcs_identifier.cli.demo:main',
+            'tcs-model = tcs_identifier.cli.model:main',
             'plant_node = tcs_identifier.nodes.plant_node:main',
             'identifier_node = tcs_identifier.nodes.identifier_node:main',
             'bag_player = tcs_identifier.nodes.bag_player:main',

@@ -302,12 +302,21 @@ def cache_dir() -> Path:
 
 def compile_kernel(model: Model, law_module: str, law_function: str):
     """Return the generated module (``initialize``, ``advance``, ``physical``) for a model."""
-    src = source(model, law_module, law_function)
+    return load_generated(source(model, law_module, law_function), 'tcs_kernel')
+
+
+def load_generated(src: str, prefix: str):
+    """
+    Import generated source as a module, once per process, from a file in :func:`cache_dir`.
+
+    The file name is a hash of the source, so numba's on-disk cache (``cache=True``) next
+    to it spares later processes the compilation.
+    """
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     mod = _LOADED.get(key)
     if mod is not None:
         return mod
-    name = 'tcs_kernel_%s' % key
+    name = '%s_%s' % (prefix, key)
     folder = cache_dir()
     try:
         folder.mkdir(parents=True, exist_ok=True)

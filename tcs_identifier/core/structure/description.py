@@ -118,11 +118,9 @@ class System:
         return [lk for lk in self.links if lk.to == name]
 
 
-def load_system(path) -> System:
-    """Read and validate a system description file."""
-    path = Path(path)
-    if not path.is_file():
-        raise DescriptionError('%s: system description not found' % path)
+def load_system(name_or_path) -> System:
+    """Read and validate a system description (a shipped name or a file path)."""
+    path = find_system(str(name_or_path))
     try:
         with open(path, encoding='utf-8') as f:
             data = yaml.safe_load(f)
@@ -425,3 +423,33 @@ def parse_system(data, source: str) -> System:
                   channels=m, layers=n, parameters=params, constants=constants,
                   elements=elements, links=links, inputs=dict(inputs), measured=measured,
                   identification=dict(ident), simulation=sim, raw=dict(data))
+
+
+def system_search_path() -> List[Path]:
+    """Folders searched for a description given by name: ``config/systems`` beside models."""
+    import os
+    from ..models import model_search_path
+    out = [Path(p) for p in os.environ.get('TCS_SYSTEM_PATH', '').split(os.pathsep) if p]
+    for p in model_search_path():
+        cand = p.parent / 'systems'
+        if cand not in out:
+            out.append(cand)
+    return out
+
+
+def find_system(name_or_path: str) -> Path:
+    """Resolve a shipped system name (``two_layer``, ``three_channel``) or a file path."""
+    p = Path(name_or_path)
+    if p.suffix in ('.yaml', '.yml') or '/' in str(name_or_path) or p.exists():
+        if not p.is_file():
+            raise DescriptionError('%s: system description not found' % name_or_path)
+        return p
+    for d in system_search_path():
+        cand = d / ('%s.yaml' % name_or_path)
+        if cand.is_file():
+            return cand
+    names = sorted({f.stem for d in system_search_path() if d.is_dir()
+                    for f in d.glob('*.yaml')})
+    raise DescriptionError("unknown system '%s' (shipped systems: %s; or give a path to a "
+                           'description .yaml file)' % (name_or_path, ', '.join(names) or
+                                                        'none found'))

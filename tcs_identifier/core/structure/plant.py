@@ -11,19 +11,15 @@ with the same fixed-step RK4 as the other plants (numba); the function links are
 from their checked expression tree (only whitelisted node types become code).
 """
 
-import hashlib
 from typing import Dict, List, Tuple
 
-import numba
 import numpy as np
 
 from .description import DescriptionError, Element, System
 from .. import expressions as ex
+from ..kernel import load_generated
 from ..plants import _rk4_linear, Plant, PlantConfigError
 from ..signals import make_signal, Signal, SignalSpecError
-
-_COMPILED: Dict[str, object] = {}
-
 
 def _numeric(p, values) -> float:
     return p.evaluate(values)
@@ -171,7 +167,7 @@ def _code(node: ex.Node) -> str:
 def _nonlinear_source(assembly: _Assembly, terms) -> str:
     nx = assembly.nx
     lines = ['import numba', 'import numpy as np', '', '',
-             "@numba.njit(error_model='numpy')", 'def add_nonlinear(z, g, dz):']
+             "@numba.njit(cache=True, error_model='numpy')", 'def add_nonlinear(z, g, dz):']
     done = set()
     for col, node in terms:
         for s in sorted(node.names()):
@@ -187,7 +183,7 @@ def _nonlinear_source(assembly: _Assembly, terms) -> str:
         for r in np.nonzero(col)[0]:
             lines.append('    dz[%d] += %r * h%d' % (r, col[r], k))
     lines.append('    return 0')
-    lines += ['', '', '@numba.njit(error_model=\'numpy\')',
+    lines += ['', '', '@numba.njit(cache=True, error_model=\'numpy\')',
               'def rk4(z, m, nmat, u_stages, h, out):',
               '    n_int, nsub = u_stages.shape[0], u_stages.shape[1]',
               '    nz = z.size',
@@ -220,14 +216,7 @@ def _nonlinear_source(assembly: _Assembly, terms) -> str:
 
 
 def _compile(src: str):
-    key = hashlib.sha256(src.encode()).hexdigest()
-    fn = _COMPILED.get(key)
-    if fn is None:
-        namespace: dict = {}
-        exec(compile(src, '<tcs system %s>' % key[:12], 'exec'), namespace)  # noqa: S102
-        fn = namespace['rk4']
-        _COMPILED[key] = fn
-    return fn
+    return load_generated(src, 'tcs_system').rk4
 
 
 class SystemPlant(Plant):

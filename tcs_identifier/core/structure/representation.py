@@ -37,7 +37,7 @@ from .poly import Poly, PolyError
 
 MU = 'mu'
 DEFAULTS = {'mu': 1.5, 'chi': 2.0}
-LAW_DEFAULTS = {'type': 'gradient', 'gamma': 3.0, 'gain_scaling': 'power', 'power_window': 20.0}
+LAW_DEFAULTS = {'type': 'gradient', 'gamma': 10.0, 'gain_scaling': 'power', 'power_window': 20.0}
 EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1.0e-4}
 
 
@@ -332,14 +332,29 @@ def solve(system: System, theta: Dict[str, Poly], mu: float):
     solved: Dict[str, str] = {}
     keys = {name: p.normalised() for name, p in theta.items()}
 
-    def as_text(p: Poly) -> Optional[str]:
-        if not (p.variables() - {MU}) - set(solved):
-            return p.text(solved)
+    def proportional(p: Poly) -> Optional[str]:
         key, lead = p.normalised()
         for name, (k2, lead2) in keys.items():
             if k2 == key:
                 return _scaled(lead / lead2, name)
         return None
+
+    def as_text(p: Poly) -> Optional[str]:
+        hit = proportional(p)
+        if hit is not None:
+            return hit
+        if (p.variables() - {MU}) - set(solved):
+            return None
+        parts = []
+        for mono, c in p.terms.items():
+            params = tuple((v, k) for v, k in mono if v != MU)
+            mus = Poly({tuple((v, k) for v, k in mono if v == MU): c})
+            hit = proportional(Poly({params: 1.0})) if params else None
+            if hit is None:
+                parts.append(Poly({mono: c}).text(solved))
+            else:
+                parts.append('%s * %s' % (_paren(mus.text()), _paren(hit)))
+        return ' + '.join(parts).replace('+ -', '- ')
 
     progress = True
     while progress:

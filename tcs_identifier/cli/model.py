@@ -1,0 +1,72 @@
+"""
+tcs-model: generate an identification model from a declared system structure.
+
+``tcs-model generate SYSTEM [-o MODEL.yaml]`` reads a system description
+(docs/systems.md; a path, or a shipped name from ``config/systems``), derives the
+noncanonical representation (17) of every element with the filters (35), and writes an
+ordinary model file (docs/models.md) that ``tcs-identify --model MODEL.yaml`` and
+``identifier_node`` load.  It prints which physical parameters the model recovers, and
+which not and why.  ``tcs-model show SYSTEM`` prints that analysis only.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+
+from .common import CliError, run_main
+from ..core.expressions import ExpressionError
+from ..core.models import load_model, ModelError
+from ..core.structure.description import DescriptionError, load_system
+from ..core.structure.representation import build
+from ..core.structure.writer import model_dict, model_text, summary_lines
+
+PROG = 'tcs-model'
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argparse parser of tcs-model."""
+    p = argparse.ArgumentParser(prog=PROG, description='Generate the identification model '
+                                '(17) of a system described in YAML (docs/systems.md).')
+    sub = p.add_subparsers(dest='command', required=True)
+    g = sub.add_parser('generate', help='write the model file')
+    g.add_argument('system', help='system description: a .yaml path or a shipped name')
+    g.add_argument('-o', '--output', default='-', help="model file to write ('-' standard "
+                   'output, the default)')
+    g.add_argument('--force', action='store_true', help='overwrite an existing output file')
+    s = sub.add_parser('show', help='print the model parameters and what they recover')
+    s.add_argument('system', help='system description: a .yaml path or a shipped name')
+    return p
+
+
+def run(args) -> int:
+    """Run one tcs-model command."""
+    rep = build(load_system(args.system))
+    if args.command == 'show':
+        print('\n'.join(summary_lines(rep)))
+        return 0
+    text = model_text(rep)
+    load_model(model_dict(rep))          # the generated model must load as any model file
+    if args.output == '-':
+        sys.stdout.write(text)
+        return 0
+    out = Path(args.output)
+    if out.exists() and not args.force:
+        raise CliError('%s exists; not overwriting (use --force)' % out)
+    try:
+        out.write_text(text, encoding='utf-8')
+    except OSError as exc:
+        raise CliError('%s: cannot write: %s' % (out, exc.strerror)) from None
+    print('%s: wrote %s (%d equations, %d model parameters)'
+          % (PROG, out, len(rep.equations), len(rep.theta)))
+    print('\n'.join(summary_lines(rep)))
+    return 0
+
+
+def main(argv=None) -> int:
+    """Entry point of ``tcs-model``."""
+    return run_main(PROG, run, build_parser().parse_args(argv),
+                    (DescriptionError, ModelError, ExpressionError))
+
+
+if __name__ == '__main__':
+    sys.exit(main())
