@@ -121,6 +121,8 @@ class System:
 def load_system(name_or_path) -> System:
     """Read and validate a system description (a shipped name or a file path)."""
     path = find_system(str(name_or_path))
+    shipped = path.name != str(name_or_path) and str(path) != str(name_or_path)
+    source = 'config/systems/%s' % path.name if shipped else str(name_or_path)
     try:
         with open(path, encoding='utf-8') as f:
             data = yaml.safe_load(f)
@@ -128,8 +130,10 @@ def load_system(name_or_path) -> System:
         mark = getattr(exc, 'problem_mark', None)
         where = ' line %d' % (mark.line + 1) if mark is not None else ''
         raise DescriptionError('%s:%s: not valid YAML: %s'
-                           % (path, where, getattr(exc, 'problem', exc))) from None
-    return parse_system(data, str(path))
+                               % (source, where, getattr(exc, 'problem', exc))) from None
+    except OSError as exc:
+        raise DescriptionError('%s: cannot read: %s' % (source, exc.strerror)) from None
+    return parse_system(data, source)
 
 
 def _fail(where, message):
