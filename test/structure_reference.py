@@ -67,8 +67,8 @@ def residuals(model, truth, rhs, signals, n_state, t_eval):
                 dz = dsig[z.name]
             else:
                 dz = dp[z.index]
-            pred = sum(truth[name] * _value(r, sig, p) for name, r in zip(eq.params,
-                                                                            eq.regressors))
+            pred = sum(truth[name] * _value(r, sig, p)
+                       for name, r in zip(eq.params, eq.regressors))
             worst = max(worst, abs(dz - pred))
         out[eq.name] = worst
     return out

@@ -16,8 +16,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-import yaml
-
 from structure_reference import _value, residuals
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.models import load_model
@@ -28,6 +26,7 @@ from tcs_identifier.core.structure.plant import make_system_plant
 from tcs_identifier.core.structure.representation import build
 from tcs_identifier.core.structure.writer import model_dict, model_text
 from tcs_identifier.core.summary import summarize
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -102,7 +101,8 @@ def test_other_system_structure():
     eqs = {e.element: e for e in rep.equations}
     # kd e on y2_2' into a relative-degree-1 element: output filtered, as the filtered (40)
     assert eqs['y1_1'].output == 'filt(y1_1, mu)' and eqs['y1_1'].filtered
-    assert eqs['y1_2'].output == 'y1_2' and (eqs['y1_2'].order, eqs['y1_2'].relative_degree) == (3, 2)
+    assert eqs['y1_2'].output == 'y1_2'
+    assert (eqs['y1_2'].order, eqs['y1_2'].relative_degree) == (3, 2)
     assert set(rep.physical) == set(OTHER['parameters']) - {'km', 'ks'}
     assert 'ks' in rep.not_recovered['km'] and 'km' in rep.not_recovered['ks']
     assert rep.combinations == {'km * ks': 'th1_u0_c2'}
@@ -254,7 +254,7 @@ def _bad(change, drop=()):
      "measured: signal 'y2_1' is not measured, but the equation (17) of element"),
     ({'identification': {'model': 'parallel'}},
      "identification.model: 'parallel' is not supported: the parallel model (30)"),
-    ({'identification': {'elements': ['y9_1']}}, "identification.elements: unknown element"),
+    ({'identification': {'elements': ['y9_1']}}, 'identification.elements: unknown element'),
     ({'layers': [{'tf': {'num': [1, 2], 'den': [1, 'a1']}}, {'A': [[-1]], 'B': [1], 'C': [1]}]},
      'layers[1].tf.num: the element must be strictly proper'),
     ({'layers': [{'tf': {'num': [1], 'den': ['a1', 1]}}, {'A': [[-1]], 'B': [1], 'C': [1]}]},

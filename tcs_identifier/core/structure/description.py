@@ -327,9 +327,9 @@ def _link(ctx, spec, index, elements, where) -> Link:
                             ctx.constants, allow_filters=False)
         except ex.ExpressionError as exc:
             if set(ctx.params) & set(re.findall(r'[A-Za-z_]\w*', text)):
-                raise DescriptionError('%s.function: unknown parameters must enter as the link\'s '
-                                   'gain (linear in parameters), not inside the function '
-                                   '(in %r)' % (where, text)) from None
+                raise DescriptionError(
+                    "%s.function: unknown parameters must enter as the link's gain (linear in "
+                    'parameters), not inside the function (in %r)' % (where, text)) from None
             raise DescriptionError(str(exc)) from None
         if not node.names():
             _fail(where + '.function', 'must depend on a signal, got %r' % text)

@@ -11,15 +11,16 @@ with the same fixed-step RK4 as the other plants (numba); the function links are
 from their checked expression tree (only whitelisted node types become code).
 """
 
-from typing import Dict, List, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 
-from .description import DescriptionError, Element, System
+from .description import DescriptionError, Element, load_system, System
 from .. import expressions as ex
 from ..kernel import load_generated
 from ..plants import _rk4_linear, Plant, PlantConfigError
 from ..signals import make_signal, Signal, SignalSpecError
+
 
 def _numeric(p, values) -> float:
     return p.evaluate(values)
@@ -77,7 +78,7 @@ class _Assembly:
 
     def derivative(self, f: np.ndarray, where: str):
         if np.any(f[self.nx:] != 0):
-            raise DescriptionError('%s.from: a differentiating link of an input g needs g\', '
+            raise DescriptionError("%s.from: a differentiating link of an input g needs g', "
                                    'which is not available exactly' % where)
         out = np.zeros(self.nx + self.m)
         nl = []
@@ -183,7 +184,7 @@ def _nonlinear_source(assembly: _Assembly, terms) -> str:
         for r in np.nonzero(col)[0]:
             lines.append('    dz[%d] += %r * h%d' % (r, col[r], k))
     lines.append('    return 0')
-    lines += ['', '', '@numba.njit(cache=True, error_model=\'numpy\')',
+    lines += ['', '', "@numba.njit(cache=True, error_model='numpy')",
               'def rk4(z, m, nmat, u_stages, h, out):',
               '    n_int, nsub = u_stages.shape[0], u_stages.shape[1]',
               '    nz = z.size',
@@ -289,3 +290,32 @@ def system_inputs(system: System, given=None) -> Dict[str, Signal]:
 def make_system_plant(system: System, inputs=None, max_step=None) -> SystemPlant:
     """Build the plant of a description (max_step default 1e-3 s, as the other plants)."""
     return SystemPlant(system, system_inputs(system, inputs), float(max_step or 1e-3))
+
+
+def described_plant(name_or_path: str, parameters=None, inputs=None, max_step=None):
+    """
+    Build the plant of a described system: a shipped name (``config/systems``) or a path.
+
+    ``parameters`` overrides true parameter values by name (a flat mapping, as for the
+    tracking plant).  Every error is a PlantConfigError naming the field.
+    """
+    import dataclasses
+    import math
+    try:
+        system = load_system(name_or_path)
+        if parameters:
+            if not isinstance(parameters, dict):
+                raise PlantConfigError('parameters must be a mapping of name to value')
+            values = dict(system.parameters)
+            for key, v in parameters.items():
+                if key not in values:
+                    raise PlantConfigError('unknown parameter %r (allowed: %s)'
+                                           % (key, ', '.join(values)))
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise PlantConfigError('parameter %r must be a finite number, got %r'
+                                           % (key, v))
+                values[key] = float(v)
+            system = dataclasses.replace(system, parameters=values)
+        return make_system_plant(system, inputs, max_step)
+    except DescriptionError as exc:
+        raise PlantConfigError(str(exc)) from None

@@ -194,8 +194,8 @@ def _settings(system: System) -> Tuple[float, float, dict, dict, dict]:
     form = ident.get('model', 'series-parallel')
     if form != 'series-parallel':
         raise DescriptionError(
-            "%s.model: %r is not supported: the parallel model (30) integrates X-hat from its "
-            "own estimates and needs a state observer, which the paper does not give; use "
+            '%s.model: %r is not supported: the parallel model (30) integrates X-hat from its '
+            'own estimates and needs a state observer, which the paper does not give; use '
             "'series-parallel' (15), (19) (docs/systems.md)" % (where, form))
     mu = ident.get('mu', DEFAULTS['mu'])
     chi = ident.get('chi', DEFAULTS['chi'])
@@ -388,10 +388,9 @@ def solve(system: System, theta: Dict[str, Poly], mu: float):
         if k not in unknown:
             not_recovered[k] = 'does not enter the identified equations'
         elif k in jac_null:
-            with_ = sorted(jac_null[k] - {k})
+            partners = ', '.join(sorted(jac_null[k] - {k}))
             not_recovered[k] = ('not identifiable: the model determines it only in a product '
-                                'or combination%s' % (' with ' + ', '.join(with_) if with_
-                                                       else ''))
+                                'or combination' + (' with ' + partners if partners else ''))
         else:
             not_recovered[k] = ('locally identifiable, but enters only nonlinearly (no '
                                 'inverse written)')

@@ -75,7 +75,7 @@ def model_text(rep: Representation) -> str:
         '(system %r, %d channel(s), %d layer(s)).  Format: docs/models.md; the method:'
         % (sys_.name, sys_.channels, sys_.layers),
         'docs/systems.md.  One equation (17) per element: with F = 1/(s + mu) (filters (35),',
-        'nested filt(., mu) = F^j), y\' = sum_j theta_yj F^j y + sum_j theta_uj F^j u, where u',
+        "nested filt(., mu) = F^j), y' = sum_j theta_yj F^j y + sum_j theta_uj F^j u, where u",
         'is the element input (1)-(2) plus its cross-links.  Equal coefficients in several',
         'equations are one shared parameter (identical channels, Note 4); distinct ones make',
         'per-channel models (Note 5).  Edit freely; mu, chi, gains and windows are ours.',
