@@ -36,7 +36,7 @@ LINK_TYPES = ('constant', 'derivative', 'function')
 IDENT_KEYS = ('mu', 'chi', 'law', 'excitation', 'elements', 'model', 'initial')
 SIM_KEYS = ('duration', 'rate', 'max_step')
 MODEL_FORMS = ('series-parallel', 'parallel')
-_ELEMENT_NAME = re.compile(r'^y(\d+)_(\d+)$')
+RESERVED = ('mu',)            # the filter pole of the generated model (35)
 
 
 class DescriptionError(ValueError):
@@ -361,14 +361,15 @@ def parse_system(data, source: str) -> System:
     raw_params = data.get('parameters') or {}
     _keys(raw_params, tuple(raw_params), where0 + ': parameters')
     for k, v in raw_params.items():
-        if not str(k).isidentifier() or k in ex.FUNCTIONS:
-            _fail(where0 + ': parameters', "'%s' is not a valid name" % k)
+        if not str(k).isidentifier() or k in ex.FUNCTIONS or k in RESERVED:
+            _fail(where0 + ': parameters', "'%s' is not a valid name (reserved: %s and the "
+                  'functions)' % (k, ', '.join(RESERVED)))
         params[str(k)] = _number(v, '%s: parameters.%s' % (where0, k))
     constants: Dict[str, float] = {}
     raw_consts = data.get('constants') or {}
     _keys(raw_consts, tuple(raw_consts), where0 + ': constants')
     for k, v in raw_consts.items():
-        if k in params or not str(k).isidentifier():
+        if k in params or not str(k).isidentifier() or k in RESERVED or k in ex.FUNCTIONS:
             _fail(where0 + ': constants', "'%s' is not a valid name or clashes with a "
                   'parameter' % k)
         constants[str(k)] = _number(v, '%s: constants.%s' % (where0, k))

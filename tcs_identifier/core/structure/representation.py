@@ -130,7 +130,8 @@ def _element_terms(system: System, el: Element) -> Tuple[List[_Term], int, int, 
     def plain(kappa):
         return {j: kappa * bt[j + 1] for j in range(q)}
 
-    terms.append(_Term('u', None, _linear_poly(el.base), plain(Poly.const(1.0)), 'input'))
+    if el.base:
+        terms.append(_Term('u', None, _linear_poly(el.base), plain(Poly.const(1.0)), 'input'))
     for lk in links:
         fam = 'l%d_' % lk.index
         if lk.kind == 'function':

@@ -1,0 +1,72 @@
+"""tcs-model: generate and show, as a user runs them (exit status, files, one-line errors)."""
+
+from tcs_identifier.cli.model import main
+from tcs_identifier.core.models import load_model
+import yaml
+
+USER = """
+name: user_rig
+channels: 2
+parameters: {a: 2.0, km: 2.0, ks: 0.5, c: 0.8, e: 1.2, d: 0.3}
+layers:
+  - {A: [[-a]], B: [km], C: [ks]}
+  - {tf: {num: [c], den: [1, e, 0]}}
+links:
+  - {to: y1_2, from: y2_1, type: constant, gain: d}
+  - {to: y2_2, type: function, gain: d, function: tanh(y1_1)}
+inputs:
+  g1: {type: sine, omega: 1.0}
+  g2: {type: sine, omega: 2.0}
+"""
+
+
+def test_generate_writes_a_loadable_model_and_names_what_it_cannot_recover(tmp_path, capsys):
+    src = tmp_path / 'rig.yaml'
+    src.write_text(USER)
+    out = tmp_path / 'rig_model.yaml'
+    assert main(['generate', str(src), '-o', str(out)]) == 0
+    text = ' '.join(capsys.readouterr().out.split())
+    assert 'wrote %s (4 equations, 6 model parameters)' % out in text
+    assert 'km : not identifiable: the model determines it only in a product or combination ' \
+           'with ks' in text
+    assert 'km * ks = th1_u0' in text
+    model = load_model(str(out))
+    assert model.system == 'user_rig'
+    assert set(model.physical) == {'a', 'c', 'e', 'd'}
+    assert [e.name for e in model.equations] == ['y1_1', 'y2_1', 'y1_2', 'y2_2']
+    assert '# not recoverable by this representation (2):' in out.read_text()
+    # identical layer 2 in both channels: shared parameters (Note 4); the two links have the
+    # same coefficient c * d, so they share one parameter too
+    eqs = {e.name: e for e in model.equations}
+    assert set(eqs['y1_2'].params) == set(eqs['y2_2'].params) == {
+        'th2_y0', 'th2_y1', 'th2_u1', 'th2_l1_1'}
+    # refuses to overwrite, one line
+    assert main(['generate', str(src), '-o', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'exists; not overwriting (use --force)' in err
+    assert main(['generate', str(src), '-o', str(out), '--force']) == 0
+
+
+def test_generate_to_stdout_and_show(capsys):
+    assert main(['generate', 'two_layer']) == 0
+    data = yaml.safe_load(capsys.readouterr().out)
+    assert data['name'] == 'two_layer' and len(data['equations']) == 4
+    assert main(['show', 'three_channel']) == 0
+    text = capsys.readouterr().out
+    assert 'recoverable physical parameters (10):' in text
+    assert 'not recoverable by this representation (2):' in text
+
+
+def test_bad_description_is_one_line(tmp_path, capsys):
+    src = tmp_path / 'bad.yaml'
+    src.write_text(USER.replace('measured', 'x') + 'measured: [g1, g2, y1_2, y2_2]\n')
+    assert main(['generate', str(src)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1
+    assert err.startswith("tcs-model: error: %s: measured: signal 'y1_1' is not measured" % src)
+    assert main(['show', 'no_such_system']) == 2
+    assert "unknown system 'no_such_system' (shipped systems: three_channel, two_layer" in \
+        capsys.readouterr().err
+    src.write_text('layers: [{A: [[-1]], B: [1], C: [1]}]\nparameters: {mu: 1.0}\n')
+    assert main(['show', str(src)]) == 2
+    assert "parameters: 'mu' is not a valid name (reserved: mu" in capsys.readouterr().err
