@@ -1,5 +1,7 @@
 """tcs-model: generate and show, as a user runs them (exit status, files, one-line errors)."""
 
+import json
+
 from tcs_identifier.cli.model import main
 from tcs_identifier.core.models import load_model
 import yaml
@@ -70,3 +72,41 @@ def test_bad_description_is_one_line(tmp_path, capsys):
     src.write_text('layers: [{A: [[-1]], B: [1], C: [1]}]\nparameters: {mu: 1.0}\n')
     assert main(['show', str(src)]) == 2
     assert "parameters: 'mu' is not a valid name (reserved: mu" in capsys.readouterr().err
+
+
+RIG = """
+name: user_rig2
+channels: 2
+parameters: {a: 2.0, km: 2.0, ks: 0.5, c: 0.8, e: 1.2, d: 0.3, f: -0.4}
+layers:
+  - {A: [[-a]], B: [km], C: [ks]}
+  - channels:
+      1: {tf: {num: [c], den: [1, e]}}
+      2: {A: [[0, 1], [-e, -2]], B: [0, c], C: [1, 0]}
+links:
+  - {to: y1_2, from: y2_1, type: constant, gain: d}
+  - {to: y2_2, type: function, gain: f, function: tanh(y1_1)}
+inputs:
+  g1: {type: multisine, components: [{omega: 0.3}, {omega: 1.1, amplitude: 0.7},
+                                     {omega: 2.9, amplitude: 0.4}]}
+  g2: {type: multisine, components: [{omega: 0.5}, {omega: 1.7, amplitude: 0.6},
+                                     {omega: 4.3, amplitude: 0.3}]}
+"""
+
+
+def test_a_users_system_simulated_generated_and_identified(tmp_path, capsys):
+    """What a user does: describe, simulate (or record), generate, identify."""
+    from tcs_identifier.cli import identify, simulate
+    src = tmp_path / 'rig.yaml'
+    src.write_text(RIG)
+    csv = tmp_path / 'rig.csv'
+    model = tmp_path / 'rig_model.yaml'
+    assert simulate.run([str(src), '--duration', '200', '-o', str(csv), '--quiet']) == 0
+    assert main(['generate', str(src), '-o', str(model)]) == 0
+    capsys.readouterr()
+    assert identify.main([str(csv), '--model', str(model), '--json', '--quiet']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert set(res['parameters']) == {'a', 'c', 'e', 'd', 'f'}      # not km, ks
+    for name, err in res['relative_errors'].items():
+        assert abs(err) < 0.01, (name, err)
+        assert res['parameters_identifiable'][name]

@@ -104,7 +104,8 @@ def test_config_file_and_flag_precedence(tmp_path, capsys):
 
 
 @pytest.mark.parametrize('argv, message', [
-    (['tracker', '-o', 'x.csv'], "invalid choice: 'tracker'"),
+    (['tracker', '-o', 'x.csv'], "unknown system 'tracker' (one of: tracking, corrector, layered, "
+     'a described system: three_channel, two_layer'),
     (['tracking'], 'required: -o/--output'),
     (['-o', 'x.csv'], 'no SYSTEM given'),
     (['tracking', '--rate', 'fast', '-o', 'x.csv'], 'argument --rate: invalid float value'),

@@ -32,6 +32,8 @@ systems and their signals (CSV columns after t):
                                      alpha02 beta0; input g
   layered    g1 g2 y1_1 y2_1 ...     structured parameters (layers, cross, channels) from
                                      --config or --param layers=YAML; inputs g1 g2
+  two_layer, three_channel, FILE.yaml  a described system (docs/systems.md): its measured
+                                     signals; --param NAME=VALUE overrides its parameters
 
 input specs (YAML or JSON; omega in rad/s, phase in rad, every type takes offset):
   2.5                                                  constant
@@ -64,8 +66,10 @@ def build_parser():
     p = _Parser(prog=PROG, description='Simulate a two-channel plant of the paper and write '
                 'its sampled signals to CSV.', epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('system', nargs='?', choices=SYSTEMS, metavar='SYSTEM',
-                   help='tracking | corrector | layered (may come from --config instead)')
+    p.add_argument('system', nargs='?', metavar='SYSTEM',
+                   help='tracking | corrector | layered | a described system (a name from '
+                   'config/systems or a description .yaml, docs/systems.md); may come from '
+                   '--config instead')
     p.add_argument('--duration', type=float, metavar='SECONDS',
                    help='simulated time span [s] (default 300)')
     p.add_argument('--rate', type=float, metavar='HZ',
@@ -148,8 +152,6 @@ def resolve_settings(args):
     s['system'] = args.system or cfg.get('system')
     if s['system'] is None:
         raise CliError('no SYSTEM given (one of: %s)' % ', '.join(SYSTEMS))
-    if s['system'] not in SYSTEMS:
-        raise CliError('unknown system %r (one of: %s)' % (s['system'], ', '.join(SYSTEMS)))
     params = dict(cfg.get('parameters') or {})
     params.update(_pairs(args.param, '--param'))
     inputs = dict(cfg.get('inputs') or {})

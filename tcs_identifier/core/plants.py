@@ -711,8 +711,9 @@ def make_plant(system, parameters=None, inputs=None, max_step=None):
     ``inputs`` maps input names to signal specs or Signals; ``max_step`` (default 1e-3 s)
     bounds the RK4 substep. Raises PlantConfigError naming the offending field.
     """
-    if system not in SYSTEMS:
-        raise PlantConfigError('unknown system %r (one of: %s)' % (system, ', '.join(SYSTEMS)))
+    if system not in SYSTEMS:   # a described system (docs/systems.md): name or path
+        from .structure.plant import described_plant
+        return described_plant(system, parameters, inputs, max_step)
     if max_step is None:
         max_step = DEFAULT_MAX_STEP
     if not _is_number(max_step) or not math.isfinite(max_step) or not max_step > 0:

@@ -16,6 +16,7 @@ from typing import Dict, Tuple
 import numpy as np
 
 from .description import DescriptionError, Element, load_system, System
+from .description import system_search_path
 from .. import expressions as ex
 from ..kernel import load_generated
 from ..plants import _rk4_linear, Plant, PlantConfigError
@@ -302,7 +303,16 @@ def described_plant(name_or_path: str, parameters=None, inputs=None, max_step=No
     import dataclasses
     import math
     try:
-        system = load_system(name_or_path)
+        try:
+            system = load_system(name_or_path)
+        except DescriptionError as exc:
+            if 'unknown system' not in str(exc):
+                raise
+            from ..plants import SYSTEMS
+            raise PlantConfigError('unknown system %r (one of: %s, a described system: %s, or '
+                                   'a path to a description .yaml, docs/systems.md)'
+                                   % (name_or_path, ', '.join(SYSTEMS),
+                                      ', '.join(shipped_systems()))) from None
         if parameters:
             if not isinstance(parameters, dict):
                 raise PlantConfigError('parameters must be a mapping of name to value')
@@ -319,3 +329,8 @@ def described_plant(name_or_path: str, parameters=None, inputs=None, max_step=No
         return make_system_plant(system, inputs, max_step)
     except DescriptionError as exc:
         raise PlantConfigError(str(exc)) from None
+
+
+def shipped_systems():
+    """Return the names of the described systems found on the search path."""
+    return sorted({f.stem for d in system_search_path() if d.is_dir() for f in d.glob('*.yaml')})
