@@ -22,11 +22,10 @@ layers:
 links:               # u_i2 = y_i1 + v_i1 (eq 2); the links are the v
   - {to: y1_2, from: y2_1, type: derivative, gain: d, kd: kd}
   - {to: y2_2, from: y1_1, type: derivative, gain: -d, kd: -kd}
-inputs:              # a rich input: several frequencies per channel, different channels
-  g1: {type: multisine, components: [{omega: 0.3}, {amplitude: 0.7, omega: 1.1},
-                                     {amplitude: 0.4, omega: 2.9}]}
-  g2: {type: multisine, components: [{omega: 0.5, phase: 0.4}, {amplitude: 0.6, omega: 1.7},
-                                     {amplitude: 0.3, omega: 4.3}]}
+inputs:              # a rich input: several frequencies per channel (near the elements'
+                     # bandwidths), different in the two channels
+  g1: {type: multisine, components: [{omega: 0.7}, {omega: 1.9}, {omega: 3.3}]}
+  g2: {type: multisine, components: [{omega: 1.1, phase: 0.4}, {omega: 2.6}, {omega: 4.7}]}
 measured: all
 identification:
   mu: 1.5            # filter pole of (35)

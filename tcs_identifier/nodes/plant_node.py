@@ -41,8 +41,10 @@ INPUTS = {'tracking': ('g', 'g1'), 'corrector': ('g',), 'layered': ('g1', 'g2')}
 
 COMMON = (
     ParamSpec('system', 'tracking',
-              'Simulated system: tracking (eqs 31-34), corrector (eq 38) or layered '
-              '(eqs 1-2).', read_only=True, constraints='one of: tracking, corrector, layered'),
+              'Simulated system: tracking (eqs 31-34), corrector (eq 38), layered (eqs 1-2) '
+              'or a described system (a name from config/systems or a description file, '
+              'docs/systems.md).', read_only=True,
+              constraints='tracking, corrector, layered, or a described system'),
     ParamSpec('rate', 100.0, 'Sample rate [Hz]: one JointState on signals per sample.',
               (0.1, 1000.0), read_only=True),
     ParamSpec('time_scale', 1.0,
@@ -111,6 +113,11 @@ def default_parameters(system):
     return dict(make_plant(system).parameters)
 
 
+def input_names(system):
+    """Return the inputs of a system (a described system's from its description)."""
+    return INPUTS.get(system) or make_plant(system).input_names
+
+
 def system_specs(system):
     """Return the ParamSpecs that depend on ``system`` (plant parameters and inputs)."""
     texts = PLANT_PARAMETERS.get(system, {})
@@ -118,7 +125,7 @@ def system_specs(system):
              for name, default in default_parameters(system).items()]
     if system == 'layered':
         specs.append(ParamSpec('layered', '', LAYERED_HELP + '.'))
-    for name in INPUTS[system]:
+    for name in input_names(system):
         specs.append(ParamSpec('inputs.' + name, '', INPUT_HELP % name + '.'))
     return tuple(specs)
 
@@ -126,7 +133,7 @@ def system_specs(system):
 def build_plant(system, values):
     """Build the core plant from parameter values; raises ConfigError naming the parameter."""
     inputs = {}
-    for name in INPUTS[system]:
+    for name in input_names(system):
         key = 'inputs.' + name
         spec = parse_yaml(values[key], key)
         if spec is None:
@@ -167,9 +174,11 @@ class PlantNode(Node):
     def _setup(self):
         self.finished = Future()
         system = declare_all(self, COMMON[:1])['system']
-        if system not in SYSTEMS:
-            raise ConfigError("parameter 'system' must be one of %s, got %r"
-                              % (', '.join(SYSTEMS), system))
+        if system not in SYSTEMS:       # a described system (docs/systems.md) or an error
+            try:
+                make_plant(system)
+            except PlantConfigError as exc:
+                raise ConfigError("parameter 'system': %s" % exc) from None
         specs = COMMON[1:] + system_specs(system)
         values = declare_all(self, specs)
         self.system = system

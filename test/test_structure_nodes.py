@@ -1,0 +1,106 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+Described systems live: plant_node simulates them by name, identifier_node runs their
+generated models (docs/systems.md), with the shipped parameter files.
+"""
+
+from pathlib import Path
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import pytest
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from tcs_identifier.core.models import load_model
+from tcs_identifier.core.structure.description import load_system
+from tcs_identifier.core.structure.representation import build
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.messages import status_values
+from tcs_identifier.nodes.params import unknown_overrides
+from tcs_identifier.nodes.plant_node import PlantNode
+import yaml
+
+OUT = qos.output_qos(40000)
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+
+
+def _args(system):
+    return ['--ros-args', '--params-file', str(CONFIG / ('%s.yaml' % system))]
+
+
+@pytest.fixture
+def pair(context, executor):
+    made = []
+
+    def make(system, **plant_overrides):
+        plant = PlantNode(context=context, cli_args=_args(system), parameter_overrides=[
+            Parameter(k, value=v) for k, v in plant_overrides.items()])
+        # a deep queue: on a loaded machine the in-process identifier may lag behind the
+        # plant for a while; it must still see every sample (it is not a timing test)
+        ident = IdentifierNode(context=context, cli_args=_args(system), parameter_overrides=[
+            Parameter('qos.depth', value=20000)])
+        for node in (plant, ident):
+            executor.add_node(node)
+            made.append(node)
+        return plant, ident
+
+    yield make
+    for node in made:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('system, duration', [('two_layer', 200.0), ('three_channel', 60.0)])
+def test_described_system_identified_live_within_one_percent(pair, make_collector, executor,
+                                                             spin, system, duration):
+    # 50 Hz at 16 times real time: 800 messages/s, which one process keeps up with
+    plant, ident = pair(system, rate=50.0, time_scale=16.0, duration=duration,
+                        wait_for_subscribers=1)
+    n = int(duration * 50) + 1
+    col = make_collector({'parameters': (JointState, OUT),
+                          'true_parameters': (JointState, qos.latched_qos())})
+    est = col.messages['parameters']
+    assert spin.until(executor, lambda: plant.finished.done(), 60.0)
+    assert spin.until(executor, lambda: len(est) == plant.published == n, 60.0), (
+        len(est), plant.published, ident.gate.processed, ident.gate.counts)
+    assert ident.gate.processed == n and ident.gate.rejected == 0
+    truth = dict(zip(col.messages['true_parameters'][-1].name,
+                     col.messages['true_parameters'][-1].position))
+    final = dict(zip(est[-1].name, est[-1].position))
+    rep = build(load_system(system))
+    assert set(final) == set(rep.physical)            # only the recoverable ones
+    assert set(truth) == set(rep.system.parameters)
+    errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in final}
+    assert max(errors.values()) < 0.01, errors
+    status = ident.diagnostic_status()
+    assert status.level == DiagnosticStatus.OK, status.message
+    kv = status_values(status)
+    assert all(kv['identifiable ' + k] == 'true' for k in final)
+
+
+@pytest.mark.parametrize('system', ['two_layer', 'three_channel'])
+def test_described_config_files_are_complete(context, system):
+    data = yaml.safe_load((CONFIG / ('%s.yaml' % system)).read_text())
+    plant_cfg = data['plant_node']['ros__parameters']
+    ident_cfg = data['identifier_node']['ros__parameters']
+    assert plant_cfg['system'] == system and ident_cfg['model'] == system
+    described = load_system(system)
+    assert {k: plant_cfg[k] for k in described.parameters} == described.parameters
+    assert ident_cfg['signal_map'] == {s: s for s in load_model(system).signals}
+    plant = PlantNode(context=context, cli_args=_args(system))
+    ident = IdentifierNode(context=context, cli_args=_args(system))
+    try:
+        assert unknown_overrides(plant) == [] and unknown_overrides(ident) == []
+        assert plant.plant.signal_names == described.signal_names
+    finally:
+        plant.destroy_node()
+        ident.destroy_node()
+
+
+def test_unknown_described_system_is_one_line(context):
+    from tcs_identifier.nodes.params import ConfigError
+    with pytest.raises(ConfigError) as info:
+        PlantNode(context=context, parameter_overrides=[Parameter('system', value='nope')])
+    text = str(info.value)
+    assert "parameter 'system': unknown system 'nope' (one of: tracking, corrector" in text
+    assert '\n' not in text
