@@ -22,9 +22,10 @@ from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.session import origin_of, seconds as session_seconds
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.identifier_node import IdentifierNode
-from tcs_identifier.nodes.messages import level_name, stamp_seconds, status_values
+from tcs_identifier.nodes.messages import level_name, status_values
 from tcs_identifier.nodes.params import ConfigError
 
 RICH = {'g': {'type': 'multisine', 'components': [{'amplitude': 1.0, 'omega': 0.2},
@@ -83,10 +84,9 @@ class Stream:
 
 
 def seconds(stamps_ns):
-    """Return the identifier's times for integer-ns stamps: seconds from the first whole s."""
-    origin = int(stamps_ns[0]) // 1_000_000_000
-    return np.array([(s // 1_000_000_000 - origin) + (s % 1_000_000_000) * 1e-9
-                     for s in (int(x) for x in stamps_ns)])
+    """Return the identifier's times for integer-ns stamps: the session's one rule."""
+    stamps = np.asarray(stamps_ns, dtype=np.int64)
+    return session_seconds(stamps, origin_of(int(stamps[0])))
 
 
 def model_values(values, ident):
@@ -121,6 +121,26 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
         assert all(len(m.velocity) == 0 and len(m.effort) == 0 for m in msgs)
         np.testing.assert_allclose(np.array([m.position for m in msgs]), expected, rtol=0,
                                    atol=1e-9, equal_nan=True, err_msg=topic)
+
+
+def test_model_outputs_is_one_registry_entry(make_node, make_collector, feeder, executor, spin,
+                                             rich):
+    # zhat: declared once in core/outputs.py; published when publish.model_outputs is set.
+    stamps, values = rich
+    stamps, values = stamps[:800], values[:800]
+    node = make_node(publish__model_outputs=True)
+    col = make_collector({'model_outputs': (JointState, OUT)})
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps, values)
+    assert spin.until(executor, lambda: len(col.messages['model_outputs']) == 800, 10.0)
+    ref = Identifier('tracking')
+    hist = ref.run(seconds(stamps), model_values(values, ref))
+    msgs = col.messages['model_outputs']
+    assert all(tuple(m.name) == ('36.1', '36.2') for m in msgs)
+    assert [js_ns(m) for m in msgs] == stamps.tolist()
+    np.testing.assert_allclose(np.array([m.position for m in msgs]), hist.zhat, rtol=0,
+                               atol=1e-9)
 
 
 def test_online_equals_offline_on_the_same_stream(make_node, make_collector, feeder, executor,
@@ -389,7 +409,8 @@ def test_qos_namespace_and_remapping(make_node, make_feeder, executor, spin, ric
     best = make_node(namespace='/robot1', qos__profile='sensor_data', qos__depth=50)
     assert best._sub.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
     assert best._sub.topic_name == '/robot1/signals'
-    assert best._phys_pub.topic_name == '/robot1/parameters'
+    assert best.output_publishers['parameters'].topic_name == '/robot1/parameters'
+    assert 'model_outputs' not in best.output_publishers       # off unless asked for
     assert best._diag_pub.topic_name == '/diagnostics'
     remapped = make_node(cli_args=['--ros-args', '-r', 'signals:=/plant/samples', '-r',
                                    '__node:=ident2'])
@@ -425,10 +446,3 @@ def test_main_bad_configuration_is_one_line(node_runner):
     assert rc == 2
     lines = [ln for ln in out.splitlines() if ln.strip()]
     assert len(lines) == 1 and 'ERROR' in lines[0] and "'model'" in lines[0], out
-
-
-def test_stamp_seconds_keeps_nanoseconds():
-    from builtin_interfaces.msg import Time
-
-    stamp = Time(sec=1_790_000_123, nanosec=1)
-    assert stamp_seconds(stamp, 1_790_000_000) == 123 + 1e-9

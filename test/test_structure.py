@@ -22,7 +22,7 @@ from tcs_identifier.core.models import load_model
 from tcs_identifier.core.plants import simulate
 from tcs_identifier.core.structure.description import DescriptionError, load_system
 from tcs_identifier.core.structure.description import parse_system
-from tcs_identifier.core.structure.plant import make_system_plant
+from tcs_identifier.core.structure.registry import make_system_plant
 from tcs_identifier.core.structure.representation import build
 from tcs_identifier.core.structure.writer import model_dict, model_text
 from tcs_identifier.core.summary import summarize

@@ -2,8 +2,9 @@
 identifier_node: online identification of a plant from its JointState samples.
 
 Subscribes to ``signals`` (sensor_msgs/JointState), maps the names the model needs
-(``signal_map.<signal>``), and runs every sample through a :class:`SampleGate` into the
-core :class:`Identifier`, with dt taken from the stamps.  After each processed sample it
+(``signal_map.<signal>``), and feeds every sample to a :class:`~.core.session.Session`
+(the sample gate, the time origin and the core :class:`Identifier`: the same path as
+``tcs-identify``), with dt taken from the stamps.  After each processed sample it
 publishes, stamped with that sample's stamp: ``estimates`` (model parameters),
 ``parameters`` (physical parameters) and ``prediction_errors`` (e per model equation);
 about once a second ``/diagnostics``.  Services: ``~/reset`` (std_srvs/Trigger) and
@@ -24,9 +25,13 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.identifier import Identifier, SampleError
+from tcs_identifier.core.laws import LAWS, parameter_options
 from tcs_identifier.core.models import load_model, ModelError
+from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import REJECTED, SampleGate
+from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
+from tcs_identifier.data.jointstate import stamp_ns
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
 from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
@@ -62,6 +67,9 @@ STATIC = (
               'A stamp more than this many seconds before the last one means the stream '
               'restarted (a bag replayed in a loop): the identifier resets. Smaller steps '
               'back are dropped.', (1e-6, 1e9)),
+    *(ParamSpec('publish.' + o.topic, o.publish,
+                'Publish %s (sensor_msgs/JointState) after each processed sample.'
+                % o.description, read_only=True) for o in OUTPUTS),
     ParamSpec('gap_factor', 3.0,
               'A step longer than this many nominal sample periods is counted as a gap '
               '(and processed).', (1.01, 1e9)),
@@ -82,18 +90,7 @@ def model_specs(model):
     specs += [ParamSpec('gamma.' + p, float(model.gamma[p]),
                         'Adaptation gain gamma of %s (> 0).' % p, _POSITIVE)
               for p in model.params]
-    law = model.law
-    specs += [
-        ParamSpec('law.gain_scaling', str(law['gain_scaling']),
-                  "'power': gains normalised by the regressor power; 'none': fixed gains.",
-                  constraints='power | none'),
-        ParamSpec('law.power_window', float(law['power_window']),
-                  'Window of the regressor power used by gain_scaling power [s] (> 0).',
-                  _POSITIVE),
-        ParamSpec('law.warmup', float(law['warmup']),
-                  'Estimates are held for this long after the first sample [s] (>= 0).',
-                  _POSITIVE),
-    ]
+    specs += law_specs(model)
     specs += [ParamSpec('constants.' + c, float(v),
                         'Model constant %s (e.g. a filter pole). Changing it rebuilds the '
                         'identifier: the estimates restart from their initial values.' % c)
@@ -106,18 +103,52 @@ def _group(values, prefix):
     return {k[n:]: v for k, v in values.items() if k.startswith(prefix)}
 
 
-def _law_options(values):
-    return {'gain_scaling': values['law.gain_scaling'],
-            'power_window': values['law.power_window'], 'warmup': values['law.warmup']}
+def law_specs(model):
+    """
+    Return the ParamSpecs ``law`` and ``law.<option>`` (the options of every registered law).
+
+    Each option's declaration (:mod:`tcs_identifier.core.laws`) gives its default, help,
+    type and range; the default is the model file's value where its law has the option.
+    """
+    name = model.law['type']
+    specs = [ParamSpec('law', name,
+                       'Adaptation law (%s); changing it at run time keeps the estimates.'
+                       % ', '.join(sorted(LAWS)), constraints=' | '.join(sorted(LAWS)))]
+    laws = [LAWS[name]] + [LAWS[k] for k in sorted(LAWS) if k != name]
+    for option in parameter_options(laws).values():
+        owner = next(law for law in laws if option.name in {o.name for o in law.options})
+        value = model.law[option.name] if option.name in model.law else \
+            owner.check_options({})[option.name]
+        users = [law.name for law in laws if option.name in {o.name for o in law.options}]
+        specs.append(ParamSpec('law.' + option.name, option.kind(value),
+                               '%s [law %s]' % (option.description, ', '.join(sorted(users))),
+                               option.limits, constraints=' | '.join(option.choices)))
+    return specs
 
 
-_LAW_PARAMS = {'gain_scaling': 'law.gain_scaling', 'power_window': 'law.power_window',
-               'warmup': 'law.warmup'}
+def _law_options(values, changes=None):
+    """
+    Return ``type`` and the options of the chosen law from parameter values.
+
+    With ``changes``, only the options changed there (and ``type`` if it changed).
+    """
+    name = values['law']
+    keys = changes if changes is not None else values
+    out = {o.name: values['law.' + o.name] for o in LAWS[name].options
+           if o.parameter and 'law.' + o.name in keys}
+    if changes is None or 'law' in changes:
+        out['type'] = name
+    return out
 
 
-def check_gains(scratch, values):
-    """Check every gain parameter on a scratch Identifier; ConfigError names the first bad."""
-    for key, value in values.items():
+def check_gains(scratch, values, changes=None):
+    """
+    Check gain and law parameters on a scratch Identifier; ConfigError names the first bad.
+
+    ``values`` are all parameter values; ``changes`` (default: all of them) those to check.
+    """
+    changes = values if changes is None else changes
+    for key, value in changes.items():
         try:
             if key.startswith('chi.'):
                 scratch.set_gains(chi={key[4:]: value})
@@ -125,12 +156,22 @@ def check_gains(scratch, values):
                 scratch.set_gains(gamma={key[6:]: value})
         except ValueError as exc:
             raise ConfigError('parameter %r: %s' % (key, exc)) from None
-    for option, key in _LAW_PARAMS.items():
-        if key in values:
-            try:
-                scratch.set_gains(law_options={option: values[key]})
-            except ValueError as exc:
-                raise ConfigError('parameter %r: %s' % (key, exc)) from None
+    if 'law' in changes and values['law'] not in LAWS:
+        raise ConfigError("parameter 'law' must be one of %s, got %r"
+                          % (', '.join(sorted(LAWS)), values['law']))
+    saved = scratch.law_options
+    try:
+        options = _law_options(values)
+        options.pop('type')
+        for option, value in options.items():
+            key = 'law.' + option
+            if key in changes or 'law' in changes:
+                try:
+                    scratch.set_gains(law_options={'type': values['law'], option: value})
+                except ValueError as exc:
+                    raise ConfigError('parameter %r: %s' % (key, exc)) from None
+    finally:
+        scratch.set_gains(law_options=saved)
 
 
 def build_model(name, constants=None):
@@ -199,8 +240,8 @@ class IdentifierNode(Node):
         self._reader = RawSampleReader(self._signal_map)
         self._latency = LatencyMeter()
         self._scratch = warm_up(model)
-        self.ident = build_identifier(model, values)
-        self.gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
+        self.session = Session(build_identifier(model, values), gate, policy='drop')
         self._publish_every = values['publish_every']
         if values['executor'] not in EXECUTORS:
             raise ConfigError("parameter 'executor' must be one of %s, got %r"
@@ -209,21 +250,20 @@ class IdentifierNode(Node):
         if values['qos.profile'] not in qos.SAMPLE_PROFILES:
             raise ConfigError("parameter 'qos.profile' must be one of %s, got %r"
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
-        self._origin = None
         self._since_publish = 0
         self.last_stamp = None
-        self._make_writers()
         # Outputs without rclpy's default QoS-event handlers: each adds waitables that the
         # executor checks on every sample (a subscriber with an incompatible QoS is still
         # reported on its own side).
         out = qos.output_qos()
         quiet = PublisherEventCallbacks(use_default_callbacks=False)
-        self._est_pub = self.create_publisher(JointState, 'estimates', out,
-                                              event_callbacks=quiet)
-        self._phys_pub = self.create_publisher(JointState, 'parameters', out,
-                                               event_callbacks=quiet)
-        self._err_pub = self.create_publisher(JointState, 'prediction_errors', out,
-                                              event_callbacks=quiet)
+        # One publisher per output of the registry that is switched on (publish.<topic>).
+        self.output_publishers = {
+            o.topic: self.create_publisher(JointState, o.topic, out, event_callbacks=quiet)
+            for o in OUTPUTS if values['publish.' + o.topic]}
+        self._outputs = tuple((o.now, self.output_publishers[o.topic],
+                               JointStateWriter(o.names(self.ident)))
+                              for o in OUTPUTS if o.topic in self.output_publishers)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
                                                event_callbacks=quiet)
         # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
@@ -248,14 +288,21 @@ class IdentifierNode(Node):
             % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
                ' '.join(model.signals), self._signal_map.describe()))
 
+    @property
+    def ident(self):
+        """Return the session's Identifier."""
+        return self.session.identifier
+
+    @property
+    def gate(self):
+        """Return the session's SampleGate."""
+        return self.session.gate
+
     # -- samples -----------------------------------------------------------------------------
 
     def _on_sample(self, raw):
         sec, nanosec, values, msg = self._reader.read(raw)
-        if self._origin is None:
-            self._origin = sec
-        # Seconds from the first sample's whole second (as messages.stamp_seconds).
-        verdict = self.gate.feed(self.ident, (sec - self._origin) + nanosec * 1e-9, values)
+        verdict = self.session.feed(stamp_ns(sec, nanosec), values)
         if verdict.reason != 'ok':
             self._report(verdict, raw, msg)
         if verdict.processed:
@@ -267,9 +314,8 @@ class IdentifierNode(Node):
 
     def _publish_outputs(self, sec, nanosec):
         ident = self.ident
-        self._est_pub.publish(self._est_writer.fill_sec(sec, nanosec, ident.estimates))
-        self._phys_pub.publish(self._phys_writer.fill_sec(sec, nanosec, ident.physical()))
-        self._err_pub.publish(self._err_writer.fill_sec(sec, nanosec, ident.errors))
+        for now, pub, writer in self._outputs:
+            pub.publish(writer.fill_sec(sec, nanosec, now(ident)))
         self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
     def _report(self, verdict, raw, msg):
@@ -316,12 +362,6 @@ class IdentifierNode(Node):
                                   "got ''" % s)
         return SignalMap(model.signals, mapping)
 
-    def _make_writers(self):
-        ident = self.ident
-        self._est_writer = JointStateWriter(ident.parameter_names)
-        self._phys_writer = JointStateWriter(ident.physical_names)
-        self._err_writer = JointStateWriter(ident.output_names)
-
     def _apply(self, changes):
         values = values_of(self, self._names)
         values.update(changes)
@@ -333,20 +373,24 @@ class IdentifierNode(Node):
             new = build_identifier(model, values)
             new.adaptation = self.ident.adaptation
         else:
-            check_gains(self._scratch, changes)
+            check_gains(self._scratch, values, changes)
             new = None
         gate_args = (values['loop_threshold'], values['gap_factor'])
         SampleGate(model.signals, *gate_args)
         # Everything is checked: apply.
         if new is not None:
-            self.ident = new
+            self.session.identifier = new
             self._scratch = warm_up(model)
             self.get_logger().info('model constants changed (%s): identifier rebuilt, '
                                    'estimates reset' % ', '.join(sorted(
                                        k for k in changes if k.startswith('constants.'))))
-        elif any(k.startswith(('chi.', 'gamma.', 'law.')) for k in changes):
+        elif any(k == 'law' or k.startswith(('chi.', 'gamma.', 'law.')) for k in changes):
+            before = self.ident.law_name
             self.ident.set_gains(chi=_group(values, 'chi.'), gamma=_group(values, 'gamma.'),
-                                 law_options=_law_options(values))
+                                 law_options=_law_options(values, changes))
+            if self.ident.law_name != before:
+                self.get_logger().info('law switched from %s to %s; estimates kept'
+                                       % (before, self.ident.law_name))
         if signal_map.mapping != self._signal_map.mapping:
             self._reader = RawSampleReader(signal_map)
         self._signal_map = signal_map

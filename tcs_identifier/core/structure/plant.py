@@ -15,12 +15,10 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from .description import DescriptionError, Element, load_system, System
-from .description import system_search_path
+from .description import DescriptionError, Element, System
 from .. import expressions as ex
 from ..kernel import load_generated
-from ..plants import _rk4_linear, Plant, PlantConfigError
-from ..signals import make_signal, Signal, SignalSpecError
+from ..plants import _rk4_linear, Plant
 
 
 def _numeric(p, values) -> float:
@@ -265,72 +263,3 @@ class SystemPlant(Plant):
     def _outputs(self, states, u):
         nx = self._assembly.nx
         return states @ self._out[:, :nx].T + u @ self._out[:, nx:].T
-
-
-def system_inputs(system: System, given=None) -> Dict[str, Signal]:
-    """Return the input signals: the description's defaults, overridden by ``given``."""
-    specs = dict(system.inputs)
-    for name, spec in (given or {}).items():
-        if name not in system.input_names:
-            raise PlantConfigError('unknown input %r for system %r (inputs: %s)'
-                                   % (name, system.name, ', '.join(system.input_names)))
-        specs[name] = spec
-    out = {}
-    for name in system.input_names:
-        if name not in specs:
-            raise PlantConfigError('system %r: inputs.%s is missing (give a signal spec)'
-                                   % (system.name, name))
-        spec = specs[name]
-        try:
-            out[name] = spec if isinstance(spec, Signal) else make_signal(spec, name)
-        except SignalSpecError as exc:
-            raise PlantConfigError(str(exc)) from None
-    return out
-
-
-def make_system_plant(system: System, inputs=None, max_step=None) -> SystemPlant:
-    """Build the plant of a description (max_step default 1e-3 s, as the other plants)."""
-    return SystemPlant(system, system_inputs(system, inputs), float(max_step or 1e-3))
-
-
-def described_plant(name_or_path: str, parameters=None, inputs=None, max_step=None):
-    """
-    Build the plant of a described system: a shipped name (``config/systems``) or a path.
-
-    ``parameters`` overrides true parameter values by name (a flat mapping, as for the
-    tracking plant).  Every error is a PlantConfigError naming the field.
-    """
-    import dataclasses
-    import math
-    try:
-        try:
-            system = load_system(name_or_path)
-        except DescriptionError as exc:
-            if 'unknown system' not in str(exc):
-                raise
-            from ..plants import SYSTEMS
-            raise PlantConfigError('unknown system %r (one of: %s, a described system: %s, or '
-                                   'a path to a description .yaml, docs/systems.md)'
-                                   % (name_or_path, ', '.join(SYSTEMS),
-                                      ', '.join(shipped_systems()))) from None
-        if parameters:
-            if not isinstance(parameters, dict):
-                raise PlantConfigError('parameters must be a mapping of name to value')
-            values = dict(system.parameters)
-            for key, v in parameters.items():
-                if key not in values:
-                    raise PlantConfigError('unknown parameter %r (allowed: %s)'
-                                           % (key, ', '.join(values)))
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise PlantConfigError('parameter %r must be a finite number, got %r'
-                                           % (key, v))
-                values[key] = float(v)
-            system = dataclasses.replace(system, parameters=values)
-        return make_system_plant(system, inputs, max_step)
-    except DescriptionError as exc:
-        raise PlantConfigError(str(exc)) from None
-
-
-def shipped_systems():
-    """Return the names of the described systems found on the search path."""
-    return sorted({f.stem for d in system_search_path() if d.is_dir() for f in d.glob('*.yaml')})

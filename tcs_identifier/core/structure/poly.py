@@ -177,10 +177,10 @@ def from_node(node: ex.Node, where: str) -> Poly:
             return a * b
         if b.variables() or b.is_zero():
             raise PolyError('%s: must be a polynomial in the parameters (division only by a '
-                            'nonzero number), got %s' % (where, ex.to_text(node)))
+                            'nonzero number), got %s' % (where, node.key))
         return a * (1.0 / b.evaluate({}))
     raise PolyError('%s: must be a polynomial in the parameters (numbers, parameter names, '
-                    '+ - *), got %s' % (where, ex.to_text(node)))
+                    '+ - *), got %s' % (where, node.key))
 
 
 def parse_poly(text, where: str, params: Iterable[str],
