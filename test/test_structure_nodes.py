@@ -1,8 +1,10 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
 """
-Described systems live: plant_node simulates them by name, identifier_node runs their
-generated models (docs/systems.md), with the shipped parameter files.
+Described systems live (docs/systems.md).
+
+plant_node simulates them by name, identifier_node runs their generated models, with the
+shipped parameter files.
 """
 
 from pathlib import Path
@@ -97,10 +99,17 @@ def test_described_config_files_are_complete(context, system):
         ident.destroy_node()
 
 
-def test_unknown_described_system_is_one_line(context):
+def test_unknown_described_system_is_one_line(context, tmp_path):
     from tcs_identifier.nodes.params import ConfigError
     with pytest.raises(ConfigError) as info:
         PlantNode(context=context, parameter_overrides=[Parameter('system', value='nope')])
     text = str(info.value)
-    assert "parameter 'system': unknown system 'nope' (one of: tracking, corrector" in text
+    assert "parameter 'system' must be one of tracking, corrector, layered, three_channel, " \
+        "two_layer or a system description file (docs/systems.md), got 'nope'" in text
     assert '\n' not in text
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('layers: [{A: [[-1]], B: [1], C: [1]}]\ninputs: {g1: 1.0}\n')
+    with pytest.raises(ConfigError) as info:
+        PlantNode(context=context, parameter_overrides=[Parameter('system', value=str(bad))])
+    assert str(info.value) == ("parameter 'system': %s: system 'bad': inputs.g2 is missing "
+                               '(every input needs a default signal spec)' % bad)

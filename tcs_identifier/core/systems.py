@@ -156,7 +156,6 @@ SYSTEMS: Dict[str, System] = {s.name: s for s in (
 )}
 
 
-
 def _register_described() -> None:
     """Register the shipped described systems (config/systems, docs/systems.md)."""
     from tcs_identifier.core.structure import registry

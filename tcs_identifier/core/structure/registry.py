@@ -20,7 +20,7 @@ from ..layered import PlantConfigError
 
 
 def entry(desc: Description):
-    """Return the registry entry (a :class:`tcs_identifier.core.systems.System`) of a description."""
+    """Return the registry entry of a description (a ``tcs_identifier.core.systems.System``)."""
     from ..models import find_model, ModelError
     from ..systems import System
     missing = [g for g in desc.input_names if g not in desc.inputs]
@@ -72,5 +72,5 @@ def make_system_plant(desc: Description, inputs=None, max_step=None) -> SystemPl
     """Build the plant of a parsed description (its inputs default to the description's)."""
     from ..systems import DEFAULT_MAX_STEP
     reg = entry(desc)
-    return reg.plant(reg.parameters, reg.input_signals(inputs), float(max_step or
-                                                                     DEFAULT_MAX_STEP))
+    step = float(max_step or DEFAULT_MAX_STEP)
+    return reg.plant(reg.parameters, reg.input_signals(inputs), step)
