@@ -107,6 +107,7 @@ def test_a_users_system_simulated_generated_and_identified(tmp_path, capsys):
     assert identify.main([str(csv), '--model', str(model), '--json', '--quiet']) == 0
     res = json.loads(capsys.readouterr().out)
     assert set(res['parameters']) == {'a', 'c', 'e', 'd', 'f'}      # not km, ks
+    assert res['not_in_model'] == ['km', 'ks']
     for name, err in res['relative_errors'].items():
         assert abs(err) < 0.01, (name, err)
         assert res['parameters_identifiable'][name]

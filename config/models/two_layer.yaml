@@ -46,6 +46,7 @@ law:
 excitation:
   window: 50.0
   threshold: 0.0001
+  direction_tolerance: 1.0e-06
 equations:
 - name: y1_1
   description: 'y1_1'' = theta^T phi: (17) for channel 1, layer 1 (q = 1, relative degree 1)'

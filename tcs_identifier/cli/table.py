@@ -60,6 +60,12 @@ def format_result(res: dict) -> str:
                      'excited: the excitation is weak in their direction, so these estimates '
                      'are not final; run longer or use a richer input.'
                      % (', '.join(moving), exc['window']))
+    absent = res.get('not_in_model') or []
+    if absent:
+        lines.append('')
+        lines.append('NOT IN THE MODEL: %s (true parameters of the data that this model does '
+                     'not estimate; a generated model says why in its comments, or run '
+                     '`tcs-model show SYSTEM`).' % ', '.join(absent))
     bad = [k for k, ok in ident.items() if not ok]
     if bad:
         lines.append('')

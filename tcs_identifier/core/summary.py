@@ -72,7 +72,9 @@ def summarize(ident: Identifier, history: Optional[History],
     run), ``identifiable`` (per model parameter), ``parameters_identifiable`` (per
     physical parameter), ``settled`` (per model and physical parameter, see
     :func:`settled`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
-    given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
+    given, ``true_parameters``, ``relative_errors`` and ``not_in_model`` (true parameters the
+    model does not estimate, e.g. those a generated model cannot recover, docs/systems.md).
+    Non-finite numbers become None.
     """
     idf = ident.identifiability()
     rms = {}
@@ -107,6 +109,7 @@ def summarize(ident: Identifier, history: Optional[History],
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
         out['true_parameters'] = known
+        out['not_in_model'] = [k for k in truth if k not in phys]
         out['relative_errors'] = {
             k: (_num((phys[k] - v) / v) if v != 0 else _num(phys[k] - v))
             for k, v in known.items()}

@@ -17,6 +17,7 @@ from .description import DescriptionError, load_system, System as Description
 from .description import system_search_path
 from .plant import SystemPlant
 from ..layered import PlantConfigError
+from ..signals import PAPER_EXAMPLE1_G
 
 
 def entry(desc: Description):
@@ -41,7 +42,10 @@ def entry(desc: Description):
         inputs=desc.input_names, signals=desc.measured, parameters=dict(desc.parameters),
         parameter_help={k: 'physical parameter %s of %s' % (k, desc.source)
                         for k in desc.parameters},
-        paper_inputs=dict(desc.inputs), presets={'rich': None}, model=model,
+        paper_inputs=dict(desc.inputs), model=model,
+        # 'rich': the description's inputs; 'paper': the paper's single sinusoid of
+        # Example 1 on every input (the bad case: too few frequencies for most models)
+        presets={'rich': None, 'paper': {g: PAPER_EXAMPLE1_G for g in desc.input_names}},
         duration=float(desc.simulation.get('duration', 300.0)))
 
 
