@@ -241,6 +241,71 @@ def test_shipped_model_files_are_the_generated_ones(which):
     assert 'config/systems/%s.yaml' % which in text
 
 
+def _random_system(seed):
+    """A random layered system: random orders, zeros, channels, links of every type."""
+    rng = np.random.default_rng(seed)
+    m, n = int(rng.integers(1, 4)), int(rng.integers(1, 4))
+    params = {}
+
+    def element(tag):
+        q = int(rng.integers(1, 4))
+        den = np.poly(-rng.uniform(0.5, 3.0, q))
+        num = rng.uniform(0.3, 1.5, int(rng.integers(1, q + 1)))
+        if rng.random() < 0.5:
+            params.update({'a%s_%d' % (tag, j): float(den[j]) for j in range(1, q + 1)})
+            params.update({'b%s_%d' % (tag, j): float(c) for j, c in enumerate(num)})
+            return {'tf': {'num': ['b%s_%d' % (tag, j) for j in range(num.size)],
+                           'den': [1] + ['a%s_%d' % (tag, j) for j in range(1, q + 1)]}}
+        a = [[1.0 if c == r + 1 else 0.0 for c in range(q)] for r in range(q)]
+        a[q - 1] = ['p%s_%d' % (tag, j) for j in range(q)]
+        params.update({'p%s_%d' % (tag, j): float(-den[q - j]) for j in range(q)})
+        params['k' + tag] = float(num[0])
+        return {'A': a, 'B': [0.0] * (q - 1) + ['k' + tag], 'C': [1.0] + [0.0] * (q - 1)}
+
+    layers = [element('%d' % k) if rng.random() < 0.5 else
+              {'channels': {i: element('%d%d' % (k, i)) for i in range(1, m + 1)}}
+              for k in range(1, n + 1)]
+    names = ['y%d_%d' % (i, k) for k in range(1, n + 1) for i in range(1, m + 1)]
+    links = []
+    for j in range(int(rng.integers(0, 4))):
+        to, src = str(rng.choice(names)), str(rng.choice(names))
+        kind = str(rng.choice(['constant', 'derivative', 'function']))
+        params['d%d' % j] = float(rng.uniform(-0.3, 0.3))
+        link = {'to': to, 'type': kind, 'gain': 'd%d' % j}
+        if kind == 'function':
+            link['function'] = 'tanh(%s)' % src
+        else:
+            link['from'] = src
+        if kind == 'derivative':
+            params['kd%d' % j] = float(rng.uniform(-0.2, 0.2))
+            link['kd'] = 'kd%d' % j
+        links.append(link)
+    inputs = {'g%d' % i: {'type': 'multisine', 'components': [
+        {'omega': float(w)} for w in rng.uniform(0.2, 4.0, 3)]} for i in range(1, m + 1)}
+    return {'name': 'r%d' % seed, 'channels': m, 'parameters': params, 'layers': layers,
+            'links': links, 'inputs': inputs}
+
+
+def test_random_structures_residual_is_rounding_error():
+    """Systems nobody wrote by hand: every accepted one satisfies its generated model."""
+    accepted = 0
+    for seed in range(14):
+        system = parse_system(_random_system(seed), 'r%d' % seed)
+        try:
+            plant = make_system_plant(system)
+        except DescriptionError as exc:     # unstable, or a genuine algebraic loop
+            assert 'not stable' in str(exc) or 'algebraic loop' in str(exc), str(exc)
+            continue
+        rep = build(system)
+        rhs, signals, nx = _reference_functions(plant)
+        res = residuals(load_model(model_dict(rep)), rep.truth, rhs, signals, nx,
+                        np.linspace(0.0, 20.0, 41))
+        assert max(res.values()) < 1e-11, (seed, res)
+        assert set(rep.physical) | set(rep.not_recovered) == set(system.parameters)
+        accepted += 1
+    assert accepted >= 8
+
+
 def _bad(change, drop=()):
     data = yaml.safe_load(yaml.safe_dump(OTHER))
     for k in drop:

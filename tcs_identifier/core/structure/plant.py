@@ -83,16 +83,20 @@ class _Assembly:
         nl = []
         for el in self.system.elements:
             o = self.offset[el.name]
-            q = self.mats[el.name][0].shape[0]
+            a, b, _ = self.mats[el.name]
+            q = a.shape[0]
             part = f[o:o + q]
             if not np.any(part != 0):
+                continue
+            cb = part @ b
+            if cb == 0:       # C^T B = 0: y' = C^T A X needs no input (relative degree >= 2)
+                out[o:o + q] += part @ a
                 continue
             if el.name not in self.rows:
                 return None
             # y' = C^T (A X + B u): the value (not the derivative) of a function link
             # into the source element enters through C^T B.
-            cb = part @ self.mats[el.name][1]
-            nl += [(cb * gain, node) for gain, node in self.nonlinear[el.name] if cb != 0]
+            nl += [(cb * gain, node) for gain, node in self.nonlinear[el.name]]
             out += part @ self.rows[el.name]
         return out, nl
 
@@ -131,8 +135,9 @@ class _Assembly:
                 self.nonlinear[el.name] = nl
             if len(left) == len(pending):
                 raise DescriptionError('%s: links: the differentiating links form an algebraic '
-                                       'loop (%s)' % (self.system.source,
-                                                      ', '.join(e.name for e in left)))
+                                       'loop at %s (the derivative of a source with C^T B != 0 '
+                                       'needs the input it feeds)'
+                                       % (self.system.source, ', '.join(e.name for e in left)))
             pending = left
 
     def matrices(self):
