@@ -196,6 +196,10 @@ def final_table(watcher):
             and k[len('identifiable '):] not in est]
     lines.append('')
     lines.append('not identifiable (model parameters): %s' % (', '.join(weak) or 'none'))
+    absent = [k for k in truth if est and k not in est]
+    if absent:
+        lines.append('not in the model (true parameters it does not estimate; see '
+                     '`tcs-model show SYSTEM`): %s' % ', '.join(absent))
     lines.append('diagnostics: %s' % (watcher.status.message if watcher.status else 'none'))
     return '\n'.join(lines)
 
