@@ -287,7 +287,7 @@ def _random_system(seed):
 
 
 def test_random_structures_residual_is_rounding_error():
-    """Systems nobody wrote by hand: every accepted one satisfies its generated model."""
+    """Check systems nobody wrote by hand: every accepted one satisfies its model."""
     accepted = 0
     for seed in range(14):
         system = parse_system(_random_system(seed), 'r%d' % seed)
