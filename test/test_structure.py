@@ -306,6 +306,21 @@ def test_random_structures_residual_is_rounding_error():
     assert accepted >= 8
 
 
+def test_partial_measurement_with_selected_elements():
+    """An element whose signals are unmeasured is left out; the rest is still modelled."""
+    data = yaml.safe_load(yaml.safe_dump(OTHER))
+    data['measured'] = ['g1', 'g2', 'y1_1', 'y1_2', 'y2_2']           # y2_1 not measured
+    with pytest.raises(DescriptionError, match="signal 'y2_1' is not measured"):
+        build(parse_system(data, 'partial.yaml'))
+    data['identification'] = {'elements': ['y1_1']}
+    rep = build(parse_system(data, 'partial.yaml'))
+    assert [e.element for e in rep.equations] == ['y1_1']
+    assert set(rep.physical) == {'a1', 'b1', 'e'}
+    assert rep.not_recovered['p1'] == 'does not enter the identified equations'
+    plant = make_system_plant(parse_system(data, 'partial.yaml'))
+    assert plant.signal_names == ('g1', 'g2', 'y1_1', 'y1_2', 'y2_2')
+
+
 def _bad(change, drop=()):
     data = yaml.safe_load(yaml.safe_dump(OTHER))
     for k in drop:
