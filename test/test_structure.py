@@ -242,7 +242,7 @@ def test_shipped_model_files_are_the_generated_ones(which):
 
 
 def _random_system(seed):
-    """A random layered system: random orders, zeros, channels, links of every type."""
+    """Return a random layered system: random orders, zeros, channels, links of every type."""
     rng = np.random.default_rng(seed)
     m, n = int(rng.integers(1, 4)), int(rng.integers(1, 4))
     params = {}

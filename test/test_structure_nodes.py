@@ -31,33 +31,15 @@ def _args(system):
     return ['--ros-args', '--params-file', str(CONFIG / ('%s.yaml' % system))]
 
 
-@pytest.fixture
-def pair(context, executor):
-    made = []
-
-    def make(system, **plant_overrides):
-        plant = PlantNode(context=context, cli_args=_args(system), parameter_overrides=[
-            Parameter(k, value=v) for k, v in plant_overrides.items()])
-        # a deep queue: on a loaded machine the in-process identifier may lag behind the
-        # plant for a while; it must still see every sample (it is not a timing test)
-        ident = IdentifierNode(context=context, cli_args=_args(system), parameter_overrides=[
-            Parameter('qos.depth', value=20000)])
-        for node in (plant, ident):
-            executor.add_node(node)
-            made.append(node)
-        return plant, ident
-
-    yield make
-    for node in made:
-        node.destroy_node()
-
-
 @pytest.mark.parametrize('system, duration', [('two_layer', 200.0), ('three_channel', 60.0)])
-def test_described_system_identified_live_within_one_percent(pair, make_collector, executor,
+def test_described_system_identified_live_within_one_percent(nodes, make_collector, executor,
                                                              spin, system, duration):
     # 50 Hz at 16 times real time: 800 messages/s, which one process keeps up with
-    plant, ident = pair(system, rate=50.0, time_scale=16.0, duration=duration,
-                        wait_for_subscribers=1)
+    plant = nodes(PlantNode, _args(system), rate=50.0, time_scale=16.0, duration=duration,
+                  wait_for_subscribers=1)
+    # a deep queue: on a loaded machine the in-process identifier may lag behind the plant
+    # for a while; it must still see every sample (this is not a timing test)
+    ident = nodes(IdentifierNode, _args(system), qos__depth=20000)
     n = int(duration * 50) + 1
     col = make_collector({'parameters': (JointState, OUT),
                           'true_parameters': (JointState, qos.latched_qos())})

@@ -16,9 +16,8 @@ import os
 from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
-import yaml
-
 from . import expressions as ex
+from .lookup import find_named, read_yaml
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
               'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
@@ -95,19 +94,7 @@ def model_search_path() -> List[Path]:
 
 def find_model(name_or_path: str) -> Path:
     """Resolve a shipped model name (``tracking``, ``corrector``) or a path to a file."""
-    p = Path(name_or_path)
-    if p.suffix in ('.yaml', '.yml') or os.sep in str(name_or_path) or p.exists():
-        if not p.is_file():
-            raise ModelError('%s: model file not found' % name_or_path)
-        return p
-    for d in model_search_path():
-        cand = d / ('%s.yaml' % name_or_path)
-        if cand.is_file():
-            return cand
-    names = sorted({f.stem for d in model_search_path() if d.is_dir()
-                    for f in d.glob('*.yaml')})
-    raise ModelError("unknown model '%s' (shipped models: %s; or give a path to a .yaml file)"
-                     % (name_or_path, ', '.join(names) or 'none found'))
+    return find_named(name_or_path, model_search_path(), 'model', ModelError)
 
 
 def load_model(name_or_path: Union[str, Path, Mapping[str, object]],
@@ -116,16 +103,7 @@ def load_model(name_or_path: Union[str, Path, Mapping[str, object]],
     if isinstance(name_or_path, Mapping):
         return compile_model(dict(name_or_path), '<dict>')
     path = find_model(str(name_or_path))
-    try:
-        with open(path, encoding='utf-8') as f:
-            data = yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = ' line %d' % (mark.line + 1) if mark is not None else ''
-        raise ModelError('%s:%s: not valid YAML: %s' % (path, where,
-                                                        getattr(exc, 'problem', exc))) from None
-    except OSError as exc:
-        raise ModelError('%s: cannot read: %s' % (path, exc.strerror)) from None
+    data = read_yaml(path, str(path), ModelError)
     if overrides:
         data = dict(data or {})
         data.update(overrides)

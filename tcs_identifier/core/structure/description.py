@@ -23,10 +23,10 @@ from pathlib import Path
 import re
 from typing import Dict, List, Optional, Tuple
 
-import yaml
 
 from .poly import parse_poly, Poly, PolyError
 from .. import expressions as ex
+from ..lookup import find_named, read_yaml
 
 SYSTEM_KEYS = ('name', 'description', 'channels', 'layers', 'links', 'parameters',
                'constants', 'inputs', 'measured', 'identification', 'simulation')
@@ -123,17 +123,7 @@ def load_system(name_or_path) -> System:
     path = find_system(str(name_or_path))
     shipped = path.name != str(name_or_path) and str(path) != str(name_or_path)
     source = 'config/systems/%s' % path.name if shipped else str(name_or_path)
-    try:
-        with open(path, encoding='utf-8') as f:
-            data = yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = ' line %d' % (mark.line + 1) if mark is not None else ''
-        raise DescriptionError('%s:%s: not valid YAML: %s'
-                               % (source, where, getattr(exc, 'problem', exc))) from None
-    except OSError as exc:
-        raise DescriptionError('%s: cannot read: %s' % (source, exc.strerror)) from None
-    return parse_system(data, source)
+    return parse_system(read_yaml(path, source, DescriptionError), source)
 
 
 def _fail(where, message):
@@ -444,17 +434,4 @@ def system_search_path() -> List[Path]:
 
 def find_system(name_or_path: str) -> Path:
     """Resolve a shipped system name (``two_layer``, ``three_channel``) or a file path."""
-    p = Path(name_or_path)
-    if p.suffix in ('.yaml', '.yml') or '/' in str(name_or_path) or p.exists():
-        if not p.is_file():
-            raise DescriptionError('%s: system description not found' % name_or_path)
-        return p
-    for d in system_search_path():
-        cand = d / ('%s.yaml' % name_or_path)
-        if cand.is_file():
-            return cand
-    names = sorted({f.stem for d in system_search_path() if d.is_dir()
-                    for f in d.glob('*.yaml')})
-    raise DescriptionError("unknown system '%s' (shipped systems: %s; or give a path to a "
-                           'description .yaml file)' % (name_or_path, ', '.join(names) or
-                                                        'none found'))
+    return find_named(name_or_path, system_search_path(), 'system', DescriptionError)

@@ -17,6 +17,7 @@ from .description import DescriptionError, load_system, System as Description
 from .description import system_search_path
 from .plant import SystemPlant
 from ..layered import PlantConfigError
+from ..lookup import names_in
 from ..signals import PAPER_EXAMPLE1_G
 
 
@@ -54,7 +55,7 @@ def described(name_or_path: str):
     try:
         desc = load_system(name_or_path)
     except DescriptionError as exc:
-        if str(exc).startswith('unknown system') or str(exc).endswith('not found'):
+        if str(exc).startswith('unknown system') or str(exc).endswith('file not found'):
             return None
         raise PlantConfigError(str(exc)) from None
     return entry(desc)
@@ -63,8 +64,7 @@ def described(name_or_path: str):
 def shipped() -> List[object]:
     """Return the entries of the descriptions on the search path (skipping broken files)."""
     out = []
-    names = sorted({f.stem for d in system_search_path() if d.is_dir() for f in d.glob('*.yaml')})
-    for name in names:
+    for name in names_in(system_search_path()):
         try:
             out.append(entry(load_system(name)))
         except (DescriptionError, PlantConfigError):
