@@ -22,6 +22,7 @@ commands reach them through the sample gate, which owns both.
 
 from dataclasses import dataclass
 import math
+from types import ModuleType
 from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -31,6 +32,7 @@ from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
 from .sampleloop import layout, REASONS
+from ..errors import TcsError
 
 
 def _positive(group: str, key: str, value: object) -> float:
@@ -45,13 +47,18 @@ SampleValues = Union[Sequence[float], np.ndarray, Mapping[str, float]]
 """A sample's values: in :attr:`Identifier.signal_names` order, or by name."""
 
 
-class SampleError(ValueError):
-    """A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code."""
+class SampleError(TcsError, ValueError):
+    """
+    A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code.
+
+    ``history`` (set by :meth:`Identifier.run`) holds the samples processed before it.
+    """
+
+    fields = ('reason', 'history')
 
     def __init__(self, reason: str, message: str) -> None:
         """Store the one-line message and the reason code."""
-        super().__init__(message)
-        self.reason = reason
+        super().__init__(message, reason=reason)
 
 
 @dataclass
@@ -89,7 +96,7 @@ class Identifier:
         self._pindex = {p: i for i, p in enumerate(m.params)}
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
-        self._kernels: Dict[str, object] = {}
+        self._kernels: Dict[Callable, ModuleType] = {}
         self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
@@ -119,6 +126,7 @@ class Identifier:
         return name, law.check_options(given, base)
 
     def _make_law(self) -> None:
+        """Build the law from the gains and options; its kernel is compiled once per law."""
         m = self.model
         chi_p = np.zeros(len(m.params))
         count = np.zeros(len(m.params))
@@ -130,9 +138,10 @@ class Identifier:
         self.law = LAWS[self.law_name](len(m.params), len(m.equations), self.chi,
                                        self.gamma, chi_p, self._options)
         self._lp = self.law.params()
-        self._kernel = self._kernels.get(self.law_name)
+        step = type(self.law).step      # the class's function (an instance would bind it)
+        self._kernel = self._kernels.get(step)
         if self._kernel is None:
-            self._kernel = self._kernels[self.law_name] = compile_kernel(m, self.law.step)
+            self._kernel = self._kernels[step] = compile_kernel(m, step)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,

@@ -18,6 +18,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Uni
 
 from . import expressions as ex
 from .lookup import find_named, read_yaml
+from ..errors import TcsError
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
               'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
@@ -27,7 +28,7 @@ DEFAULT_LAW = 'gradient'
 EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-4, 'direction_tolerance': 0.01}
 
 
-class ModelError(ValueError):
+class ModelError(TcsError, ValueError):
     """A model file is malformed; the message names the file, the model and the field."""
 
 
@@ -147,7 +148,7 @@ def check_law(block: Mapping[str, object], where: str) -> Dict[str, object]:
     """
     from .laws import LAWS
     kind = block.get('type', DEFAULT_LAW)
-    if kind not in LAWS:
+    if not isinstance(kind, str) or kind not in LAWS:
         raise ModelError("%s: type '%s' is not known (known: %s)"
                          % (where, kind, ', '.join(sorted(LAWS))))
     try:
