@@ -14,9 +14,8 @@ from pathlib import Path
 import sys
 
 from .common import CliError, run_main
-from ..core.expressions import ExpressionError
-from ..core.models import load_model, ModelError
-from ..core.structure.description import DescriptionError, load_system
+from ..core.models import load_model
+from ..core.structure.description import load_system
 from ..core.structure.representation import build
 from ..core.structure.writer import model_dict, model_text, summary_lines
 
@@ -64,8 +63,7 @@ def run(args) -> int:
 
 def main(argv=None) -> int:
     """Entry point of ``tcs-model``."""
-    return run_main(PROG, run, build_parser().parse_args(argv),
-                    (DescriptionError, ModelError, ExpressionError))
+    return run_main(PROG, run, build_parser().parse_args(argv))
 
 
 if __name__ == '__main__':

@@ -27,6 +27,7 @@ from typing import Dict, List, Optional, Tuple
 from .poly import parse_poly, Poly, PolyError
 from .. import expressions as ex
 from ..lookup import find_named, read_yaml
+from ...errors import TcsError
 
 SYSTEM_KEYS = ('name', 'description', 'channels', 'layers', 'links', 'parameters',
                'constants', 'inputs', 'measured', 'identification', 'simulation')
@@ -39,7 +40,7 @@ MODEL_FORMS = ('series-parallel', 'parallel')
 RESERVED = ('mu',)            # the filter pole of the generated model (35)
 
 
-class DescriptionError(ValueError):
+class DescriptionError(TcsError, ValueError):
     """A malformed system description; the one-line message names the file and field."""
 
 

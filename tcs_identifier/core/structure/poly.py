@@ -11,11 +11,12 @@ as an ordinary expression of the model file grammar.
 from typing import Dict, Iterable, Mapping, Optional, Tuple
 
 from .. import expressions as ex
+from ...errors import TcsError
 
 Monomial = Tuple[Tuple[str, int], ...]
 
 
-class PolyError(ValueError):
+class PolyError(TcsError, ValueError):
     """An expression is not a polynomial (division by a parameter, a function)."""
 
 
