@@ -358,3 +358,21 @@ def test_unsupported_cases_fail_with_one_line(change, message):
     text = str(info.value)
     assert message in text, text
     assert '\n' not in text and text.startswith('mine.yaml')
+
+
+def test_registry_resolves_description_files_and_refuses_taken_names(tmp_path):
+    from tcs_identifier.core.layered import PlantConfigError
+    from tcs_identifier.core.systems import get, SYSTEMS
+    assert get('two_layer').model == 'two_layer' and 'three_channel' in SYSTEMS
+    assert get(str(ROOT / 'config' / 'systems' / 'two_layer.yaml')).name == 'two_layer'
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text('name: my_rig\nlayers: [{A: [[-a]], B: [1], C: [1]}]\nparameters: {a: 2.0}\n'
+                    'inputs: {g1: 1.0, g2: {type: sine, omega: 1.0}}\n')
+    entry = get(str(mine))
+    assert entry.name == 'my_rig' and SYSTEMS['my_rig'] is entry and entry.model is None
+    assert entry.parameters == {'a': 2.0} and entry.inputs == ('g1', 'g2')
+    for taken in ('tracking', 'two_layer'):
+        other = tmp_path / ('%s.yaml' % taken)
+        other.write_text(mine.read_text().replace('my_rig', taken))
+        with pytest.raises(PlantConfigError, match="the name '%s' is taken" % taken):
+            get(str(other))

@@ -185,10 +185,11 @@ def get(name: str) -> System:
     if entry is None:
         raise PlantConfigError('unknown system %r (one of: %s; or a system description file, '
                                'docs/systems.md)' % (name, ', '.join(NAMES))) from None
-    if entry.name in SYSTEMS and SYSTEMS[entry.name].plant is not entry.plant and \
-            not SYSTEMS[entry.name].description.startswith('described'):
-        raise PlantConfigError('%s: name %r is a built-in system; rename the description'
-                               % (name, entry.name))
+    taken = SYSTEMS.get(entry.name)
+    if taken is not None and not registry.same_system(taken, entry):
+        raise PlantConfigError('%s: the name %r is taken by the registered system %r (%s); '
+                               'rename the description' % (name, entry.name, taken.name,
+                                                          taken.description))
     SYSTEMS[name] = SYSTEMS[entry.name] = entry
     return entry
 

@@ -50,6 +50,13 @@ def entry(desc: Description):
         duration=float(desc.simulation.get('duration', 300.0)))
 
 
+def same_system(a, b) -> bool:
+    """Return True when two registry entries describe the same system (not just one name)."""
+    facts = ('name', 'inputs', 'signals', 'parameters', 'paper_inputs', 'model', 'duration')
+    return (a.description.startswith('described') and b.description.startswith('described')
+            and all(getattr(a, f) == getattr(b, f) for f in facts))
+
+
 def described(name_or_path: str):
     """Return the entry of a description named by a shipped name or a path; None if none."""
     try:
