@@ -115,7 +115,8 @@ def test_other_system_structure():
 
 # The two-layer system by hand (docs/systems.md): layer 1 y' = -a1 y + b1 (g - y_2);
 # layer 2 y'' + a21 y' + a22 y = b2 u, u = y_1 + d y_j1 + kd y_j1', divided by (s + mu):
-# y' = (mu - a21) y + (a21 mu - mu^2 - a22) F y + b2 F y_1 + b2 kd y_j1 + b2 (d - mu kd) F y_j1.
+# y' = (mu - a21) y + (a21 mu - mu^2 - a22) F y + b2 F y_1 + b2 d F y_j1 + b2 kd F y_j1'
+# with F y_j1' = s/(s + mu) y_j1 = dfilt(y_j1, mu).
 HAND = {
     'name': 'two_layer_hand', 'system': 'two_layer',
     'signals': ['g1', 'g2', 'y1_1', 'y2_1', 'y1_2', 'y2_2'],
@@ -128,16 +129,16 @@ HAND = {
          'regressors': {'th1_y0': 'y2_1', 'th1_u0': 'g2 - y2_2'}},
         {'name': 'y1_2', 'output': 'y1_2', 'chi': 2.0,
          'regressors': {'th2_y0': 'y1_2', 'th2_y1': 'filt(y1_2, mu)',
-                        'th2_u1': 'filt(y1_1, mu)', 'th2_l1_0': 'y2_1',
+                        'th2_u1': 'filt(y1_1, mu)', 'th2_l1_d1': 'dfilt(y2_1, mu)',
                         'th2_l1_1': 'filt(y2_1, mu)'}},
         {'name': 'y2_2', 'output': 'y2_2', 'chi': 2.0,
          'regressors': {'th2_y0': 'y2_2', 'th2_y1': 'filt(y2_2, mu)',
-                        'th2_u1': 'filt(y2_1, mu)', 'th2_l1_0': '-y1_1',
+                        'th2_u1': 'filt(y2_1, mu)', 'th2_l1_d1': '-dfilt(y1_1, mu)',
                         'th2_l1_1': '-filt(y1_1, mu)'}},
     ],
     'parameters': {'a1': '-th1_y0', 'b1': 'th1_u0', 'a21': 'mu - th2_y0',
                    'a22': 'mu * (mu - th2_y0) - mu * mu - th2_y1', 'b2': 'th2_u1',
-                   'kd': 'th2_l1_0 / th2_u1', 'd': '(th2_l1_1 + mu * th2_l1_0) / th2_u1'},
+                   'kd': 'th2_l1_d1 / th2_u1', 'd': 'th2_l1_1 / th2_u1'},
 }
 
 
@@ -147,14 +148,14 @@ def test_generated_equals_hand_derived_two_layer():
     mu = 1.5
     hand_theta = {'th1_y0': -p['a1'], 'th1_u0': p['b1'], 'th2_y0': mu - p['a21'],
                   'th2_y1': p['a21'] * mu - mu * mu - p['a22'], 'th2_u1': p['b2'],
-                  'th2_l1_0': p['b2'] * p['kd'], 'th2_l1_1': p['b2'] * (p['d'] - mu * p['kd'])}
+                  'th2_l1_d1': p['b2'] * p['kd'], 'th2_l1_1': p['b2'] * p['d']}
     rep = build(system)
     assert rep.truth == pytest.approx(hand_theta, rel=1e-14)
     gen = model_dict(rep)
     hand = dict(HAND, law=gen['law'], excitation=gen['excitation'])
     assert [e['name'] for e in gen['equations']] == [e['name'] for e in hand['equations']]
     for ge, he in zip(gen['equations'], hand['equations']):
-        assert list(ge['regressors']) == list(he['regressors'])
+        assert set(ge['regressors']) == set(he['regressors'])
     # identical estimates on the same data (the regressors agree up to where a sign sits)
     plant = make_system_plant(system)
     t, v = simulate(plant, 60.0, 100.0)
@@ -167,6 +168,50 @@ def test_generated_equals_hand_derived_two_layer():
     assert set(out[0]) == set(out[1]) == set(p)
     for k in p:
         assert out[0][k] == pytest.approx(out[1][k], rel=1e-9, abs=1e-12), k
+
+
+# Example 1 of the paper, (31)-(34), as a description: channel 1 (g, x, y) and channel 2
+# (g1, x1, y1) of docs/signals_and_plants.md are g1, y1_1, y1_2 and g2, y2_1, y2_2 here.
+TRACKING = {
+    'name': 'tracking_described', 'channels': 2,
+    'parameters': {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0},
+    'layers': [{'A': [['-a_x']], 'B': ['b_x'], 'C': [1]},
+               {'tf': {'num': ['b_y'], 'den': [1, 'a_y', 0]}}],
+    'links': [{'to': 'y1_2', 'from': 'g2 - y2_2', 'type': 'derivative', 'gain': -1, 'kd': '-k'},
+              {'to': 'y2_2', 'from': 'g1 - y1_2', 'type': 'derivative', 'gain': 1, 'kd': 'k'}],
+    'identification': {'elements': ['y1_1', 'y1_2']},       # one channel (Note 4)
+}
+
+
+def test_generated_model_of_example_1_is_the_papers_36():
+    """From the structure of (31)-(34), the generator writes (36.1), (36.2) and their map."""
+    rep = build(parse_system(TRACKING, 'tracking.yaml'))
+    gen = model_dict(rep)
+    assert [e['regressors'] for e in gen['equations']] == [
+        {'th1_y0': 'y1_1', 'th1_u0': 'g1 - y1_2'},
+        {'th2_y0': 'y1_2', 'th2_y1': 'filt(y1_2, mu)', 'th2_u1': 'filt(-g2 + y1_1 + y2_2, mu)',
+         'th2_l1_d1': 'dfilt(g2 - y2_2, mu)'}]
+    assert gen['parameters'] == {'a_x': '-th1_y0', 'b_x': 'th1_u0', 'a_y': 'mu - th2_y0',
+                                 'b_y': 'th2_u1', 'k': 'th2_l1_d1 / (-th2_u1)'}
+    # ... and identifies like the shipped, hand-written tracking model on the same data
+    shipped = load_model('tracking')
+    for eq, chi in zip(gen['equations'], [e.chi for e in shipped.equations]):
+        eq['chi'] = chi
+    gen['law'] = dict(shipped.raw['law'])
+    gen['excitation'] = dict(shipped.raw['excitation'])
+    from tcs_identifier.core.systems import make_plant, SYSTEMS
+    plant = make_plant('tracking', None, SYSTEMS['tracking'].preset('rich'))
+    t, v = simulate(plant, 60.0, 100.0)
+    rename = {'g1': 'g', 'g2': 'g1', 'y1_1': 'x', 'y2_1': 'x1', 'y1_2': 'y', 'y2_2': 'y1'}
+    out = []
+    for model, names in ((load_model(gen), rename), (shipped, None)):
+        ident = Identifier(model)
+        cols = [plant.signal_names.index(names[s] if names else s) for s in ident.signal_names]
+        hist = ident.run(t, v[:, cols])
+        out.append(dict(zip(ident.physical_names, ident.physical(hist.theta[-1]))))
+    assert set(out[0]) == set(out[1]) == set(TRACKING['parameters'])
+    for k in out[1]:
+        assert out[0][k] == pytest.approx(out[1][k], rel=1e-9), k
 
 
 def _two_layer_reference(p, g1, g2):

@@ -14,9 +14,11 @@ hence (zero initial conditions: filters p(0) = 0, plant at rest)
 
 F^j is j nested ``filt(., mu)``.  The input u is the sum of the default input (1)-(2)
 and the cross-links; a link ``gain * s`` contributes gain * b~_{j+1} on F^j s, a
-differentiating link ``kd * s'`` contributes kd (b~_{j+2} - mu b~_{j+1}) on F^j s,
-j >= r - 2 (r the relative degree; F^-1 s needs the filtered output z = F y, e = 1, as the
-corrector's filtered (40)), a function link ``gain * h`` gain * b~_{j+1} on F^j h.
+differentiating link ``kd * s'`` kd b~_{j+1} on F^j s' = filt^(j-1)(dfilt(s)) when b(s) is
+a constant and q >= 2 (as p_upsilon of (36.2)); otherwise, since F^j s' = F^(j-1) s -
+mu F^j s, kd (b~_{j+2} - mu b~_{j+1}) on F^j s, j >= r - 2 (r the relative degree; F^-1 s
+needs the filtered output z = F y, e = 1, as the corrector's filtered (40)); a function link
+``gain * h`` gain * b~_{j+1} on F^j h.
 Regressors whose coefficients are proportional polynomials in the physical parameters are
 merged (a known gain); equal coefficients in several equations are one shared parameter
 (identical channels, Note 4), distinct ones give per-channel models (Note 5).  The map back
@@ -53,6 +55,7 @@ class _Term:
     linear: Optional[Poly]        # w as a linear polynomial in the signals, if linear
     coefficients: Dict[int, Poly]
     source: str
+    derivative: bool = False      # the regressors are F^j s' (filt^(j-1) of dfilt(s))
 
 
 @dataclass
@@ -141,28 +144,38 @@ def _element_terms(system: System, el: Element) -> Tuple[List[_Term], int, int, 
             terms.append(_Term(fam, lk.function_text, None, plain(lk.gain), lk.where))
             continue
         coef = plain(lk.gain)
-        if lk.kind == 'derivative':
+        source = _linear_poly(lk.source)
+        if lk.kind == 'derivative' and q >= 2 and r == q:
+            # b(s) constant: kd s' on its own regressors F^j s' = filt^(j-1)(dfilt(s)),
+            # independent of the F^j s (as p_upsilon in (36.2)), so a known gain merges
+            terms.append(_Term(fam + 'd', None, source, plain(lk.kd), lk.where, True))
+        elif lk.kind == 'derivative':
+            # otherwise F^j s' = F^(j-1) s - mu F^j s would make the two families collinear:
+            # one family, coefficients on F^j s from j = r - 2
             coef[-1] = Poly()
             for j in range(-1, q):
                 coef[j] = coef.get(j, Poly()) + lk.kd * (bt[j + 2] - mu * bt[j + 1])
-        terms.append(_Term(fam, None, _linear_poly(lk.source), coef, lk.where))
+        terms.append(_Term(fam, None, source, coef, lk.where))
     return terms, r, e, needs_filter
 
 
 def _combine(items: List[Tuple[float, _Term, int]], e: int) -> str:
-    """Text of sum_i c_i F^(j_i + e) w_i, grouping equal filter depths."""
-    by_depth: Dict[int, List[Tuple[float, _Term]]] = {}
+    """Text of sum_i c_i F^(j_i + e) w_i (or F^(j_i + e) w_i'), grouping equal depths."""
+    by_depth: Dict[Tuple[bool, int], List[Tuple[float, _Term]]] = {}
     for c, term, j in items:
-        by_depth.setdefault(j + e, []).append((c, term))
+        by_depth.setdefault((term.derivative, j + e), []).append((c, term))
     parts = []
-    for depth in sorted(by_depth):
-        group = by_depth[depth]
+    for derivative, depth in sorted(by_depth):
+        group = by_depth[derivative, depth]
         if all(t.linear is not None for _, t in group):
             inner = sum((t.linear * c for c, t in group), Poly()).text()
         else:
             inner = _sum_texts([(c, t.linear.text() if t.linear is not None else t.text)
                                 for c, t in group])
-        parts.append((1.0, _filters(depth, inner)))
+        if derivative:
+            parts.append((1.0, _filters(depth - 1, 'dfilt(%s, %s)' % (inner, MU))))
+        else:
+            parts.append((1.0, _filters(depth, inner)))
     return _sum_texts(parts)
 
 
@@ -304,13 +317,14 @@ def _name_parameters(system: System, groups_all) -> Dict[Tuple[str, str], str]:
             first.setdefault(k, (el, term.family, j + e))
     out = {}
     taken: Dict[str, str] = {}
+    identified = {el.channel for el, _, _, _, _ in groups_all}
     for el, _, e, _, groups in groups_all:
         for key, (p, _) in groups:
             k = key if p.variables() - {MU} else '%s@%s' % (key, el.name)
             if k not in taken:
                 el0, fam, j = first[k]
                 chans = users[k]
-                suffix = '' if len(chans) == system.channels else '_c' + ''.join(
+                suffix = '' if chans == identified else '_c' + ''.join(
                     str(c) for c in sorted(chans))
                 name = 'th%d_%s%d%s' % (el0.layer, fam, j, suffix)
                 base, n = name, 2
