@@ -187,9 +187,9 @@ def get(name: str) -> System:
                                'docs/systems.md)' % (name, ', '.join(NAMES))) from None
     taken = SYSTEMS.get(entry.name)
     if taken is not None and not registry.same_system(taken, entry):
-        raise PlantConfigError('%s: the name %r is taken by the registered system %r (%s); '
-                               'rename the description' % (name, entry.name, taken.name,
-                                                          taken.description))
+        raise PlantConfigError(
+            '%s: the name %r is taken by the registered system %r (%s); rename the '
+            'description' % (name, entry.name, taken.name, taken.description))
     SYSTEMS[name] = SYSTEMS[entry.name] = entry
     return entry
 
