@@ -41,8 +41,8 @@ MU = 'mu'
 DEFAULTS = {'mu': 1.5, 'chi': 2.0}
 LAW_DEFAULTS = {'type': 'gradient', 'gamma': 10.0, 'gain_scaling': 'power', 'power_window': 20.0}
 # direction_tolerance 1e-6, not the format's 0.01: with a single sinusoid on two_layer, the
-# cross-link parameters had 0.4-1 % of their squared length in the unexcited direction and
-# were 47 % off; any real share of an exact null direction is a wrong estimate.
+# differentiating-link parameter had 0.04 % of its squared length in the unexcited
+# direction and was 48 % off; any real share of an exact null direction is a wrong estimate.
 EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1.0e-4, 'direction_tolerance': 1.0e-6}
 
 
