@@ -264,3 +264,19 @@ def subprocess_env():
 def config_dir():
     """Return the repository's config folder."""
     return CONFIG
+
+
+def assert_identified(ident_node, final, truth, tolerance=0.01):
+    """
+    Assert a live run converged: every estimate in ``final`` within ``tolerance`` of ``truth``.
+
+    Also the identifier's /diagnostics status is OK and calls each of them identifiable.
+    """
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from tcs_identifier.nodes.messages import status_values
+    errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in final}
+    assert max(errors.values()) < tolerance, errors
+    status = ident_node.diagnostic_status()
+    assert status.level == DiagnosticStatus.OK, status.message
+    kv = status_values(status)
+    assert all(kv['identifiable ' + k] == 'true' for k in final), kv

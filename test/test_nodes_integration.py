@@ -16,7 +16,7 @@ import sys
 import tempfile
 import time
 
-from diagnostic_msgs.msg import DiagnosticStatus
+from conftest import assert_identified
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -25,7 +25,6 @@ from tcs_identifier.core.models import load_model
 from tcs_identifier.core.plants import make_plant
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.identifier_node import IdentifierNode
-from tcs_identifier.nodes.messages import status_values
 from tcs_identifier.nodes.params import unknown_overrides
 from tcs_identifier.nodes.plant_node import PlantNode
 import yaml
@@ -77,12 +76,7 @@ def test_tracking_converges_within_one_percent(nodes, make_collector, executor, 
                      col.messages['true_parameters'][-1].position))
     final = dict(zip(est[-1].name, est[-1].position))
     assert set(final) == set(truth) == {'a_x', 'b_x', 'a_y', 'b_y', 'k'}
-    errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in truth}
-    assert max(errors.values()) < 0.01, errors
-    status = ident.diagnostic_status()
-    assert status.level == DiagnosticStatus.OK, status.message
-    kv = status_values(status)
-    assert all(kv['identifiable ' + k] == 'true' for k in truth)
+    assert_identified(ident, final, truth)
 
 
 def test_corrector_config_runs(nodes, executor, spin):

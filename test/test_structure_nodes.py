@@ -9,7 +9,7 @@ shipped parameter files.
 
 from pathlib import Path
 
-from diagnostic_msgs.msg import DiagnosticStatus
+from conftest import assert_identified
 import pytest
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -18,7 +18,6 @@ from tcs_identifier.core.structure.description import load_system
 from tcs_identifier.core.structure.representation import build
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.identifier_node import IdentifierNode
-from tcs_identifier.nodes.messages import status_values
 from tcs_identifier.nodes.params import unknown_overrides
 from tcs_identifier.nodes.plant_node import PlantNode
 import yaml
@@ -54,12 +53,7 @@ def test_described_system_identified_live_within_one_percent(nodes, make_collect
     rep = build(load_system(system))
     assert set(final) == set(rep.physical)            # only the recoverable ones
     assert set(truth) == set(rep.system.parameters)
-    errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in final}
-    assert max(errors.values()) < 0.01, errors
-    status = ident.diagnostic_status()
-    assert status.level == DiagnosticStatus.OK, status.message
-    kv = status_values(status)
-    assert all(kv['identifiable ' + k] == 'true' for k in final)
+    assert_identified(ident, final, truth)
 
 
 @pytest.mark.parametrize('system', ['two_layer', 'three_channel'])
