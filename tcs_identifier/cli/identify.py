@@ -23,7 +23,9 @@ from .common import CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier
+from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
+from ..core.noisecheck import noise_bias, noise_levels, sampling_bias
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.samples import REJECTED
 from ..core.session import POLICIES, Session
@@ -50,6 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
                    help='true physical parameter for the error column (repeatable; default: '
                    'the true parameters recorded in the data, if any)')
+    p.add_argument('--law', choices=sorted(LAWS),
+                   help="adaptation law (default: the model file's law.type; docs/laws.md)")
+    p.add_argument('--no-noise-check', action='store_true',
+                   help='skip the checks of noise-induced bias (two extra runs on the data '
+                   'with added noise) and of sampling bias (runs on every second and fourth '
+                   'sample; docs/laws.md)')
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -103,6 +111,25 @@ def write_history(path, ident, hist, used: SampleStream) -> None:
     names, values = history_columns(ident, hist)
     meta = {'model': ident.model.name, 'system': ident.model.system}
     write_csv(path, SampleStream(used.t, names, values, meta, str(path)), samples=False)
+
+
+def noise_check(ident, t, values) -> dict:
+    """
+    Return the noise levels, the SIMEX bias and the sampling check of the physical estimates.
+
+    The re-runs and their base run are one Identifier each over ``t``, ``values`` (the
+    samples the session identified), with the law and options of ``ident``.
+    """
+    options = ident.law_options
+
+    def run(tt, v):
+        other = Identifier(ident.model, options)
+        other.run(tt, v, record=False)
+        return other.physical()
+    levels = noise_levels(values)
+    base = run(t, values)
+    bias = noise_bias(lambda v: run(t, v), values, base, levels) if levels.any() else None
+    return {'levels': levels, 'bias': bias, 'sampling': sampling_bias(run, t, values, base)}
 
 
 def _read(args):
@@ -167,7 +194,8 @@ def run(args) -> int:
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    session = Session(Identifier(model), policy=args.on_bad_sample)
+    session = Session(Identifier(model, {'type': args.law} if args.law else None),
+                      policy=args.on_bad_sample)
     ident = session.identifier
     values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
@@ -188,7 +216,13 @@ def run(args) -> int:
         write_history(args.out_csv, ident, hist, used)
     if args.out_bag:
         write_bag(args, ident, hist, used, stopped)
-    res = summarize(ident, hist, truth)
+    noise = None
+    if not args.no_noise_check and batch.index.shape[0] > 8:
+        if not args.quiet and batch.index.shape[0] > 1_000_000:
+            print('%s: checking noise and sampling bias (up to five more runs; '
+                  '--no-noise-check skips them)' % PROG, file=sys.stderr, flush=True)
+        noise = noise_check(ident, used.t, values[batch.index])
+    res = summarize(ident, hist, truth, noise)
     if stopped:
         res['error'] = error or stopped
     if args.json:
