@@ -30,11 +30,12 @@ def _args(system):
     return ['--ros-args', '--params-file', str(CONFIG / ('%s.yaml' % system))]
 
 
-@pytest.mark.parametrize('system, duration', [('two_layer', 200.0), ('three_channel', 60.0)])
+@pytest.mark.parametrize('system, duration', [('two_layer', 180.0), ('three_channel', 60.0)])
 def test_described_system_identified_live_within_one_percent(nodes, make_collector, executor,
                                                              spin, system, duration):
-    # 50 Hz at 16 times real time: 800 messages/s, which one process keeps up with
-    plant = nodes(PlantNode, _args(system), rate=50.0, time_scale=16.0, duration=duration,
+    # 50 Hz at 8 times real time: 400 messages/s, which one process keeps up with even on a
+    # loaded machine (at 800/s and a load of 7 on 2 cores the plant's writer dropped samples)
+    plant = nodes(PlantNode, _args(system), rate=50.0, time_scale=8.0, duration=duration,
                   wait_for_subscribers=1)
     # a deep queue: on a loaded machine the in-process identifier may lag behind the plant
     # for a while; it must still see every sample (this is not a timing test)
