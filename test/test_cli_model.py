@@ -111,3 +111,18 @@ def test_a_users_system_simulated_generated_and_identified(tmp_path, capsys):
     for name, err in res['relative_errors'].items():
         assert abs(err) < 0.01, (name, err)
         assert res['parameters_identifiable'][name]
+
+
+def test_identification_law_other_than_gradient(tmp_path, capsys):
+    src = tmp_path / 'rig.yaml'
+    src.write_text(RIG + 'identification: {law: {type: rls}}\n')
+    out = tmp_path / 'm.yaml'
+    assert main(['generate', str(src), '-o', str(out)]) == 0
+    assert load_model(str(out)).raw['law'] == {'type': 'rls'}     # no gradient defaults
+    src.write_text(RIG + 'identification: {law: {type: rls, gamma: 3.0}}\n')
+    capsys.readouterr()
+    assert main(['generate', str(src)]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'the generated model does not load (check ' \
+        "identification.law and identification.excitation): <dict>: model 'user_rig2': law: " \
+        "unknown key 'gamma'" in err

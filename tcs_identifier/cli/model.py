@@ -14,6 +14,7 @@ from pathlib import Path
 import sys
 
 from .common import CliError, run_main
+from ..errors import TcsError
 from ..core.models import load_model
 from ..core.structure.description import load_system
 from ..core.structure.representation import build
@@ -44,7 +45,11 @@ def run(args) -> int:
         print('\n'.join(summary_lines(rep)))
         return 0
     text = model_text(rep)
-    load_model(model_dict(rep))          # the generated model must load as any model file
+    try:                                 # the generated model must load as any model file
+        load_model(model_dict(rep))
+    except TcsError as exc:
+        raise CliError('%s: the generated model does not load (check identification.law '
+                       'and identification.excitation): %s' % (rep.system.source, exc)) from None
     if args.output == '-':
         sys.stdout.write(text)
         return 0

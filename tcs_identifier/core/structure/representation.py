@@ -219,7 +219,9 @@ def _settings(system: System) -> Tuple[float, float, dict, dict, dict]:
     for key, v in (('mu', mu), ('chi', chi)):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
             raise DescriptionError('%s.%s: must be a positive number, got %r' % (where, key, v))
-    law = dict(LAW_DEFAULTS, **(ident.get('law') or {}))
+    given = dict(ident.get('law') or {})
+    # our gradient-law defaults; another law (rls, ...) takes only its own options
+    law = dict(LAW_DEFAULTS, **given) if given.get('type', 'gradient') == 'gradient' else given
     exc = dict(EXCITATION_DEFAULTS, **(ident.get('excitation') or {}))
     initial = dict(ident.get('initial') or {})
     return float(mu), float(chi), law, exc, initial
