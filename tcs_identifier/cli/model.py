@@ -14,11 +14,11 @@ from pathlib import Path
 import sys
 
 from .common import CliError, run_main
-from ..errors import TcsError
 from ..core.models import load_model
 from ..core.structure.description import load_system
 from ..core.structure.representation import build
 from ..core.structure.writer import model_dict, model_text, summary_lines
+from ..errors import TcsError
 
 PROG = 'tcs-model'
 
