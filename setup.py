@@ -39,6 +39,7 @@ setup(
             'tcs-simulate = tcs_identifier.cli.simulate:main',
             'tcs-demo = tcs_identifier.cli.demo:main',
             'tcs-model = tcs_identifier.cli.model:main',
+            'tcs-analyze = tcs_identifier.cli.analyze:main',
             'plant_node = tcs_identifier.nodes.plant_node:main',
             'identifier_node = tcs_identifier.nodes.identifier_node:main',
             'bag_player = tcs_identifier.nodes.bag_player:main',

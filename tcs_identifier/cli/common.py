@@ -102,3 +102,24 @@ def run_main(prog: str, fn, args, errors=()) -> int:
         if type(exc).__name__ == 'ExternalShutdownException':
             return fail(prog, 'interrupted', 130)
         return fail(prog, 'internal error: %s: %s' % (type(exc).__name__, exc))
+
+
+def add_data_arguments(parser, truth_use: str) -> None:
+    """
+    Add the options every command reading recorded data takes (tcs-identify, tcs-analyze).
+
+    DATA, ``--model``, ``--json``, ``--topic``, ``--map`` and ``--truth`` (``truth_use`` says
+    what the truth is for).
+    """
+    parser.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
+    parser.add_argument('--model', '-m', help="model: 'tracking', 'corrector' (shipped) or a "
+                        "path to a model file; default: the data's recorded system")
+    parser.add_argument('--json', action='store_true',
+                        help='print one JSON object instead of tables')
+    parser.add_argument('--topic', default='signals',
+                        help='JointState topic of a bag (default: signals)')
+    parser.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
+                        help='take model signal MODEL from data column/name DATA (repeatable)')
+    parser.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
+                        help='true physical parameter %s (repeatable; default: the true '
+                        'parameters recorded in the data, if any)' % truth_use)

@@ -19,7 +19,7 @@ import sys
 import time
 
 
-from .common import CliError, fail, key_values, Progress, run_main
+from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier
@@ -41,17 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG, description='Identify an interconnected system from recorded samples '
         '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
-    p.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
-    p.add_argument('--model', '-m', help="model: 'tracking', 'corrector' (shipped) or a path "
-                   "to a model file; default: the data's recorded system")
-    p.add_argument('--json', action='store_true', help='print one JSON object instead of tables')
-    p.add_argument('--topic', default='signals', help='JointState topic of a bag (default: '
-                   'signals)')
-    p.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
-                   help='take model signal MODEL from data column/name DATA (repeatable)')
-    p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
-                   help='true physical parameter for the error column (repeatable; default: '
-                   'the true parameters recorded in the data, if any)')
+    add_data_arguments(p, 'for the error column')
     p.add_argument('--law', choices=sorted(LAWS),
                    help="adaptation law (default: the model file's law.type; docs/laws.md)")
     p.add_argument('--no-noise-check', action='store_true',
