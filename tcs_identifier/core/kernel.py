@@ -262,12 +262,21 @@ def cache_dir() -> Path:
 
 def compile_kernel(model: Model, law_step: Callable) -> ModuleType:
     """Return the kernel module (``advance``, ``initialize``, ``physical``, ...) of a model."""
-    src = source(model, law_step)
+    return load_generated(source(model, law_step), 'tcs_kernel')
+
+
+def load_generated(src: str, prefix: str) -> ModuleType:
+    """
+    Import generated source as a module, once per process, from a file in :func:`cache_dir`.
+
+    The file name is a hash of the source, so numba's on-disk cache (``cache=True``) next
+    to it spares later processes the compilation.
+    """
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     mod = _LOADED.get(key)
     if mod is not None:
         return mod
-    name = 'tcs_kernel_%s' % key
+    name = '%s_%s' % (prefix, key)
     folder = cache_dir()
     try:
         folder.mkdir(parents=True, exist_ok=True)

@@ -28,7 +28,7 @@ from std_srvs.srv import Trigger
 
 from tcs_identifier.core.plants import make_plant, PlantConfigError, signal_noise_std, simulate
 from tcs_identifier.core.signals import make_signal, SignalSpecError
-from tcs_identifier.core.systems import NAMES, SYSTEMS
+from tcs_identifier.core.systems import get, NAMES, SYSTEMS
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
@@ -44,7 +44,8 @@ COMMON = (
     ParamSpec('system', 'tracking',
               'Simulated system: %s.' % '; '.join('%s (%s)' % (s.name, s.description)
                                                   for s in SYSTEMS.values()),
-              read_only=True, constraints='one of: ' + ', '.join(NAMES)),
+              read_only=True, constraints='one of: %s, or a system description file'
+              % ', '.join(NAMES)),
     ParamSpec('rate', 100.0, 'Sample rate [Hz]: one JointState on signals per sample.',
               (0.1, 1000.0), read_only=True),
     ParamSpec('time_scale', 1.0,
@@ -171,9 +172,14 @@ class PlantNode(Node):
     def _setup(self):
         self.finished = Future()
         system = declare_all(self, COMMON[:1])['system']
-        if system not in SYSTEMS:
-            raise ConfigError("parameter 'system' must be one of %s, got %r"
-                              % (', '.join(NAMES), system))
+        try:
+            get(system)                 # also registers a system description file
+        except PlantConfigError as exc:
+            if 'unknown system' not in str(exc):
+                raise ConfigError("parameter 'system': %s" % exc) from None
+            raise ConfigError("parameter 'system' must be one of %s or a system description "
+                              'file (docs/systems.md), got %r' % (', '.join(NAMES), system)
+                              ) from None
         specs = COMMON[1:] + system_specs(system)
         values = declare_all(self, specs)
         self.system = system
