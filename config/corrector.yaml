@@ -7,7 +7,7 @@
 # written with a decimal point (100.0, not 100).  Parameters marked read-only can only be
 # set at start; the others can be changed while the node runs (ros2 param set ...).
 # The corrector converges slowly (hundreds of simulated seconds): use time_scale > 1.
-plant_node:
+/**/plant_node:
   ros__parameters:
     system: corrector           # tracking | corrector | layered (read-only)
     rate: 100.0                 # samples per second [Hz], 0.1 .. 1000 (read-only)
@@ -34,7 +34,7 @@ plant_node:
     inputs:
       g: '{type: multisine, components: [{amplitude: 1.0, omega: 0.3}, {amplitude: 0.6, omega: 1.1}, {amplitude: 0.4, omega: 2.9}]}'
 
-identifier_node:
+/**/identifier_node:
   ros__parameters:
     model: corrector            # shipped model name or path of a model file (read-only)
     qos:

@@ -6,7 +6,7 @@
 # Every parameter is described in docs/nodes.md.  ROS parameters are typed: a double must be
 # written with a decimal point (100.0, not 100).  Parameters marked read-only can only be
 # set at start; the others can be changed while the node runs (ros2 param set ...).
-plant_node:
+/**/plant_node:
   ros__parameters:
     system: tracking            # tracking | corrector | layered (read-only)
     rate: 100.0                 # samples per second [Hz], 0.1 .. 1000 (read-only)
@@ -32,7 +32,7 @@ plant_node:
       g: '{type: multisine, components: [{amplitude: 1.0, omega: 0.2}, {amplitude: 1.0, omega: 0.9}, {amplitude: 1.0, omega: 5.0}]}'
       g1: '{type: multisine, components: [{amplitude: 1.0, omega: 7.0}, {amplitude: 1.0, omega: 7.7}]}'
 
-identifier_node:
+/**/identifier_node:
   ros__parameters:
     model: tracking             # shipped model name or path of a model file (read-only)
     qos:

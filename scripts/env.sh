@@ -9,4 +9,9 @@ export ROS_LOG_DIR="${ROS_LOG_DIR:-$_tcs_root/log/ros}"
 # Console scripts install to lib/tcs_identifier (the ament_python layout that ros2 run uses).
 export PATH="$_tcs_root/.venv/lib/tcs_identifier:$_tcs_root/.venv/bin:$PATH"
 export VIRTUAL_ENV="$_tcs_root/.venv"
+# launch_ros finds packages and their executables through the ament index of these prefixes.
+case ":${AMENT_PREFIX_PATH:-}:" in
+  *":$VIRTUAL_ENV:"*) ;;
+  *) export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}" ;;
+esac
 unset _tcs_root

@@ -33,3 +33,24 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
 else
   echo "[setup] .venv is up to date"
 fi
+# The ament layout launch_ros needs (the editable install leaves out data_files): the package
+# marker of the ament index and share/tcs_identifier (package.xml, config/, launch/) as a
+# link to this tree, like colcon's --symlink-install; the executables are already in
+# .venv/lib/tcs_identifier (setup.cfg).  scripts/env.sh puts .venv on AMENT_PREFIX_PATH.
+mkdir -p .venv/share/ament_index/resource_index/packages
+touch .venv/share/ament_index/resource_index/packages/tcs_identifier
+ln -sfn "$root" .venv/share/tcs_identifier
+# launch, launch_ros, launch_testing (not on the package registry): the vendored wheels of
+# the shared folder beside the repository, when it is there (read only: install.sh only
+# reads it; TCS_LAUNCH_VENDOR names another copy).  Without them, and without a ROS
+# install, the launch tests skip.
+vendor="${TCS_LAUNCH_VENDOR:-$root/../shared/vendor/ros2-launch-jazzy}"
+if [ "${1:-}" = "--test" ] && [ -f "$vendor/install.sh" ]; then
+  have="$(cat "$vendor"/wheels/*.whl constraints.txt | sha256sum | cut -c1-16)"
+  if [ ! -f .venv/.tcs_launch_stamp ] || [ "$(cat .venv/.tcs_launch_stamp)" != "$have" ]; then
+    echo "[setup] installing launch, launch_ros, launch_testing from $vendor"
+    bash "$vendor/install.sh" .venv constraints.txt > .venv/launch-install.log 2>&1 || {
+      cat .venv/launch-install.log >&2; exit 1; }
+    echo "$have" > .venv/.tcs_launch_stamp
+  fi
+fi

@@ -97,8 +97,8 @@ def test_corrector_config_runs(nodes, executor, spin):
 def test_config_files_are_complete_and_truthful(context, system):
     text = (CONFIG / ('%s.yaml' % system)).read_text()
     data = yaml.safe_load(text)
-    plant_cfg = data['plant_node']['ros__parameters']
-    ident_cfg = data['identifier_node']['ros__parameters']
+    plant_cfg = data['/**/plant_node']['ros__parameters']
+    ident_cfg = data['/**/identifier_node']['ros__parameters']
     assert plant_cfg['system'] == system and ident_cfg['model'] == system
     defaults = make_plant(system).parameters
     assert {k: plant_cfg[k] for k in defaults} == defaults

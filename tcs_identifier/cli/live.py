@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _section(data, node):
-    for key in (node, '/' + node, '/**'):
+    for key in ('/**/' + node, node, '/' + node, '/**'):
         block = (data or {}).get(key)
         if isinstance(block, dict) and isinstance(block.get('ros__parameters'), dict):
             return block['ros__parameters']

@@ -32,6 +32,9 @@ if TYPE_CHECKING:
 
 #: Topic carrying the JSON metadata of the sample topics.
 META_TOPIC = '/tcs/meta'
+#: The same topic live: relative, so it moves with a node's namespace (``/robot1/tcs/meta``);
+#: the recorder writes it to a bag as :data:`META_TOPIC` whatever the namespace.
+LIVE_META_TOPIC = 'tcs/meta'
 #: An infinite QoS duration (what rosbag2 records for rclpy defaults).
 INFINITE = QosTime(9223372036, 854775807)
 #: Offered QoS of a sample topic: an rclpy default (reliable) publisher.

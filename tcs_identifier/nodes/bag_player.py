@@ -29,7 +29,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.data import DataError, PartialDataError, read_bag
-from tcs_identifier.data.bagwriter import META_TOPIC, topic_name
+from tcs_identifier.data.bagwriter import LIVE_META_TOPIC, topic_name
 from tcs_identifier.data.jointstate import read_stamp, stamp_ns
 from tcs_identifier.nodes.messages import stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
@@ -132,8 +132,8 @@ class Pass:
 class BagPlayer(Node):
     """Publish the samples of a bag (see the module docstring)."""
 
-    def __init__(self, **kwargs):
-        super().__init__(NODE_NAME, **kwargs)
+    def __init__(self, node_name: str = NODE_NAME, *, namespace: str = '', **kwargs):
+        super().__init__(node_name, namespace=namespace, **kwargs)
         self.finished = Future()
         set_up_or_destroy(self, self._setup)
 
@@ -155,7 +155,7 @@ class BagPlayer(Node):
             latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                                  reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
-            self._meta_pub = self.create_publisher(String, META_TOPIC, latched)
+            self._meta_pub = self.create_publisher(String, LIVE_META_TOPIC, latched)
             self._meta = String(data=json.dumps({self._pub.topic_name: meta}))
         self._ack_sub = None
         if self.rate == 0:

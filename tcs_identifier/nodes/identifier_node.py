@@ -222,16 +222,27 @@ def build_identifier(model, values):
 class IdentifierNode(Node):
     """Identify the model's parameters from the samples on ``signals`` (module docstring)."""
 
-    def __init__(self, **kwargs):
-        super().__init__(NODE_NAME, **kwargs)
+    def __init__(self, node_name: str = NODE_NAME, *, namespace: str = '', **kwargs):
+        super().__init__(node_name, namespace=namespace, **kwargs)
         set_up_or_destroy(self, self._setup)
 
     def _setup(self):
-        values = declare_all(self, STATIC)
+        self._open(self._configure())
+        self._announce()
+
+    def _declare(self, specs):
+        """Declare the specs not declared yet (a managed node configured again); get all."""
+        values = declare_all(self, [s for s in specs if not self.has_parameter(s.name)])
+        values.update(values_of(self, [s.name for s in specs if s.name not in values]))
+        return values
+
+    def _configure(self):
+        """Read the parameters, load the model, build the session, compile the kernels."""
+        values = self._declare(STATIC)
         self._model_name = values['model']
         model = build_model(self._model_name)
         specs = model_specs(model)
-        values.update(declare_all(self, specs))
+        values.update(self._declare(specs))
         self._names = [s.name for s in STATIC + specs]
         constants = _group(values, 'constants.')
         if constants != model.constants:
@@ -252,6 +263,10 @@ class IdentifierNode(Node):
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
         self._since_publish = 0
         self.last_stamp = None
+        return values
+
+    def _open(self, values):
+        """Create the publishers, the signals subscription, the services and the timer."""
         # Outputs without rclpy's default QoS-event handlers: each adds waitables that the
         # executor checks on every sample (a subscriber with an incompatible QoS is still
         # reported on its own side).
@@ -261,9 +276,7 @@ class IdentifierNode(Node):
         self.output_publishers = {
             o.topic: self.create_publisher(JointState, o.topic, out, event_callbacks=quiet)
             for o in OUTPUTS if values['publish.' + o.topic]}
-        self._outputs = tuple((o.now, self.output_publishers[o.topic],
-                               JointStateWriter(o.names(self.ident)))
-                              for o in OUTPUTS if o.topic in self.output_publishers)
+        self._make_writers('')
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', out,
                                                event_callbacks=quiet)
         # raw=True: the callback gets the CDR bytes, which RawSampleReader reads without
@@ -271,11 +284,16 @@ class IdentifierNode(Node):
         self._sub = self.create_subscription(
             JointState, 'signals', self._on_sample,
             qos.sample_qos(values['qos.profile'], values['qos.depth']), raw=True)
-        self.create_service(Trigger, '~/reset', self._on_reset)
-        self.create_service(SetBool, '~/enable_adaptation', self._on_enable)
+        self._services = (self.create_service(Trigger, '~/reset', self._on_reset),
+                          self.create_service(SetBool, '~/enable_adaptation', self._on_enable))
         self._last_diag = (time.monotonic(), 0, 0, 0, 0)
-        self.create_timer(values['diagnostics_period'], self._publish_diagnostics,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._diag_timer = self.create_timer(values['diagnostics_period'],
+                                             self._publish_diagnostics,
+                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _announce(self):
+        """Route parameter changes through ``_apply``; warn about unknown ones; log the set-up."""
+        model = self.ident.model
         add_validator(self, self._apply)
         for name in unknown_overrides(self, ('signal_map.', 'chi.', 'gamma.', 'constants.',
                                              'law.')):
@@ -285,7 +303,8 @@ class IdentifierNode(Node):
                                          ' '.join(model.output_names), ' '.join(model.params)))
         self.get_logger().info(
             'identifying model %s (%s) from %s: signals %s (signal_map: %s)'
-            % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
+            % (model.name, ', '.join(self.ident.parameter_names),
+               self.resolve_topic_name('signals'),
                ' '.join(model.signals), self._signal_map.describe()))
 
     @property
@@ -312,7 +331,16 @@ class IdentifierNode(Node):
                 self._since_publish = 0
                 self._publish_outputs(sec, nanosec)
 
+    def _make_writers(self, frame_id):
+        """Build the output messages (the inputs' ``frame_id`` goes on every output)."""
+        self._frame_id = frame_id
+        self._outputs = tuple((o.now, self.output_publishers[o.topic],
+                               JointStateWriter(o.names(self.ident), frame_id))
+                              for o in OUTPUTS if o.topic in self.output_publishers)
+
     def _publish_outputs(self, sec, nanosec):
+        if self._reader.frame_id != self._frame_id:
+            self._make_writers(self._reader.frame_id)
         ident = self.ident
         for now, pub, writer in self._outputs:
             pub.publish(writer.fill_sec(sec, nanosec, now(ident)))

@@ -81,6 +81,8 @@ class RawSampleReader:
         self._pos_struct: Optional[struct.Struct] = None
         self._position = 0
         self._index: Tuple[int, ...] = ()
+        #: header.frame_id of the last deserialized message (the fast path keeps its layout).
+        self.frame_id = ''
 
     def read(self, raw: bytes) -> Tuple[int, int, Union[List[float], Dict[str, float]],
                                         Optional[JointState]]:
@@ -96,6 +98,7 @@ class RawSampleReader:
             pos = self._pos_struct.unpack_from(raw, self._position)
             return sec, nanosec, [pos[i] for i in self._index], None
         msg = deserialize_message(raw, JointState)
+        self.frame_id = msg.header.frame_id
         self._learn(raw, msg)
         stamp = msg.header.stamp
         return stamp.sec, stamp.nanosec, self.signal_map.values(msg), msg
@@ -142,11 +145,13 @@ class JointStateWriter:
     Subscribers receive an ordinary JointState.
     """
 
-    def __init__(self, names: Sequence[str]):
+    def __init__(self, names: Sequence[str], frame_id: str = ''):
         self.names = tuple(names)
+        self.frame_id = frame_id
         n = len(self.names)
         probe = JointState()
         probe.name = list(self.names)
+        probe.header.frame_id = frame_id
         probe.header.stamp.sec = _SEC_MARK
         probe.header.stamp.nanosec = _NSEC_MARK
         marks = [_POS_MARK + i for i in range(n)]

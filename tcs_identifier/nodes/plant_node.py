@@ -135,8 +135,8 @@ def _ns(seconds):
 class PlantNode(Node):
     """Publish the samples of a simulated plant (see the module docstring)."""
 
-    def __init__(self, **kwargs):
-        super().__init__(NODE_NAME, **kwargs)
+    def __init__(self, node_name: str = NODE_NAME, *, namespace: str = '', **kwargs):
+        super().__init__(node_name, namespace=namespace, **kwargs)
         set_up_or_destroy(self, self._setup)
 
     def _setup(self):

@@ -28,7 +28,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.data import DataError
-from tcs_identifier.data.bagwriter import BagWriter, META_TOPIC
+from tcs_identifier.data.bagwriter import BagWriter, LIVE_META_TOPIC, META_TOPIC
 from tcs_identifier.data.jointstate import deserialize
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
@@ -103,8 +103,8 @@ def default_output() -> str:
 class Recorder(Node):
     """Record the samples topic and optionally the identifier outputs (module docstring)."""
 
-    def __init__(self, **kwargs):
-        super().__init__(NODE_NAME, **kwargs)
+    def __init__(self, node_name: str = NODE_NAME, *, namespace: str = '', **kwargs):
+        super().__init__(node_name, namespace=namespace, **kwargs)
         self.finished = Future()
         self.writer = None
         self.output = self.sample_topic = ''
@@ -134,7 +134,7 @@ class Recorder(Node):
             for name, kind in OUTPUT_TOPICS:
                 self._subscribe(name, kind, qos.output_qos(depth))
         if values['record_meta']:
-            self._subscribe(META_TOPIC, String, qos.latched_qos())
+            self._subscribe(LIVE_META_TOPIC, String, qos.latched_qos(), bag_topic=META_TOPIC)
         for name in unknown_overrides(self):
             self.get_logger().warning('ignoring unknown parameter %r' % name)
         self.get_logger().info('recording %s to %s (%s%s)' % (
@@ -145,12 +145,13 @@ class Recorder(Node):
     def _topics(self):
         return [sub.topic_name for sub in self.subscriptions]
 
-    def _subscribe(self, name, kind, profile, counts=False):
+    def _subscribe(self, name, kind, profile, counts=False, bag_topic=None):
+        """Subscribe to ``name``; record it under its resolved name (or ``bag_topic``)."""
         msgtype = '%s/msg/%s' % (kind.__module__.split('.')[0], kind.__name__)
         holder = {}
 
         def callback(raw):
-            self._record(holder['sub'].topic_name, msgtype, raw, counts, profile)
+            self._record(bag_topic or holder['sub'].topic_name, msgtype, raw, counts, profile)
 
         holder['sub'] = self.create_subscription(kind, name, callback, profile, raw=True)
         return holder['sub'].topic_name

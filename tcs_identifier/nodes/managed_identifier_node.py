@@ -1,0 +1,110 @@
+"""
+managed_identifier_node: identifier_node as a ROS 2 managed (lifecycle) node.
+
+The same node as :mod:`~tcs_identifier.nodes.identifier_node` (same parameters, topics,
+services and diagnostics; the same code: this class only orders its set-up steps along the
+lifecycle transitions):
+
+- ``configure``: read the parameters (declared on the first configure), load the model,
+  build the session and compile the kernels (the slow part, a few hundred ms);
+- ``activate``: create the publishers, the ``signals`` subscription, the services
+  ``~/reset`` and ``~/enable_adaptation`` and the diagnostics timer: identification runs;
+- ``deactivate``: destroy them again: no sample is taken, nothing adapts, nothing is
+  published; the estimates are kept, and the next ``activate`` continues from them;
+- ``cleanup``: drop the session (the estimates); the next ``configure`` reads the
+  parameters again and starts from the model's initial values;
+- ``shutdown``: as deactivate, from any state.
+
+A configure that meets a bad parameter logs its one-line error and fails (the node stays
+unconfigured).  The transitions are driven through the standard lifecycle services
+(``~/change_state``, ``~/get_state``), by ``launch_ros.actions.LifecycleNode``, or in
+process with ``trigger_configure()``, ``trigger_activate()`` and so on.
+"""
+
+import sys
+
+from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
+
+from tcs_identifier.nodes.identifier_node import IdentifierNode, NODE_NAME
+from tcs_identifier.nodes.params import ConfigError, values_of
+from tcs_identifier.nodes.runtime import run_node, spin_with
+
+
+class ManagedIdentifierNode(LifecycleNodeMixin, IdentifierNode):
+    """identifier_node whose set-up follows the lifecycle transitions (module docstring)."""
+
+    def __init__(self, node_name: str = NODE_NAME, *, namespace: str = '', **kwargs):
+        IdentifierNode.__init__(self, node_name, namespace=namespace, **kwargs)
+        LifecycleNodeMixin.__init__(self)
+
+    def _setup(self):
+        """Run at construction: nothing yet (configure does the set-up)."""
+        self.session = None
+        self.active = False
+        self._announced = False
+
+    def _apply(self, changes):
+        """Check and apply parameter changes; unconfigured, configure reads them later."""
+        if self.session is not None:
+            super()._apply(changes)
+
+    def _close(self):
+        """Destroy what :meth:`_open` created."""
+        for pub in (*self.output_publishers.values(), self._diag_pub):
+            self.destroy_publisher(pub)
+        self.destroy_subscription(self._sub)
+        for srv in self._services:
+            self.destroy_service(srv)
+        self.destroy_timer(self._diag_timer)
+        self.active = False
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Load and compile the model: unconfigured -> inactive."""
+        try:
+            self._configure()
+        except ConfigError as exc:
+            self.session = None
+            self.get_logger().error('configure failed: %s' % exc)
+            return TransitionCallbackReturn.FAILURE
+        if not self._announced:
+            self._announced = True
+            self._announce()
+        self.get_logger().info('configured (model %s); activate to start identifying'
+                               % self.ident.model.name)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Subscribe and publish: inactive -> active."""
+        self._open(values_of(self, self._names))
+        self.active = True
+        self.get_logger().info('active: identifying from %s' % self._sub.topic_name)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop taking samples, adapting and publishing: active -> inactive."""
+        self._close()
+        self.get_logger().info('inactive: estimates held (%d samples since reset)'
+                               % self.ident.samples)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Drop the session and its estimates: inactive -> unconfigured."""
+        self.session = None
+        self.get_logger().info('cleaned up: estimates dropped')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop everything: any state -> finalized."""
+        if self.active:
+            self._close()
+        return TransitionCallbackReturn.SUCCESS
+
+
+def main(args=None):
+    """Run managed_identifier_node (unconfigured until told otherwise); return the status."""
+    return run_node(args, NODE_NAME, ManagedIdentifierNode,
+                    lambda node: spin_with(node, 'single'))
+
+
+if __name__ == '__main__':
+    sys.exit(main())
