@@ -22,6 +22,7 @@ setup(
         ('share/' + package_name + '/config', _files('config/*.yaml')),
         ('share/' + package_name + '/config/models', _files('config/models/*.yaml')),
         ('share/' + package_name + '/config/dds', _files('config/dds/*.xml')),
+        ('share/' + package_name + '/launch', _files('launch/*.launch.py')),
         ('share/' + package_name + '/bags', _files('bags/*.md')),
     ] + [('share/' + package_name + '/' + d.rstrip('/'), _files(d + '*'))
          for d in sorted(glob('bags/*/'))],
@@ -39,6 +40,7 @@ setup(
             'tcs-demo = tcs_identifier.cli.demo:main',
             'plant_node = tcs_identifier.nodes.plant_node:main',
             'identifier_node = tcs_identifier.nodes.identifier_node:main',
+            'managed_identifier_node = tcs_identifier.nodes.managed_identifier_node:main',
             'bag_player = tcs_identifier.nodes.bag_player:main',
             'recorder = tcs_identifier.nodes.recorder:main',
         ],

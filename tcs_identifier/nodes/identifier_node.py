@@ -284,8 +284,9 @@ class IdentifierNode(Node):
         self._sub = self.create_subscription(
             JointState, 'signals', self._on_sample,
             qos.sample_qos(values['qos.profile'], values['qos.depth']), raw=True)
-        self._services = (self.create_service(Trigger, '~/reset', self._on_reset),
-                          self.create_service(SetBool, '~/enable_adaptation', self._on_enable))
+        self._own_services = (
+            self.create_service(Trigger, '~/reset', self._on_reset),
+            self.create_service(SetBool, '~/enable_adaptation', self._on_enable))
         self._last_diag = (time.monotonic(), 0, 0, 0, 0)
         self._diag_timer = self.create_timer(values['diagnostics_period'],
                                              self._publish_diagnostics,

@@ -53,7 +53,7 @@ class ManagedIdentifierNode(LifecycleNodeMixin, IdentifierNode):
         for pub in (*self.output_publishers.values(), self._diag_pub):
             self.destroy_publisher(pub)
         self.destroy_subscription(self._sub)
-        for srv in self._services:
+        for srv in self._own_services:
             self.destroy_service(srv)
         self.destroy_timer(self._diag_timer)
         self.active = False

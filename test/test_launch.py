@@ -1,0 +1,115 @@
+"""
+The launch files: launch tests run from the installed files, and their arguments.
+
+``launch/tracking.launch.py`` is started by ``launch_test`` (test/launch/launch_tracking.py)
+in a process of its own, so the launch_testing pytest plugins stay out of the main suite.
+Without launch, launch_ros and launch_testing (neither the vendored wheels that
+``scripts/setup.sh --test`` installs nor a ROS 2 install) these tests skip with that reason.
+"""
+
+import importlib.util
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ros_env
+
+HERE = Path(__file__).resolve().parent
+MISSING = [m for m in ('launch', 'launch_ros', 'launch_testing')
+           if importlib.util.find_spec(m) is None]
+
+pytestmark = pytest.mark.skipif(
+    bool(MISSING), reason='%s not installed: neither the vendored wheels '
+    '(scripts/setup.sh --test with ../shared/vendor/ros2-launch-jazzy) nor a ROS 2 Jazzy '
+    'install' % ', '.join(MISSING))
+
+
+def _share():
+    from ament_index_python.packages import get_package_share_directory, PackageNotFoundError
+    try:
+        return Path(get_package_share_directory('tcs_identifier'))
+    except PackageNotFoundError:
+        pytest.skip('tcs_identifier is not in the ament index of AMENT_PREFIX_PATH=%s '
+                    '(scripts/setup.sh and . scripts/env.sh set it up)'
+                    % os.environ.get('AMENT_PREFIX_PATH', ''))
+
+
+def test_launch_files_are_installed():
+    share = _share()
+    for name in ('tracking', 'corrector', 'identify_robot'):
+        assert (share / 'launch' / ('%s.launch.py' % name)).is_file()
+    assert (share / 'config' / 'tracking.yaml').is_file()
+
+
+@pytest.mark.parametrize('name, executables', [
+    ('tracking', ['plant_node', 'identifier_node']),
+    ('corrector', ['plant_node', 'identifier_node']),
+    ('identify_robot', ['identifier_node'])])
+def test_launch_file_arguments(name, executables, tmp_path):
+    from launch import LaunchContext
+    from launch.launch_description_sources import PythonLaunchDescriptionSource
+    from launch_ros.actions import Node
+
+    source = PythonLaunchDescriptionSource(str(_share() / 'launch' / ('%s.launch.py' % name)))
+    description = source.get_launch_description(LaunchContext())
+    declared = {a.name: a for a in description.get_launch_arguments()}
+    assert set(declared) == {'namespace', 'params_file', 'extra_params_file', 'signals_topic',
+                             'use_sim_time', 'log_level'}
+    system = 'tracking' if name == 'identify_robot' else name
+    assert declared['params_file'].default_value[0].text.endswith('config/%s.yaml' % system)
+    extra = tmp_path / 'map.yaml'
+    extra.write_text('/**/identifier_node:\n  ros__parameters:\n    publish_every: 2\n')
+    context = LaunchContext()
+    context.launch_configurations.update({
+        'namespace': '/robot1', 'params_file': declared['params_file'].default_value[0].text,
+        'extra_params_file': str(extra), 'signals_topic': 'joints', 'use_sim_time': 'true',
+        'log_level': 'info'})
+    opaque = description.entities[-1]
+    nodes = opaque.execute(context)
+    assert [n.node_executable for n in nodes] == executables
+    assert all(isinstance(n, Node) for n in nodes)
+    for node in nodes:
+        node._perform_substitutions(context)
+        assert node.expanded_node_namespace == '/robot1'
+        params = node._Node__expanded_parameter_arguments
+        files = [p for p, is_file in params if is_file]
+        assert files[0].endswith('config/%s.yaml' % system) and files[1] == str(extra)
+        assert ('signals', 'joints') in node._Node__expanded_remappings
+
+
+def test_bad_extra_params_file_is_one_clear_error(tmp_path):
+    from launch import LaunchContext
+    from launch.launch_description_sources import PythonLaunchDescriptionSource
+
+    source = PythonLaunchDescriptionSource(str(_share() / 'launch' / 'tracking.launch.py'))
+    description = source.get_launch_description(LaunchContext())
+    context = LaunchContext()
+    for a in description.get_launch_arguments():
+        context.launch_configurations[a.name] = a.default_value[0].text if \
+            a.default_value else ''
+    context.launch_configurations['extra_params_file'] = str(tmp_path / 'nope.yaml')
+    with pytest.raises(RuntimeError, match='launch argument extra_params_file: no such file'):
+        description.entities[-1].execute(context)
+
+
+def test_tracking_launch_converges_under_a_namespace(tmp_path):
+    _share()
+    extra = tmp_path / 'fast.yaml'
+    extra.write_text('/**/plant_node:\n  ros__parameters:\n    time_scale: 10.0\n'
+                     '    wait_for_subscribers: 1\n')
+    launch_test = shutil.which('launch_test') or str(Path(sys.executable).with_name(
+        'launch_test'))
+    env = ros_env()
+    env['TCS_LAUNCH_EXTRA'] = str(extra)
+    proc = subprocess.run(['timeout', '-k', '10', '150', launch_test,
+                           str(HERE / 'launch' / 'launch_tracking.py')],
+                          env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          timeout=170)
+    out = proc.stdout.decode(errors='replace')
+    assert proc.returncode == 0, out[-4000:]
+    assert 'launch test: t=80 s, relative errors' in out
+    assert out.count('process has finished cleanly') == 2, out[-4000:]
