@@ -1,0 +1,100 @@
+"""
+Both nodes under a namespace with the shipped parameter files; names, frames, tcs/meta.
+
+The shipped files are keyed ``/**/plant_node:`` and ``/**/identifier_node:``, so
+``-r __ns:=/robot1 --params-file config/tracking.yaml`` applies them (with plain keys the
+inputs stayed empty and nothing was identifiable).  Every node takes ``node_name`` and
+``namespace`` (composition); the inputs' frame_id goes on the outputs; ``tcs/meta`` is
+relative.
+"""
+
+import json
+
+from conftest import CONFIG, params, ROOT
+from diagnostic_msgs.msg import DiagnosticStatus
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from test_identifier_node import NAMES, OUT, rich, Stream  # noqa: F401
+
+from tcs_identifier.data import read_bag
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.bag_player import BagPlayer
+from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.plant_node import PlantNode
+from tcs_identifier.nodes.recorder import Recorder
+
+NS_ARGS = ['--ros-args', '-r', '__ns:=/robot1', '--params-file', str(CONFIG / 'tracking.yaml')]
+
+
+def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
+        nodes, make_collector, executor, spin):
+    plant = nodes(PlantNode, cli_args=NS_ARGS, time_scale=10.0, duration=80.0,
+                  wait_for_subscribers=1)
+    ident = nodes(IdentifierNode, cli_args=NS_ARGS)
+    assert plant.get_fully_qualified_name() == '/robot1/plant_node'
+    assert ident.get_fully_qualified_name() == '/robot1/identifier_node'
+    # The file applied: its inputs (not the default empty ones) and its signal map.
+    assert plant.get_parameter('inputs.g').value.startswith('{type: multisine')
+    assert ident._sub.topic_name == '/robot1/signals'
+    col = make_collector({'parameters': (JointState, OUT),
+                          'true_parameters': (JointState, qos.latched_qos())},
+                         namespace='/robot1')
+    est = col.messages['parameters']
+    assert spin.until(executor, lambda: plant.finished.done(), 60.0)
+    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0)
+    truth = col.messages['true_parameters'][-1]
+    true = dict(zip(truth.name, truth.position))
+    final = dict(zip(est[-1].name, est[-1].position))
+    errors = {k: abs(final[k] - true[k]) / abs(true[k]) for k in true}
+    assert set(errors) == {'a_x', 'b_x', 'a_y', 'b_y', 'k'}
+    assert max(errors.values()) < 0.01, errors
+    status = ident.diagnostic_status()
+    assert status.level == DiagnosticStatus.OK, status.message
+    assert status.name.startswith('/robot1/identifier_node')
+
+
+@pytest.mark.parametrize('cls, extra', [
+    (PlantNode, {}), (IdentifierNode, {}),
+    (BagPlayer, {'bag': str(ROOT / 'bags' / 'tracking_rich')}),
+    (Recorder, {})])
+def test_node_name_and_namespace_keywords(cls, extra, context, tmp_path):
+    if cls is Recorder:
+        extra = {'output': str(tmp_path / 'rec')}
+    node = cls('renamed', namespace='/robot2', context=context,
+               parameter_overrides=params(**extra))
+    try:
+        assert node.get_fully_qualified_name() == '/robot2/renamed'
+    finally:
+        node.destroy_node()
+
+
+def test_frame_id_goes_to_the_outputs(nodes, make_collector, feeder, executor, spin, rich):
+    stamps, values = rich
+    node = nodes(IdentifierNode)
+    col = make_collector({'estimates': (JointState, OUT), 'parameters': (JointState, OUT)})
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    for frame, rows in (('gimbal', range(0, 50)), ('', range(50, 60)),
+                        ('pan_tilt', range(60, 100))):
+        for k in rows:
+            msg = feeder.message(stamps[k], NAMES, values[k])
+            msg.header.frame_id = frame
+            stream.send_msg(msg)
+    assert spin.until(executor, lambda: len(col.messages['parameters']) == 100, 5.0)
+    for topic in ('estimates', 'parameters'):
+        frames = [m.header.frame_id for m in col.messages[topic]]
+        assert frames == ['gimbal'] * 50 + [''] * 10 + ['pan_tilt'] * 40
+
+
+def test_meta_topic_moves_with_the_namespace(nodes, make_collector, executor, spin):
+    col = make_collector({'/robot1/tcs/meta': (String, qos.latched_qos()),
+                          '/tcs/meta': (String, qos.latched_qos())})
+    player = nodes(BagPlayer, namespace='/robot1', bag=str(ROOT / 'bags' / 'tracking_rich'),
+                   rate=50.0, wait_for_subscribers=0)
+    assert spin.until(executor, lambda: col.messages['/robot1/tcs/meta'], 10.0)
+    meta = json.loads(col.messages['/robot1/tcs/meta'][0].data)
+    assert list(meta) == ['/robot1/signals']
+    assert meta['/robot1/signals'] == read_bag(ROOT / 'bags' / 'tracking_rich').meta
+    assert col.messages['/tcs/meta'] == []
+    assert player.get_namespace() == '/robot1'
