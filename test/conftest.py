@@ -12,7 +12,6 @@ Fixtures follow rclpy's own tests (``test_time_source.py``): every test gets its
 :class:`rclpy.context.Context` and executor.
 """
 
-import fcntl
 import os
 from pathlib import Path
 import subprocess
@@ -21,6 +20,7 @@ import tempfile
 import time
 
 import pytest
+from tcs_identifier.nodes.processes import claim_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 LOOPBACK = ROOT / 'config' / 'dds' / 'loopback.xml'
@@ -28,20 +28,9 @@ CONFIG = ROOT / 'config'
 _DOMAINS = range(120, 230)
 
 
-def _claim_domain():
-    for domain in _DOMAINS:
-        path = Path(tempfile.gettempdir()) / ('tcs_identifier_ros_domain_%d.lock' % domain)
-        handle = open(path, 'a')
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        return domain, handle
-    return 120 + os.getpid() % 100, None
-
-
-DOMAIN_ID, _DOMAIN_LOCK = _claim_domain()
+DOMAIN_ID, _DOMAIN_LOCK = claim_domain(_DOMAINS)
+if DOMAIN_ID is None:
+    DOMAIN_ID = 120 + os.getpid() % 100
 os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK)
 os.environ['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
 for _name in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_STATIC_PEERS', 'ROS_LOCALHOST_ONLY'):

@@ -21,7 +21,8 @@ import time
 
 from tcs_identifier.cli.common import CliError, fail, run_main
 from tcs_identifier.core.systems import SYSTEMS
-from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
+from tcs_identifier.nodes.processes import claim_domain, DEMO_DOMAINS, NodeProcess, ros_env
+from tcs_identifier.nodes.processes import share_file
 import yaml
 
 PROG = 'tcs-demo'
@@ -48,8 +49,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--rate', type=float, help="sample rate in Hz (default: the file's)")
     p.add_argument('--progress-every', type=float, default=3.0,
                    help='seconds between progress lines (default 3)')
-    p.add_argument('--domain-id', type=int,
-                   help='ROS_DOMAIN_ID for the nodes and this command (default: as set)')
+    p.add_argument('--domain-id', '--ros-domain', type=int, dest='domain_id',
+                   help='ROS_DOMAIN_ID for the nodes and this command (default: a free '
+                   'private one of %d-%d, so two demos on one machine do not hear each '
+                   'other; the nodes and the topics of the run are on it only)'
+                   % (DEMO_DOMAINS[0], DEMO_DOMAINS[-1]))
     p.add_argument('--log-dir', type=Path,
                    help="folder for the nodes' output (default: a temporary folder)")
     return p
@@ -232,8 +236,9 @@ def _run(args, env, log_dir):
     if args.rate:
         plant_args += ['-p', 'rate:=%r' % float(args.rate)]
     print('%s: %s for %g s simulated at %g Hz, time_scale %g (about %.0f s); parameter file '
-          '%s; node output in %s' % (PROG, system, duration, rate, args.time_scale,
-                                     duration / args.time_scale, params, log_dir), flush=True)
+          '%s; node output in %s; ROS_DOMAIN_ID %s' % (
+              PROG, system, duration, rate, args.time_scale, duration / args.time_scale,
+              params, log_dir, os.environ.get('ROS_DOMAIN_ID', '0')), flush=True)
     context = Context()
     rclpy.init(context=context)
     executor = SingleThreadedExecutor(context=context)
@@ -298,6 +303,15 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if args.params_file is not None and not args.params_file.is_file():
         return fail(PROG, '%s: parameter file not found' % args.params_file)
+    if args.domain_id is None:
+        # Held until this process ends (the lock file of the domain stays locked).
+        args.domain_id, args.domain_lock = claim_domain(DEMO_DOMAINS)
+        if args.domain_id is None:
+            print('%s: warning: every private domain %d-%d is taken; using ROS_DOMAIN_ID=%s'
+                  % (PROG, DEMO_DOMAINS[0], DEMO_DOMAINS[-1],
+                     os.environ.get('ROS_DOMAIN_ID', '0')), file=sys.stderr)
+    elif not 0 <= args.domain_id <= 232:
+        return fail(PROG, '--domain-id must be in 0..232 (Fast DDS), got %d' % args.domain_id)
     log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-demo-'))
     log_dir.mkdir(parents=True, exist_ok=True)
     env = ros_env(args.domain_id, os.environ.get('ROS_LOG_DIR') or str(log_dir / 'ros'))

@@ -7,15 +7,19 @@ can make a hung process ignore SIGTERM), with ``FASTRTPS_DEFAULT_PROFILES_FILE``
 at the shipped loopback profile.
 """
 
+import fcntl
 import os
 from pathlib import Path
 import shutil
 import signal
 import subprocess
 import sys
-from typing import Dict, List, Optional, Sequence
+import tempfile
+from typing import Dict, IO, List, Optional, Sequence, Tuple
 
 PACKAGE = 'tcs_identifier'
+#: The domains tcs-demo picks from when no --domain-id is given (the tests use 120-229).
+DEMO_DOMAINS = range(100, 120)
 NODE_MODULES = {'plant_node': 'tcs_identifier.nodes.plant_node',
                 'identifier_node': 'tcs_identifier.nodes.identifier_node'}
 
@@ -35,6 +39,25 @@ def share_file(relative: str) -> Path:
 def loopback_profile() -> Path:
     """Return the shipped Fast DDS profile that keeps DDS on 127.0.0.1."""
     return share_file('config/dds/loopback.xml')
+
+
+def claim_domain(domains: Sequence[int]) -> Tuple[Optional[int], Optional[IO]]:
+    """
+    Return a ROS_DOMAIN_ID of ``domains`` that no other process on this machine holds.
+
+    Each domain has a lock file in the temporary folder; the domain stays ours while the
+    returned handle is open (until the process ends).  (None, None) when all are taken.
+    """
+    for domain in domains:
+        path = Path(tempfile.gettempdir()) / ('tcs_identifier_ros_domain_%d.lock' % domain)
+        handle = open(path, 'a')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        return domain, handle
+    return None, None
 
 
 def ros_env(domain_id: Optional[int] = None, log_dir: Optional[str] = None,
