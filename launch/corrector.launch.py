@@ -1,4 +1,4 @@
-"""Simulate the corrector system and identify it: plant_node and identifier_node (docs/nodes.md)."""
+"""Simulate the corrector system and identify it: plant_node, identifier_node (docs/nodes.md)."""
 
 from tcs_identifier.launchers import simulation
 

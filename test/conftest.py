@@ -20,7 +20,6 @@ import tempfile
 import time
 
 import pytest
-from tcs_identifier.nodes.processes import claim_domain
 
 ROOT = Path(__file__).resolve().parents[1]
 LOOPBACK = ROOT / 'config' / 'dds' / 'loopback.xml'
@@ -28,9 +27,13 @@ CONFIG = ROOT / 'config'
 _DOMAINS = range(120, 230)
 
 
-DOMAIN_ID, _DOMAIN_LOCK = claim_domain(_DOMAINS)
-if DOMAIN_ID is None:
-    DOMAIN_ID = 120 + os.getpid() % 100
+def _claim_domain():
+    from tcs_identifier.nodes.processes import claim_domain     # imports no rclpy
+    domain, lock = claim_domain(_DOMAINS)
+    return (120 + os.getpid() % 100, None) if domain is None else (domain, lock)
+
+
+DOMAIN_ID, _DOMAIN_LOCK = _claim_domain()
 os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(LOOPBACK)
 os.environ['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
 for _name in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_STATIC_PEERS', 'ROS_LOCALHOST_ONLY'):

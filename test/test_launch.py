@@ -14,9 +14,8 @@ import shutil
 import subprocess
 import sys
 
-import pytest
-
 from conftest import ros_env
+import pytest
 
 HERE = Path(__file__).resolve().parent
 MISSING = [m for m in ('launch', 'launch_ros', 'launch_testing')

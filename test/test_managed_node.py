@@ -15,10 +15,9 @@ import pytest
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
-from test_identifier_node import model_values, NAMES, OUT, rich, seconds, Stream  # noqa: F401
-
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.nodes.managed_identifier_node import ManagedIdentifierNode
+from test_identifier_node import model_values, NAMES, OUT, rich, seconds, Stream  # noqa: F401
 
 SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
 
@@ -40,7 +39,7 @@ def offline(stamps, values):
     return ref.estimates
 
 
-def test_transitions(make_node, make_collector, feeder, executor, spin, rich):
+def test_transitions(make_node, make_collector, feeder, executor, spin, rich):  # noqa: F811
     stamps, values = rich
     node = make_node()
     col = make_collector({'estimates': (JointState, OUT)})

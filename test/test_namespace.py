@@ -15,14 +15,13 @@ from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from test_identifier_node import NAMES, OUT, rich, Stream  # noqa: F401
-
 from tcs_identifier.data import read_bag
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.bag_player import BagPlayer
 from tcs_identifier.nodes.identifier_node import IdentifierNode
 from tcs_identifier.nodes.plant_node import PlantNode
 from tcs_identifier.nodes.recorder import Recorder
+from test_identifier_node import NAMES, OUT, rich, Stream  # noqa: F401
 
 NS_ARGS = ['--ros-args', '-r', '__ns:=/robot1', '--params-file', str(CONFIG / 'tracking.yaml')]
 
@@ -69,7 +68,8 @@ def test_node_name_and_namespace_keywords(cls, extra, context, tmp_path):
         node.destroy_node()
 
 
-def test_frame_id_goes_to_the_outputs(nodes, make_collector, feeder, executor, spin, rich):
+def test_frame_id_goes_to_the_outputs(nodes, make_collector, feeder, executor, spin,
+                                      rich):  # noqa: F811
     stamps, values = rich
     node = nodes(IdentifierNode)
     col = make_collector({'estimates': (JointState, OUT), 'parameters': (JointState, OUT)})
