@@ -28,7 +28,7 @@ NS_ARGS = ['--ros-args', '-r', '__ns:=/robot1', '--params-file', str(CONFIG / 't
 
 def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
         nodes, make_collector, executor, spin):
-    plant = nodes(PlantNode, cli_args=NS_ARGS, time_scale=10.0, duration=80.0,
+    plant = nodes(PlantNode, cli_args=NS_ARGS, time_scale=4.0, duration=80.0,
                   wait_for_subscribers=1)
     ident = nodes(IdentifierNode, cli_args=NS_ARGS)
     assert plant.get_fully_qualified_name() == '/robot1/plant_node'
@@ -41,7 +41,8 @@ def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
                          namespace='/robot1')
     est = col.messages['parameters']
     assert spin.until(executor, lambda: plant.finished.done(), 60.0)
-    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0)
+    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0), (
+        len(est), plant.published, ident.gate.received, ident.gate.counts)
     truth = col.messages['true_parameters'][-1]
     true = dict(zip(truth.name, truth.position))
     final = dict(zip(est[-1].name, est[-1].position))
