@@ -15,7 +15,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from tcs_identifier.data import read_bag
+from tcs_identifier.data import read_bag, write_bag
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.bag_player import BagPlayer
 from tcs_identifier.nodes.identifier_node import IdentifierNode
@@ -99,3 +99,17 @@ def test_meta_topic_moves_with_the_namespace(nodes, make_collector, executor, sp
     assert meta['/robot1/signals'] == read_bag(ROOT / 'bags' / 'tracking_rich').meta
     assert col.messages['/tcs/meta'] == []
     assert player.get_namespace() == '/robot1'
+
+
+def test_recorder_under_a_namespace_keeps_the_bag_layout(tmp_path, nodes, executor, spin):
+    source = tmp_path / 'src'
+    write_bag(source, read_bag(ROOT / 'bags' / 'tracking_rich', stop=10.0 + 1e-6))
+    n = len(read_bag(source))
+    out = tmp_path / 'rec'
+    rec = nodes(Recorder, namespace='/robot1', output=str(out), max_samples=n)
+    player = nodes(BagPlayer, namespace='/robot1', bag=str(source), rate=20.0,
+                   wait_for_subscribers=1)
+    assert spin.until(executor, lambda: player.finished.done() and rec.finished.done(), 60.0)
+    assert rec.finished.result()
+    recorded = read_bag(out, '/robot1/signals')
+    assert recorded.meta == read_bag(source).meta and len(recorded) == n == 1001
