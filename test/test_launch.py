@@ -98,7 +98,7 @@ def test_bad_extra_params_file_is_one_clear_error(tmp_path):
 def test_tracking_launch_converges_under_a_namespace(tmp_path):
     _share()
     extra = tmp_path / 'fast.yaml'
-    extra.write_text('/**/plant_node:\n  ros__parameters:\n    time_scale: 10.0\n'
+    extra.write_text('/**/plant_node:\n  ros__parameters:\n    time_scale: 4.0\n'
                      '    wait_for_subscribers: 1\n')
     launch_test = shutil.which('launch_test') or str(Path(sys.executable).with_name(
         'launch_test'))
