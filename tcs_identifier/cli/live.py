@@ -47,6 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--time-scale', type=float, default=20.0,
                    help='simulated seconds per wall-clock second (default 20)')
     p.add_argument('--rate', type=float, help="sample rate in Hz (default: the file's)")
+    p.add_argument('--law', help="identifier_node's adaptation law (default: the file's)")
     p.add_argument('--progress-every', type=float, default=3.0,
                    help='seconds between progress lines (default 3)')
     p.add_argument('--domain-id', '--ros-domain', type=int, dest='domain_id',
@@ -184,8 +185,10 @@ def final_table(watcher):
         err = None
         if true is not None and value is not None:
             err = abs(value - true) / abs(true) if true else abs(value - true)
-        rows.append((name, '%.6g' % true if true is not None else '-',
-                     '%.6g' % value if value is not None else '-',
+        std = values.get('std ' + name, 'n/a')
+        shown = '-' if value is None else '%.6g' % value + (
+            '' if std == 'n/a' else ' \u00b1 %.2g' % float(std))
+        rows.append((name, '%.6g' % true if true is not None else '-', shown,
                      _pct(err) if ident == 'true' else 'n/a (%s)' % _pct(err),
                      {'true': 'yes', 'false': 'NO'}.get(ident, ident)))
     widths = [max(len(r[i]) for r in rows) for i in range(5)]
@@ -198,6 +201,7 @@ def final_table(watcher):
     lines.append('')
     lines.append('not identifiable (model parameters): %s' % (', '.join(weak) or 'none'))
     lines.append('diagnostics: %s' % (watcher.status.message if watcher.status else 'none'))
+    lines.append('law: %s' % values.get('law', 'unknown'))
     return '\n'.join(lines)
 
 
@@ -247,8 +251,10 @@ def _run(args, env, log_dir):
     # About 200 estimates per second are plenty to watch; the final figures come from
     # /diagnostics, which reports the estimates at the last sample.
     every = max(1, int(round(rate * args.time_scale / OUTPUTS_PER_S)))
-    ident = NodeProcess('identifier_node', ['--params-file', str(params), '-p',
-                                            'publish_every:=%d' % every], env,
+    ident_args = ['--params-file', str(params), '-p', 'publish_every:=%d' % every]
+    if args.law:
+        ident_args += ['-p', 'law:=%s' % args.law]
+    ident = NodeProcess('identifier_node', ident_args, env,
                         log_dir / 'identifier_node.log', limit)
     plant = None
     try:
