@@ -11,7 +11,6 @@ relative.
 import json
 
 from conftest import CONFIG, params, ROOT
-from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -19,6 +18,7 @@ from tcs_identifier.data import read_bag, write_bag
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.bag_player import BagPlayer
 from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.messages import status_values
 from tcs_identifier.nodes.plant_node import PlantNode
 from tcs_identifier.nodes.recorder import Recorder
 from test_identifier_node import NAMES, OUT, rich, Stream  # noqa: F401
@@ -49,9 +49,11 @@ def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
     errors = {k: abs(final[k] - true[k]) / abs(true[k]) for k in true}
     assert set(errors) == {'a_x', 'b_x', 'a_y', 'b_y', 'k'}
     assert max(errors.values()) < 0.01, errors
+    # The trust verdict of an 80 s run is docs/trust.md's business (test_nodes_integration);
+    # here: the status names the namespaced node and the topic it reads.
     status = ident.diagnostic_status()
-    assert status.level == DiagnosticStatus.OK, status.message
-    assert status.name.startswith('/robot1/identifier_node')
+    assert status.name.startswith('/robot1/identifier_node: tracking')
+    assert status_values(status)['signals topic'] == '/robot1/signals'
 
 
 @pytest.mark.parametrize('cls, extra', [

@@ -9,7 +9,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Python modules that are not ROS packages: their rosdep keys.
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
-          'pytest': 'python3-pytest'}
+          'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis'}
 #: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
 OPTIONAL = {'compression', 'backports', 'lz4'}
 #: Used through another import: rclpy.lifecycle brings lifecycle_msgs; the pytest.ini
