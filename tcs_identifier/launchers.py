@@ -13,7 +13,9 @@ Every launch file takes the same arguments:
   parameters of identifier_node, docs/nodes.md) or any override;
 - ``signals_topic`` (default ``signals``): the topic identifier_node reads (a remapping);
 - ``use_sim_time`` (default ``false``): both nodes take their clock from ``/clock``;
-- ``log_level`` (default ``info``).
+- ``log_level`` (default ``info``);
+- ``managed`` (default ``false``): run managed_identifier_node (the lifecycle node) instead,
+  configured and activated by the launch file once it is up.
 
 ``tracking.launch.py`` and ``corrector.launch.py`` start plant_node and identifier_node
 (a simulation of Example 1 or 2); ``identify_robot.launch.py`` starts identifier_node alone,
@@ -24,9 +26,14 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction
+from launch.actions import RegisterEventHandler
+from launch.events import matches_action
 from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
+from launch_ros.actions import LifecycleNode, Node
+from launch_ros.event_handlers import OnStateTransition
+from launch_ros.events.lifecycle import ChangeState
+from lifecycle_msgs.msg import Transition
 
 PACKAGE = 'tcs_identifier'
 
@@ -51,24 +58,48 @@ def _arguments(system: str):
                               description='take the clock from /clock'),
         DeclareLaunchArgument('log_level', default_value='info',
                               description='log level of the nodes'),
+        DeclareLaunchArgument('managed', default_value='false',
+                              description='run managed_identifier_node (lifecycle), '
+                              'configured and activated by the launch file'),
     ]
+
+
+def _true(text: str) -> bool:
+    return text.strip().lower() in ('true', '1', 'yes')
+
+
+def _managed(**kwargs):
+    """Return managed_identifier_node and the events that configure then activate it."""
+    node = LifecycleNode(package=PACKAGE, executable='managed_identifier_node', **kwargs)
+
+    def change(transition):
+        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(node),
+                                           transition_id=transition))
+
+    activate = RegisterEventHandler(OnStateTransition(
+        target_lifecycle_node=node, goal_state='inactive',
+        entities=[change(Transition.TRANSITION_ACTIVATE)]))
+    return [activate, node, change(Transition.TRANSITION_CONFIGURE)]
 
 
 def _nodes(context, with_plant: bool):
     """Return the Node actions for the resolved launch arguments."""
     arg = {name: context.perform_substitution(LaunchConfiguration(name)) for name in (
         'namespace', 'params_file', 'extra_params_file', 'signals_topic', 'use_sim_time',
-        'log_level')}
+        'log_level', 'managed')}
     for key in ('params_file', 'extra_params_file'):
         if arg[key] and not os.path.isfile(arg[key]):
             raise RuntimeError('launch argument %s: no such file: %s' % (key, arg[key]))
     files = [f for f in (arg['params_file'], arg['extra_params_file']) if f]
-    sim = {'use_sim_time': arg['use_sim_time'].lower() in ('true', '1', 'yes')}
+    sim = {'use_sim_time': _true(arg['use_sim_time'])}
     common = {'namespace': arg['namespace'], 'output': 'screen', 'emulate_tty': False,
               'arguments': ['--ros-args', '--log-level', arg['log_level']]}
-    nodes = [Node(package=PACKAGE, executable='identifier_node', name='identifier_node',
-                  parameters=files + [sim],
-                  remappings=[('signals', arg['signals_topic'])], **common)]
+    ident = {'name': 'identifier_node', 'parameters': files + [sim],
+             'remappings': [('signals', arg['signals_topic'])], **common}
+    if _true(arg['managed']):
+        nodes = _managed(**ident)
+    else:
+        nodes = [Node(package=PACKAGE, executable='identifier_node', **ident)]
     if with_plant:
         nodes.insert(0, Node(package=PACKAGE, executable='plant_node', name='plant_node',
                              parameters=files + [sim],

@@ -57,7 +57,7 @@ def test_launch_file_arguments(name, executables, tmp_path):
     description = source.get_launch_description(LaunchContext())
     declared = {a.name: a for a in description.get_launch_arguments()}
     assert set(declared) == {'namespace', 'params_file', 'extra_params_file', 'signals_topic',
-                             'use_sim_time', 'log_level'}
+                             'use_sim_time', 'log_level', 'managed'}
     system = 'tracking' if name == 'identify_robot' else name
     assert declared['params_file'].default_value[0].text.endswith('config/%s.yaml' % system)
     extra = tmp_path / 'map.yaml'
@@ -66,7 +66,7 @@ def test_launch_file_arguments(name, executables, tmp_path):
     context.launch_configurations.update({
         'namespace': '/robot1', 'params_file': declared['params_file'].default_value[0].text,
         'extra_params_file': str(extra), 'signals_topic': 'joints', 'use_sim_time': 'true',
-        'log_level': 'info'})
+        'log_level': 'info', 'managed': 'false'})
     opaque = description.entities[-1]
     nodes = opaque.execute(context)
     assert [n.node_executable for n in nodes] == executables
@@ -78,6 +78,27 @@ def test_launch_file_arguments(name, executables, tmp_path):
         files = [p for p, is_file in params if is_file]
         assert files[0].endswith('config/%s.yaml' % system) and files[1] == str(extra)
         assert ('signals', 'joints') in node._Node__expanded_remappings
+
+
+def test_managed_argument_starts_the_lifecycle_node_and_drives_it():
+    from launch import LaunchContext
+    from launch.actions import EmitEvent, RegisterEventHandler
+    from launch.launch_description_sources import PythonLaunchDescriptionSource
+    from launch_ros.actions import LifecycleNode
+    from lifecycle_msgs.msg import Transition
+
+    path = str(_share() / 'launch' / 'identify_robot.launch.py')
+    description = PythonLaunchDescriptionSource(path).get_launch_description(LaunchContext())
+    context = LaunchContext()
+    for a in description.get_launch_arguments():
+        context.launch_configurations[a.name] = a.default_value[0].text if \
+            a.default_value else ''
+    context.launch_configurations['managed'] = 'true'
+    handler, node, configure = description.entities[-1].execute(context)
+    assert isinstance(node, LifecycleNode) and node.node_executable == 'managed_identifier_node'
+    assert isinstance(configure, EmitEvent)
+    assert configure.event.transition_id == Transition.TRANSITION_CONFIGURE
+    assert isinstance(handler, RegisterEventHandler)      # inactive -> activate
 
 
 def test_bad_extra_params_file_is_one_clear_error(tmp_path):

@@ -12,10 +12,10 @@ ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-nu
           'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis'}
 #: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
 OPTIONAL = {'compression', 'backports', 'lz4'}
-#: Used through another import: rclpy.lifecycle brings lifecycle_msgs; the pytest.ini
-#: timeout setting needs pytest-timeout; the launch test runs under launch_testing;
-#: test_flake8.py imports ament_flake8 in the script of a subprocess.
-INDIRECT = {'lifecycle_msgs', 'python3-pytest-timeout', 'launch_testing', 'ament_flake8'}
+#: Used without an import: the pytest.ini timeout setting needs pytest-timeout; the launch
+#: test runs under launch_testing; test_flake8.py imports ament_flake8 in the script of a
+#: subprocess.
+INDIRECT = {'python3-pytest-timeout', 'launch_testing', 'ament_flake8'}
 
 
 def imported(paths):
