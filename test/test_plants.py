@@ -26,7 +26,9 @@ def _solve(rhs, x0, t_eval, t0=None):
 # ---------------------------------------------------------------------------------------------
 # Example 1, eqs (31)-(34), written in the original states with g' taken from the signal.
 
-def _tracking_rhs(p, g, g1):
+def _tracking_rhs(p, g, g1, c=1.0):
+    # c = 1: (34) as printed; c = -1: the symmetric variant, channel 2 receiving
+    # -(g - y) - k (g - y)' as channel 1 receives -(g1 - y1) - k (g1 - y1)'.
     ax, bx, ay, by, k = p['a_x'], p['b_x'], p['a_y'], p['b_y'], p['k']
 
     def rhs(t, s):
@@ -38,14 +40,14 @@ def _tracking_rhs(p, g, g1):
                 -ay * dy + by * (x - e1 - k * de1),
                 -ax * x1 + bx * e1,
                 dy1,
-                -ay * dy1 + by * (x1 + e + k * de)]
+                -ay * dy1 + by * (x1 + c * (e + k * de))]
     return rhs
 
 
-def _tracking_x0(p, g, g1):
+def _tracking_x0(p, g, g1, c=1.0):
     # At rest, inputs switched on at t = 0: the k (g1 - y1)' term kicks y' by -b_y k g1(0).
     kick = p['b_y'] * p['k']
-    return [0, 0, -kick * g1.value(0.0), 0, 0, kick * g.value(0.0)]
+    return [0, 0, -kick * g1.value(0.0), 0, 0, c * kick * g.value(0.0)]
 
 
 PAPER_TRACKING = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
@@ -71,6 +73,22 @@ def test_tracking_matches_reference(params, inputs):
     np.testing.assert_allclose(values, want, rtol=0, atol=1e-6)
     assert np.max(np.abs(values[:, 2:])) > 0.1  # not a trivially zero response
     np.testing.assert_allclose(plant.state(), ref[-1], atol=1e-6)
+
+
+def test_tracking_symmetric_variant_matches_reference():
+    p = {'a_x': 0.8, 'b_x': 1.5, 'a_y': 4.0, 'b_y': 0.5, 'k': 0.8}
+    inputs = {'g': {'type': 'multisine', 'components': [{'omega': 0.2}, {'omega': 0.9}]},
+              'g1': {'type': 'sine', 'amplitude': 1.2, 'omega': 1.7, 'phase': 0.4}}
+    plant = make_plant('tracking', dict(p, cross='symmetric'), inputs)
+    assert plant.cross == 'symmetric' and plant.parameters == p
+    t, values = simulate(plant, 40.0, 100.0)
+    g, g1 = plant.inputs['g'], plant.inputs['g1']
+    ref = _solve(_tracking_rhs(p, g, g1, -1.0), _tracking_x0(p, g, g1, -1.0), t)
+    want = np.column_stack([g.value(t), g1.value(t), ref[:, 0], ref[:, 3], ref[:, 1],
+                            ref[:, 4]])
+    np.testing.assert_allclose(values, want, rtol=0, atol=1e-6)
+    _, other = simulate(make_plant('tracking', p, inputs), 40.0, 100.0)
+    assert np.max(np.abs(other[:, 5] - values[:, 5])) > 0.1   # the variants differ in y1
 
 
 def test_tracking_square_input_handled_without_g_derivative():

@@ -26,7 +26,8 @@ DEFAULTS = {'duration': 300.0, 'rate': 100.0, 'noise_std': 0.0, 'seed': None,
 
 EPILOG = """\
 systems and their signals (CSV columns after t):
-  tracking   g g1 x x1 y y1          parameters a_x b_x a_y b_y k; inputs g g1
+  tracking   g g1 x x1 y y1          parameters a_x b_x a_y b_y k, cross (antisymmetric |
+                                     symmetric); inputs g g1
   corrector  g x1 x2 x6              parameters alpha1 beta1 alpha2 mu2 beta2 alpha01
                                      alpha02 beta0; input g
   layered    g1 g2 y1_1 y2_1 ...     structured parameters (layers, cross, channels) from
@@ -183,6 +184,8 @@ def run_meta(plant, settings):
     meta = {'system': plant.system, 'parameters': plant.parameters}
     if REGISTRY[plant.system].structured:
         meta['structure'] = plant.config
+    if getattr(plant, 'cross', 'antisymmetric') != 'antisymmetric':
+        meta['cross'] = plant.cross      # the variant of (34) (docs/signals_and_plants.md)
     meta['inputs'] = {name: sig.spec for name, sig in plant.inputs.items()}
     meta['run'] = run
     return meta
