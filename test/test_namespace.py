@@ -115,3 +115,14 @@ def test_recorder_under_a_namespace_keeps_the_bag_layout(tmp_path, nodes, execut
     assert rec.finished.result()
     recorded = read_bag(out, '/robot1/signals')
     assert recorded.meta == read_bag(source).meta and len(recorded) == n == 1001
+
+
+def test_every_shipped_parameter_file_applies_under_any_namespace():
+    import yaml
+    files = sorted(CONFIG.glob('*.yaml'))
+    assert {'tracking.yaml', 'corrector.yaml'} <= {f.name for f in files}
+    for path in files:
+        sections = [k for k, v in yaml.safe_load(path.read_text()).items()
+                    if isinstance(v, dict) and 'ros__parameters' in v]
+        assert sections, path
+        assert all(k.startswith('/**/') for k in sections), (path.name, sections)

@@ -186,7 +186,9 @@ def summarize(ident: Identifier, history: Optional[History],
     (:mod:`.noisecheck` results: ``levels`` per signal, ``bias`` and ``sampling`` per
     physical parameter)
     ``noise_check``, and, when ``truth`` is
-    given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
+    given, ``true_parameters``, ``relative_errors`` and ``not_in_model`` (true parameters
+    the model does not estimate, e.g. those a generated model cannot recover,
+    docs/systems.md).  Non-finite numbers become None.
     """
     idf = ident.identifiability()
     rms = {}
@@ -237,6 +239,7 @@ def summarize(ident: Identifier, history: Optional[History],
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
         out['true_parameters'] = known
+        out['not_in_model'] = [k for k in truth if k not in phys]
         out['relative_errors'] = {
             k: (_num((phys[k] - v) / v) if v != 0 else _num(phys[k] - v))
             for k, v in known.items()}
