@@ -22,6 +22,7 @@ from tcs_identifier.nodes.messages import status_values
 from tcs_identifier.nodes.plant_node import PlantNode
 from tcs_identifier.nodes.recorder import Recorder
 from test_identifier_node import NAMES, OUT, rich, Stream  # noqa: F401
+import yaml
 
 NS_ARGS = ['--ros-args', '-r', '__ns:=/robot1', '--params-file', str(CONFIG / 'tracking.yaml')]
 
@@ -118,7 +119,6 @@ def test_recorder_under_a_namespace_keeps_the_bag_layout(tmp_path, nodes, execut
 
 
 def test_every_shipped_parameter_file_applies_under_any_namespace():
-    import yaml
     files = sorted(CONFIG.glob('*.yaml'))
     assert {'tracking.yaml', 'corrector.yaml'} <= {f.name for f in files}
     for path in files:
