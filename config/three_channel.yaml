@@ -5,7 +5,7 @@
 # The plant is built from the description; the identifier runs its generated model
 # (config/models/three_channel.yaml, written by `tcs-model generate three_channel`).
 # Every parameter is described in docs/nodes.md; doubles need a decimal point.
-plant_node:
+/**/plant_node:
   ros__parameters:
     system: three_channel       # a described system (docs/systems.md) (read-only)
     rate: 100.0                 # samples per second [Hz] (read-only)
@@ -33,7 +33,7 @@ plant_node:
       g2: ''
       g3: ''
 
-identifier_node:
+/**/identifier_node:
   ros__parameters:
     model: three_channel        # the generated model (read-only)
     signal_map:                 # model signal: JointState name carrying it

@@ -5,7 +5,7 @@
 # The plant is built from the description; the identifier runs its generated model
 # (config/models/two_layer.yaml, written by `tcs-model generate two_layer`).
 # Every parameter is described in docs/nodes.md; doubles need a decimal point.
-plant_node:
+/**/plant_node:
   ros__parameters:
     system: two_layer           # a described system (docs/systems.md) (read-only)
     rate: 100.0                 # samples per second [Hz] (read-only)
@@ -27,7 +27,7 @@ plant_node:
       g1: ''
       g2: ''
 
-identifier_node:
+/**/identifier_node:
   ros__parameters:
     model: two_layer            # the generated model (read-only)
     signal_map:                 # model signal: JointState name carrying it

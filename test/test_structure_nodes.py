@@ -60,8 +60,8 @@ def test_described_system_identified_live_within_one_percent(nodes, make_collect
 @pytest.mark.parametrize('system', ['two_layer', 'three_channel'])
 def test_described_config_files_are_complete(context, system):
     data = yaml.safe_load((CONFIG / ('%s.yaml' % system)).read_text())
-    plant_cfg = data['plant_node']['ros__parameters']
-    ident_cfg = data['identifier_node']['ros__parameters']
+    plant_cfg = data['/**/plant_node']['ros__parameters']
+    ident_cfg = data['/**/identifier_node']['ros__parameters']
     assert plant_cfg['system'] == system and ident_cfg['model'] == system
     described = load_system(system)
     assert {k: plant_cfg[k] for k in described.parameters} == described.parameters
