@@ -39,6 +39,7 @@ setup(
             'tcs-identify = tcs_identifier.cli.identify:main',
             'tcs-simulate = tcs_identifier.cli.simulate:main',
             'tcs-demo = tcs_identifier.cli.demo:main',
+            'tcs-report = tcs_identifier.cli.report:main',
             'plant_node = tcs_identifier.nodes.plant_node:main',
             'identifier_node = tcs_identifier.nodes.identifier_node:main',
             'bag_player = tcs_identifier.nodes.bag_player:main',

@@ -11,10 +11,12 @@ one error line says where it stopped (exit status 2).
 """
 
 import argparse
+from dataclasses import dataclass
 import json
 from pathlib import Path
 import sys
 import time
+from typing import Optional
 
 import numpy as np
 
@@ -22,6 +24,7 @@ from .common import CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import Identifier, SampleError
+from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream
@@ -31,14 +34,11 @@ from ..data.outputs import raw_samples, RESULT_TOPICS, write_results
 PROG = 'tcs-identify'
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog=PROG, description='Identify an interconnected system from recorded samples '
-        '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
+def add_source_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options that say what to identify and how (shared with ``tcs-report``)."""
     p.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
     p.add_argument('--model', '-m', help="model: 'tracking', 'corrector' (shipped) or a path "
                    "to a model file; default: the data's recorded system")
-    p.add_argument('--json', action='store_true', help='print one JSON object instead of tables')
     p.add_argument('--topic', default='signals', help='JointState topic of a bag (default: '
                    'signals)')
     p.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
@@ -46,9 +46,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
                    help='true physical parameter for the error column (repeatable; default: '
                    'the true parameters recorded in the data, if any)')
+    p.add_argument('--law', help="override the model's adaptation law law.type (known: %s)"
+                   % ', '.join(sorted(LAWS)))
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
+    p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog=PROG, description='Identify an interconnected system from recorded samples '
+        '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
+    add_source_arguments(p)
+    p.add_argument('--json', action='store_true', help='print one JSON object instead of tables')
     p.add_argument('--out-csv', metavar='FILE', help='write t, estimates, physical parameters '
                    'and prediction errors per sample to a CSV file')
     p.add_argument('--out-bag', metavar='DIR', help='write a rosbag2 bag with the input '
@@ -58,7 +69,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help='storage of --out-bag (default mcap)')
     p.add_argument('--out-compress', action='store_true',
                    help='zstd-compress the MCAP chunks of --out-bag')
-    p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
     return p
 
 
@@ -75,10 +85,13 @@ def _load(args, stream: SampleStream):
             raise CliError("--constant: model '%s' has no constant '%s' (constants: %s)"
                            % (model.name, unknown[0], ', '.join(model.constants) or 'none'))
         overrides['constants'] = dict(model.raw.get('constants') or {}, **consts)
+    if args.law is not None:
+        overrides['law'] = dict(model.raw.get('law') or {}, type=args.law)
     if args.gamma is not None:
         if not args.gamma > 0:
             raise CliError('--gamma must be > 0, got %r' % args.gamma)
-        overrides['law'] = dict(model.raw.get('law') or {}, gamma=args.gamma)
+        overrides['law'] = dict(overrides.get('law') or model.raw.get('law') or {},
+                                gamma=args.gamma)
     if overrides:
         model = load_model(model.source, overrides)
     return model
@@ -165,26 +178,56 @@ def _where(hist) -> str:
     return 'results and outputs are up to sample %d, t=%r s' % (last, float(hist.t[last]))
 
 
-def run(args) -> int:
-    _check_outputs(args)
+@dataclass
+class Prepared:
+    """Samples read and the identifier built as the options ask, ready to run."""
+
+    stream: SampleStream
+    stopped: Optional[str]          # why reading stopped early, if it did
+    ident: Identifier
+    values: np.ndarray              # (N, len(ident.signal_names))
+    truth: Optional[dict]
+
+
+def prepare(args) -> Prepared:
+    """Read the data and build the identifier (the path ``tcs-report`` shares)."""
     stream, stopped = _read(args)
     model = _load(args, stream)
     ident = Identifier(model)
     values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
-    progress = Progress(PROG, 'identified', enabled=not args.quiet)
+    return Prepared(stream, stopped, ident, values, truth)
+
+
+def identify(args, prep: Prepared, runner=None, prog: str = PROG):
+    """
+    Run the identifier over the samples; return (history, error, stopped).
+
+    ``runner`` replaces ``prep.ident.run`` (same signature: ``tcs-report`` runs it in
+    slices to record the excitation over time; the estimates are the same).
+    """
+    progress = Progress(prog, 'identified', enabled=not args.quiet)
     error = None
+    stopped = prep.stopped
     try:
-        hist = ident.run(stream.t, values, progress=progress)
+        hist = (runner or prep.ident.run)(prep.stream.t, prep.values, progress=progress)
     except SampleError as exc:
         hist = getattr(exc, 'history', None)
         error = str(exc)
         stopped = '%s: stopped: %s' % (args.data, error)
+    return hist, error, stopped
+
+
+def run(args) -> int:
+    _check_outputs(args)
+    prep = prepare(args)
+    ident, stream = prep.ident, prep.stream
+    hist, error, stopped = identify(args, prep)
     if args.out_csv and hist is not None:
         write_history(args.out_csv, ident, hist)
     if args.out_bag and hist is not None:
         write_bag(args, ident, hist, stream, stopped)
-    res = summarize(ident, hist, truth)
+    res = summarize(ident, hist, prep.truth)
     if stopped:
         res['error'] = error or stopped
     if args.json:

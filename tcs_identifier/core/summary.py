@@ -74,7 +74,28 @@ def summarize(ident: Identifier, history: Optional[History],
     :func:`settled`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
     given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
     """
-    idf = ident.identifiability()
+    t_end = ident.t if ident.t is not None else None
+    return _result(ident, history, ident.estimates, int(ident.samples), t_end,
+                   ident.identifiability(), truth)
+
+
+def summarize_history(ident: Identifier, history: History,
+                      truth: Optional[Mapping[str, float]] = None) -> dict:
+    """
+    Build the result object from a recorded history alone (a result bag, ``--out-csv``).
+
+    The same keys and figures as :func:`summarize` for the same run, except what the
+    history does not record: the regressors' Gram matrix.  ``identifiable`` and
+    ``parameters_identifiable`` are None per parameter (not judged), ``excitation`` is
+    None, and ``settled`` is judged over the model's ``excitation.window``.
+    """
+    k = history.t.shape[0]
+    theta = history.theta[-1] if k else ident.estimates
+    return _result(ident, history, theta, k, history.t[-1] if k else None, None, truth)
+
+
+def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, samples: int,
+            t_end: Optional[float], idf, truth: Optional[Mapping[str, float]]) -> dict:
     rms = {}
     if history is not None and history.t.shape[0]:
         t = history.t
@@ -84,25 +105,34 @@ def summarize(ident: Identifier, history: Optional[History],
             rms[name] = _num(np.sqrt(np.mean(history.errors[tail, o] ** 2)))
     else:
         rms = dict.fromkeys(ident.output_names)
-    phys = ident.physical_dict()
-    out = {
-        'system': ident.model.system,
-        'model': ident.model.name,
-        'samples': int(ident.samples),
-        't_end': _num(ident.t) if ident.t is not None else None,
-        'estimates': {k: _num(v) for k, v in ident.estimates_dict().items()},
-        'parameters': {k: _num(v) for k, v in phys.items()},
-        'prediction_error_rms': rms,
-        'identifiable': dict(idf.identifiable),
-        'parameters_identifiable': physical_identifiable(ident, idf.identifiable),
-        'settled': settled(ident, history, idf.window),
-        'excitation': {
+    phys = dict(zip(ident.physical_names, ident.physical(theta).tolist()))
+    if idf is None:
+        identifiable = dict.fromkeys(ident.parameter_names)
+        excitation = None
+        window = ident.model.excitation['window']
+    else:
+        identifiable = dict(idf.identifiable)
+        window = idf.window
+        excitation = {
             'window': idf.window,
             'min_eigenvalue': _num(idf.min_eigenvalue),
             'min_relative_eigenvalue': (_num(idf.relative_eigenvalues[0])
                                         if idf.relative_eigenvalues.size else None),
             'threshold': ident.model.excitation['threshold'],
-        },
+        }
+    out = {
+        'system': ident.model.system,
+        'model': ident.model.name,
+        'samples': samples,
+        't_end': _num(t_end) if t_end is not None else None,
+        'estimates': {k: _num(v) for k, v in zip(ident.parameter_names, theta.tolist())},
+        'parameters': {k: _num(v) for k, v in phys.items()},
+        'prediction_error_rms': rms,
+        'identifiable': identifiable,
+        'parameters_identifiable': (physical_identifiable(ident, identifiable) if idf is not None
+                                    else dict.fromkeys(ident.physical_names)),
+        'settled': settled(ident, history, window),
+        'excitation': excitation,
     }
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}

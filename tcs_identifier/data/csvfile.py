@@ -119,9 +119,10 @@ def _bad_row(path: Path, lineno: int, line: str, columns: Sequence[str]) -> Data
 
 
 def _check_rows(path: Path, data: np.ndarray, columns: Sequence[str], lines: Sequence[str],
-                linenos: Sequence[int]) -> None:
+                linenos: Sequence[int], allow_nan: bool = False) -> None:
     """Raise DataError for the first NaN, Inf or non-increasing t in parsed rows."""
-    problem = first_bad_sample(data[:, 0], data[:, 1:], columns[1:])
+    values = data[:, 1:1] if allow_nan else data[:, 1:]
+    problem = first_bad_sample(data[:, 0], values, columns[1:])
     if not problem:
         return
     i, j = problem.index, problem.column
@@ -149,7 +150,7 @@ def _read_text(path: Path) -> str:
         raise _fail(path, line, col, 'not UTF-8 text') from None
 
 
-def read_csv(path: str | os.PathLike[str]) -> SampleStream:
+def read_csv(path: str | os.PathLike[str], allow_nan: bool = False) -> SampleStream:
     """
     Read a CSV sample file.
 
@@ -157,7 +158,8 @@ def read_csv(path: str | os.PathLike[str]) -> SampleStream:
     an empty file, a missing header or one whose first column is not ``t``,
     duplicate column names, a row with the wrong number of cells, a cell
     that is not a number, NaN or Inf, a ``t`` that does not increase, and
-    fewer than two samples.
+    fewer than two samples.  ``allow_nan`` lets NaN and Inf through in the signal
+    columns (a result history, where an undefined physical parameter is ``nan``).
     """
     path = Path(path)
     text = _read_text(path)
@@ -187,7 +189,7 @@ def read_csv(path: str | os.PathLike[str]) -> SampleStream:
             rows.append([float(x) for x in cells])
         except ValueError:
             _check_rows(path, np.array(rows, dtype=np.float64).reshape(-1, len(columns)),
-                        columns, lines, linenos)
+                        columns, lines, linenos, allow_nan)
             raise _bad_row(path, lineno, line, columns) from None
         linenos.append(lineno)
         lines.append(line)
@@ -197,7 +199,7 @@ def read_csv(path: str | os.PathLike[str]) -> SampleStream:
     if len(rows) < 2:
         raise DataError(f'{path}: {len(rows)} data rows, need at least 2 samples')
     data = np.array(rows, dtype=np.float64)
-    _check_rows(path, data, columns, lines, linenos)
+    _check_rows(path, data, columns, lines, linenos, allow_nan)
     return SampleStream(data[:, 0], columns[1:], data[:, 1:], meta, str(path))
 
 

@@ -1,0 +1,101 @@
+"""
+tcs-report: the paper's figures and the result tables of a run, as files and ``index.html``.
+
+``tcs-report DATA --model NAME_OR_PATH --out DIR [--law NAME] [--format png|svg]`` reads
+DATA as ``tcs-identify`` does (a CSV or a bag of samples: identified here, with the same
+options and the same numbers as ``tcs-identify --json``), or takes a recorded result
+history (a ``tcs-identify --out-bag`` result bag or an ``--out-csv`` file) as it is, and
+writes into DIR one image per figure, ``summary.json`` (the ``--json`` object) and
+``index.html`` (docs/report.md).  Bad input: one line ``tcs-report: error: ...`` and exit
+status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+import sys
+import time
+
+from .common import CliError, fail, run_main
+from .identify import add_source_arguments
+from ..core.expressions import ExpressionError
+from ..core.models import ModelError
+from ..data import DataError
+
+PROG = 'tcs-report'
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the command-line parser (the data options are tcs-identify's)."""
+    p = argparse.ArgumentParser(
+        prog=PROG, description="Write the paper's figures and the result tables of an "
+        'identification run (samples, a result bag or an --out-csv history) to a folder '
+        'with an index.html.')
+    add_source_arguments(p)
+    p.add_argument('--out', '-o', required=True, metavar='DIR',
+                   help='folder for the figures, summary.json and index.html (created; '
+                   'files of an earlier report there are replaced)')
+    p.add_argument('--format', choices=('png', 'svg'), default='png',
+                   help='image format of the figures (default png)')
+    return p
+
+
+def prepare_out(path: str) -> Path:
+    """Create the output folder and make sure it is writable; CliError if not."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / '.tcs-report-probe'
+        probe.write_text('')
+        probe.unlink()
+    except OSError as exc:
+        raise CliError('--out: %s: cannot write there: %s'
+                       % (path, exc.strerror or exc)) from None
+    return out
+
+
+def write_report(data, out: Path, fmt: str = 'png') -> Path:
+    """Write the figures, ``summary.json`` and ``index.html`` of ``data``; return the page."""
+    from ..report.compose import write_figures
+    from ..report.html import page
+    entries = write_figures(data, str(out), fmt)
+    try:
+        (out / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
+                                          encoding='utf-8')
+        index = out / 'index.html'
+        index.write_text(page(data.summary, entries, data.source, data.kind, data.stopped),
+                         encoding='utf-8')
+    except OSError as exc:
+        raise CliError('--out: %s: cannot write: %s' % (out, exc.strerror)) from None
+    return index
+
+
+def run(args) -> int:
+    """Collect the run, draw it, write the page."""
+    from ..report.collect import collect
+    start = time.monotonic()
+    out = prepare_out(args.out)
+    data = collect(args)
+    index = write_report(data, out, args.format)
+    if not args.quiet:
+        print('%s: wrote %s (%d samples, %.1f s)'
+              % (PROG, index, data.summary['samples'], time.monotonic() - start),
+              file=sys.stderr)
+    print(os.fspath(index))
+    if data.stopped:
+        return fail(PROG, '%s; the report covers the %d samples before it'
+                    % (data.stopped, data.summary['samples']))
+    return 0
+
+
+def main(argv=None) -> int:
+    """Entry point of ``tcs-report``."""
+    return run_main(PROG, run, build_parser().parse_args(argv),
+                    (DataError, ModelError, ExpressionError))
+
+
+if __name__ == '__main__':
+    sys.exit(main())

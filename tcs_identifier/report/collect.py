@@ -1,0 +1,254 @@
+"""
+What a report shows, gathered from a run: :class:`RunData`.
+
+Two sources, one result shape:
+
+- **samples** (a CSV or a bag of measured signals): read and identified exactly as
+  ``tcs-identify`` does (:func:`tcs_identifier.cli.identify.prepare` and ``identify``),
+  with the identifier run in consecutive slices (:class:`SlicedRun`, the same estimates
+  as one call) so that after each slice its own sliding-window Gram matrix
+  (:mod:`tcs_identifier.core.identifiability`) is read: the excitation over time.  The
+  summary is :func:`tcs_identifier.core.summary.summarize`, the object
+  ``tcs-identify --json`` prints.
+- **a result history** (a ``tcs-identify --out-bag`` result bag, or an ``--out-csv``
+  file): the recorded estimates and prediction errors are shown as they are, nothing
+  is recomputed; the summary is :func:`~tcs_identifier.core.summary.summarize_history`
+  (no Gram matrix is recorded, so identifiability is not judged and says so).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+import re
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from ..cli.common import CliError, key_values
+from ..cli.identify import identify, prepare
+from ..core.identifier import History, Identifier, SampleError
+from ..core.models import load_model
+from ..core.summary import summarize, summarize_history
+from ..data import bag_topics, read_bag
+from ..data.csvfile import read_csv
+from ..data.dispatch import BAG_SUFFIXES
+from ..data.outputs import RESULT_TOPICS
+
+CHECKS = 400   # excitation checks per run (slices of the identifier run)
+PROG = 'tcs-report'
+
+
+@dataclass
+class Excitation:
+    """The identifier's windowed Gram test read after each slice of the run."""
+
+    t: np.ndarray               # (J,) instants of the checks (stamp of the last sample)
+    relative: np.ndarray        # (J, n) relative eigenvalues, ascending (0: regressor zero)
+    unidentifiable: np.ndarray  # (J, n) True where the parameter was judged not excited
+    span: np.ndarray            # (J,) seconds of data in the window
+    threshold: float
+    window: float               # the model's excitation.window (s)
+
+
+@dataclass
+class RunData:
+    """Everything the figures and tables of one report show."""
+
+    ident: Identifier
+    history: History
+    summary: dict                        # tcs-identify --json's object
+    signals: Optional[Dict[str, np.ndarray]]   # measured signals by model name, on history.t
+    excitation: Optional[Excitation]
+    truth: Optional[dict]
+    source: str
+    kind: str                            # 'samples', 'result bag' or 'history CSV'
+    stopped: Optional[str] = None        # why the run stopped early, if it did
+    analysis: Optional[dict] = None      # tcs-analyze's object, where available
+
+
+class SlicedRun:
+    """
+    ``Identifier.run`` over consecutive slices, reading the Gram test after each.
+
+    Calling it is a drop-in for ``ident.run(t, values, progress=...)``: ``run`` is
+    ``step`` applied to many samples, so slices give the same estimates as one call.
+    """
+
+    def __init__(self, ident: Identifier, checks: int = CHECKS):
+        self.ident = ident
+        self.checks = checks
+        self.t: List[float] = []
+        self.rel: List[np.ndarray] = []
+        self.unid: List[np.ndarray] = []
+        self.span: List[float] = []
+
+    def _check(self) -> None:
+        idf = self.ident.identifiability()
+        n = len(self.ident.parameter_names)
+        rel = np.zeros(n)
+        r = idf.relative_eigenvalues
+        rel[n - r.size:] = r
+        self.t.append(float(self.ident.t))
+        self.rel.append(rel)
+        self.unid.append(np.array([not idf.identifiable[p] for p in self.ident.parameter_names]))
+        self.span.append(idf.window)
+
+    def __call__(self, t: np.ndarray, values: np.ndarray, progress=None) -> History:
+        """Run the identifier over all samples; raise SampleError as ``Identifier.run`` does."""
+        total = t.shape[0]
+        edges = np.unique(np.linspace(0, total, self.checks + 1).astype(np.int64))
+        parts: List[History] = []
+        for a, b in zip(edges[:-1].tolist(), edges[1:].tolist()):
+            try:
+                parts.append(self.ident.run(t[a:b], values[a:b]))
+            except SampleError as exc:
+                part = getattr(exc, 'history', None)
+                if part is not None:
+                    parts.append(part)
+                err = SampleError(exc.reason, _renumber(str(exc), a))
+                err.history = _concat(parts, len(self.ident.parameter_names),
+                                      len(self.ident.output_names))
+                if self.ident.t is not None:
+                    self._check()
+                raise err from None
+            self._check()
+            if progress is not None:
+                progress(b, total)
+        return _concat(parts, len(self.ident.parameter_names), len(self.ident.output_names))
+
+    def result(self) -> Optional[Excitation]:
+        """Return the checks made so far (None before the first)."""
+        if not self.t:
+            return None
+        exc = self.ident.model.excitation
+        return Excitation(np.array(self.t), np.array(self.rel), np.array(self.unid),
+                          np.array(self.span), float(exc['threshold']), float(exc['window']))
+
+
+def _renumber(message: str, offset: int) -> str:
+    """Sample indices in Identifier.run's messages count from the slice: make them absolute."""
+    return re.sub(r'^sample (\d+) ', lambda m: 'sample %d ' % (int(m.group(1)) + offset),
+                  message, count=1)
+
+
+def _concat(parts: List[History], n: int, m: int) -> History:
+    if not parts:
+        return History(np.zeros(0), np.zeros((0, n)), np.zeros((0, m)), np.zeros((0, m)))
+    return History(np.concatenate([p.t for p in parts]),
+                   np.concatenate([p.theta for p in parts]),
+                   np.concatenate([p.errors for p in parts]),
+                   np.concatenate([p.zhat for p in parts]))
+
+
+def is_result_bag(path: str) -> bool:
+    """Return whether ``path`` is a bag holding a result history (``--out-bag``)."""
+    p = Path(path)
+    if not (p.is_dir() or p.suffix.lower() in BAG_SUFFIXES):
+        return False
+    topics = bag_topics(p)
+    return RESULT_TOPICS['estimates'] in topics and RESULT_TOPICS['prediction_errors'] in topics
+
+
+def from_samples(args) -> RunData:
+    """Read and identify samples as ``tcs-identify`` does, recording the excitation."""
+    prep = prepare(args)
+    check_length(prep.stream.t, prep.ident, str(args.data))
+    runner = SlicedRun(prep.ident)
+    hist, error, stopped = identify(args, prep, runner, PROG)
+    if hist is None or not hist.t.shape[0]:
+        raise CliError('%s: no sample was identified%s' % (args.data,
+                                                          ': ' + stopped if stopped else ''))
+    k = hist.t.shape[0]
+    signals = {s: prep.values[:k, i] for i, s in enumerate(prep.ident.signal_names)}
+    res = summarize(prep.ident, hist, prep.truth)
+    if stopped:
+        res['error'] = error or stopped
+    return RunData(prep.ident, hist, res, signals, runner.result(), prep.truth,
+                   str(args.data), 'samples', stopped)
+
+
+def check_length(t: np.ndarray, ident: Identifier, where: str) -> None:
+    """Refuse a run shorter than the model's excitation window: nothing could be judged."""
+    window = float(ident.model.excitation['window'])
+    span = float(t[-1] - t[0]) if t.shape[0] else 0.0
+    if span < window:
+        raise CliError('%s: the run covers %.4g s, shorter than the excitation window of model '
+                       '%s (%g s): neither excitation nor settling can be judged; record at '
+                       'least %g s' % (where, span, ident.model.name, window, 2 * window))
+
+
+def _model_for(args, meta: dict, where: str):
+    name = args.model or meta.get('model') or meta.get('system')
+    if not name:
+        raise CliError('%s: no --model given and the history records no model' % where)
+    return load_model(str(name))
+
+
+def _truth(args, meta: dict) -> Optional[dict]:
+    return key_values(args.truth, '--truth') or meta.get('parameters') or None
+
+
+def _history_data(args, ident: Identifier, t, theta, errors, signals, meta, kind) -> RunData:
+    check_length(t, ident, str(args.data))
+    hist = History(t, theta, errors, np.full_like(errors, np.nan))
+    truth = _truth(args, meta)
+    res = summarize_history(ident, hist, truth)
+    return RunData(ident, hist, res, signals, None, truth, str(args.data), kind)
+
+
+def from_result_bag(args) -> RunData:
+    """A ``tcs-identify --out-bag`` result bag: estimates and errors as recorded."""
+    est = read_bag(args.data, RESULT_TOPICS['estimates'])
+    err = read_bag(args.data, RESULT_TOPICS['prediction_errors'])
+    ident = Identifier(_model_for(args, est.meta, str(args.data)))
+    theta = est.columns(ident.parameter_names)
+    errors = err.columns(ident.output_names)
+    if not (err.t.shape == est.t.shape and np.array_equal(err.t, est.t)):
+        raise CliError('%s: %s and %s have different stamps: not one result history'
+                       % (args.data, RESULT_TOPICS['estimates'],
+                          RESULT_TOPICS['prediction_errors']))
+    signals, meta = None, dict(est.meta)
+    source = est.meta.get('source_topic', args.topic)
+    try:
+        samples = read_bag(args.data, source)
+        meta = dict(samples.meta, **est.meta)
+        if np.array_equal(samples.t, est.t):
+            cols = samples.columns(ident.signal_names,
+                                   key_values(args.map, '--map', numeric=False))
+            signals = {s: cols[:, i] for i, s in enumerate(ident.signal_names)}
+    except Exception:  # noqa: B902 - the samples are optional in a result history
+        signals = None
+    return _history_data(args, ident, est.t, theta, errors, signals, meta, 'result bag')
+
+
+def from_history_csv(args, stream) -> RunData:
+    """A ``tcs-identify --out-csv`` history: columns t, est_*, par_*, err_*."""
+    ident = Identifier(_model_for(args, stream.meta, str(args.data)))
+    theta = stream.columns(['est_' + p for p in ident.parameter_names])
+    errors = stream.columns(['err_' + o for o in ident.output_names])
+    return _history_data(args, ident, stream.t, theta, errors, None, stream.meta,
+                         'history CSV')
+
+
+def collect(args) -> RunData:
+    """Gather the run the options name: a result history as recorded, or samples identified."""
+    path = str(args.data)
+    if is_result_bag(path):
+        return from_result_bag(args)
+    if Path(path).suffix.lower() == '.csv' and _is_history_csv(path):
+        return from_history_csv(args, read_csv(path, allow_nan=True))
+    return from_samples(args)
+
+
+def _is_history_csv(path: str) -> bool:
+    """Return whether the header of a CSV file is that of an ``--out-csv`` history."""
+    try:
+        with open(path, encoding='utf-8-sig', errors='replace') as f:
+            for line in f:
+                text = line.strip()
+                if text and not text.startswith('#'):
+                    return text.startswith('t,est_')
+    except OSError:
+        return False   # the reader says why
+    return False

@@ -1,0 +1,267 @@
+"""
+Which figures a run gets, drawn from its :class:`~.collect.RunData` and written to files.
+
+Per model equation the adaptation of its physical parameters (the paper's Figs 2, 3, 6,
+9-11), the prediction errors (Fig. 4), the adjustment loops (Fig. 12), the excitation of
+the regressors over time; for the paper's two systems also the phase portraits (Fig. 7)
+and the density diagram (Fig. 8) of the output against the two signals that drive it;
+the structures with their secants (Figs 1, 5) and the Lyapunov functions against the
+Theorem 4/5 bound where the analysis (``tcs-analyze``, issue 11) computed them.  A figure
+a run cannot have is listed with the reason instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import os
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import figures as F
+from .collect import RunData
+
+#: Paper figures per model equation (section 3).
+PAPER_FIGURES = {'36.1': 'Figs 2 and 6', '36.2': 'Figs 3 and 5', '39': 'Fig. 9',
+                 '40': 'Fig. 10', '41': 'Fig. 11'}
+
+Signals = Dict[str, np.ndarray]
+
+
+@dataclass
+class View:
+    """What the paper's Figs 7 and 8 plot for a system: an output and the two signals driving it."""
+
+    output: Tuple[str, Callable[[Signals], np.ndarray]]
+    drivers: Sequence[Tuple[str, Callable[[Signals], np.ndarray]]]
+    units: Dict[str, str]
+
+
+#: Per system (a model's ``system``): the output of the plant's last element against the
+#: two signals entering its equation: (38) x6 against x1 and x2 (u = |x1| sign(x2));
+#: (32) y against x and eps1 = g1 - y1 (the cross-connection).  Units of the physical
+#: parameters follow from the equations with t in seconds.
+VIEWS: Dict[str, View] = {
+    'corrector': View(
+        ('x6, object output', lambda s: s['x6']),
+        [('x2, phase channel output', lambda s: s['x2']),
+         ('x1, amplitude channel output', lambda s: s['x1'])],
+        {'alpha1': '1/s', 'beta1': '1/s', 'alpha2': '1/s', 'mu2': '-', 'beta2': '1/s',
+         'alpha01': '1/s', 'alpha02': '1/s^2', 'beta0': '1/s^2'}),
+    'tracking': View(
+        ('y, servo output of channel 1', lambda s: s['y']),
+        [('x, amplifier output of channel 1', lambda s: s['x']),
+         ('eps1 = g1 - y1, mismatch of channel 2', lambda s: s['g1'] - s['y1'])],
+        {'a_x': '1/s', 'b_x': '1/s', 'a_y': '1/s', 'b_y': '1/s^2', 'k': 's'}),
+}
+
+
+@dataclass
+class Entry:
+    """One figure of the report: its file, or why the run has none."""
+
+    key: str
+    title: str
+    caption: str
+    file: Optional[str] = None
+    width: int = 0
+    height: int = 0
+    reason: Optional[str] = None     # set when the figure is not available
+
+
+def _equation_of(data: RunData) -> Dict[str, str]:
+    """Map each physical parameter to the first model equation one of its parameters is in."""
+    model = data.ident.model
+    where = {}
+    for q, deps in model.physical_dependencies().items():
+        for e in model.equations:
+            if set(deps) & set(e.params):
+                where[q] = e.name
+                break
+        else:
+            where[q] = model.equations[0].name
+    return where
+
+
+def _steady(data: RunData) -> np.ndarray:
+    """Samples after the first excitation window (the start-up transient excluded)."""
+    t = data.history.t
+    window = data.ident.model.excitation['window']
+    start = t[0] + min(window, 0.5 * (t[-1] - t[0]))
+    return t >= start
+
+
+def _adaptation(data: RunData, eq: str, names: List[str]) -> Callable:
+    ident, hist, res = data.ident, data.history, data.summary
+    idx = [ident.physical_names.index(q) for q in names]
+    phys = ident.physical(hist.theta)[:, idx]
+    truth = [(data.truth or {}).get(q) for q in names]
+    view = VIEWS.get(ident.model.system)
+    units = [view.units.get(q) if view else None for q in names]
+    deps = ident.model.physical_dependencies()
+    exc = data.excitation
+    unid = None
+    if exc is not None:
+        pindex = {p: i for i, p in enumerate(ident.parameter_names)}
+        unid = np.column_stack([exc.unidentifiable[:, [pindex[p] for p in deps[q]]].any(axis=1)
+                                for q in names])
+    settled = res.get('settled') or {}
+    unsettled = [settled.get(q) is False for q in names]
+    window = ident.model.excitation['window']
+
+    def draw():
+        return F.parameter_adaptation(
+            hist.t, phys, names, truth=truth, units=units, checks=exc.t if exc else None,
+            unidentifiable=unid, unsettled=unsettled, settle_window=window,
+            warmup=window if exc is not None else None, unjudged=exc is None,
+            title='Adjusting the parameters of model (%s)' % eq)
+    return draw
+
+
+def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
+    """Return the report's figures in order, each with the function that draws it."""
+    ident, hist, exc = data.ident, data.history, data.excitation
+    model = ident.model
+    out: List[Tuple[Entry, Optional[Callable]]] = []
+    where = _equation_of(data)
+    history_note = ('' if exc is not None else ' This report was made from a recorded '
+                    'result history, which holds no regressors: identifiability was not '
+                    'judged (hatched grey); run tcs-report on the samples to judge it.')
+    raw = model.raw.get('equations') or []
+    for o, e in enumerate(model.equations):
+        names = [q for q in ident.physical_names if where[q] == e.name]
+        paper = PAPER_FIGURES.get(e.name)
+        text = ' '.join(str(raw[o].get('description') or '').split()) if o < len(raw) else ''
+        entry = Entry(
+            'adaptation_%s' % _slug(e.name), 'Parameters of model (%s)' % e.name,
+            'Physical parameters computed from the estimates of model (%s)%s, over time, as '
+            'the %s law adapts them%s. Dashed: the true value where known. '
+            'Grey: the first excitation window (%g s), not judged yet; red: the windowed Gram '
+            'test found a parameter the value depends on not excited (Theorem 4: biased '
+            'estimate); orange hatching: the estimate moved more than 1 %% over the last '
+            'window (not settled).%s'
+            % (e.name, ' [' + text + ']' if text else '', model.law['type'],
+               ' (the paper\'s %s)' % paper if paper else '', model.excitation['window'],
+               history_note), )
+        out.append((entry, _adaptation(data, e.name, names) if names else None))
+        if not names:
+            entry.reason = 'model (%s) defines no physical parameter' % e.name
+    tail = 0.1 * (hist.t[-1] - hist.t[0])
+    out.append((Entry('errors', 'Prediction errors',
+                      'Prediction error e = zhat - z of each model equation (%s) over time '
+                      '(the paper\'s Fig. 4); right: |e| on a log scale. Green: the last '
+                      '10 %% of the run, over which the table\'s RMS is taken.'
+                      % ', '.join('(%s)' % n for n in ident.output_names)),
+                lambda: F.prediction_errors(hist.t, hist.errors, list(ident.output_names),
+                                            tail=tail, title='Prediction errors')))
+    out.append(_excitation(data))
+    out.append(_loops(data))
+    out.extend(_signal_figures(data))
+    out.extend(_analysis_figures(data))
+    return out
+
+
+def _slug(name: str) -> str:
+    return ''.join(c if c.isalnum() else '_' for c in name)
+
+
+def _excitation(data: RunData):
+    exc = data.excitation
+    entry = Entry('excitation', 'Excitation of the regressors',
+                  'Eigenvalues of the regressor Gram matrix (1/T) int phi phi^T dt over the '
+                  'sliding window of the last T s (scaled to unit diagonal, divided by the '
+                  'largest), as the identifier judges it: a direction whose eigenvalue is below '
+                  'the threshold is not excited, and the parameters along it are not '
+                  'identifiable (the excitation-constancy condition (8) on the generalised '
+                  'input P of (13)-(17)). Lower panel: when each model parameter was judged '
+                  'not identifiable.')
+    if exc is None:
+        entry.reason = ('a recorded result history holds no regressors: run tcs-report on '
+                        'the samples')
+        return entry, None
+    names = list(data.ident.parameter_names)
+    return entry, (lambda: F.excitation(exc.t, exc.relative, exc.threshold, window=exc.window,
+                                        unidentifiable=exc.unidentifiable, names=names,
+                                        title='Excitation of the regressors'))
+
+
+def _loops(data: RunData):
+    ident, hist = data.ident, data.history
+    pairs = []
+    for o, e in enumerate(ident.model.equations):
+        for p in e.params:
+            pairs.append((o, ident.parameter_names.index(p), p, e.name))
+    entry = Entry('loops', 'Adjustment loops',
+                  'Dynamics of the adjustment loop e\' = -chi e + (thetahat - theta)^T phi, '
+                  'thetahat\' = -Gamma e phi (eqs 20, 21): each model parameter estimate '
+                  'against the prediction error of its equation, coloured by time; the star '
+                  'is the end of the run (the paper\'s Fig. 12 shows this for model (41)).')
+
+    def draw():
+        return F.adjustment_loop(hist.t, hist.errors[:, [o for o, _, _, _ in pairs]],
+                                 hist.theta[:, [i for _, i, _, _ in pairs]],
+                                 [p for _, _, p, _ in pairs],
+                                 error_labels=['e (%s)' % n for _, _, _, n in pairs],
+                                 title='Adjustment loops')
+    return entry, draw
+
+
+def _signal_figures(data: RunData):
+    view = VIEWS.get(data.ident.model.system)
+    phase = Entry('phase', 'Phase portraits',
+                  'Phase portraits of the plant output against the two signals that drive it '
+                  '(start-up transient, the first excitation window, excluded). For the '
+                  'corrector (38): x6(x2) and x6(x1), the paper\'s Fig. 7; for the tracking '
+                  'system (32): y(x) and y(eps1), eps1 = g1 - y1 entering through the '
+                  'cross-connection.')
+    dens = Entry('density', 'Density diagram',
+                 'Joint influence of the two driving signals on the output (the paper\'s Fig. '
+                 '8, x1 and x2 on x6 for the corrector): left, how often each pair of values '
+                 'occurs, with their correlation coefficient; right, the mean output in each '
+                 'cell (start-up transient excluded).')
+    reason = None
+    if view is None:
+        reason = ('no phase-portrait view for system %r (known: %s)'
+                  % (data.ident.model.system, ', '.join(sorted(VIEWS))))
+    elif data.signals is None:
+        reason = 'the %s holds no measured signals' % data.kind
+    if reason is None:
+        try:
+            out_label, out_fn = view.output
+            keep = _steady(data)
+            y = out_fn(data.signals)[keep]
+            xs = [fn(data.signals)[keep] for _, fn in view.drivers]
+        except KeyError as exc:
+            reason = 'the data has no signal %s' % exc
+    if reason is not None:
+        phase.reason = dens.reason = reason
+        return [(phase, None), (dens, None)]
+    labels = [lab for lab, _ in view.drivers]
+    return [(phase, lambda: F.phase_portraits(xs, y, labels, out_label,
+                                              title='Phase portraits')),
+            (dens, lambda: F.density(xs[1], xs[0], y, [labels[1], labels[0], out_label],
+                                     title='Density diagram'))]
+
+
+def _analysis_figures(data: RunData):
+    secant = Entry('secants', 'Structures and secants',
+                   'Structures S_{u,y} of both channels with their least-squares secants (18) '
+                   'and the verdict of the slope test of section 1.2 (the paper\'s Figs 1 and '
+                   '5).')
+    lyap = Entry('lyapunov', 'Lyapunov functions',
+                 'Lyapunov functions V_e = 0.5 e^2 and V_Delta = 0.5 DeltaA^T Gamma^-1 DeltaA '
+                 'against the comparison-system bound of Theorem 4 (24) / Theorem 5 (27).')
+    secant.reason = lyap.reason = 'not available: needs tcs-analyze (issue 11)'
+    return [(secant, None), (lyap, None)]
+
+
+def write_figures(data: RunData, out: str, fmt: str = 'png') -> List[Entry]:
+    """Draw every available figure of ``data`` into ``out``; return the entries."""
+    entries = []
+    for entry, draw in plan(data):
+        if draw is not None and entry.reason is None:
+            fig = draw()
+            entry.file = '%s.%s' % (entry.key, fmt)
+            entry.width, entry.height = F.save(fig, os.path.join(out, entry.file), fmt)
+        entries.append(entry)
+    return entries

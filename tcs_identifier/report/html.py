@@ -1,0 +1,182 @@
+"""
+``index.html`` of a report: the run's summary in tables and its figures with captions.
+
+The tables are built from the summary object (``tcs-identify --json``'s, see
+:func:`tcs_identifier.core.summary.summarize`) and nothing else: every number cell
+carries the exact JSON value in ``data-value`` (the text shows it to 6 significant
+digits), and the whole object is embedded as ``<script type="application/json"
+id="summary">``.  Estimates the data did not identify are shown as ``n/a`` with the
+reason, as ``tcs-identify`` prints them: the law's value there is not a result.
+"""
+
+from __future__ import annotations
+
+from html import escape
+import json
+from typing import List, Optional, Sequence
+
+from .compose import Entry
+
+STYLE = '''
+body { font-family: sans-serif; max-width: 1040px; margin: 1em auto; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; }
+th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
+th { background: #f0f0f0; } td.name { text-align: left; font-family: monospace; }
+td.bad { background: #fde0e0; } td.warn { background: #fff0d0; } td.na { color: #888; }
+.note { background: #fff6e0; border-left: 4px solid #f0a000; padding: 0.4em 0.8em; }
+.error { background: #fde0e0; border-left: 4px solid #d62728; padding: 0.4em 0.8em; }
+figure { margin: 1.5em 0; } figcaption { font-size: 0.92em; color: #333; }
+img { max-width: 100%; border: 1px solid #ddd; }
+'''
+
+
+def _num(x) -> str:
+    """A number cell: 6 significant digits shown, the exact JSON value in data-value."""
+    if x is None:
+        return '<td class="na" data-value="null">-</td>'
+    return '<td data-value="%s">%s</td>' % (escape(json.dumps(x)), escape('%.6g' % x))
+
+
+def _hidden(x, why: str) -> str:
+    """A number that is not a result: n/a shown, the law's value kept in data-value."""
+    value = 'null' if x is None else json.dumps(x)
+    return '<td class="na" data-value="%s" title="%s">n/a</td>' % (escape(value), escape(why))
+
+
+def _flag(value: Optional[bool], yes: str, no: str, unknown: str) -> str:
+    if value is None:
+        return '<td class="warn">%s</td>' % escape(unknown)
+    return '<td>%s</td>' % escape(yes) if value else '<td class="bad">%s</td>' % escape(no)
+
+
+def _row(cells: Sequence[str]) -> str:
+    return '<tr>%s</tr>' % ''.join(cells)
+
+
+def _table(table_id: str, header: Sequence[str], rows: List[str]) -> str:
+    return ('<table id="%s"><tr>%s</tr>\n%s\n</table>'
+            % (table_id, ''.join('<th>%s</th>' % escape(h) for h in header), '\n'.join(rows)))
+
+
+def _trusted(ok: Optional[bool]) -> bool:
+    return ok is True
+
+
+def physical_table(res: dict) -> str:
+    """Physical parameters: true value, estimate, relative error, identifiable, settled."""
+    truth = res.get('true_parameters') or {}
+    rel = res.get('relative_errors') or {}
+    pid = res['parameters_identifiable']
+    settled = res.get('settled') or {}
+    why = 'not identifiable: the data did not excite a parameter this value depends on'
+    rows = []
+    for k, v in res['parameters'].items():
+        ok = pid.get(k)
+        cells = ['<td class="name">%s</td>' % escape(k)]
+        if truth:
+            cells.append(_num(truth.get(k)))
+        cells.append(_num(v) if _trusted(ok) else _hidden(v, why))
+        if truth:
+            cells.append(_num(rel.get(k)) if _trusted(ok) else _hidden(rel.get(k), why))
+        cells.append(_flag(ok, 'yes', 'NO (not excited)', 'not judged'))
+        cells.append(_flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown'))
+        rows.append(_row(cells))
+    header = (['parameter'] + (['true'] if truth else []) + ['estimate']
+              + (['relative error'] if truth else []) + ['identifiable', 'settled'])
+    return _table('physical', header, rows)
+
+
+def model_table(res: dict) -> str:
+    """Model parameters (the law's estimates): estimate, identifiable, settled."""
+    ident = res['identifiable']
+    settled = res.get('settled') or {}
+    rows = []
+    for k, v in res['estimates'].items():
+        ok = ident.get(k)
+        cells = ['<td class="name">%s</td>' % escape(k),
+                 _num(v) if _trusted(ok) else _hidden(v, 'not identifiable: not excited'),
+                 _flag(ok, 'yes', 'NO (not excited)', 'not judged'),
+                 _flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown')]
+        rows.append(_row(cells))
+    return _table('model', ['parameter', 'estimate', 'identifiable', 'settled'], rows)
+
+
+def error_table(res: dict) -> str:
+    """Prediction-error RMS per equation over the last 10 % of the run."""
+    rows = [_row(['<td class="name">(%s)</td>' % escape(k), _num(v)])
+            for k, v in res['prediction_error_rms'].items()]
+    return _table('errors', ['equation', 'RMS of e, last 10 % of the run'], rows)
+
+
+def excitation_table(res: dict) -> str:
+    """The windowed Gram figures at the end of the run."""
+    exc = res.get('excitation')
+    if not exc:
+        return ('<p class="note">Excitation: not recorded in a result history (no '
+                'regressors); identifiability was not judged.</p>')
+    names = {'window': 'window [s]', 'min_eigenvalue': 'smallest eigenvalue',
+             'min_relative_eigenvalue': 'smallest relative eigenvalue',
+             'threshold': 'threshold (relative)'}
+    rows = [_row(['<td class="name">%s</td>' % escape(k), _num(exc.get(k))]) for k in names]
+    return _table('excitation', ['quantity', 'value'], rows)
+
+
+def _warnings(res: dict, kind: str, stopped: Optional[str]) -> List[str]:
+    out = []
+    if stopped:
+        out.append('<p class="error">The run stopped early: %s. The figures and tables cover '
+                   'the samples before it.</p>' % escape(stopped))
+    bad = [k for k, v in res['parameters_identifiable'].items() if v is False]
+    if bad:
+        out.append('<p class="error">Not identifiable from these data (shown as n/a): %s. '
+                   'Their directions were not excited by the input (Theorem 4: the law then '
+                   'gives biased estimates); a richer input is needed.</p>'
+                   % escape(', '.join(bad)))
+    moving = [k for k, v in (res.get('settled') or {}).items()
+              if v is False and k in res['parameters']]
+    if moving:
+        out.append('<p class="note">Not settled (moved more than 1 %% over the last excitation '
+                   'window; a longer run is needed): %s.</p>' % escape(', '.join(moving)))
+    if kind != 'samples':
+        out.append('<p class="note">Made from a recorded %s: estimates and errors as recorded, '
+                   'nothing recomputed; identifiability is not recorded there and was not '
+                   'judged.</p>' % escape(kind))
+    return out
+
+
+def _figure_html(e: Entry, number: int) -> str:
+    if e.file is None:
+        return ('<figure id="%s"><p class="note"><b>%s</b>: %s</p></figure>'
+                % (escape(e.key), escape(e.title), escape(e.reason or 'not available')))
+    return ('<figure id="%s"><img src="%s" width="%d" height="%d" alt="%s">'
+            '<figcaption><b>Figure %d. %s.</b> %s</figcaption></figure>'
+            % (escape(e.key), escape(e.file), e.width, e.height, escape(e.title), number,
+               escape(e.title), escape(e.caption)))
+
+
+def page(res: dict, entries: Sequence[Entry], source: str, kind: str,
+         stopped: Optional[str] = None) -> str:
+    """Return the whole ``index.html``."""
+    title = 'tcs-report: %s model on %s' % (res['model'], source)
+    head = ('<p>Model <b>%s</b> (system %s) on <code>%s</code> (%s): %d samples, t_end = %s s.'
+            '</p>' % (escape(str(res['model'])), escape(str(res['system'])), escape(source),
+                      escape(kind), res['samples'],
+                      escape('%.6g' % res['t_end']) if res['t_end'] is not None else '-'))
+    parts = ['<!DOCTYPE html>', '<html lang="en"><head><meta charset="utf-8">',
+             '<title>%s</title><style>%s</style></head><body>' % (escape(title), STYLE),
+             '<h1>%s</h1>' % escape(title), head]
+    parts += _warnings(res, kind, stopped)
+    parts += ['<h2>Physical parameters</h2>', physical_table(res),
+              '<h2>Model parameters</h2>', model_table(res),
+              '<h2>Prediction errors</h2>', error_table(res),
+              '<h2>Excitation at the end of the run</h2>', excitation_table(res),
+              '<h2>Figures</h2>']
+    number = 0
+    for e in entries:
+        if e.file is not None:
+            number += 1
+        parts.append(_figure_html(e, number))
+    parts.append('<script type="application/json" id="summary">%s</script>'
+                 % json.dumps(res).replace('</', '<\\/'))
+    parts.append('</body></html>')
+    return '\n'.join(parts) + '\n'
