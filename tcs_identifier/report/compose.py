@@ -32,8 +32,8 @@ Signals = Dict[str, np.ndarray]
 class View:
     """What the paper's Figs 7 and 8 plot for a system: an output and the two signals driving it."""
 
-    output: Tuple[str, Callable[[Signals], np.ndarray]]
-    drivers: Sequence[Tuple[str, Callable[[Signals], np.ndarray]]]
+    output: Tuple[str, str, Callable[[Signals], np.ndarray]]    # symbol, label, signal
+    drivers: Sequence[Tuple[str, str, Callable[[Signals], np.ndarray]]]
     units: Dict[str, str]
 
 
@@ -43,15 +43,15 @@ class View:
 #: parameters follow from the equations with t in seconds.
 VIEWS: Dict[str, View] = {
     'corrector': View(
-        ('x6, object output', lambda s: s['x6']),
-        [('x2, phase channel output', lambda s: s['x2']),
-         ('x1, amplitude channel output', lambda s: s['x1'])],
+        ('x6', 'x6 (object output)', lambda s: s['x6']),
+        [('x2', 'x2 (phase channel output)', lambda s: s['x2']),
+         ('x1', 'x1 (amplitude channel output)', lambda s: s['x1'])],
         {'alpha1': '1/s', 'beta1': '1/s', 'alpha2': '1/s', 'mu2': '-', 'beta2': '1/s',
          'alpha01': '1/s', 'alpha02': '1/s^2', 'beta0': '1/s^2'}),
     'tracking': View(
-        ('y, servo output of channel 1', lambda s: s['y']),
-        [('x, amplifier output of channel 1', lambda s: s['x']),
-         ('eps1 = g1 - y1, mismatch of channel 2', lambda s: s['g1'] - s['y1'])],
+        ('y', 'y (servo output, channel 1)', lambda s: s['y']),
+        [('x', 'x (amplifier output, channel 1)', lambda s: s['x']),
+         ('eps1', 'eps1 = g1 - y1 (mismatch, channel 2)', lambda s: s['g1'] - s['y1'])],
         {'a_x': '1/s', 'b_x': '1/s', 'a_y': '1/s', 'b_y': '1/s^2', 'k': 's'}),
 }
 
@@ -227,19 +227,22 @@ def _signal_figures(data: RunData):
         reason = 'the %s holds no measured signals' % data.kind
     if reason is None:
         try:
-            out_label, out_fn = view.output
+            out_sym, out_label, out_fn = view.output
             keep = _steady(data)
             y = out_fn(data.signals)[keep]
-            xs = [fn(data.signals)[keep] for _, fn in view.drivers]
+            xs = [fn(data.signals)[keep] for _, _, fn in view.drivers]
         except KeyError as exc:
             reason = 'the data has no signal %s' % exc
     if reason is not None:
         phase.reason = dens.reason = reason
         return [(phase, None), (dens, None)]
-    labels = [lab for lab, _ in view.drivers]
+    labels = [lab for _, lab, _ in view.drivers]
+    syms = [sym for sym, _, _ in view.drivers]
     return [(phase, lambda: F.phase_portraits(xs, y, labels, out_label,
+                                              symbols=[out_sym] + syms,
                                               title='Phase portraits')),
             (dens, lambda: F.density(xs[1], xs[0], y, [labels[1], labels[0], out_label],
+                                     symbols=[syms[1], syms[0], out_sym],
                                      title='Density diagram'))]
 
 

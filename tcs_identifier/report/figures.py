@@ -30,6 +30,7 @@ DPI = 100             # pixels per inch: figures are WIDTH * DPI = 1000 px wide
 ROW = 2.0             # inches per row of panels
 POINTS = 2000         # buckets of the min/max envelope of long series
 SCATTER = 20000       # at most this many points in a scatter
+LOOP_POINTS = 4000    # points per adjustment-loop trajectory
 
 UNIDENTIFIABLE = '#d62728'
 UNSETTLED = '#ff7f0e'
@@ -63,6 +64,23 @@ def decimate(t: Array, y: Array, points: int = POINTS) -> Tuple[Array, Array]:
         keep.append(base + np.argmax(np.where(nan, -np.inf, block), axis=1))
     idx = np.unique(np.concatenate(keep).astype(np.int64))
     return t[idx], y[idx]
+
+
+def envelope(t: Array, y: Array, points: int = POINTS) -> Tuple[Array, Array]:
+    """The maximum of ``y`` per bucket of about len(t) / points samples (at the bucket's end)."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    k = t.shape[0]
+    if k <= points:
+        return t, y
+    size = int(math.ceil(k / points))
+    m = (k // size) * size
+    top = np.max(np.where(np.isnan(y[:m]), -np.inf, y[:m]).reshape(-1, size), axis=1)
+    tt = t[size - 1:m:size]
+    if m < k:
+        top = np.append(top, np.nanmax(y[m:]))
+        tt = np.append(tt, t[-1])
+    return tt, top
 
 
 def _every(n: int, most: int) -> slice:
@@ -103,6 +121,29 @@ def _limits(values: Array, extra: Sequence[float] = ()) -> Optional[Tuple[float,
     lo, hi = min([lo] + pts), max([hi] + pts)
     pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi) * 0.1, 1e-6)
     return float(lo - pad), float(hi + pad)
+
+
+def _focus(t: Array, values: Array, extra: Sequence[float] = ()) -> Optional[Tuple[float, float]]:
+    """
+    Y-limits for a converging estimate: the second half of the run and ``extra`` in full,
+    the start-up transient only up to twice that span beyond it (it may be huge).
+    """
+    v = np.asarray(values, dtype=float)
+    late = _limits(v[t >= t[0] + 0.5 * (t[-1] - t[0])], extra)
+    full = _limits(v, extra)
+    if late is None or full is None:
+        return full or late
+    span = max(late[1] - late[0], 1e-9)
+    return max(full[0], late[0] - 2 * span), min(full[1], late[1] + 2 * span)
+
+
+def _final_text(value: float, true: Optional[float]) -> str:
+    text = 'end: %.6g' % value
+    if true is not None and math.isfinite(true):
+        rel = (value - true) / true if true != 0 else value - true
+        text += ', true %.6g (%s%+.3g %%)' % (true, '' if true != 0 else 'abs. ',
+                                              100 * rel if true != 0 else rel)
+    return text
 
 
 def _label(name: str, unit: Optional[str]) -> str:
@@ -183,15 +224,18 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
         if true is not None and math.isfinite(true):
             handles['true'] = ax.axhline(true, color=TRUTH, ls='--', lw=1.0,
                                          label='true value')
-        lim = _limits(ed[:, i], [true] if true is not None else ())
+        lim = _focus(td, ed[:, i], [true] if true is not None else ())
         if lim:
             ax.set_ylim(*lim)
         ax.set_ylabel(_label(name, units[i] if units else None))
+        ax.text(0.99, 0.04, _final_text(est[-1, i], true), transform=ax.transAxes,
+                ha='right', va='bottom', fontsize='small',
+                bbox={'facecolor': 'white', 'alpha': 0.8, 'lw': 0})
         ax.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel('t [s]')
     axes[-1, 0].set_xlim(t[0], t[-1])
     order = [handles[k] for k in ('est', 'true', 'std', 'warm', 'unid', 'unset', 'unj') if k in handles]
-    fig.legend(handles=order, loc='outside upper center', ncol=min(3, len(order)),
+    fig.legend(handles=order, loc='outside lower center', ncol=min(4, len(order)),
                fontsize='small', frameon=False)
     if title:
         fig.suptitle(title)
@@ -222,9 +266,9 @@ def prediction_errors(t: Array, errors: Array, names: Sequence[str], *,
         ax.grid(True, alpha=0.3)
         if log:
             axl = axes[o, 1]
-            mag = np.abs(err[:, o])
-            tl, ml = decimate(t, np.where(mag > 0, mag, np.nan))
-            axl.semilogy(tl, ml, color='C1', lw=0.6, label='|e|')
+            tl, ml = envelope(t, np.abs(err[:, o]))
+            axl.semilogy(tl, np.where(ml > 0, ml, np.nan), color='C1', lw=0.8,
+                         label='|e| (upper envelope)')
             axl.set_ylabel('|e (%s)|' % name)
             axl.grid(True, which='both', alpha=0.3)
         if tail:
@@ -278,8 +322,12 @@ def secants(pairs: Sequence[Mapping], *, verdict: Optional[str] = None,
 
 
 def phase_portraits(x: Sequence[Array], y: Array, x_labels: Sequence[str], y_label: str, *,
-                    title: str = '') -> Figure:
-    """Phase portraits y(x_j), one panel per x_j (Fig. 7: x6(x2), x6(x1))."""
+                    symbols: Optional[Sequence[str]] = None, title: str = '') -> Figure:
+    """
+    Phase portraits y(x_j), one panel per x_j (Fig. 7: x6(x2), x6(x1)).
+
+    ``symbols`` (the y symbol, then one per x) name the panels, e.g. ['x6', 'x2', 'x1'].
+    """
     fig, axes = _figure(1, len(x), height=4.5, sharex=False)
     y = np.asarray(y, dtype=float)
     s = _every(y.shape[0], 4 * SCATTER)
@@ -288,8 +336,8 @@ def phase_portraits(x: Sequence[Array], y: Array, x_labels: Sequence[str], y_lab
         ax.plot(xj[s], y[s], color='C%d' % j, lw=0.4, rasterized=True)
         ax.set_xlabel(x_labels[j])
         ax.set_ylabel(y_label)
-        ax.set_title('(%d) %s(%s)' % (j + 1, y_label.split(' ')[0], x_labels[j].split(' ')[0]),
-                     fontsize='medium')
+        if symbols:
+            ax.set_title('(%d) %s(%s)' % (j + 1, symbols[0], symbols[j + 1]), fontsize='medium')
         ax.grid(True, alpha=0.3)
     if title:
         fig.suptitle(title)
@@ -297,14 +345,16 @@ def phase_portraits(x: Sequence[Array], y: Array, x_labels: Sequence[str], y_lab
 
 
 def density(a: Array, b: Array, c: Array, labels: Sequence[str], *, bins: int = 60,
-            title: str = '') -> Figure:
+            symbols: Optional[Sequence[str]] = None, title: str = '') -> Figure:
     """
     Joint influence of two signals a, b on a third c (Fig. 8).
 
     Left: the joint density of (a, b) (2-D histogram, share of samples per cell, log
     colour) with their correlation coefficient; right: the mean of c in each (a, b) cell,
-    which shows over which ranges of a and b the output c moves.
+    which shows over which ranges of a and b the output c moves.  ``labels`` are the axis
+    labels of a, b, c; ``symbols`` their short names for the titles.
     """
+    sym = list(symbols) if symbols else list(labels)
     a, b, c = (np.asarray(v, dtype=float) for v in (a, b, c))
     fig, axes = _figure(1, 2, height=4.8, sharex=False)
     ok = np.isfinite(a) & np.isfinite(b) & np.isfinite(c)
@@ -320,12 +370,12 @@ def density(a: Array, b: Array, c: Array, labels: Sequence[str], *, bins: int = 
     norm = LogNorm(vmin=finite.min(), vmax=finite.max()) if finite.size else None
     im = axes[0, 0].pcolormesh(xe, ye, share.T, cmap='viridis', norm=norm, rasterized=True)
     fig.colorbar(im, ax=axes[0, 0], label='share of samples per cell')
-    axes[0, 0].set_title('density of (%s, %s), correlation r = %.2f'
-                         % (labels[0].split(' ')[0], labels[1].split(' ')[0], r),
+    axes[0, 0].set_title('density of (%s, %s), correlation r = %.2f' % (sym[0], sym[1], r),
                          fontsize='medium')
     im2 = axes[0, 1].pcolormesh(xe, ye, mean.T, cmap='coolwarm', rasterized=True)
-    fig.colorbar(im2, ax=axes[0, 1], label='mean %s in cell' % labels[2])
-    axes[0, 1].set_title('influence on %s' % labels[2].split(' ')[0], fontsize='medium')
+    fig.colorbar(im2, ax=axes[0, 1], label='mean of %s in cell' % labels[2])
+    axes[0, 1].set_title('mean %s over (%s, %s): their joint influence'
+                         % (sym[2], sym[0], sym[1]), fontsize='medium')
     for ax in axes[0]:
         ax.set_xlabel(labels[0])
         ax.set_ylabel(labels[1])
@@ -334,42 +384,64 @@ def density(a: Array, b: Array, c: Array, labels: Sequence[str], *, bins: int = 
     return fig
 
 
+def settling_index(values: Array, fraction: float = 0.02) -> int:
+    """Index after which ``values`` stays within ``fraction`` of its total range of its end value."""
+    v = np.asarray(values, dtype=float)
+    ok = np.isfinite(v)
+    if not ok.any():
+        return len(v) - 1
+    span = np.nanmax(v) - np.nanmin(v)
+    far = np.flatnonzero(~(np.abs(v - v[-1]) <= fraction * span)) if span > 0 else []
+    return int(far[-1]) + 1 if len(far) else 0
+
+
 def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[str], *,
                     error_labels: Optional[Sequence[str]] = None, title: str = '') -> Figure:
     """
     Trajectories of the adjustment loops (Fig. 12): each estimate against its prediction error.
 
     The loop e' = -chi e + (thetahat - theta)^T phi, thetahat' = -Gamma e phi (eqs 20, 21)
-    is drawn in its (e, thetahat_i) plane, coloured by time, so the approach to the
-    equilibrium (e = 0, thetahat_i = its final value) is visible.  ``errors`` and
-    ``estimates`` are (K, n): column i is parameter i and the error of its equation.
+    is drawn in its (e, thetahat_i) plane, coloured by time, up to when the estimate has
+    settled (within 2 % of its range from its end value, plus half that time again), so
+    the approach to the equilibrium (e = 0, thetahat_i = its end value) is visible.
+    ``errors`` and ``estimates`` are (K, n): column i is parameter i and the error of
+    its equation.
     """
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+    t = np.asarray(t, dtype=float)
     est = np.asarray(estimates, dtype=float).reshape(len(t), -1)
     err = np.asarray(errors, dtype=float).reshape(len(t), -1)
     n = est.shape[1]
     cols = min(n, 3)
     rows = int(math.ceil(n / cols))
     fig, axes = _figure(rows, cols, height=1.0 + 3.0 * rows, sharex=False)
-    s = _every(len(t), SCATTER)
-    sc = None
+    ends = [min(len(t) - 1, int(1.5 * settling_index(est[:, i])) + 1) for i in range(n)]
+    norm = Normalize(t[0], t[max(ends)] if max(ends) > 0 else t[-1])
     for i, name in enumerate(names):
         ax = axes[i // cols, i % cols]
-        sc = ax.scatter(err[s, i], est[s, i], c=t[s], s=1.0, cmap='viridis', rasterized=True)
+        k = ends[i] + 1
+        s = _every(k, LOOP_POINTS)
+        x, y, c = err[:k][s, i], est[:k][s, i], t[:k][s]
+        pts = np.column_stack([x, y])
+        lc = LineCollection(np.stack([pts[:-1], pts[1:]], axis=1), cmap='viridis', norm=norm,
+                            lw=0.8, rasterized=True)
+        lc.set_array(c[:-1])
+        ax.add_collection(lc)
         ax.plot(err[-1, i], est[-1, i], 'r*', ms=10, label='end of run')
         ax.set_xlabel(error_labels[i] if error_labels else 'e')
         ax.set_ylabel(name)
-        lim = _limits(est[s, i])
-        if lim:
-            ax.set_ylim(*lim)
-        lim = _limits(err[s, i])
-        if lim:
-            ax.set_xlim(*lim)
+        ax.set_title('t <= %.4g s' % t[k - 1], fontsize='small')
+        for setter, v in ((ax.set_ylim, y), (ax.set_xlim, x)):
+            lim = _limits(v)
+            if lim:
+                setter(*lim)
         ax.grid(True, alpha=0.3)
     axes[0, 0].legend(loc='best', fontsize='small')
     for j in range(n, rows * cols):
         axes[j // cols, j % cols].set_visible(False)
-    if sc is not None:
-        fig.colorbar(sc, ax=axes, label='t [s]', shrink=0.8)
+    from matplotlib.cm import ScalarMappable
+    fig.colorbar(ScalarMappable(norm=norm, cmap='viridis'), ax=axes, label='t [s]', shrink=0.8)
     if title:
         fig.suptitle(title)
     return fig
@@ -418,9 +490,15 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
     """
     rel = np.asarray(relative, dtype=float).reshape(len(t), -1)
     two = unidentifiable is not None and len(names) > 0
-    fig, axes = _figure(2 if two else 1, height=(7.5 if two else 4.5))
+    if two:
+        fig = Figure(figsize=(WIDTH, 4.5 + 0.3 * len(names)), dpi=DPI, layout='constrained')
+        axes = fig.subplots(2, 1, sharex=True, squeeze=False,
+                            gridspec_kw={'height_ratios': [3.5, 0.5 + 0.3 * len(names)]})
+    else:
+        fig, axes = _figure(1, height=4.5)
     ax = axes[0, 0]
-    floor = 1e-18
+    pos = rel[rel > 0]
+    floor = max(1e-18, min(threshold * 1e-3, pos.min() / 10 if pos.size else 1.0))
     r = np.where(rel > floor, rel, floor)
     for k in range(1, r.shape[1]):
         ax.semilogy(t, r[:, k], color='C0', lw=0.6, alpha=0.45,
@@ -442,6 +520,9 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
             for a, b in intervals(t, mask[:, i]):
                 ax2.broken_barh([(a, max(b - a, 1e-9))], (i - 0.4, 0.8),
                                 color=UNIDENTIFIABLE, alpha=0.6)
+        if not mask.any():
+            ax2.text(0.5, 0.5, 'every parameter identifiable at every check',
+                     transform=ax2.transAxes, ha='center', va='center', color='C2')
         ax2.set_yticks(range(len(names)), names)
         ax2.set_ylim(-0.6, len(names) - 0.4)
         ax2.invert_yaxis()
