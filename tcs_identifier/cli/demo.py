@@ -15,11 +15,13 @@ import sys
 import numpy as np
 
 from .common import CliError, Progress, run_main
+from .report import check_out, write_report
 from .table import format_result
 from ..core.identifier import Identifier
 from ..core.plants import make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs, PRESETS
 from ..core.summary import summarize
+from ..report.collect import from_arrays
 
 PROG = 'tcs-demo'
 
@@ -42,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "per channel (default), or 'paper', the paper's single sinusoid (shows what "
                    'is not identifiable)')
     p.add_argument('--noise', type=float, help='offline: measurement noise std (default 0)')
+    p.add_argument('--report', metavar='DIR', help="also write the run's figures and "
+                   'index.html to DIR (tcs-report, docs/report.md)')
     return p
 
 
@@ -70,6 +74,7 @@ def run_offline(args) -> int:
     args.noise = args.noise or 0.0
     if not (duration > 0 and args.rate > 0):
         raise CliError('--duration and --rate must be > 0')
+    out = check_out(args.report) if args.report else None
     plant = make_plant(args.system, None, inputs)
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
@@ -77,12 +82,20 @@ def run_offline(args) -> int:
     t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1)
     ident = Identifier(args.system)
     cols = dict(zip(plant.signal_names, v.T))
-    hist = ident.run(t, np.column_stack([cols[s] for s in ident.signal_names]),
-                     progress=Progress(PROG, 'identified'))
+    values = np.column_stack([cols[s] for s in ident.signal_names])
+    if out is not None:
+        data = from_arrays(ident, t, values, plant.parameters, 'tcs-demo --offline (%s, %s '
+                           'input)' % (args.system, args.input or 'rich'),
+                           progress=Progress(PROG, 'identified'))
+        hist = data.history
+    else:
+        hist = ident.run(t, values, progress=Progress(PROG, 'identified'))
     checkpoints = np.linspace(0, duration, 11)[1:]
     print(convergence_table(ident, hist, plant.parameters, checkpoints))
     print()
     print(format_result(summarize(ident, hist, plant.parameters)))
+    if out is not None:
+        print('%s: report: %s' % (PROG, write_report(data, out)), file=sys.stderr)
     return 0
 
 
@@ -96,9 +109,11 @@ def run(args) -> int:
                            'config/%s.yaml)' % (name, args.system))
     from .live import main as live_main
     argv = ['--system', args.system]
-    for name in ('duration', 'rate', 'time_scale'):
+    for name in ('duration', 'rate', 'time_scale', 'report'):
         if getattr(args, name) is not None:
-            argv += ['--' + name.replace('_', '-'), repr(getattr(args, name))]
+            value = getattr(args, name)
+            argv += ['--' + name.replace('_', '-'),
+                     value if isinstance(value, str) else repr(value)]
     return live_main(argv)
 
 

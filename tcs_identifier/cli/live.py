@@ -54,6 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='ROS_DOMAIN_ID for the nodes and this command (default: as set)')
     p.add_argument('--log-dir', type=Path,
                    help="folder for the nodes' output (default: a temporary folder)")
+    p.add_argument('--report', metavar='DIR', help='also record the samples (recorder) and '
+                   "write the run's figures and index.html to DIR (tcs-report)")
     return p
 
 
@@ -219,6 +221,13 @@ def _run(args, env, log_dir):
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
 
+    if args.report:
+        from .common import CliError
+        from .report import check_out
+        try:
+            check_out(args.report)
+        except CliError as exc:
+            raise LiveError(str(exc)) from None
     params = args.params_file or share_file('config/%s.yaml' % args.system)
     plant_cfg, _ = read_params_file(params)
     system = plant_cfg.get('system', args.system)
@@ -230,7 +239,7 @@ def _run(args, env, log_dir):
     limit = duration / args.time_scale * 3.0 + 60.0
     plant_args = ['--params-file', str(params), '-p', 'duration:=%r' % float(duration),
                   '-p', 'time_scale:=%r' % float(args.time_scale),
-                  '-p', 'wait_for_subscribers:=1']
+                  '-p', 'wait_for_subscribers:=%d' % (2 if args.report else 1)]
     if args.rate:
         plant_args += ['-p', 'rate:=%r' % float(args.rate)]
     print('%s: %s for %g s simulated at %g Hz, time_scale %g (about %.0f s); parameter file '
@@ -247,8 +256,10 @@ def _run(args, env, log_dir):
     ident = NodeProcess('identifier_node', ['--params-file', str(params), '-p',
                                             'publish_every:=%d' % every], env,
                         log_dir / 'identifier_node.log', limit)
-    plant = None
+    plant = recorder = None
     try:
+        if args.report:
+            recorder = start_recorder(log_dir, expected, env, limit)
         plant = NodeProcess('plant_node', plant_args, env, log_dir / 'plant_node.log', limit)
         wall0 = time.monotonic()
         next_line = wall0 + args.progress_every
@@ -285,14 +296,40 @@ def _run(args, env, log_dir):
             print('%s: warning: the identifier received %s of %d samples: it could not keep '
                   'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
+        if recorder is not None:
+            return live_report(args, recorder, params, system, watcher.truth, log_dir)
         return 0
     finally:
-        for proc in (plant, ident):
+        for proc in (plant, ident, recorder):
             if proc is not None and proc.poll() is None:
                 proc.stop()
         executor.shutdown()
         watcher.node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def start_recorder(log_dir: Path, samples: int, env, limit: float) -> NodeProcess:
+    """Start a recorder of the samples topic into ``log_dir/run`` (for ``--report``)."""
+    return NodeProcess('recorder', ['-p', 'output:=%s' % (log_dir / 'run'),
+                                    '-p', 'max_samples:=%d' % samples], env,
+                       log_dir / 'recorder.log', limit)
+
+
+def live_report(args, recorder: NodeProcess, params: Path, system: str, truth, log_dir: Path):
+    """Close the recording and run ``tcs-report`` on it; return its exit status."""
+    from .report import main as report_main
+    rc = recorder.stop()
+    if rc not in (0, None):
+        print('%s: error: recorder failed (exit status %s); its last output:\n%s'
+              % (PROG, rc, recorder.tail()), file=sys.stderr)
+        return 1
+    _, ident_cfg = read_params_file(params)
+    argv = [str(log_dir / 'run'), '--model', str(ident_cfg.get('model', system)),
+            '--out', str(args.report), '--quiet']
+    for name, value in sorted((truth or {}).items()):
+        argv += ['--truth', '%s=%r' % (name, float(value))]
+    print('%s: report of the recorded run (%s):' % (PROG, log_dir / 'run'), flush=True)
+    return report_main(argv)
 
 
 def main(argv=None) -> int:

@@ -43,9 +43,26 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def prepare_out(path: str) -> Path:
-    """Create the output folder and make sure it is writable; CliError if not."""
+def check_out(path: str) -> Path:
+    """
+    Refuse an output folder that cannot be created or written, before any work is done.
+
+    Nothing is created yet (a bad input then leaves no empty folder behind):
+    :func:`make_out` creates it once there is something to write.
+    """
     out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise CliError('--out: %s exists and is not a folder' % path)
+    parent = out
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise CliError('--out: %s: cannot write in %s' % (path, parent))
+    return out
+
+
+def make_out(out: Path) -> None:
+    """Create the output folder and make sure a file can be written there."""
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / '.tcs-report-probe'
@@ -53,14 +70,14 @@ def prepare_out(path: str) -> Path:
         probe.unlink()
     except OSError as exc:
         raise CliError('--out: %s: cannot write there: %s'
-                       % (path, exc.strerror or exc)) from None
-    return out
+                       % (out, exc.strerror or exc)) from None
 
 
 def write_report(data, out: Path, fmt: str = 'png') -> Path:
     """Write the figures, ``summary.json`` and ``index.html`` of ``data``; return the page."""
     from ..report.compose import write_figures
     from ..report.html import page
+    make_out(out)
     entries = write_figures(data, str(out), fmt)
     try:
         (out / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
@@ -77,7 +94,7 @@ def run(args) -> int:
     """Collect the run, draw it, write the page."""
     from ..report.collect import collect
     start = time.monotonic()
-    out = prepare_out(args.out)
+    out = check_out(args.out)
     data = collect(args)
     index = write_report(data, out, args.format)
     if not args.quiet:

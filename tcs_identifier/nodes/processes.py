@@ -17,7 +17,8 @@ from typing import Dict, List, Optional, Sequence
 
 PACKAGE = 'tcs_identifier'
 NODE_MODULES = {'plant_node': 'tcs_identifier.nodes.plant_node',
-                'identifier_node': 'tcs_identifier.nodes.identifier_node'}
+                'identifier_node': 'tcs_identifier.nodes.identifier_node',
+                'recorder': 'tcs_identifier.nodes.recorder'}
 
 
 def share_file(relative: str) -> Path:

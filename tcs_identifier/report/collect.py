@@ -178,6 +178,17 @@ def check_length(t: np.ndarray, ident: Identifier, where: str) -> None:
                        'least %g s' % (where, span, ident.model.name, window, 2 * window))
 
 
+def from_arrays(ident: Identifier, t: np.ndarray, values: np.ndarray,
+                truth: Optional[dict], source: str, progress=None) -> RunData:
+    """Identify samples already in memory (``tcs-demo --offline``), recording the excitation."""
+    check_length(t, ident, source)
+    runner = SlicedRun(ident)
+    hist = runner(t, values, progress=progress)
+    signals = {s: values[:, i] for i, s in enumerate(ident.signal_names)}
+    return RunData(ident, hist, summarize(ident, hist, truth), signals, runner.result(),
+                   truth, source, 'samples')
+
+
 def _model_for(args, meta: dict, where: str):
     name = args.model or meta.get('model') or meta.get('system')
     if not name:
