@@ -297,7 +297,8 @@ def _run(args, env, log_dir):
                   'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
         if recorder is not None:
-            return live_report(args, recorder, params, system, watcher.truth, log_dir)
+            return live_report(args, recorder, params, system, watcher.truth, log_dir,
+                               expected)
         return 0
     finally:
         for proc in (plant, ident, recorder):
@@ -315,13 +316,31 @@ def start_recorder(log_dir: Path, samples: int, env, limit: float) -> NodeProces
                        log_dir / 'recorder.log', limit)
 
 
-def live_report(args, recorder: NodeProcess, params: Path, system: str, truth, log_dir: Path):
-    """Close the recording and run ``tcs-report`` on it; return its exit status."""
+def live_report(args, recorder: NodeProcess, params: Path, system: str, truth, log_dir: Path,
+                expected: int):
+    """
+    Close the recording and run ``tcs-report`` on it; return its exit status.
+
+    A recording that lost samples (a recorder that could not keep up) gives no report:
+    identifying across the gaps would show estimates the live identifier never had.
+    """
     from .report import main as report_main
+    from ..data import DataError, read_bag
     rc = recorder.stop()
     if rc not in (0, None):
         print('%s: error: recorder failed (exit status %s); its last output:\n%s'
               % (PROG, rc, recorder.tail()), file=sys.stderr)
+        return 1
+    try:
+        recorded = len(read_bag(log_dir / 'run'))
+    except DataError as exc:
+        print('%s: error: --report: %s' % (PROG, exc), file=sys.stderr)
+        return 1
+    if recorded != expected:
+        print('%s: error: --report: the recorder kept %d of %d samples (it could not keep up: '
+              'a busy machine?); no report from a recording with gaps; try a smaller '
+              '--time-scale, or tcs-demo --offline --report' % (PROG, recorded, expected),
+              file=sys.stderr)
         return 1
     _, ident_cfg = read_params_file(params)
     argv = [str(log_dir / 'run'), '--model', str(ident_cfg.get('model', system)),

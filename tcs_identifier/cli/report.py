@@ -83,8 +83,8 @@ def write_report(data, out: Path, fmt: str = 'png') -> Path:
         (out / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
                                           encoding='utf-8')
         index = out / 'index.html'
-        index.write_text(page(data.summary, entries, data.source, data.kind, data.stopped),
-                         encoding='utf-8')
+        index.write_text(page(data.summary, entries, data.source, data.kind, data.stopped,
+                              data.warnings), encoding='utf-8')
     except OSError as exc:
         raise CliError('--out: %s: cannot write: %s' % (out, exc.strerror)) from None
     return index
@@ -97,6 +97,8 @@ def run(args) -> int:
     out = check_out(args.out)
     data = collect(args)
     index = write_report(data, out, args.format)
+    for warning in data.warnings:
+        print('%s: warning: %s' % (PROG, warning), file=sys.stderr)
     if not args.quiet:
         print('%s: wrote %s (%d samples, %.1f s)'
               % (PROG, index, data.summary['samples'], time.monotonic() - start),

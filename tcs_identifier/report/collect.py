@@ -66,6 +66,31 @@ class RunData:
     stopped: Optional[str] = None        # why the run stopped early, if it did
     analysis: Optional[dict] = None      # tcs-analyze's object, where available
 
+    @property
+    def warnings(self) -> List[str]:
+        """Problems of the data a reader of the figures must know (sample gaps)."""
+        gaps = stamp_gaps(self.history.t)
+        return [gaps] if gaps else []
+
+
+GAP = 3.0      # a step longer than GAP times the median step is a gap (samples lost)
+
+
+def stamp_gaps(t: np.ndarray) -> Optional[str]:
+    """Describe the gaps in the sample stamps (steps > GAP x the median step), or None."""
+    if t.shape[0] < 3:
+        return None
+    dt = np.diff(t)
+    typical = float(np.median(dt))
+    big = np.flatnonzero(dt > GAP * typical)
+    if not big.size:
+        return None
+    worst = int(big[np.argmax(dt[big])])
+    return ('%d gaps in the sample stamps (steps longer than %g times the usual %.4g s; the '
+            'longest %.4g s after t=%.6g s): samples were lost, and the identifier '
+            'interpolates the signals across each gap, so estimates after a gap are not '
+            'trustworthy' % (big.size, GAP, typical, dt[worst], t[worst]))
+
 
 class SlicedRun:
     """

@@ -121,8 +121,9 @@ def excitation_table(res: dict) -> str:
     return _table('excitation', ['quantity', 'value'], rows)
 
 
-def _warnings(res: dict, kind: str, stopped: Optional[str]) -> List[str]:
-    out = []
+def _warnings(res: dict, kind: str, stopped: Optional[str],
+              problems: Sequence[str] = ()) -> List[str]:
+    out = ['<p class="error">%s.</p>' % escape(p) for p in problems]
     if stopped:
         out.append('<p class="error">The run stopped early: %s. The figures and tables cover '
                    'the samples before it.</p>' % escape(stopped))
@@ -155,7 +156,7 @@ def _figure_html(e: Entry, number: int) -> str:
 
 
 def page(res: dict, entries: Sequence[Entry], source: str, kind: str,
-         stopped: Optional[str] = None) -> str:
+         stopped: Optional[str] = None, problems: Sequence[str] = ()) -> str:
     """Return the whole ``index.html``."""
     title = 'tcs-report: %s model on %s' % (res['model'], source)
     head = ('<p>Model <b>%s</b> (system %s) on <code>%s</code> (%s): %d samples, t_end = %s s.'
@@ -165,7 +166,7 @@ def page(res: dict, entries: Sequence[Entry], source: str, kind: str,
     parts = ['<!DOCTYPE html>', '<html lang="en"><head><meta charset="utf-8">',
              '<title>%s</title><style>%s</style></head><body>' % (escape(title), STYLE),
              '<h1>%s</h1>' % escape(title), head]
-    parts += _warnings(res, kind, stopped)
+    parts += _warnings(res, kind, stopped, problems)
     parts += ['<h2>Physical parameters</h2>', physical_table(res),
               '<h2>Model parameters</h2>', model_table(res),
               '<h2>Prediction errors</h2>', error_table(res),

@@ -1,0 +1,315 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+tcs-report end to end: figures that are valid images of the stated size, an index.html that
+shows every figure and carries the numbers of ``tcs-identify --json``, result histories
+reported without recomputing, and one-line errors for bad input.
+"""
+
+from html.parser import HTMLParser
+import json
+from pathlib import Path
+import struct
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from tcs_identifier.cli import demo, identify, report, simulate
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.core.presets import inputs
+from tcs_identifier.data import read_csv, SampleStream, write_csv
+from tcs_identifier.report import figures as F
+from tcs_identifier.report.collect import SlicedRun
+
+ROOT = Path(__file__).resolve().parents[1]
+BAGS = ['tracking_rich', 'tracking_paper', 'corrector_rich', 'corrector_paper']
+ALWAYS = {'adaptation', 'errors', 'excitation', 'loops'}
+NOT_YET = {'secants', 'lyapunov'}      # need tcs-analyze (issue 11)
+
+
+class Page(HTMLParser):
+    """The parts of index.html the tests read: images, figure ids, table cells, the JSON."""
+
+    def __init__(self, text):
+        super().__init__()
+        self.images, self.figures, self.tables = [], [], {}
+        self._table = self._row = self._script = None
+        self.summary = None
+        self.feed(text)
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == 'img':
+            self.images.append(a)
+        elif tag == 'figure':
+            self.figures.append(a['id'])
+        elif tag == 'table':
+            self._table = self.tables.setdefault(a['id'], [])
+        elif tag == 'tr' and self._table is not None:
+            self._row = []
+            self._table.append(self._row)
+        elif tag == 'td' and self._row is not None:
+            self._row.append([a.get('data-value'), ''])
+        elif tag == 'script' and a.get('id') == 'summary':
+            self._script = ''
+
+    def handle_endtag(self, tag):
+        if tag == 'table':
+            self._table = self._row = None
+        elif tag == 'script' and self._script is not None:
+            self.summary = json.loads(self._script)
+            self._script = None
+
+    def handle_data(self, data):
+        if self._script is not None:
+            self._script += data
+        elif self._row:
+            self._row[-1][1] += data
+
+
+def png_size(path):
+    raw = Path(path).read_bytes()
+    assert raw[:8] == b'\x89PNG\r\n\x1a\n', path
+    assert raw[12:16] == b'IHDR'
+    return struct.unpack('>II', raw[16:24])
+
+
+def make_report(capsys, *argv):
+    rc = report.main([str(a) for a in argv] + ['--quiet'])
+    out = capsys.readouterr()
+    return rc, out
+
+
+def identify_json(capsys, *argv):
+    rc = identify.main([str(a) for a in argv] + ['--json', '--quiet'])
+    out = capsys.readouterr()
+    assert rc == 0, out.err
+    return json.loads(out.out)
+
+
+def check_page(out_dir, fmt='png'):
+    """Check images, references and sizes; return the parsed page."""
+    page = Page((out_dir / 'index.html').read_text())
+    files = sorted(p.name for p in out_dir.iterdir() if p.suffix == '.' + fmt)
+    assert files, 'no figure written'
+    assert sorted(i['src'] for i in page.images) == files     # every figure referenced
+    for img in page.images:
+        w, h = int(img['width']), int(img['height'])
+        assert w == F.WIDTH * F.DPI and 300 <= h <= 3000
+        if fmt == 'png':
+            assert png_size(out_dir / img['src']) == (w, h)
+            import matplotlib.image
+            pixels = matplotlib.image.imread(out_dir / img['src'])
+            assert pixels.shape[:2] == (h, w) and pixels.std() > 0.01   # not blank
+        else:
+            root = ET.parse(out_dir / img['src']).getroot()
+            assert root.tag.endswith('svg')
+            assert float(root.get('width').rstrip('pt')) == pytest.approx(w / F.DPI * 72)
+            assert float(root.get('height').rstrip('pt')) == pytest.approx(h / F.DPI * 72)
+    return page
+
+
+def check_numbers(page, res, out_dir):
+    """The page's tables and summary.json carry exactly the JSON numbers."""
+    assert json.loads((out_dir / 'summary.json').read_text()) == res
+    assert page.summary == res
+    rows = {r[0][1]: r[1:] for r in page.tables['physical'][1:]}
+    assert set(rows) == set(res['parameters'])
+    truth = res.get('true_parameters')
+    for name, cells in rows.items():
+        est = cells[1] if truth else cells[0]
+        assert json.loads(est[0]) == res['parameters'][name]
+        if res['parameters_identifiable'][name]:
+            assert est[1] == '%.6g' % res['parameters'][name]
+        else:
+            assert est[1] == 'n/a'           # not a result: not shown as a number
+        if truth:
+            assert json.loads(cells[0][0]) == truth[name]
+            assert json.loads(cells[2][0]) == res['relative_errors'][name]
+    model = {r[0][1]: r[1] for r in page.tables['model'][1:]}
+    assert {k: json.loads(v[0]) for k, v in model.items()} == res['estimates']
+    errs = {r[0][1].strip('()'): json.loads(r[1][0]) for r in page.tables['errors'][1:]}
+    assert errs == res['prediction_error_rms']
+    if res['excitation']:
+        exc = {r[0][1]: json.loads(r[1][0]) for r in page.tables['excitation'][1:]}
+        assert exc == res['excitation']
+
+
+def figure_keys(page):
+    return {k.split('_')[0] for k in page.figures}, {i['src'].split('.')[0].split('_')[0]
+                                                      for i in page.images}
+
+
+@pytest.mark.parametrize('bag', BAGS)
+def test_report_on_every_shipped_bag(bag, tmp_path, capsys):
+    system = bag.split('_')[0]
+    out = tmp_path / 'report'
+    rc, io = make_report(capsys, ROOT / 'bags' / bag, '--model', system, '--out', out)
+    assert rc == 0, io.err
+    assert io.out.strip() == str(out / 'index.html')
+    page = check_page(out)
+    shown, drawn = figure_keys(page)
+    assert ALWAYS | {'phase', 'density'} <= drawn
+    assert NOT_YET <= shown - drawn                 # listed with the reason, not drawn
+    res = identify_json(capsys, ROOT / 'bags' / bag, '--model', system)
+    check_numbers(page, res, out)
+    if bag == 'tracking_paper':
+        text = (out / 'index.html').read_text()
+        assert 'Not identifiable from these data' in text and 'a_y, b_y, k' in text
+
+
+@pytest.fixture(scope='module')
+def simulated(tmp_path_factory):
+    """CSVs written by tcs-simulate: both systems, rich and paper inputs (short runs)."""
+    d = tmp_path_factory.mktemp('sim')
+    out = {}
+    for system, preset, duration in (('tracking', 'rich', 120), ('corrector', 'paper', 150)):
+        path = d / ('%s_%s.csv' % (system, preset))
+        argv = [system, '-o', str(path), '--duration', str(duration), '--rate', '50',
+                '--quiet']
+        for name, spec in (inputs(system, preset) or {}).items():
+            argv += ['--input', '%s=%s' % (name, json.dumps(spec))]
+        assert simulate.run(argv) == 0
+        out[(system, preset)] = path
+    return out
+
+
+@pytest.mark.parametrize('fmt', ['png', 'svg'])
+@pytest.mark.parametrize('key', [('tracking', 'rich'), ('corrector', 'paper')])
+def test_report_on_csv_from_tcs_simulate(simulated, key, fmt, tmp_path, capsys):
+    out = tmp_path / 'r'
+    rc, io = make_report(capsys, simulated[key], '--model', key[0], '--out', out,
+                         '--format', fmt)
+    assert rc == 0, io.err
+    page = check_page(out, fmt)
+    assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
+    check_numbers(page, identify_json(capsys, simulated[key], '--model', key[0]), out)
+
+
+def test_sliced_run_gives_the_same_history_as_one_run(simulated):
+    stream = read_csv(simulated[('tracking', 'rich')])
+    one, sliced = Identifier('tracking'), Identifier('tracking')
+    values = stream.columns(one.signal_names)
+    h1 = one.run(stream.t, values)
+    runner = SlicedRun(sliced, checks=37)
+    h2 = runner(stream.t, values)
+    for a, b in ((h1.t, h2.t), (h1.theta, h2.theta), (h1.errors, h2.errors)):
+        assert np.array_equal(a, b)
+    exc = runner.result()
+    assert exc.t.shape == (37,) and exc.t[-1] == stream.t[-1]
+    assert exc.relative.shape == (37, 6) and np.all(exc.relative[:, -1] == 1.0)
+    assert not exc.unidentifiable[-1].any()        # the rich input excites every parameter
+
+
+def test_report_from_result_bag_and_history_csv(simulated, tmp_path, capsys):
+    data = simulated[('corrector', 'paper')]
+    res = identify_json(capsys, data, '--model', 'corrector', '--out-bag', tmp_path / 'res',
+                        '--out-csv', tmp_path / 'hist.csv')
+    none = {'identifiable', 'parameters_identifiable', 'excitation'}
+    for src, signals in ((tmp_path / 'res', True), (tmp_path / 'hist.csv', False)):
+        out = tmp_path / ('r_' + src.stem)
+        rc, io = make_report(capsys, src, '--model', 'corrector', '--out', out)
+        assert rc == 0, io.err
+        page = check_page(out)
+        got = json.loads((out / 'summary.json').read_text())
+        assert got['excitation'] is None
+        assert set(got['identifiable'].values()) == {None}       # not judged, and says so
+        same = {k: v for k, v in res.items() if k not in none | {'true_parameters',
+                                                                  'relative_errors'}}
+        assert {k: got[k] for k in same} == same                  # as recorded, not rerun
+        if signals:
+            assert got['relative_errors'] == res['relative_errors']
+        shown, drawn = figure_keys(page)
+        assert 'excitation' in shown - drawn
+        assert ({'phase', 'density'} <= drawn) == signals
+        assert 'not judged' in (out / 'index.html').read_text()
+
+
+def _bad_inputs(tmp_path, simulated):
+    empty = tmp_path / 'empty.csv'
+    empty.write_text('t,g,g1,x,x1,y,y1\n')
+    short = tmp_path / 'short.csv'
+    stream = read_csv(simulated[('tracking', 'rich')])
+    keep = stream.t < 20.0
+    write_csv(short, SampleStream(stream.t[keep], stream.names, stream.values[keep]))
+    afile = tmp_path / 'afile'
+    afile.write_text('x')
+    bag = ROOT / 'bags' / 'tracking_paper'
+    return {
+        'empty run': ([empty, '--out', tmp_path / 'o1'], 'empty.csv: 0 data rows'),
+        'shorter than the window': ([short, '--out', tmp_path / 'o2'],
+                                    'shorter than the excitation window'),
+        'no sample topic': ([bag, '--topic', 'joints', '--out', tmp_path / 'o3'],
+                            "no topic '/joints'"),
+        'out is a file': ([bag, '--out', afile], 'exists and is not a folder'),
+        'out under a file': ([bag, '--out', afile / 'sub'], 'cannot write'),
+    }
+
+
+@pytest.mark.parametrize('case', ['empty run', 'shorter than the window', 'no sample topic',
+                                  'out is a file', 'out under a file'])
+def test_bad_input_gives_one_line_and_status_2(case, simulated, tmp_path, capsys):
+    argv, expected = _bad_inputs(tmp_path, simulated)[case]
+    rc, io = make_report(capsys, *argv, '--model', 'tracking')
+    assert rc == 2
+    lines = io.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('tcs-report: error: '), io.err
+    assert expected in lines[0]
+    assert not (tmp_path / 'o1').exists() and not (tmp_path / 'o2').exists()
+
+
+def test_lost_samples_are_reported_as_gaps(simulated, tmp_path, capsys):
+    stream = read_csv(simulated[('tracking', 'rich')])
+    keep = np.ones(len(stream), bool)
+    keep[3000:3050] = False                       # one second lost
+    gappy = tmp_path / 'gappy.csv'
+    write_csv(gappy, SampleStream(stream.t[keep], stream.names, stream.values[keep],
+                                  stream.meta))
+    rc, io = make_report(capsys, gappy, '--model', 'tracking', '--out', tmp_path / 'r')
+    assert rc == 0
+    assert '1 gaps in the sample stamps' in io.err
+    assert 'samples were lost' in (tmp_path / 'r' / 'index.html').read_text()
+
+
+def test_demo_offline_report(tmp_path, capsys):
+    rc = demo.main(['--offline', '--system', 'tracking', '--duration', '120', '--rate', '50',
+                    '--report', str(tmp_path / 'demo')])
+    io = capsys.readouterr()
+    assert rc == 0, io.err
+    page = check_page(tmp_path / 'demo')
+    assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
+    res = json.loads((tmp_path / 'demo' / 'summary.json').read_text())
+    assert res['true_parameters']['k'] == 5.0 and res['samples'] == 6001
+
+
+def test_figures_from_plain_arrays(tmp_path):
+    t = np.linspace(0.0, 100.0, 50001)
+    y = np.sin(t)[:, None] * np.array([1.0, 2.0])
+    y[20000] = [9.0, -9.0]                          # a spike decimation must keep
+    td, yd = F.decimate(t, y, points=500)
+    assert td.shape[0] < 3000 and yd.max(axis=0)[0] == 9.0 and yd.min(axis=0)[1] == -9.0
+    assert np.all(np.diff(td) > 0)
+    mask = np.array([False, True, True, False, True])
+    assert F.intervals(np.arange(5.0), mask) == [(0.0, 2.0), (3.0, 4.0)]
+    tt, top = F.envelope(t, np.abs(y[:, 0]), points=100)
+    assert top.max() == 9.0 and tt.shape[0] <= 101
+    figs = [
+        F.parameter_adaptation(t, y, ['a', 'b'], truth=[1.0, None], units=['1/s', None],
+                               std=np.full_like(y, 0.1), checks=t[::5000],
+                               unidentifiable=np.zeros((11, 2), bool), warmup=10.0),
+        F.prediction_errors(t, y, ['1', '2']),
+        F.secants([{'u': y[:, 0], 'y': y[:, 1], 'intercept': 0.0, 'slope': 2.0},
+                   {'u': y[:, 1], 'y': y[:, 0], 'intercept': 0.1, 'slope': 0.5}],
+                  verdict='antisymmetric', delta=0.2),
+        F.phase_portraits([y[:, 0], y[:, 1]], y[:, 0], ['u1', 'u2'], 'y'),
+        F.density(y[:, 0], y[:, 1], y[:, 0], ['a', 'b', 'c']),
+        F.adjustment_loop(t, y, y, ['a', 'b']),
+        F.lyapunov(t, {'V_e': y[:, 0] ** 2}, {'V_e': 1.0 + 0 * t}),
+        F.excitation(t[::5000], np.tile([1e-6, 1.0], (11, 1)), 1e-4,
+                     unidentifiable=np.ones((11, 2), bool), names=['a', 'b']),
+    ]
+    for i, fig in enumerate(figs):
+        path = tmp_path / ('f%d.png' % i)
+        size = F.save(fig, str(path))
+        assert png_size(path) == size and size[0] == 1000
