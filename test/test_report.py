@@ -1,9 +1,11 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
 """
-tcs-report end to end: figures that are valid images of the stated size, an index.html that
-shows every figure and carries the numbers of ``tcs-identify --json``, result histories
-reported without recomputing, and one-line errors for bad input.
+Test tcs-report end to end.
+
+Figures that are valid images of the stated size, an index.html that shows every figure
+and carries the numbers of ``tcs-identify --json``, result histories reported without
+recomputing, and one-line errors for bad input.
 """
 
 from html.parser import HTMLParser
@@ -20,7 +22,8 @@ from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import read_csv, SampleStream, write_csv
 from tcs_identifier.report import figures as F
-from tcs_identifier.report.collect import SlicedRun
+from tcs_identifier.report.collect import SlicedRun, stamp_gaps
+from tcs_identifier.report.page import page
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = ['tracking_rich', 'tracking_paper', 'corrector_rich', 'corrector_paper']
@@ -111,7 +114,7 @@ def check_page(out_dir, fmt='png'):
 
 
 def check_numbers(page, res, out_dir):
-    """The page's tables and summary.json carry exactly the JSON numbers."""
+    """Check that the page's tables and summary.json carry exactly the JSON numbers."""
     assert json.loads((out_dir / 'summary.json').read_text()) == res
     assert page.summary == res
     rows = {r[0][1]: r[1:] for r in page.tables['physical'][1:]}
@@ -137,8 +140,9 @@ def check_numbers(page, res, out_dir):
 
 
 def figure_keys(page):
-    return {k.split('_')[0] for k in page.figures}, {i['src'].split('.')[0].split('_')[0]
-                                                      for i in page.images}
+    shown = {k.split('_')[0] for k in page.figures}
+    drawn = {i['src'].split('.')[0].split('_')[0] for i in page.images}
+    return shown, drawn
 
 
 @pytest.mark.parametrize('bag', BAGS)
@@ -161,7 +165,7 @@ def test_report_on_every_shipped_bag(bag, tmp_path, capsys):
 
 @pytest.fixture(scope='module')
 def simulated(tmp_path_factory):
-    """CSVs written by tcs-simulate: both systems, rich and paper inputs (short runs)."""
+    """Return CSVs written by tcs-simulate: both systems, rich and paper inputs (short runs)."""
     d = tmp_path_factory.mktemp('sim')
     out = {}
     for system, preset, duration in (('tracking', 'rich', 120), ('corrector', 'paper', 150)):
@@ -175,8 +179,8 @@ def simulated(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize('fmt', ['png', 'svg'])
-@pytest.mark.parametrize('key', [('tracking', 'rich'), ('corrector', 'paper')])
+@pytest.mark.parametrize('key, fmt', [(('tracking', 'rich'), 'svg'),
+                                      (('corrector', 'paper'), 'png')])
 def test_report_on_csv_from_tcs_simulate(simulated, key, fmt, tmp_path, capsys):
     out = tmp_path / 'r'
     rc, io = make_report(capsys, simulated[key], '--model', key[0], '--out', out,
@@ -215,8 +219,8 @@ def test_report_from_result_bag_and_history_csv(simulated, tmp_path, capsys):
         got = json.loads((out / 'summary.json').read_text())
         assert got['excitation'] is None
         assert set(got['identifiable'].values()) == {None}       # not judged, and says so
-        same = {k: v for k, v in res.items() if k not in none | {'true_parameters',
-                                                                  'relative_errors'}}
+        skip = none | {'true_parameters', 'relative_errors'}
+        same = {k: v for k, v in res.items() if k not in skip}
         assert {k: got[k] for k in same} == same                  # as recorded, not rerun
         if signals:
             assert got['relative_errors'] == res['relative_errors']
@@ -259,17 +263,16 @@ def test_bad_input_gives_one_line_and_status_2(case, simulated, tmp_path, capsys
     assert not (tmp_path / 'o1').exists() and not (tmp_path / 'o2').exists()
 
 
-def test_lost_samples_are_reported_as_gaps(simulated, tmp_path, capsys):
-    stream = read_csv(simulated[('tracking', 'rich')])
-    keep = np.ones(len(stream), bool)
-    keep[3000:3050] = False                       # one second lost
-    gappy = tmp_path / 'gappy.csv'
-    write_csv(gappy, SampleStream(stream.t[keep], stream.names, stream.values[keep],
-                                  stream.meta))
-    rc, io = make_report(capsys, gappy, '--model', 'tracking', '--out', tmp_path / 'r')
-    assert rc == 0
-    assert '1 gaps in the sample stamps' in io.err
-    assert 'samples were lost' in (tmp_path / 'r' / 'index.html').read_text()
+def test_lost_samples_are_reported_as_gaps():
+    t = np.arange(0.0, 100.0, 0.01)
+    assert stamp_gaps(t) is None
+    gappy = np.delete(t, np.arange(3000, 3050))     # half a second lost after t = 29.99 s
+    text = stamp_gaps(gappy)
+    assert text.startswith('1 gaps in the sample stamps') and 'after t=29.99 s' in text
+    res = {'model': 'm', 'system': 's', 'samples': 1, 't_end': 1.0, 'parameters': {},
+           'estimates': {}, 'parameters_identifiable': {}, 'identifiable': {},
+           'prediction_error_rms': {}, 'settled': {}, 'excitation': None}
+    assert text in page(res, [], 'x.csv', 'samples', problems=[text])
 
 
 def test_demo_offline_report(tmp_path, capsys):

@@ -76,7 +76,7 @@ def make_out(out: Path) -> None:
 def write_report(data, out: Path, fmt: str = 'png') -> Path:
     """Write the figures, ``summary.json`` and ``index.html`` of ``data``; return the page."""
     from ..report.compose import write_figures
-    from ..report.html import page
+    from ..report.page import page
     make_out(out)
     entries = write_figures(data, str(out), fmt)
     try:

@@ -182,8 +182,8 @@ def from_samples(args) -> RunData:
     runner = SlicedRun(prep.ident)
     hist, error, stopped = identify(args, prep, runner, PROG)
     if hist is None or not hist.t.shape[0]:
-        raise CliError('%s: no sample was identified%s' % (args.data,
-                                                          ': ' + stopped if stopped else ''))
+        raise CliError('%s: no sample was identified%s'
+                       % (args.data, ': ' + stopped if stopped else ''))
     k = hist.t.shape[0]
     signals = {s: prep.values[:k, i] for i, s in enumerate(prep.ident.signal_names)}
     res = summarize(prep.ident, hist, prep.truth)
@@ -234,7 +234,7 @@ def _history_data(args, ident: Identifier, t, theta, errors, signals, meta, kind
 
 
 def from_result_bag(args) -> RunData:
-    """A ``tcs-identify --out-bag`` result bag: estimates and errors as recorded."""
+    """Take a ``tcs-identify --out-bag`` result bag: estimates and errors as recorded."""
     est = read_bag(args.data, RESULT_TOPICS['estimates'])
     err = read_bag(args.data, RESULT_TOPICS['prediction_errors'])
     ident = Identifier(_model_for(args, est.meta, str(args.data)))
@@ -259,7 +259,7 @@ def from_result_bag(args) -> RunData:
 
 
 def from_history_csv(args, stream) -> RunData:
-    """A ``tcs-identify --out-csv`` history: columns t, est_*, par_*, err_*."""
+    """Take a ``tcs-identify --out-csv`` history: columns t, est_*, par_*, err_*."""
     ident = Identifier(_model_for(args, stream.meta, str(args.data)))
     theta = stream.columns(['est_' + p for p in ident.parameter_names])
     errors = stream.columns(['err_' + o for o in ident.output_names])

@@ -30,7 +30,7 @@ Signals = Dict[str, np.ndarray]
 
 @dataclass
 class View:
-    """What the paper's Figs 7 and 8 plot for a system: an output and the two signals driving it."""
+    """What the paper's Figs 7, 8 plot for a system: an output and the two signals driving it."""
 
     output: Tuple[str, str, Callable[[Signals], np.ndarray]]    # symbol, label, signal
     drivers: Sequence[Tuple[str, str, Callable[[Signals], np.ndarray]]]
@@ -84,7 +84,7 @@ def _equation_of(data: RunData) -> Dict[str, str]:
 
 
 def _steady(data: RunData) -> np.ndarray:
-    """Samples after the first excitation window (the start-up transient excluded)."""
+    """Return a mask of the samples after the first excitation window (transient excluded)."""
     t = data.history.t
     window = data.ident.model.excitation['window']
     start = t[0] + min(window, 0.5 * (t[-1] - t[0]))
@@ -141,7 +141,7 @@ def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
             'estimate); orange hatching: the estimate moved more than 1 %% over the last '
             'window (not settled).%s'
             % (e.name, ' [' + text + ']' if text else '', model.law['type'],
-               ' (the paper\'s %s)' % paper if paper else '', model.excitation['window'],
+               " (the paper's %s)" % paper if paper else '', model.excitation['window'],
                history_note), )
         out.append((entry, _adaptation(data, e.name, names) if names else None))
         if not names:
@@ -149,8 +149,8 @@ def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
     tail = 0.1 * (hist.t[-1] - hist.t[0])
     out.append((Entry('errors', 'Prediction errors',
                       'Prediction error e = zhat - z of each model equation (%s) over time '
-                      '(the paper\'s Fig. 4); right: |e| on a log scale. Green: the last '
-                      '10 %% of the run, over which the table\'s RMS is taken.'
+                      "(the paper's Fig. 4); right: |e| on a log scale. Green: the last "
+                      "10 %% of the run, over which the table's RMS is taken."
                       % ', '.join('(%s)' % n for n in ident.output_names)),
                 lambda: F.prediction_errors(hist.t, hist.errors, list(ident.output_names),
                                             tail=tail, title='Prediction errors')))
@@ -192,10 +192,10 @@ def _loops(data: RunData):
         for p in e.params:
             pairs.append((o, ident.parameter_names.index(p), p, e.name))
     entry = Entry('loops', 'Adjustment loops',
-                  'Dynamics of the adjustment loop e\' = -chi e + (thetahat - theta)^T phi, '
-                  'thetahat\' = -Gamma e phi (eqs 20, 21): each model parameter estimate '
+                  "Dynamics of the adjustment loop e' = -chi e + (thetahat - theta)^T phi, "
+                  "thetahat' = -Gamma e phi (eqs 20, 21): each model parameter estimate "
                   'against the prediction error of its equation, coloured by time; the star '
-                  'is the end of the run (the paper\'s Fig. 12 shows this for model (41)).')
+                  "is the end of the run (the paper's Fig. 12 shows this for model (41)).")
 
     def draw():
         return F.adjustment_loop(hist.t, hist.errors[:, [o for o, _, _, _ in pairs]],
@@ -211,11 +211,11 @@ def _signal_figures(data: RunData):
     phase = Entry('phase', 'Phase portraits',
                   'Phase portraits of the plant output against the two signals that drive it '
                   '(start-up transient, the first excitation window, excluded). For the '
-                  'corrector (38): x6(x2) and x6(x1), the paper\'s Fig. 7; for the tracking '
+                  "corrector (38): x6(x2) and x6(x1), the paper's Fig. 7; for the tracking "
                   'system (32): y(x) and y(eps1), eps1 = g1 - y1 entering through the '
                   'cross-connection.')
     dens = Entry('density', 'Density diagram',
-                 'Joint influence of the two driving signals on the output (the paper\'s Fig. '
+                 "Joint influence of the two driving signals on the output (the paper's Fig. "
                  '8, x1 and x2 on x6 for the corrector): left, how often each pair of values '
                  'occurs, with their correlation coefficient; right, the mean output in each '
                  'cell (start-up transient excluded).')
@@ -249,7 +249,7 @@ def _signal_figures(data: RunData):
 def _analysis_figures(data: RunData):
     secant = Entry('secants', 'Structures and secants',
                    'Structures S_{u,y} of both channels with their least-squares secants (18) '
-                   'and the verdict of the slope test of section 1.2 (the paper\'s Figs 1 and '
+                   "and the verdict of the slope test of section 1.2 (the paper's Figs 1 and "
                    '5).')
     lyap = Entry('lyapunov', 'Lyapunov functions',
                  'Lyapunov functions V_e = 0.5 e^2 and V_Delta = 0.5 DeltaA^T Gamma^-1 DeltaA '

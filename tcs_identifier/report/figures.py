@@ -67,7 +67,7 @@ def decimate(t: Array, y: Array, points: int = POINTS) -> Tuple[Array, Array]:
 
 
 def envelope(t: Array, y: Array, points: int = POINTS) -> Tuple[Array, Array]:
-    """The maximum of ``y`` per bucket of about len(t) / points samples (at the bucket's end)."""
+    """Return the maximum of ``y`` per bucket of about len(t) / points samples (at its end)."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     k = t.shape[0]
@@ -125,8 +125,10 @@ def _limits(values: Array, extra: Sequence[float] = ()) -> Optional[Tuple[float,
 
 def _focus(t: Array, values: Array, extra: Sequence[float] = ()) -> Optional[Tuple[float, float]]:
     """
-    Y-limits for a converging estimate: the second half of the run and ``extra`` in full,
-    the start-up transient only up to twice that span beyond it (it may be huge).
+    Return y-limits for a converging estimate.
+
+    The second half of the run and ``extra`` are shown in full, the start-up transient
+    only up to twice that span beyond it (it may be huge).
     """
     v = np.asarray(values, dtype=float)
     late = _limits(v[t >= t[0] + 0.5 * (t[-1] - t[0])], extra)
@@ -234,7 +236,8 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
         ax.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel('t [s]')
     axes[-1, 0].set_xlim(t[0], t[-1])
-    order = [handles[k] for k in ('est', 'true', 'std', 'warm', 'unid', 'unset', 'unj') if k in handles]
+    order = [handles[k] for k in ('est', 'true', 'std', 'warm', 'unid', 'unset', 'unj')
+             if k in handles]
     fig.legend(handles=order, loc='outside lower center', ncol=min(4, len(order)),
                fontsize='small', frameon=False)
     if title:
@@ -289,7 +292,9 @@ def prediction_errors(t: Array, errors: Array, names: Sequence[str], *,
 def secants(pairs: Sequence[Mapping], *, verdict: Optional[str] = None,
             delta: Optional[float] = None, title: str = '') -> Figure:
     """
-    Structures S_{u,y} of the channels and their least-squares secants (18) (Figs 1, 5).
+    Draw the structures S_(u,y) of the channels and their least-squares secant lines, eq 18.
+
+    The paper's Figs 1 and 5.
 
     ``pairs``: one mapping per channel with ``u``, ``y`` (arrays), ``u_label``,
     ``y_label``, ``intercept`` a_xi0 and ``slope`` a_xi1.  The title carries the verdict
@@ -385,7 +390,7 @@ def density(a: Array, b: Array, c: Array, labels: Sequence[str], *, bins: int = 
 
 
 def settling_index(values: Array, fraction: float = 0.02) -> int:
-    """Index after which ``values`` stays within ``fraction`` of its total range of its end value."""
+    """Return the index from which ``values`` stays near its end value (``fraction`` of range)."""
     v = np.asarray(values, dtype=float)
     ok = np.isfinite(v)
     if not ok.any():
@@ -398,7 +403,7 @@ def settling_index(values: Array, fraction: float = 0.02) -> int:
 def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[str], *,
                     error_labels: Optional[Sequence[str]] = None, title: str = '') -> Figure:
     """
-    Trajectories of the adjustment loops (Fig. 12): each estimate against its prediction error.
+    Draw the adjustment loops (Fig. 12): each estimate against its prediction error.
 
     The loop e' = -chi e + (thetahat - theta)^T phi, thetahat' = -Gamma e phi (eqs 20, 21)
     is drawn in its (e, thetahat_i) plane, coloured by time, up to when the estimate has

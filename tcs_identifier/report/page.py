@@ -17,7 +17,7 @@ from typing import List, Optional, Sequence
 
 from .compose import Entry
 
-STYLE = '''
+STYLE = """
 body { font-family: sans-serif; max-width: 1040px; margin: 1em auto; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1.5em; }
 th, td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
@@ -27,18 +27,18 @@ td.bad { background: #fde0e0; } td.warn { background: #fff0d0; } td.na { color: 
 .error { background: #fde0e0; border-left: 4px solid #d62728; padding: 0.4em 0.8em; }
 figure { margin: 1.5em 0; } figcaption { font-size: 0.92em; color: #333; }
 img { max-width: 100%; border: 1px solid #ddd; }
-'''
+"""
 
 
 def _num(x) -> str:
-    """A number cell: 6 significant digits shown, the exact JSON value in data-value."""
+    """Return a number cell: 6 significant digits shown, the exact JSON value in data-value."""
     if x is None:
         return '<td class="na" data-value="null">-</td>'
     return '<td data-value="%s">%s</td>' % (escape(json.dumps(x)), escape('%.6g' % x))
 
 
 def _hidden(x, why: str) -> str:
-    """A number that is not a result: n/a shown, the law's value kept in data-value."""
+    """Return the cell of a number that is not a result: n/a, the value kept in data-value."""
     value = 'null' if x is None else json.dumps(x)
     return '<td class="na" data-value="%s" title="%s">n/a</td>' % (escape(value), escape(why))
 
@@ -109,7 +109,7 @@ def error_table(res: dict) -> str:
 
 
 def excitation_table(res: dict) -> str:
-    """The windowed Gram figures at the end of the run."""
+    """Return the table of the windowed Gram figures at the end of the run."""
     exc = res.get('excitation')
     if not exc:
         return ('<p class="note">Excitation: not recorded in a result history (no '
