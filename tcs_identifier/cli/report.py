@@ -83,8 +83,11 @@ def write_report(data, out: Path, fmt: str = 'png') -> Path:
         (out / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
                                           encoding='utf-8')
         index = out / 'index.html'
+        if data.analysis is not None:
+            (out / 'analysis.json').write_text(json.dumps(data.analysis.result, indent=2)
+                                               + '\n', encoding='utf-8')
         index.write_text(page(data.summary, entries, data.source, data.kind, data.stopped,
-                              data.warnings), encoding='utf-8')
+                              data.warnings, data.analysis), encoding='utf-8')
     except OSError as exc:
         raise CliError('--out: %s: cannot write: %s' % (out, exc.strerror)) from None
     return index

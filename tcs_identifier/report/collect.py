@@ -30,7 +30,7 @@ from ..cli.identify import identify, prepare
 from ..core.identifier import History, Identifier, SampleError
 from ..core.models import load_model
 from ..core.summary import summarize, summarize_history
-from ..data import bag_topics, read_bag
+from ..data import bag_topics, DataError, read_bag
 from ..data.csvfile import read_csv
 from ..data.dispatch import BAG_SUFFIXES
 from ..data.outputs import RESULT_TOPICS
@@ -64,7 +64,8 @@ class RunData:
     source: str
     kind: str                            # 'samples', 'result bag' or 'history CSV'
     stopped: Optional[str] = None        # why the run stopped early, if it did
-    analysis: Optional[dict] = None      # tcs-analyze's object, where available
+    analysis: Optional[object] = None    # tcs-analyze's Analysis (issue 11), where available
+    analysis_reason: Optional[str] = None   # why there is none
 
     @property
     def warnings(self) -> List[str]:
@@ -189,8 +190,33 @@ def from_samples(args) -> RunData:
     res = summarize(prep.ident, hist, prep.truth)
     if stopped:
         res['error'] = error or stopped
+    mapping = key_values(args.map, '--map', numeric=False)
+    analysis, why = analysis_of(prep.ident, hist.t,
+                                lambda n: prep.stream.columns([n], mapping)[:k, 0], prep.truth)
     return RunData(prep.ident, hist, res, signals, runner.result(), prep.truth,
-                   str(args.data), 'samples', stopped)
+                   str(args.data), 'samples', stopped, analysis, why)
+
+
+NO_ANALYSIS = 'not available: needs tcs-analyze (issue 11)'
+
+
+def analysis_of(ident: Identifier, t: np.ndarray, column, truth: Optional[dict]):
+    """
+    Run tcs-analyze's analysis (secants (18), Theorems 4/5) on the record; (analysis, reason).
+
+    ``column(name)`` returns the samples of a signal (KeyError or DataError if missing).
+    Where the analysis is not installed or cannot run, the reason says why.
+    """
+    try:
+        from ..core.analysis import analyze, AnalysisError, needed_signals
+    except ImportError:
+        return None, NO_ANALYSIS
+    try:
+        names = needed_signals(ident.model)
+        signals = {n: column(n) for n in names}
+        return analyze(ident.model, t, signals, truth), None
+    except (AnalysisError, DataError, KeyError) as exc:
+        return None, 'tcs-analyze: %s' % ' '.join(str(exc).split())
 
 
 def check_length(t: np.ndarray, ident: Identifier, where: str) -> None:
@@ -210,8 +236,9 @@ def from_arrays(ident: Identifier, t: np.ndarray, values: np.ndarray,
     runner = SlicedRun(ident)
     hist = runner(t, values, progress=progress)
     signals = {s: values[:, i] for i, s in enumerate(ident.signal_names)}
+    analysis, why = analysis_of(ident, t, lambda n: signals[n], truth)
     return RunData(ident, hist, summarize(ident, hist, truth), signals, runner.result(),
-                   truth, source, 'samples')
+                   truth, source, 'samples', None, analysis, why)
 
 
 def _model_for(args, meta: dict, where: str):
@@ -225,12 +252,18 @@ def _truth(args, meta: dict) -> Optional[dict]:
     return key_values(args.truth, '--truth') or meta.get('parameters') or None
 
 
-def _history_data(args, ident: Identifier, t, theta, errors, signals, meta, kind) -> RunData:
+def _history_data(args, ident: Identifier, t, theta, errors, signals, meta, kind,
+                  column=None) -> RunData:
     check_length(t, ident, str(args.data))
     hist = History(t, theta, errors, np.full_like(errors, np.nan))
     truth = _truth(args, meta)
     res = summarize_history(ident, hist, truth)
-    return RunData(ident, hist, res, signals, None, truth, str(args.data), kind)
+    if column is None:
+        analysis, why = None, 'the %s holds no measured signals' % kind
+    else:
+        analysis, why = analysis_of(ident, t, column, truth)
+    return RunData(ident, hist, res, signals, None, truth, str(args.data), kind, None,
+                   analysis, why)
 
 
 def from_result_bag(args) -> RunData:
@@ -244,18 +277,20 @@ def from_result_bag(args) -> RunData:
         raise CliError('%s: %s and %s have different stamps: not one result history'
                        % (args.data, RESULT_TOPICS['estimates'],
                           RESULT_TOPICS['prediction_errors']))
-    signals, meta = None, dict(est.meta)
+    signals, meta, column = None, dict(est.meta), None
     source = est.meta.get('source_topic', args.topic)
+    mapping = key_values(args.map, '--map', numeric=False)
     try:
         samples = read_bag(args.data, source)
         meta = dict(samples.meta, **est.meta)
         if np.array_equal(samples.t, est.t):
-            cols = samples.columns(ident.signal_names,
-                                   key_values(args.map, '--map', numeric=False))
+            cols = samples.columns(ident.signal_names, mapping)
             signals = {s: cols[:, i] for i, s in enumerate(ident.signal_names)}
+            column = lambda n: samples.columns([n], mapping)[:, 0]  # noqa: E731
     except Exception:  # noqa: B902 - the samples are optional in a result history
         signals = None
-    return _history_data(args, ident, est.t, theta, errors, signals, meta, 'result bag')
+    return _history_data(args, ident, est.t, theta, errors, signals, meta, 'result bag',
+                         column)
 
 
 def from_history_csv(args, stream) -> RunData:

@@ -248,14 +248,65 @@ def _signal_figures(data: RunData):
 
 def _analysis_figures(data: RunData):
     secant = Entry('secants', 'Structures and secants',
-                   'Structures S_{u,y} of both channels with their least-squares secants (18) '
-                   "and the verdict of the slope test of section 1.2 (the paper's Figs 1 and "
-                   '5).')
-    lyap = Entry('lyapunov', 'Lyapunov functions',
-                 'Lyapunov functions V_e = 0.5 e^2 and V_Delta = 0.5 DeltaA^T Gamma^-1 DeltaA '
-                 'against the comparison-system bound of Theorem 4 (24) / Theorem 5 (27).')
-    secant.reason = lyap.reason = 'not available: needs tcs-analyze (issue 11)'
-    return [(secant, None), (lyap, None)]
+                   'Structures S_(u,y) of both channels (the channel output against the input '
+                   'it receives through the cross-connection) over the analysed window, with '
+                   'their least-squares secants (18), and the verdict of the test of section '
+                   "1.2, |a_xi1,1 - a_xi1,2| > delta: antisymmetric (the paper's Figs 1 and "
+                   '5; tcs-analyze, docs/analysis.md).')
+    a = data.analysis
+    if a is None:
+        secant.reason = data.analysis_reason or 'not available'
+        lyap = Entry('lyapunov', 'Lyapunov functions', '', reason=secant.reason)
+        return [(secant, None), (lyap, None)]
+    out = [(secant, _secant_drawer(a, secant))]
+    for name, th in a.result['theorems_4_5']['equations'].items():
+        entry = Entry(
+            'lyapunov_%s' % _slug(name), 'Lyapunov functions of model (%s)' % name,
+            'V_e = 0.5 e^2 and V_Delta = 0.5 DeltaA^T Gamma^-1 DeltaA of model (%s) against '
+            'the solution of the comparison system of Theorem %s (%s): condition %s %s; %s'
+            % (name, th.get('theorem'), '24' if th.get('theorem') == 4 else '27',
+               th.get('condition'), 'holds' if th.get('holds') else 'FAILS',
+               th.get('meaning', '')))
+        series = th.get('series')
+        if not series:
+            entry.reason = ('needs the true parameters (data recording them, or --truth) for '
+                            'V_Delta; condition %s %s' % (th.get('condition'),
+                                                          'holds' if th.get('holds') else 'FAILS'))
+            out.append((entry, None))
+            continue
+        out.append((entry, _lyapunov_drawer(name, th, series)))
+    return out
+
+
+def _nums(values) -> np.ndarray:
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
+def _secant_drawer(a, entry: Entry):
+    cc = a.result['cross_connection']
+    if not cc.get('pairs') or cc.get('slopes') is None or None in cc['slopes']:
+        entry.reason = 'tcs-analyze: %s' % (cc.get('reason') or 'no secant test')
+        return None
+    t = a.arrays['t']
+    w = cc['window']
+    keep = (t >= w['t0']) & (t <= w['t1'])
+    pairs = [{'u': a.arrays['pair:%s:u' % p['name']][keep],
+              'y': a.arrays['pair:%s:y' % p['name']][keep],
+              'u_label': p['u'], 'y_label': p['y'], 'intercept': p['intercept'],
+              'slope': p['slope']} for p in cc['pairs']]
+    if cc.get('caveats'):
+        entry.caption += ' Caveats: ' + '; '.join(cc['caveats']) + '.'
+    return lambda: F.secants(pairs, verdict=cc['verdict'], delta=cc['delta'],
+                             title='Structures and secants (18), %g-%g s' % (w['t0'], w['t1']))
+
+
+def _lyapunov_drawer(name: str, th: dict, series: dict):
+    t = _nums(series['t'])
+    actual = {'V_e': _nums(series['V_e']), 'V_Delta': _nums(series['V_Delta'])}
+    bound = {'V_e': _nums(series['bound_V_e']), 'V_Delta': _nums(series['bound_V_Delta'])}
+    held = th.get('bound_held')
+    return lambda: F.lyapunov(t, actual, bound, title='Model (%s): Theorem %s bound %s' % (
+        name, th.get('theorem'), {True: 'held', False: 'VIOLATED'}.get(held, '?')))
 
 
 def write_figures(data: RunData, out: str, fmt: str = 'png') -> List[Entry]:

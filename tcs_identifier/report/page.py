@@ -121,6 +121,30 @@ def excitation_table(res: dict) -> str:
     return _table('excitation', ['quantity', 'value'], rows)
 
 
+def analysis_table(analysis) -> str:
+    """Return tcs-analyze's per-equation summary (EC (8), directions, Theorems 4/5) as a table."""
+    if analysis is None:
+        return ''
+    summary = analysis.result.get('summary') or {}
+    rows = []
+    for name, s in summary.items():
+        if name == 'cross_connection':
+            continue
+        rows.append(_row([
+            '<td class="name">(%s)</td>' % escape(name),
+            _flag(s.get('ec_holds'), 'yes', 'NO', '?'),
+            '<td>%s</td>' % escape(', '.join(s.get('unexcited_parameters') or []) or 'none'),
+            '<td>%s</td>' % escape('Theorem %s: %s' % (s.get('theorem'), s.get('condition'))),
+            _flag(s.get('condition_holds'), 'holds', 'FAILS', '?'),
+            _flag(s.get('bound_held'), 'held', 'VIOLATED', 'not computed')]))
+    cc = summary.get('cross_connection') or {}
+    table = _table('analysis', ['equation', 'EC (8) holds', 'unexcited parameters',
+                                'condition', 'holds', 'V bound'], rows)
+    verdict = cc.get('verdict') or 'none (%s)' % (cc.get('reason') or '?')
+    return table + ('<p id="cross">Secant test (18) of the cross-connection: <b>%s</b></p>'
+                    % escape(str(verdict)))
+
+
 def _warnings(res: dict, kind: str, stopped: Optional[str],
               problems: Sequence[str] = ()) -> List[str]:
     out = ['<p class="error">%s.</p>' % escape(p) for p in problems]
@@ -156,7 +180,8 @@ def _figure_html(e: Entry, number: int) -> str:
 
 
 def page(res: dict, entries: Sequence[Entry], source: str, kind: str,
-         stopped: Optional[str] = None, problems: Sequence[str] = ()) -> str:
+         stopped: Optional[str] = None, problems: Sequence[str] = (),
+         analysis=None) -> str:
     """Return the whole ``index.html``."""
     title = 'tcs-report: %s model on %s' % (res['model'], source)
     head = ('<p>Model <b>%s</b> (system %s) on <code>%s</code> (%s): %d samples, t_end = %s s.'
@@ -170,8 +195,10 @@ def page(res: dict, entries: Sequence[Entry], source: str, kind: str,
     parts += ['<h2>Physical parameters</h2>', physical_table(res),
               '<h2>Model parameters</h2>', model_table(res),
               '<h2>Prediction errors</h2>', error_table(res),
-              '<h2>Excitation at the end of the run</h2>', excitation_table(res),
-              '<h2>Figures</h2>']
+              '<h2>Excitation at the end of the run</h2>', excitation_table(res)]
+    if analysis is not None:
+        parts += ['<h2>Analysis (tcs-analyze)</h2>', analysis_table(analysis)]
+    parts += ['<h2>Figures</h2>']
     number = 0
     for e in entries:
         if e.file is not None:
