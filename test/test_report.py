@@ -316,3 +316,23 @@ def test_figures_from_plain_arrays(tmp_path):
         path = tmp_path / ('f%d.png' % i)
         size = F.save(fig, str(path))
         assert png_size(path) == size and size[0] == 1000
+
+
+def test_analysis_figures_and_table_where_tcs_analyze_exists(tmp_path, capsys):
+    pytest.importorskip('tcs_identifier.core.analysis')
+    from tcs_identifier.cli import analyze
+    bag = ROOT / 'bags' / 'tracking_paper'
+    out = tmp_path / 'r'
+    rc, io = make_report(capsys, bag, '--model', 'tracking', '--out', out)
+    assert rc == 0, io.err
+    page = check_page(out)
+    assert {'secants', 'lyapunov'} <= figure_keys(page)[1]
+    assert analyze.main([str(bag), '--model', 'tracking', '--json', '--quiet']) == 0
+    expected = json.loads(capsys.readouterr().out)
+    got = json.loads((out / 'analysis.json').read_text())
+    assert got['cross_connection'] == expected['cross_connection']
+    assert got['summary'] == expected['summary']
+    verdict = expected['cross_connection']['verdict']
+    assert verdict == 'antisymmetric'
+    assert 'Secant test (18) of the cross-connection: <b>%s</b>' % verdict in (
+        out / 'index.html').read_text()

@@ -314,8 +314,15 @@ def write_figures(data: RunData, out: str, fmt: str = 'png') -> List[Entry]:
     entries = []
     for entry, draw in plan(data):
         if draw is not None and entry.reason is None:
-            fig = draw()
-            entry.file = '%s.%s' % (entry.key, fmt)
-            entry.width, entry.height = F.save(fig, os.path.join(out, entry.file), fmt)
+            name = '%s.%s' % (entry.key, fmt)
+            try:
+                fig = draw()
+                entry.width, entry.height = F.save(fig, os.path.join(out, name), fmt)
+                entry.file = name
+            except OSError:
+                raise
+            except Exception as exc:  # noqa: B902 - one odd figure must not cost the report
+                entry.reason = 'could not be drawn from these data (%s: %s)' % (
+                    type(exc).__name__, ' '.join(str(exc).split()))
         entries.append(entry)
     return entries

@@ -452,6 +452,12 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
     return fig
 
 
+def _positive(values) -> Array:
+    """Return ``values`` as floats with what a log axis cannot show (<= 0, inf) as NaN."""
+    v = np.asarray(values, dtype=float)
+    return np.where(np.isfinite(v) & (v > 0), v, np.nan)
+
+
 def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], *,
              bound_t: Optional[Array] = None, title: str = '') -> Figure:
     """
@@ -464,14 +470,29 @@ def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], 
     fig, axes = _figure(len(names))
     bt = t if bound_t is None else bound_t
     for ax, name in zip(axes[:, 0], names):
+        va = _positive(actual[name]) if name in actual else np.full(len(t), np.nan)
+        vb = _positive(bound[name]) if name in bound else np.full(len(bt), np.nan)
+        both = np.concatenate([va[np.isfinite(va)], vb[np.isfinite(vb)]])
+        top = np.nanmax(va) * 1e4 if np.isfinite(va).any() else None
         if name in actual:
-            ta, va = decimate(t, np.asarray(actual[name], dtype=float))
-            ax.semilogy(ta, np.where(va > 0, va, np.nan), color='C0', lw=0.9,
-                        label='%s(t) (actual)' % name)
+            ta, da = decimate(t, va)
+            ax.semilogy(ta, da, color='C0', lw=0.9, label='%s(t) (actual)' % name)
+        if both.size:
+            hi = min(both.max(), top) * 3 if top is not None else both.max() * 3
+            ax.set_ylim(max(both.min() / 3, hi * 1e-16), hi)
+            if top is not None and np.nanmax(vb) > top:
+                ax.text(0.01, 0.04, 'bound leaves the axis: grows to %.3g' % np.nanmax(vb),
+                        transform=ax.transAxes, ha='left', va='bottom', color='C3',
+                        fontsize='small')
         if name in bound:
-            tb, vb = decimate(bt, np.asarray(bound[name], dtype=float))
-            ax.semilogy(tb, np.where(vb > 0, vb, np.nan), color='C3', ls='--', lw=1.2,
-                        label='bound (comparison system)')
+            if np.isfinite(vb).any():
+                tb, db = decimate(bt, vb)
+                ax.semilogy(tb, db, color='C3', ls='--', lw=1.2,
+                            label='bound (comparison system)')
+            else:
+                ax.text(0.5, 0.5, 'bound infinite or undefined over the whole span (the '
+                        'comparison system grows: no bound)', transform=ax.transAxes,
+                        ha='center', va='center', color='C3')
         ax.set_ylabel(name)
         ax.grid(True, which='both', alpha=0.3)
         ax.legend(loc='upper right', fontsize='small')
