@@ -406,8 +406,9 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
     Draw the adjustment loops (Fig. 12): each estimate against its prediction error.
 
     The loop e' = -chi e + (thetahat - theta)^T phi, thetahat' = -Gamma e phi (eqs 20, 21)
-    is drawn in its (e, thetahat_i) plane, coloured by time, up to when the estimate has
-    settled (within 2 % of its range from its end value, plus half that time again), so
+    is drawn in its (e, thetahat_i) plane, coloured by time (within each panel's span), up
+    to when the estimate has settled (within 2 % of its range from its end value, plus half
+    that time again), so
     the approach to the equilibrium (e = 0, thetahat_i = its end value) is visible.
     ``errors`` and ``estimates`` are (K, n): column i is parameter i and the error of
     its equation.
@@ -422,12 +423,13 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
     rows = int(math.ceil(n / cols))
     fig, axes = _figure(rows, cols, height=1.0 + 3.0 * rows, sharex=False)
     ends = [min(len(t) - 1, int(1.5 * settling_index(est[:, i])) + 1) for i in range(n)]
-    norm = Normalize(t[0], t[max(ends)] if max(ends) > 0 else t[-1])
+    norm = Normalize(0.0, 1.0)
     for i, name in enumerate(names):
         ax = axes[i // cols, i % cols]
         k = ends[i] + 1
         s = _every(k, LOOP_POINTS)
         x, y, c = err[:k][s, i], est[:k][s, i], t[:k][s]
+        c = (c - t[0]) / max(t[k - 1] - t[0], 1e-300)
         pts = np.column_stack([x, y])
         lc = LineCollection(np.stack([pts[:-1], pts[1:]], axis=1), cmap='viridis', norm=norm,
                             lw=0.8, rasterized=True)
@@ -436,7 +438,7 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
         ax.plot(err[-1, i], est[-1, i], 'r*', ms=10, label='end of run')
         ax.set_xlabel(error_labels[i] if error_labels else 'e')
         ax.set_ylabel(name)
-        ax.set_title('t <= %.4g s' % t[k - 1], fontsize='small')
+        ax.set_title('t from %.4g to %.4g s' % (t[0], t[k - 1]), fontsize='small')
         for setter, v in ((ax.set_ylim, y), (ax.set_xlim, x)):
             lim = _limits(v)
             if lim:
@@ -446,7 +448,8 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
     for j in range(n, rows * cols):
         axes[j // cols, j % cols].set_visible(False)
     from matplotlib.cm import ScalarMappable
-    fig.colorbar(ScalarMappable(norm=norm, cmap='viridis'), ax=axes, label='t [s]', shrink=0.8)
+    fig.colorbar(ScalarMappable(norm=norm, cmap='viridis'), ax=axes, shrink=0.8,
+                 label='time within the span of each panel (0 = start, 1 = end)')
     if title:
         fig.suptitle(title)
     return fig
