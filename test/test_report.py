@@ -20,7 +20,7 @@ import pytest
 from tcs_identifier.cli import demo, identify, report, simulate
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.presets import inputs
-from tcs_identifier.data import read_csv, SampleStream, write_csv
+from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
 from tcs_identifier.report import figures as F
 from tcs_identifier.report.collect import SlicedRun, stamp_gaps
 from tcs_identifier.report.page import page
@@ -336,3 +336,21 @@ def test_analysis_figures_and_table_where_tcs_analyze_exists(tmp_path, capsys):
     assert verdict == 'antisymmetric'
     assert 'Secant test (18) of the cross-connection: <b>%s</b>' % verdict in (
         out / 'index.html').read_text()
+
+
+def test_foreign_bag_with_wall_clock_stamps_and_other_names(simulated, tmp_path, capsys):
+    stream = read_csv(simulated[('tracking', 'rich')])
+    names = ['cmd_az', 'cmd_el', 'amp_az', 'amp_el', 'pos_az', 'pos_el']
+    write_bag(tmp_path / 'foreign', {'robot/joints': SampleStream(stream.t + 1.79e9, names,
+                                                                  stream.values)})
+    maps = sum((['--map', '%s=%s' % (m, d)] for m, d in zip(stream.names, names)), [])
+    out = tmp_path / 'r'
+    rc, io = make_report(capsys, tmp_path / 'foreign', '--model', 'tracking', '--topic',
+                         'robot/joints', *maps, '--out', out)
+    assert rc == 0, io.err
+    page = check_page(out)
+    assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
+    res = identify_json(capsys, tmp_path / 'foreign', '--model', 'tracking', '--topic',
+                        'robot/joints', *maps)
+    check_numbers(page, res, out)
+    assert res['t_end'] == pytest.approx(1.79e9 + 120.0)

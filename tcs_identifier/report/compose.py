@@ -69,6 +69,17 @@ class Entry:
     reason: Optional[str] = None     # set when the figure is not available
 
 
+BIG_STAMP = 1e5    # stamps beyond this (wall-clock bags) are plotted from the first one
+
+
+def clock(data: RunData) -> Tuple[float, str]:
+    """Return (offset, x-axis label): wall-clock stamps are plotted from the first stamp."""
+    t0 = float(data.history.t[0])
+    if abs(t0) < BIG_STAMP:
+        return 0.0, 't [s]'
+    return t0, 't - %.10g [s] (stamp of the first sample)' % t0
+
+
 def _equation_of(data: RunData) -> Dict[str, str]:
     """Map each physical parameter to the first model equation one of its parameters is in."""
     model = data.ident.model
@@ -109,11 +120,14 @@ def _adaptation(data: RunData, eq: str, names: List[str]) -> Callable:
     unsettled = [settled.get(q) is False for q in names]
     window = ident.model.excitation['window']
 
+    off, xlabel = clock(data)
+
     def draw():
         return F.parameter_adaptation(
-            hist.t, phys, names, truth=truth, units=units, checks=exc.t if exc else None,
-            unidentifiable=unid, unsettled=unsettled, settle_window=window,
-            warmup=window if exc is not None else None, unjudged=exc is None,
+            hist.t - off, phys, names, truth=truth, units=units,
+            checks=exc.t - off if exc else None, unidentifiable=unid, unsettled=unsettled,
+            settle_window=window, warmup=window if exc is not None else None,
+            unjudged=exc is None, xlabel=xlabel,
             title='Adjusting the parameters of model (%s)' % eq)
     return draw
 
@@ -152,8 +166,9 @@ def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
                       "(the paper's Fig. 4); right: |e| on a log scale. Green: the last "
                       "10 %% of the run, over which the table's RMS is taken."
                       % ', '.join('(%s)' % n for n in ident.output_names)),
-                lambda: F.prediction_errors(hist.t, hist.errors, list(ident.output_names),
-                                            tail=tail, title='Prediction errors')))
+                lambda: F.prediction_errors(hist.t - clock(data)[0], hist.errors,
+                                            list(ident.output_names), tail=tail,
+                                            xlabel=clock(data)[1], title='Prediction errors')))
     out.append(_excitation(data))
     out.append(_loops(data))
     out.extend(_signal_figures(data))
@@ -180,8 +195,10 @@ def _excitation(data: RunData):
                         'the samples')
         return entry, None
     names = list(data.ident.parameter_names)
-    return entry, (lambda: F.excitation(exc.t, exc.relative, exc.threshold, window=exc.window,
-                                        unidentifiable=exc.unidentifiable, names=names,
+    off, xlabel = clock(data)
+    return entry, (lambda: F.excitation(exc.t - off, exc.relative, exc.threshold,
+                                        window=exc.window, unidentifiable=exc.unidentifiable,
+                                        names=names, xlabel=xlabel,
                                         title='Excitation of the regressors'))
 
 
@@ -198,7 +215,8 @@ def _loops(data: RunData):
                   "is the end of the run (the paper's Fig. 12 shows this for model (41)).")
 
     def draw():
-        return F.adjustment_loop(hist.t, hist.errors[:, [o for o, _, _, _ in pairs]],
+        return F.adjustment_loop(hist.t - clock(data)[0],
+                                 hist.errors[:, [o for o, _, _, _ in pairs]],
                                  hist.theta[:, [i for _, i, _, _ in pairs]],
                                  [p for _, _, p, _ in pairs],
                                  error_labels=['e (%s)' % n for _, _, _, n in pairs],
@@ -259,6 +277,7 @@ def _analysis_figures(data: RunData):
         lyap = Entry('lyapunov', 'Lyapunov functions', '', reason=secant.reason)
         return [(secant, None), (lyap, None)]
     out = [(secant, _secant_drawer(a, secant))]
+    off, xlabel = clock(data)
     for name, th in a.result['theorems_4_5']['equations'].items():
         entry = Entry(
             'lyapunov_%s' % _slug(name), 'Lyapunov functions of model (%s)' % name,
@@ -274,7 +293,7 @@ def _analysis_figures(data: RunData):
                                                           'holds' if th.get('holds') else 'FAILS'))
             out.append((entry, None))
             continue
-        out.append((entry, _lyapunov_drawer(name, th, series)))
+        out.append((entry, _lyapunov_drawer(name, th, series, off, xlabel)))
     return out
 
 
@@ -300,13 +319,15 @@ def _secant_drawer(a, entry: Entry):
                              title='Structures and secants (18), %g-%g s' % (w['t0'], w['t1']))
 
 
-def _lyapunov_drawer(name: str, th: dict, series: dict):
-    t = _nums(series['t'])
+def _lyapunov_drawer(name: str, th: dict, series: dict, off: float, xlabel: str):
+    t = _nums(series['t']) - off
     actual = {'V_e': _nums(series['V_e']), 'V_Delta': _nums(series['V_Delta'])}
     bound = {'V_e': _nums(series['bound_V_e']), 'V_Delta': _nums(series['bound_V_Delta'])}
     held = th.get('bound_held')
-    return lambda: F.lyapunov(t, actual, bound, title='Model (%s): Theorem %s bound %s' % (
-        name, th.get('theorem'), {True: 'held', False: 'VIOLATED'}.get(held, '?')))
+    return lambda: F.lyapunov(t, actual, bound, xlabel=xlabel,
+                              title='Model (%s): Theorem %s bound %s' % (
+                                  name, th.get('theorem'),
+                                  {True: 'held', False: 'VIOLATED'}.get(held, '?')))
 
 
 def write_figures(data: RunData, out: str, fmt: str = 'png') -> List[Entry]:

@@ -181,7 +181,7 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
                          unsettled: Optional[Sequence[bool]] = None,
                          settle_window: Optional[float] = None,
                          warmup: Optional[float] = None, unjudged: bool = False,
-                         title: str = '') -> Figure:
+                         xlabel: str = 't [s]', title: str = '') -> Figure:
     """
     Estimates over time, one panel per parameter (Figs 2, 3, 6, 9-11).
 
@@ -234,7 +234,7 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
                 ha='right', va='bottom', fontsize='small',
                 bbox={'facecolor': 'white', 'alpha': 0.8, 'lw': 0})
         ax.grid(True, alpha=0.3)
-    axes[-1, 0].set_xlabel('t [s]')
+    axes[-1, 0].set_xlabel(xlabel)
     axes[-1, 0].set_xlim(t[0], t[-1])
     order = [handles[k] for k in ('est', 'true', 'std', 'warm', 'unid', 'unset', 'unj')
              if k in handles]
@@ -247,7 +247,8 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
 
 def prediction_errors(t: Array, errors: Array, names: Sequence[str], *,
                       log: bool = True, units: Optional[Sequence[Optional[str]]] = None,
-                      tail: Optional[float] = None, title: str = '') -> Figure:
+                      tail: Optional[float] = None, xlabel: str = 't [s]',
+                      title: str = '') -> Figure:
     """
     Prediction errors e_o = zhat_o - z_o over time, one row per equation (Fig. 4).
 
@@ -279,7 +280,7 @@ def prediction_errors(t: Array, errors: Array, names: Sequence[str], *,
                 a.axvspan(t[-1] - tail, t[-1], color='C2', alpha=0.1, lw=0,
                           label='RMS window (table)')
     for a in axes[-1]:
-        a.set_xlabel('t [s]')
+        a.set_xlabel(xlabel)
         a.set_xlim(t[0], t[-1])
     axes[0, 0].legend(loc='upper right', fontsize='small')
     if log:
@@ -462,7 +463,8 @@ def _positive(values) -> Array:
 
 
 def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], *,
-             bound_t: Optional[Array] = None, title: str = '') -> Figure:
+             bound_t: Optional[Array] = None, xlabel: str = 't [s]',
+             title: str = '') -> Figure:
     """
     Lyapunov functions against the comparison-system bound (Theorems 4, 5; (24), (27)).
 
@@ -499,7 +501,7 @@ def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], 
         ax.set_ylabel(name)
         ax.grid(True, which='both', alpha=0.3)
         ax.legend(loc='upper right', fontsize='small')
-    axes[-1, 0].set_xlabel('t [s]')
+    axes[-1, 0].set_xlabel(xlabel)
     if title:
         fig.suptitle(title)
     return fig
@@ -507,7 +509,7 @@ def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], 
 
 def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[float] = None,
                unidentifiable: Optional[Array] = None, names: Sequence[str] = (),
-               title: str = '') -> Figure:
+               xlabel: str = 't [s]', title: str = '') -> Figure:
     """
     Excitation of the regressors over time: eigenvalues of the windowed Gram matrix.
 
@@ -559,7 +561,7 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
         ax2.legend(handles=[Patch(color=UNIDENTIFIABLE, alpha=0.6,
                                   label='not identifiable')],
                    loc='upper right', fontsize='small')
-    axes[-1, 0].set_xlabel('t [s]')
+    axes[-1, 0].set_xlabel(xlabel)
     axes[-1, 0].set_xlim(t[0], t[-1])
     if title:
         fig.suptitle(title)
