@@ -239,10 +239,13 @@ def run(args) -> int:
     return 0
 
 
+#: The exceptions that mean bad input to the commands reading data (one line, status 2).
+INPUT_ERRORS = (DataError, ModelError, ExpressionError)
+
+
 def main(argv=None) -> int:
     """Entry point of ``tcs-identify``."""
-    return run_main(PROG, run, build_parser().parse_args(argv),
-                    (DataError, ModelError, ExpressionError))
+    return run_main(PROG, run, build_parser().parse_args(argv), INPUT_ERRORS)
 
 
 if __name__ == '__main__':

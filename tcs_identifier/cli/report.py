@@ -20,10 +20,7 @@ import sys
 import time
 
 from .common import CliError, fail, run_main
-from .identify import add_source_arguments
-from ..core.expressions import ExpressionError
-from ..core.models import ModelError
-from ..data import DataError
+from .identify import add_source_arguments, INPUT_ERRORS
 
 PROG = 'tcs-report'
 
@@ -107,16 +104,15 @@ def run(args) -> int:
               % (PROG, index, data.summary['samples'], time.monotonic() - start),
               file=sys.stderr)
     print(os.fspath(index))
-    if data.stopped:
-        return fail(PROG, '%s; the report covers the %d samples before it'
-                    % (data.stopped, data.summary['samples']))
-    return 0
+    if not data.stopped:
+        return 0
+    return fail(PROG, '%s; the report covers the %d samples before it'
+                % (data.stopped, data.summary['samples']))
 
 
 def main(argv=None) -> int:
     """Entry point of ``tcs-report``."""
-    return run_main(PROG, run, build_parser().parse_args(argv),
-                    (DataError, ModelError, ExpressionError))
+    return run_main(PROG, run, build_parser().parse_args(argv), INPUT_ERRORS)
 
 
 if __name__ == '__main__':
