@@ -35,7 +35,8 @@ def test_colcon_build_installs_the_ament_layout(tmp_path):
     for f in ('config/models/tracking.yaml', 'config/models/corrector.yaml',
               'config/dds/loopback.xml'):
         assert (share / f).is_file(), f
-    for exe in ('plant_node', 'identifier_node', 'tcs-identify', 'tcs-simulate', 'tcs-demo'):
+    for exe in ('plant_node', 'identifier_node', 'tcs-identify', 'tcs-simulate', 'tcs-demo',
+                'tcs-report'):
         assert os.access(inst / 'lib' / 'tcs_identifier' / exe, os.X_OK), exe
     # The installed package finds its shipped models through the ament index.
     site = next((inst / 'lib').glob('python3*/site-packages'))

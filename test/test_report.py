@@ -354,3 +354,18 @@ def test_foreign_bag_with_wall_clock_stamps_and_other_names(simulated, tmp_path,
                         'robot/joints', *maps)
     check_numbers(page, res, out)
     assert res['t_end'] == pytest.approx(1.79e9 + 120.0)
+
+
+def test_demo_live_report(tmp_path, capsys):
+    """Two nodes and a recorder; the report, or (samples lost) a clear refusal."""
+    out = tmp_path / 'live'
+    rc = demo.main(['--duration', '60', '--time-scale', '10', '--report', str(out)])
+    io = capsys.readouterr()
+    if rc == 1:                      # a machine too busy for the recorder: said, no report
+        assert 'the recorder kept' in io.err and not (out / 'index.html').exists()
+        return
+    assert rc == 0, io.err
+    page = check_page(out)
+    assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
+    res = json.loads((out / 'summary.json').read_text())
+    assert res['samples'] == 6001 and res['true_parameters']['k'] == 5.0
