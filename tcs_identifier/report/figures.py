@@ -540,7 +540,7 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
     ax.set_ylim(floor / 2, 2.0)
     ax.set_ylabel('eigenvalue / largest')
     ax.grid(True, which='both', alpha=0.3)
-    ax.legend(loc='lower right', fontsize='small')
+    ax.legend(loc='center right', fontsize='small')
     if window:
         ax.set_title('windowed Gram matrix over the last %g s (unit diagonal)' % window,
                      fontsize='medium')

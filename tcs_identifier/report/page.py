@@ -37,6 +37,13 @@ def _num(x) -> str:
     return '<td data-value="%s">%s</td>' % (escape(json.dumps(x)), escape('%.6g' % x))
 
 
+def _pct(x) -> str:
+    """Return a relative-error cell: shown in percent, the exact JSON fraction in data-value."""
+    if x is None:
+        return '<td class="na" data-value="null">-</td>'
+    return '<td data-value="%s">%s %%</td>' % (escape(json.dumps(x)), escape('%.4g' % (100 * x)))
+
+
 def _hidden(x, why: str) -> str:
     """Return the cell of a number that is not a result: n/a, the value kept in data-value."""
     value = 'null' if x is None else json.dumps(x)
@@ -77,12 +84,12 @@ def physical_table(res: dict) -> str:
             cells.append(_num(truth.get(k)))
         cells.append(_num(v) if _trusted(ok) else _hidden(v, why))
         if truth:
-            cells.append(_num(rel.get(k)) if _trusted(ok) else _hidden(rel.get(k), why))
+            cells.append(_pct(rel.get(k)) if _trusted(ok) else _hidden(rel.get(k), why))
         cells.append(_flag(ok, 'yes', 'NO (not excited)', 'not judged'))
         cells.append(_flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown'))
         rows.append(_row(cells))
     header = (['parameter'] + (['true'] if truth else []) + ['estimate']
-              + (['relative error'] if truth else []) + ['identifiable', 'settled'])
+              + (['relative error [%]'] if truth else []) + ['identifiable', 'settled'])
     return _table('physical', header, rows)
 
 
