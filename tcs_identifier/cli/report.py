@@ -70,12 +70,12 @@ def make_out(out: Path) -> None:
                        % (out, exc.strerror or exc)) from None
 
 
-def write_report(data, out: Path, fmt: str = 'png') -> Path:
+def write_report(data, out: Path, fmt: str = 'png', on_figure=None) -> Path:
     """Write the figures, ``summary.json`` and ``index.html`` of ``data``; return the page."""
     from ..report.compose import write_figures
     from ..report.page import page
     make_out(out)
-    entries = write_figures(data, str(out), fmt)
+    entries = write_figures(data, str(out), fmt, on_figure)
     try:
         (out / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
                                           encoding='utf-8')

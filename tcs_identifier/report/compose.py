@@ -330,8 +330,13 @@ def _lyapunov_drawer(name: str, th: dict, series: dict, off: float, xlabel: str)
                                   {True: 'held', False: 'VIOLATED'}.get(held, '?')))
 
 
-def write_figures(data: RunData, out: str, fmt: str = 'png') -> List[Entry]:
-    """Draw every available figure of ``data`` into ``out``; return the entries."""
+def write_figures(data: RunData, out: str, fmt: str = 'png',
+                  on_figure: Optional[Callable[[Entry], None]] = None) -> List[Entry]:
+    """
+    Draw every available figure of ``data`` into ``out``; return the entries.
+
+    ``on_figure(entry)`` is called after each (the benchmark times them).
+    """
     entries = []
     for entry, draw in plan(data):
         if draw is not None and entry.reason is None:
@@ -346,4 +351,6 @@ def write_figures(data: RunData, out: str, fmt: str = 'png') -> List[Entry]:
                 entry.reason = 'could not be drawn from these data (%s: %s)' % (
                     type(exc).__name__, ' '.join(str(exc).split()))
         entries.append(entry)
+        if on_figure is not None:
+            on_figure(entry)
     return entries
