@@ -22,7 +22,8 @@ from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
 from tcs_identifier.report import figures as F
-from tcs_identifier.report.collect import SlicedRun, stamp_gaps
+from tcs_identifier.report.collect import collect, SlicedRun, stamp_gaps
+from tcs_identifier.report.compose import clock
 from tcs_identifier.report.page import page
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -353,7 +354,12 @@ def test_foreign_bag_with_wall_clock_stamps_and_other_names(simulated, tmp_path,
     res = identify_json(capsys, tmp_path / 'foreign', '--model', 'tracking', '--topic',
                         'robot/joints', *maps)
     check_numbers(page, res, out)
-    assert res['t_end'] == pytest.approx(1.79e9 + 120.0)
+    assert res['samples'] == len(stream)
+    data = collect(report.build_parser().parse_args(
+        [str(tmp_path / 'foreign'), '--model', 'tracking', '--topic', 'robot/joints', *maps,
+         '--out', str(out), '--quiet']))
+    offset, label = clock(data)
+    assert offset == data.history.t[0] and 'stamp of the first sample' in label
 
 
 def test_demo_live_report(tmp_path, capsys):
