@@ -164,8 +164,12 @@ def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
     out.append((Entry('errors', 'Prediction errors',
                       'Prediction error e = zhat - z of each model equation (%s) over time '
                       "(the paper's Fig. 4); right: |e| on a log scale. Green: the last "
-                      "10 %% of the run, over which the table's RMS is taken."
-                      % ', '.join('(%s)' % n for n in ident.output_names)),
+                      "10 %% of the run, over which the table's RMS is taken.%s"
+                      % (', '.join('(%s)' % n for n in ident.output_names),
+                         ' A small prediction error does not show that the estimates are '
+                         'right: here some parameters were not identifiable (Theorem 4), and '
+                         'the law fits the data with wrong values of them.'
+                         if False in data.summary['identifiable'].values() else '')),
                 lambda: F.prediction_errors(hist.t - clock(data)[0], hist.errors,
                                             list(ident.output_names), tail=tail,
                                             xlabel=clock(data)[1], title='Prediction errors')))
@@ -212,7 +216,13 @@ def _loops(data: RunData):
                   "Dynamics of the adjustment loop e' = -chi e + (thetahat - theta)^T phi, "
                   "thetahat' = -Gamma e phi (eqs 20, 21): each model parameter estimate "
                   'against the prediction error of its equation, coloured by time; the star '
-                  "is the end of the run (the paper's Fig. 12 shows this for model (41)).")
+                  "is the end of the run (the paper's Fig. 12 shows this for model (41)). "
+                  'Panels tinted red: the parameter was not identifiable from these data (its '
+                  'end value is not a result).')
+
+    ok = data.summary['identifiable']
+    words = {False: 'NOT IDENTIFIABLE', None: 'not judged'}
+    flags = [words.get(ok.get(p)) for _, _, p, _ in pairs]
 
     def draw():
         return F.adjustment_loop(hist.t - clock(data)[0],
@@ -220,7 +230,7 @@ def _loops(data: RunData):
                                  hist.theta[:, [i for _, i, _, _ in pairs]],
                                  [p for _, _, p, _ in pairs],
                                  error_labels=['e (%s)' % n for _, _, _, n in pairs],
-                                 title='Adjustment loops')
+                                 flags=flags, title='Adjustment loops')
     return entry, draw
 
 

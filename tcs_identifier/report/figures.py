@@ -402,7 +402,9 @@ def settling_index(values: Array, fraction: float = 0.02) -> int:
 
 
 def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[str], *,
-                    error_labels: Optional[Sequence[str]] = None, title: str = '') -> Figure:
+                    error_labels: Optional[Sequence[str]] = None,
+                    flags: Optional[Sequence[Optional[str]]] = None,
+                    title: str = '') -> Figure:
     """
     Draw the adjustment loops (Fig. 12): each estimate against its prediction error.
 
@@ -412,7 +414,8 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
     that time again), so
     the approach to the equilibrium (e = 0, thetahat_i = its end value) is visible.
     ``errors`` and ``estimates`` are (K, n): column i is parameter i and the error of
-    its equation.
+    its equation.  ``flags[i]``, if given, marks panel i (e.g. 'not identifiable'): its
+    background is tinted and the flag is in its title.
     """
     from matplotlib.collections import LineCollection
     from matplotlib.colors import Normalize
@@ -439,7 +442,11 @@ def adjustment_loop(t: Array, errors: Array, estimates: Array, names: Sequence[s
         ax.plot(err[-1, i], est[-1, i], 'r*', ms=10, label='end of run')
         ax.set_xlabel(error_labels[i] if error_labels else 'e')
         ax.set_ylabel(name)
-        ax.set_title('t from %.4g to %.4g s' % (t[0], t[k - 1]), fontsize='small')
+        flag = flags[i] if flags else None
+        ax.set_title('t from %.4g to %.4g s%s' % (t[0], t[k - 1], ', ' + flag if flag else ''),
+                     fontsize='small', color=UNIDENTIFIABLE if flag else 'k')
+        if flag:
+            ax.set_facecolor('#fbe9e9')
         for setter, v in ((ax.set_ylim, y), (ax.set_xlim, x)):
             lim = _limits(v)
             if lim:
