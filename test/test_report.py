@@ -302,6 +302,8 @@ def test_figures_from_plain_arrays(tmp_path):
         F.parameter_adaptation(t, y, ['a', 'b'], truth=[1.0, None], units=['1/s', None],
                                std=np.full_like(y, 0.1), checks=t[::5000],
                                unidentifiable=np.zeros((11, 2), bool), warmup=10.0),
+        F.parameter_adaptation(t, y, ['a', 'b'], std=np.full((11, 2), 0.1), std_t=t[::5000],
+                               unjudged=True, unsettled=[True, False], settle_window=20.0),
         F.prediction_errors(t, y, ['1', '2']),
         F.secants([{'u': y[:, 0], 'y': y[:, 1], 'intercept': 0.0, 'slope': 2.0},
                    {'u': y[:, 1], 'y': y[:, 0], 'intercept': 0.1, 'slope': 0.5}],

@@ -49,6 +49,7 @@ class Excitation:
     span: np.ndarray            # (J,) seconds of data in the window
     threshold: float
     window: float               # the model's excitation.window (s)
+    std: Optional[np.ndarray] = None   # (J, physical) std of the physical estimates, if given
 
 
 @dataclass
@@ -108,6 +109,7 @@ class SlicedRun:
         self.rel: List[np.ndarray] = []
         self.unid: List[np.ndarray] = []
         self.span: List[float] = []
+        self.std: List[np.ndarray] = []
 
     def _check(self) -> None:
         idf = self.ident.identifiability()
@@ -119,6 +121,10 @@ class SlicedRun:
         self.rel.append(rel)
         self.unid.append(np.array([not idf.identifiable[p] for p in self.ident.parameter_names]))
         self.span.append(idf.window)
+        std = getattr(self.ident, 'standard_deviations', None)   # laws with a covariance
+        phys = std()[1] if std is not None else None
+        self.std.append(np.full(len(self.ident.physical_names), np.nan) if phys is None
+                        else np.asarray(phys, dtype=float))
 
     def __call__(self, t: np.ndarray, values: np.ndarray, progress=None) -> History:
         """Run the identifier over all samples; raise SampleError as ``Identifier.run`` does."""
@@ -148,8 +154,10 @@ class SlicedRun:
         if not self.t:
             return None
         exc = self.ident.model.excitation
+        std = np.array(self.std)
         return Excitation(np.array(self.t), np.array(self.rel), np.array(self.unid),
-                          np.array(self.span), float(exc['threshold']), float(exc['window']))
+                          np.array(self.span), float(exc['threshold']), float(exc['window']),
+                          std if np.isfinite(std).any() else None)
 
 
 def _renumber(message: str, offset: int) -> str:

@@ -122,9 +122,12 @@ def _adaptation(data: RunData, eq: str, names: List[str]) -> Callable:
 
     off, xlabel = clock(data)
 
+    std = exc.std[:, idx] if exc is not None and exc.std is not None else None
+
     def draw():
         return F.parameter_adaptation(
-            hist.t - off, phys, names, truth=truth, units=units,
+            hist.t - off, phys, names, truth=truth, units=units, std=std,
+            std_t=exc.t - off if std is not None else None,
             checks=exc.t - off if exc else None, unidentifiable=unid, unsettled=unsettled,
             settle_window=window, warmup=window if exc is not None else None,
             unjudged=exc is None, xlabel=xlabel,

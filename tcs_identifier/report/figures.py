@@ -174,7 +174,7 @@ def save(fig: Figure, path: str, fmt: str = 'png') -> Tuple[int, int]:
 
 def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
                          truth: Optional[Sequence[Optional[float]]] = None,
-                         std: Optional[Array] = None,
+                         std: Optional[Array] = None, std_t: Optional[Array] = None,
                          units: Optional[Sequence[Optional[str]]] = None,
                          checks: Optional[Array] = None,
                          unidentifiable: Optional[Array] = None,
@@ -186,7 +186,8 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
     Estimates over time, one panel per parameter (Figs 2, 3, 6, 9-11).
 
     ``estimates`` is (K, n).  Optional: ``truth`` (n values or None: dashed line),
-    ``std`` (K, n: a +/- 2 std band), ``units`` (n), ``checks`` (J,) instants with
+    ``std`` (K, n, or (J, n) at the instants ``std_t``: a +/- 2 std band around the
+    estimate), ``units`` (n), ``checks`` (J,) instants with
     ``unidentifiable`` (J, n) True where the windowed Gram test found the parameter not
     excited (shaded red), ``unsettled`` (n) True where the estimate moved more than 1 %
     over the last ``settle_window`` s (that window hatched orange), ``warmup`` s (the
@@ -218,8 +219,10 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
                                           facecolor='none', edgecolor=UNSETTLED, hatch='//',
                                           lw=0, label='not settled (moved > 1 % in last window)')
         if std is not None:
-            s = np.asarray(std, dtype=float).reshape(len(t), -1)[:, i]
-            ts, band = decimate(t, np.column_stack([est[:, i] - 2 * s, est[:, i] + 2 * s]))
+            ts = t if std_t is None else np.asarray(std_t, dtype=float)
+            s = np.asarray(std, dtype=float).reshape(len(ts), -1)[:, i]
+            mid = est[:, i] if std_t is None else np.interp(ts, t, est[:, i])
+            ts, band = decimate(ts, np.column_stack([mid - 2 * s, mid + 2 * s]))
             handles['std'] = ax.fill_between(ts, band[:, 0], band[:, 1], color='C0',
                                              alpha=0.2, lw=0, label='estimate +/- 2 std')
         handles['est'], = ax.plot(td, ed[:, i], color='C0', lw=1.2, label='estimate')
