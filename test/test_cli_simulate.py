@@ -10,26 +10,13 @@ import numpy as np
 import pytest
 from tcs_identifier.cli import simulate as cli
 from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.data import read_csv
 
 
 def _read(path):
-    comments, rows, header = [], [], None
-    with open(path, encoding='utf-8') as f:
-        for line in f:
-            if line.startswith('#'):
-                comments.append(line[1:].strip())
-            elif header is None:
-                header = line.strip().split(',')
-            else:
-                rows.append([float(x) for x in line.split(',')])
-    meta = {}
-    for c in comments:
-        key, _, value = c.partition(': ')
-        if key in ('parameters', 'inputs', 'run', 'structure'):
-            meta[key] = json.loads(value)
-        elif key == 'system':
-            meta[key] = value
-    return meta, header, np.array(rows)
+    """Read a tcs-simulate CSV with the package's reader: (meta, header, t and values)."""
+    stream = read_csv(path)
+    return stream.meta, ['t', *stream.names], np.column_stack([stream.t, stream.values])
 
 
 def _run(argv, capsys):
@@ -175,3 +162,26 @@ def test_bag_output_holds_the_same_run_and_its_truth(tmp_path, capsys):
     # An existing path is refused, not overwritten.
     code, err = _run(['tracking', '--bag', '-o', str(out)], capsys)
     assert code == 2 and 'give a new directory' in err
+
+
+def test_simulated_csv_identifies_without_model(tmp_path):
+    # `tcs-simulate tracking -o run.csv && tcs-identify run.csv`, both entry points run as
+    # processes: the CSV records its system, so tcs-identify needs no --model; --out-csv
+    # is written by the same CSV writer and read back by the same reader.
+    out, hist = tmp_path / 'run.csv', tmp_path / 'hist.csv'
+
+    def command(module, *args):
+        code = 'import sys; from tcs_identifier.cli.%s import main; sys.exit(main())' % module
+        return subprocess.run([sys.executable, '-c', code, *map(str, args)],
+                              capture_output=True, text=True, timeout=300)
+
+    simulated = command('simulate', 'tracking', '--duration', '3', '--quiet', '-o', out)
+    assert simulated.returncode == 0, simulated.stderr
+    identified = command('identify', out, '--json', '--quiet', '--out-csv', hist)
+    assert identified.returncode == 0, identified.stderr
+    result = json.loads(identified.stdout)
+    assert result['model'] == 'tracking' and result['samples'] == 301
+    back = read_csv(hist)
+    assert back.meta == {'model': 'tracking', 'system': 'tracking'}
+    assert len(back) == 301 and back.names[0] == 'est_ahat_x'
+    np.testing.assert_array_equal(back.t, read_csv(out).t)

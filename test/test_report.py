@@ -361,7 +361,8 @@ def test_foreign_bag_with_wall_clock_stamps_and_other_names(simulated, tmp_path,
         [str(tmp_path / 'foreign'), '--model', 'tracking', '--topic', 'robot/joints', *maps,
          '--out', str(out), '--quiet']))
     offset, label = clock(data)
-    assert offset == data.history.t[0] and 'stamp of the first sample' in label
+    assert offset == 0.0 and data.origin == 1.79e9 and 'from stamp 1790000000 s' in label
+    assert data.history.t[0] == 0.0
 
 
 def test_demo_live_report(tmp_path, capsys):

@@ -19,17 +19,14 @@ import sys
 import tempfile
 import time
 
+from tcs_identifier.cli.common import CliError, fail, run_main
+from tcs_identifier.core.systems import SYSTEMS
 from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
 import yaml
 
-PROG = 'tcs-live'
-DEFAULT_DURATION = {'tracking': 300.0, 'corrector': 1000.0}
+PROG = 'tcs-demo'
 QUIET_AFTER_PLANT = 3.0
 OUTPUTS_PER_S = 200.0
-
-
-class LiveError(Exception):
-    """Bad usage or configuration: one line, exit status 2."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,7 +34,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG, description='Run plant_node and identifier_node as two ROS 2 processes '
         'and report how well the identifier recovers the plant parameters.')
-    p.add_argument('--system', choices=sorted(DEFAULT_DURATION), default='tracking',
+    p.add_argument('--system', choices=sorted(n for n, s in SYSTEMS.items() if s.model),
+                   default='tracking',
                    help='which shipped parameter file config/SYSTEM.yaml to use '
                    '(default tracking)')
     p.add_argument('--params-file', type=Path,
@@ -72,11 +70,11 @@ def read_params_file(path: Path):
     try:
         data = yaml.safe_load(path.read_text())
     except OSError as exc:
-        raise LiveError('%s: cannot read: %s' % (path, exc.strerror)) from None
+        raise CliError('%s: cannot read: %s' % (path, exc.strerror)) from None
     except yaml.YAMLError as exc:
-        raise LiveError('%s: not valid YAML: %s' % (path, exc)) from None
+        raise CliError('%s: not valid YAML: %s' % (path, exc)) from None
     if not isinstance(data, dict):
-        raise LiveError('%s: not a ROS parameter file' % path)
+        raise CliError('%s: not a ROS parameter file' % path)
     return _section(data, 'plant_node'), _section(data, 'identifier_node')
 
 
@@ -222,19 +220,15 @@ def _run(args, env, log_dir):
     from rclpy.executors import SingleThreadedExecutor
 
     if args.report:
-        from .common import CliError
         from .report import check_out
-        try:
-            check_out(args.report)
-        except CliError as exc:
-            raise LiveError(str(exc)) from None
+        check_out(args.report)
     params = args.params_file or share_file('config/%s.yaml' % args.system)
     plant_cfg, _ = read_params_file(params)
     system = plant_cfg.get('system', args.system)
-    duration = args.duration or DEFAULT_DURATION.get(system, 300.0)
+    duration = args.duration or SYSTEMS[system].duration
     rate = args.rate or float(plant_cfg.get('rate', 100.0))
     if not (duration > 0 and rate > 0 and args.time_scale > 0):
-        raise LiveError('--duration, --rate and --time-scale must be > 0')
+        raise CliError('--duration, --rate and --time-scale must be > 0')
     expected = int(round(duration * rate)) + 1
     limit = duration / args.time_scale * 3.0 + 60.0
     plant_args = ['--params-file', str(params), '-p', 'duration:=%r' % float(duration),
@@ -328,20 +322,16 @@ def live_report(args, recorder: NodeProcess, params: Path, system: str, truth, l
     from ..data import DataError, read_bag
     rc = recorder.stop()
     if rc not in (0, None):
-        print('%s: error: recorder failed (exit status %s); its last output:\n%s'
-              % (PROG, rc, recorder.tail()), file=sys.stderr)
-        return 1
+        print(recorder.tail(), file=sys.stderr)
+        return fail(PROG, 'recorder failed (exit status %s); its last output above' % rc, 1)
     try:
         recorded = len(read_bag(log_dir / 'run'))
     except DataError as exc:
-        print('%s: error: --report: %s' % (PROG, exc), file=sys.stderr)
-        return 1
+        return fail(PROG, '--report: %s' % exc, 1)
     if recorded != expected:
-        print('%s: error: --report: the recorder kept %d of %d samples (it could not keep up: '
-              'a busy machine?); no report from a recording with gaps; try a smaller '
-              '--time-scale, or tcs-demo --offline --report' % (PROG, recorded, expected),
-              file=sys.stderr)
-        return 1
+        return fail(PROG, '--report: the recorder kept %d of %d samples (it could not keep up: '
+                    'a busy machine?); no report from a recording with gaps; try a smaller '
+                    '--time-scale, or tcs-demo --offline --report' % (recorded, expected), 1)
     _, ident_cfg = read_params_file(params)
     argv = [str(log_dir / 'run'), '--model', str(ident_cfg.get('model', system)),
             '--out', str(args.report), '--quiet']
@@ -355,10 +345,8 @@ def main(argv=None) -> int:
     """Run the main job; return the exit status."""
     args = build_parser().parse_args(argv)
     if args.params_file is not None and not args.params_file.is_file():
-        print('%s: error: %s: parameter file not found' % (PROG, args.params_file),
-              file=sys.stderr)
-        return 2
-    log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-live-'))
+        return fail(PROG, '%s: parameter file not found' % args.params_file)
+    log_dir = args.log_dir or Path(tempfile.mkdtemp(prefix='tcs-demo-'))
     log_dir.mkdir(parents=True, exist_ok=True)
     env = ros_env(args.domain_id, os.environ.get('ROS_LOG_DIR') or str(log_dir / 'ros'))
     os.environ.update({k: env[k] for k in ('FASTRTPS_DEFAULT_PROFILES_FILE',
@@ -367,19 +355,7 @@ def main(argv=None) -> int:
         os.environ.pop(name, None)
     if args.domain_id is not None:
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
-    try:
-        return _run(args, env, log_dir)
-    except LiveError as exc:
-        print('%s: error: %s' % (PROG, exc), file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print('%s: interrupted' % PROG, file=sys.stderr)
-        return 130
-    except Exception as exc:  # noqa: B902 - rclpy's ExternalShutdownException on Ctrl-C
-        if type(exc).__name__ == 'ExternalShutdownException':
-            print('%s: interrupted' % PROG, file=sys.stderr)
-            return 130
-        raise
+    return run_main(PROG, lambda a: _run(a, env, log_dir), args)
 
 
 if __name__ == '__main__':

@@ -10,35 +10,62 @@ Between two samples the measured signals are taken as linear in time (or held, p
 the model's ``interpolation``).  The interval is split where the argument of an
 ``abs``/``sign`` crosses zero (so relay outputs such as u = |x1| sign(x2) of eq (38) are
 integrated piecewise), filters (35) are stepped exactly for that input (:mod:`.filters`),
-and the law (:mod:`.laws`) takes a Heun step over each piece; all of it runs in one
-kernel compiled per model (:mod:`.kernel`).  dt comes from the stamps and may vary.
+and the law (:mod:`.laws`) takes its step over each piece; all of it runs in one
+kernel compiled per model and law (:mod:`.kernel`, loop :mod:`.sampleloop`), whatever
+the gains.  dt comes from the stamps and may vary.
+
+``step`` and ``run`` are the low-level calls: they refuse a NaN/Inf value, a stamp not
+after the last one or a non-finite regressor with a :class:`SampleError` (nothing
+changes), but keep no time origin and no policy for bad samples; the nodes and
+commands reach them through the sample gate, which owns both.
 """
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Union
+from types import ModuleType
+from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .identifiability import assess, GramWindow, Identifiability
+from .identifiability import assess, BLOCKS, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
+from .sampleloop import layout, REASONS
+from ..errors import TcsError
 
 
-class SampleError(ValueError):
-    """A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code."""
+def _positive(group: str, key: str, value: object) -> float:
+    """Return ``value`` as a float if it is a finite number > 0; ValueError otherwise."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            math.isfinite(value) and value > 0):
+        raise ValueError("%s['%s'] must be a positive number, got %r" % (group, key, value))
+    return float(value)
 
-    def __init__(self, reason: str, message: str):
-        super().__init__(message)
-        self.reason = reason
+
+SampleValues = Union[Sequence[float], np.ndarray, Mapping[str, float]]
+"""A sample's values: in :attr:`Identifier.signal_names` order, or by name."""
+
+
+class SampleError(TcsError, ValueError):
+    """
+    A sample was rejected; nothing in the identifier changed.  ``reason`` is a short code.
+
+    ``history`` (set by :meth:`Identifier.run`) holds the samples processed before it.
+    """
+
+    fields = ('reason', 'history')
+
+    def __init__(self, reason: str, message: str) -> None:
+        """Store the one-line message and the reason code."""
+        super().__init__(message, reason=reason)
 
 
 @dataclass
 class History:
     """Estimates and prediction errors after each processed sample."""
 
-    t: np.ndarray        # (K,)
+    t: np.ndarray        # (K,)   (theta, errors, zhat: views of one (K, n + 2m) array)
     theta: np.ndarray    # (K, n) model parameter estimates
     errors: np.ndarray   # (K, m) prediction errors e_o = zhat_o - z_o
     zhat: np.ndarray     # (K, m) model outputs
@@ -56,7 +83,9 @@ class Identifier:
     model outputs (zhat(t0) = z(t0)); each later sample advances the law.
     """
 
-    def __init__(self, model: Union[Model, str], law_options: Optional[Mapping] = None):
+    def __init__(self, model: Union[Model, str],
+                 law_options: Optional[Mapping[str, object]] = None) -> None:
+        """Compile ``model`` (a Model, a shipped name or a path); ``law_options`` as set_law."""
         self.model = model if isinstance(model, Model) else load_model(model)
         m = self.model
         self.signal_names = m.signals
@@ -65,18 +94,39 @@ class Identifier:
         self.physical_names = tuple(m.physical)
         self._sig_index = {s: i for i, s in enumerate(m.signals)}
         self._pindex = {p: i for i, p in enumerate(m.params)}
-        self._options = dict(m.law)
-        if law_options:
-            self._options.update(law_options)
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
-        self.adaptation = True
+        self._kernels: Dict[Callable, ModuleType] = {}
+        self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
 
     # -- configuration ---------------------------------------------------------------------
 
-    def _make_law(self):
+    @property
+    def law_options(self) -> Dict[str, object]:
+        """Return the checked options of the law in use (its ``type`` included)."""
+        return dict(self._options, type=self.law_name)
+
+    def _law_config(self, current: Mapping[str, object],
+                    changes: Mapping[str, object]) -> Tuple[str, Dict[str, object]]:
+        """Return the law name and its checked options after ``changes``; ValueError if bad."""
+        name = str(changes.get('type', current.get('type', self.model.law['type'])))
+        if name not in LAWS:
+            raise ValueError("law type '%s' is not known (known: %s)"
+                             % (name, ', '.join(sorted(LAWS))))
+        law = LAWS[name]
+        own = {o.name for o in law.options}
+        base = {k: v for k, v in current.items() if k in own and k != 'type'}
+        if name != current.get('type'):
+            # Options the new law shares with the model file's block keep their values.
+            base = {k: v for k, v in self.model.law.items() if k in own and k != 'type'}
+            base = law.check_options(base) if base else None
+        given = {k: v for k, v in changes.items() if k != 'type'}
+        return name, law.check_options(given, base)
+
+    def _make_law(self) -> None:
+        """Build the law from the gains and options; its kernel is compiled once per law."""
         m = self.model
         chi_p = np.zeros(len(m.params))
         count = np.zeros(len(m.params))
@@ -85,10 +135,13 @@ class Identifier:
                 chi_p[self._pindex[p]] += self.chi[o]
                 count[self._pindex[p]] += 1
         chi_p /= np.maximum(count, 1)
-        self.law = LAWS[self._options['type']](len(m.params), len(m.equations), self.chi,
-                                               self.gamma, chi_p, self._options)
-        self._kernel = compile_kernel(m, 'tcs_identifier.core.laws', self.law.step_function)
+        self.law = LAWS[self.law_name](len(m.params), len(m.equations), self.chi,
+                                       self.gamma, chi_p, self._options)
         self._lp = self.law.params()
+        step = type(self.law).step      # the class's function (an instance would bind it)
+        self._kernel = self._kernels.get(step)
+        if self._kernel is None:
+            self._kernel = self._kernels[step] = compile_kernel(m, step)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,
@@ -97,8 +150,10 @@ class Identifier:
         Change gains at run time without touching the estimates.
 
         ``chi`` maps equation names to chi_o, ``gamma`` maps parameter names to gamma_i,
-        ``law_options`` updates the law block (e.g. ``power_window``).  Values are checked
-        first; on error nothing changes.
+        ``law_options`` updates options of the law in use (e.g. ``power_window``; the
+        law's own declarations check them, :mod:`.laws`) and may name another law in
+        ``type`` (as :meth:`set_law`).  Values are checked first; on error nothing
+        changes.  The compiled kernel does not depend on gains: nothing is recompiled.
         """
         new_chi = self.chi.copy()
         new_gamma = self.gamma.copy()
@@ -106,51 +161,95 @@ class Identifier:
             if k not in self.output_names:
                 raise ValueError("chi: unknown equation '%s' (equations: %s)"
                                  % (k, ', '.join(self.output_names)))
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError("chi['%s'] must be a positive number, got %r" % (k, v))
-            new_chi[self.output_names.index(k)] = float(v)
+            new_chi[self.output_names.index(k)] = _positive('chi', k, v)
         for k, v in (gamma or {}).items():
             if k not in self._pindex:
                 raise ValueError("gamma: unknown parameter '%s' (parameters: %s)"
                                  % (k, ', '.join(self.parameter_names)))
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError("gamma['%s'] must be a positive number, got %r" % (k, v))
-            new_gamma[self._pindex[k]] = float(v)
-        opts = dict(self._options)
-        for k, v in (law_options or {}).items():
-            if k == 'warmup':
-                if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                    raise ValueError('warmup must be a number >= 0, got %r' % v)
-                opts[k] = float(v)
-            elif k == 'power_window':
-                if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                    raise ValueError('%s must be a positive number, got %r' % (k, v))
-                opts[k] = float(v)
-            elif k == 'gain_scaling':
-                if v not in ('power', 'none'):
-                    raise ValueError("gain_scaling must be 'power' or 'none', got %r" % v)
-                opts[k] = v
-            else:
-                raise ValueError("unknown law option '%s'" % k)
-        self.chi, self.gamma, self._options = new_chi, new_gamma, opts
+            new_gamma[self._pindex[k]] = _positive('gamma', k, v)
+        name, opts = self._law_config(self.law_options, law_options or {})
+        switched = name != self.law_name
+        self.chi, self.gamma, self.law_name, self._options = new_chi, new_gamma, name, opts
+        theta, zhat = self.estimates, self.zhat
         self._make_law()
+        if switched:
+            self._ls = self.law.new_state(zhat, theta)
+
+    def set_law(self, name: str, options: Optional[Mapping[str, object]] = None) -> None:
+        """
+        Switch to law ``name`` (a key of :data:`~.laws.LAWS`) keeping thetahat and zhat.
+
+        The new law's own state (e.g. a covariance) starts afresh; ``options`` are its
+        options (unnamed ones: the model file's values where the law shares them, else
+        the law's defaults).  Checked first; on error nothing changes.
+        """
+        self.set_gains(law_options=dict(options or {}, type=name))
 
     # -- state -----------------------------------------------------------------------------
 
+    def _allocate(self) -> None:
+        """Make the state array of :mod:`.sampleloop` and the views the methods read."""
+        m = self.model
+        n, k = len(m.params), len(m.equations)
+        self._parts = layout(len(m.signals), len(m.filters), n, k)
+        size = sum(part[1] for part in self._parts.values())
+        self._state = np.zeros(size)
+        self._slot = {name: off for name, (off, _) in self._parts.items()}
+        window = m.excitation['window']
+        self.window = GramWindow(self._view('gram').reshape(BLOCKS, n, n),
+                                 self._view('durations'), self._view('cursor'),
+                                 float(window) / BLOCKS)
+        self._tbuf = np.zeros(1)
+        self._vbuf = np.zeros((1, len(m.signals)))
+        self._nothing = np.zeros((0, n + 2 * k))
+        self._nsig = len(m.signals)
+
+    def _view(self, name: str) -> np.ndarray:
+        offset, size = self._parts[name]
+        return self._state[offset:offset + size]
+
     def reset(self) -> None:
         """Estimates back to their initial values; the next sample starts afresh."""
-        self.t = None
+        adapt = self.adaptation if hasattr(self, '_state') else True
+        if not hasattr(self, '_state'):
+            self._allocate()
+        self._state[:] = 0.0
+        self._state[self._slot['block_length']] = self.window.block_length
+        self.adaptation = adapt
         self.samples = 0
-        self._last = None
-        self._prev = None
-        n, m = len(self.parameter_names), len(self.output_names)
-        self._pstate = np.zeros(max(len(self.model.filters), 1))
+        self._started = False
+        m = len(self.output_names)
         self._theta0 = np.array([self.model.initial[p] for p in self.parameter_names])
         self._ls = self.law.new_state(np.zeros(m), self._theta0)
-        self.window = GramWindow.new(n, self.model.excitation['window'])
-        self.errors = np.zeros(m)
-        self.regressors = np.zeros((m, n))
-        self.outputs = np.zeros(m)
+
+    @property
+    def adaptation(self) -> bool:
+        """Adaptation on (True) or frozen (False: estimates held, observer running)."""
+        return bool(self._state[self._slot['adapt']] > 0.5)
+
+    @adaptation.setter
+    def adaptation(self, on: bool) -> None:
+        self._state[self._slot['adapt']] = 1.0 if on else 0.0
+
+    @property
+    def t(self) -> Optional[float]:
+        """Return the stamp of the last processed sample [s] (None before the first)."""
+        return float(self._state[self._slot['t']]) if self._started else None
+
+    @property
+    def errors(self) -> np.ndarray:
+        """Return the prediction errors e_o = zhat_o - z_o at the last sample."""
+        return self._view('errors').copy()
+
+    @property
+    def outputs(self) -> np.ndarray:
+        """Return the model outputs z_o (measured side) at the last sample."""
+        return self._view('z').copy()
+
+    @property
+    def regressors(self) -> np.ndarray:
+        """Return the regressors phi (m, n) at the last sample."""
+        return self._view('phi').reshape(len(self.output_names), -1).copy()
 
     @property
     def estimates(self) -> np.ndarray:
@@ -164,6 +263,7 @@ class Identifier:
         return self._ls[n:n + len(self.output_names)].copy()
 
     def estimates_dict(self) -> Dict[str, float]:
+        """Return the estimates by model parameter name."""
         return dict(zip(self.parameter_names, self.estimates.tolist()))
 
     def physical(self, theta: Optional[np.ndarray] = None) -> np.ndarray:
@@ -176,11 +276,12 @@ class Identifier:
         return out.reshape(th.shape[:-1] + (len(self.physical_names),))
 
     def physical_dict(self) -> Dict[str, float]:
+        """Return the physical parameters by name."""
         return dict(zip(self.physical_names, self.physical().tolist()))
 
     # -- samples ---------------------------------------------------------------------------
 
-    def as_vector(self, values) -> np.ndarray:
+    def as_vector(self, values: SampleValues) -> np.ndarray:
         """Values in :attr:`signal_names` order from a sequence or a name mapping."""
         if isinstance(values, Mapping):
             try:
@@ -195,135 +296,120 @@ class Identifier:
                                  ', '.join(self.signal_names)))
         return v
 
-    def step(self, t: float, values) -> None:
-        """Process one sample (see class docstring); raises :class:`SampleError` if rejected."""
-        v = self.as_vector(values)
-        t = float(t)
-        if not (math.isfinite(t) and np.all(np.isfinite(v))):
-            raise SampleError('non_finite', 'sample at t=%r has a NaN or Inf value' % t)
-        if self._last is None:
-            self._initialize(t, v)
+    def step(self, t: float, values: SampleValues) -> None:
+        """
+        Process one sample (see class docstring); raises :class:`SampleError` if rejected.
+
+        The low-level per-sample call (identifier_node reaches it through the sample
+        gate): a NaN/Inf, a stamp not after the last one, or a non-finite regressor is
+        refused with a :class:`SampleError` and changes nothing.
+        """
+        if not self._started:
+            self._first(t, self.as_vector(values))
             return
-        if not t > self.t:
-            raise SampleError('not_newer', 'sample stamp %r is not after the last one (%r)'
-                              % (t, self.t))
-        self._advance(np.array([self.t, t]), np.vstack([self._last, v]), None)
+        kind = type(values)
+        vb = self._vbuf
+        if (kind is list or kind is tuple) and len(values) == self._nsig:
+            vb[0] = values
+        elif kind is np.ndarray and values.shape == vb.shape[1:]:
+            vb[0] = values
+        else:
+            vb[0] = self.as_vector(values)
+        self._tbuf[0] = t
+        if not self._kernel.advance(self._tbuf, vb, self._state, self._ls, self._lp,
+                                    self._nothing):
+            raise self._refused(float(self._tbuf[0]), None)
+        self.samples += 1
 
     def run(self, t: np.ndarray, values: np.ndarray, record: bool = True,
-            progress=None) -> Optional[History]:
+            progress: Optional[Callable[[int, int], None]] = None) -> Optional[History]:
         """
         Process many samples; the same result as calling :meth:`step` for each.
 
         ``values`` has shape (N, len(signal_names)).  Returns the :class:`History` of the
         N samples (the first sample of a fresh identifier records its initial state).
         ``progress(done, total)`` is called between chunks.  Stops with
-        :class:`SampleError` at the first bad sample, after processing all before it.
+        :class:`SampleError` at the first bad sample, after processing all before it
+        (the error's ``history`` holds them).
         """
-        t = np.asarray(t, dtype=float).reshape(-1)
-        values = np.asarray(values, dtype=float)
-        if values.ndim != 2 or values.shape != (t.shape[0], len(self.signal_names)):
+        t = np.ascontiguousarray(t, dtype=float).reshape(-1)
+        values = np.ascontiguousarray(values, dtype=float)
+        total = t.shape[0]
+        if values.ndim != 2 or values.shape != (total, len(self.signal_names)):
             raise SampleError('missing', 'values must have shape (%d, %d), got %s'
-                              % (t.shape[0], len(self.signal_names), values.shape))
+                              % (total, len(self.signal_names), values.shape))
         n, m = len(self.parameter_names), len(self.output_names)
-        hist = History(t.copy(), np.empty((t.shape[0], n)), np.empty((t.shape[0], m)),
-                       np.empty((t.shape[0], m))) if record else None
-        bad = ~(np.isfinite(t) & np.all(np.isfinite(values), axis=1))
-        prev = self.t if self.t is not None else -math.inf
-        steps = np.diff(np.concatenate([[prev], t]))
-        bad |= ~(steps > 0)
-        stop = int(np.argmax(bad)) if bad.any() else t.shape[0]
+        out = np.empty((total, n + 2 * m)) if record else self._nothing
         k = 0
-        reason = None
         try:
-            if stop > 0 and self._last is None:
-                self._initialize(t[0], values[0])
+            if total and not self._started:
+                self._first(t[0], values[0])
                 if record:
-                    hist.theta[0], hist.errors[0], hist.zhat[0] = (self.estimates, self.errors,
-                                                                   self.zhat)
+                    out[0, :n], out[0, n:n + m], out[0, n + m:] = (self.estimates, self.zhat,
+                                                                   self.errors)
                 k = 1
-            while k < stop:
-                j = min(stop, k + _CHUNK)
-                tt = np.concatenate([[self.t], t[k:j]])
-                vv = np.vstack([self._last[None, :], values[k:j]])
-                out = (hist.theta[k:j], hist.errors[k:j], hist.zhat[k:j]) if record else None
-                self._advance(tt, vv, out)
-                k = j
+            while k < total:
+                j = min(total, k + _CHUNK)
+                done = self._kernel.advance(t[k:j], values[k:j], self._state, self._ls,
+                                            self._lp, out[k:j] if record else out)
+                self.samples += done
+                k += done
+                if k < j:
+                    raise self._refused(float(t[k]), k)
                 if progress is not None:
-                    progress(k, t.shape[0])
+                    progress(k, total)
         except SampleError as exc:
-            stop = k + getattr(exc, 'done', 0)
-            reason = exc.reason
-        if stop < t.shape[0]:
-            if record:
-                hist = History(hist.t[:stop], hist.theta[:stop], hist.errors[:stop],
-                               hist.zhat[:stop])
-            if reason is None:
-                reason = 'non_finite' if not (np.isfinite(t[stop]) and
-                                              np.all(np.isfinite(values[stop]))) else 'not_newer'
-            what = {'non_finite': 'has a NaN or Inf value',
-                    'not_newer': 'is not after the previous stamp'}.get(
-                        reason, 'gives a non-finite regressor or output (division by zero '
-                        'in the model?)')
-            err = SampleError(reason, 'sample %d (t=%r) %s' % (stop, t[stop], what))
-            err.history = hist
-            raise err
-        return hist
+            exc.history = _history(t[:k], out[:k], n, m) if record else None
+            raise
+        return _history(t, out, n, m) if record else None
 
     # -- numerics --------------------------------------------------------------------------
 
-    def _initialize(self, t0: float, v0: np.ndarray) -> None:
+    def _refused(self, t: float, index: Optional[int]) -> 'SampleError':
+        """Return the SampleError of the sample the kernel refused (``index`` in a batch)."""
+        reason = REASONS.get(int(self._state[self._slot['reason']]), 'non_finite')
+        what = {'non_finite': 'has a NaN or Inf value',
+                'not_newer': 'is not after the last one (t=%r)' % self.t,
+                'non_finite_regressor': 'gives a non-finite regressor or output (division '
+                                        'by zero in the model?)'}[reason]
+        where = 'sample at t=%r' % t if index is None else 'sample %d (t=%r)' % (index, t)
+        return SampleError(reason, '%s %s' % (where, what))
+
+    def _first(self, t0: float, v0: np.ndarray) -> None:
+        """Take the first sample: filters p(t0) (eq 35), zhat(t0) = z(t0), no step."""
+        t0 = float(t0)
+        v0 = np.asarray(v0, dtype=float)
+        if not (math.isfinite(t0) and np.all(np.isfinite(v0))):
+            raise SampleError('non_finite', 'sample at t=%r has a NaN or Inf value' % t0)
         m, n = len(self.output_names), len(self.parameter_names)
-        p = np.zeros_like(self._pstate)
+        p = np.zeros(max(len(self.model.filters), 1))
         z = np.zeros(m)
         phi = np.zeros((m, n))
         with np.errstate(all='ignore'):
-            self._kernel.initialize(np.ascontiguousarray(v0, dtype=float), p, z, phi)
+            self._kernel.initialize(np.ascontiguousarray(v0), p, z, phi)
         if not (np.all(np.isfinite(z)) and np.all(np.isfinite(p)) and np.all(np.isfinite(phi))):
             raise SampleError('non_finite_regressor', 'first sample at t=%r gives a non-finite '
                               'model output, regressor or filter state' % t0)
-        self._pstate = p
+        self._view('p')[:] = p
+        self._view('z')[:] = z
+        self._view('phi')[:] = phi.reshape(-1)
+        self._view('errors')[:] = 0.0
+        self._view('last')[:] = v0
+        self._state[self._slot['has_prev']] = 0.0
+        self._state[self._slot['t']] = t0
         self._ls = self.law.new_state(z, self._theta0)
-        self.outputs = z
-        self.regressors = phi
-        self.errors = np.zeros(m)
-        self.t = float(t0)
-        self._last = v0.copy()
-        self._prev = None
+        self._started = True
         self.samples = 1
 
-    def _advance(self, t: np.ndarray, v: np.ndarray, out) -> None:
-        """Advance over samples t[1:], v[1:]; t[0], v[0] is the last sample processed."""
-        k = t.shape[0] - 1
-        m, n = len(self.output_names), len(self.parameter_names)
-        if out is None:
-            out = (np.empty((k, n)), np.empty((k, m)), np.empty((k, m)))
-        w = self.window
-        prev = self._prev if self._prev is not None else self._last
-        done = self._kernel.advance(
-            t, np.ascontiguousarray(v), prev, self._prev is not None, self._pstate, self._ls,
-            self._lp, bool(self.adaptation), w.blocks, w.durations, w.cursor, w.block_length,
-            out[0], out[1], out[2], self.regressors, self.outputs)
-        if done:
-            self.t = float(t[done])
-            self._prev = v[done - 1].copy()
-            self._last = v[done].copy()
-            self.samples += done
-            self.errors = out[1][done - 1].copy()
-        if done < k:
-            err = SampleError('non_finite_regressor',
-                              'sample at t=%r gives a non-finite regressor or output '
-                              '(division by zero in the model?)' % float(t[done + 1]))
-            err.done = done
-            raise err
-
     # -- identifiability -------------------------------------------------------------------
-
-    def gram(self) -> np.ndarray:
-        """Sliding-window Gram matrix (1/T) int sum_o phi_o phi_o^T over ``excitation.window``."""
-        return self.window.gram()
 
     def identifiability(self) -> Identifiability:
         """Which parameters the data excited (:func:`.identifiability.assess`)."""
         exc = self.model.excitation
         return assess(self.window.gram(), self.parameter_names, exc['threshold'],
                       exc['direction_tolerance'], self.window.span)
+
+
+def _history(t: np.ndarray, out: np.ndarray, n: int, m: int) -> History:
+    """Return the History of rows ``out`` = [thetahat (n), zhat (m), e (m)] at stamps ``t``."""
+    return History(t.copy(), out[:, :n], out[:, n + m:], out[:, n:n + m])

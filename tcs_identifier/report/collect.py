@@ -4,9 +4,10 @@ What a report shows, gathered from a run: :class:`RunData`.
 Two sources, one result shape:
 
 - **samples** (a CSV or a bag of measured signals): read and identified exactly as
-  ``tcs-identify`` does (:func:`tcs_identifier.cli.identify.prepare` and ``identify``),
-  with the identifier run in consecutive slices (:class:`SlicedRun`, the same estimates
-  as one call) so that after each slice its own sliding-window Gram matrix
+  ``tcs-identify`` does (:func:`tcs_identifier.cli.identify.prepare` and ``identify``:
+  the same session, gate and time origin), with the identifier's batch run split into
+  consecutive slices (:class:`SlicedRun`, the same estimates) so that after each slice
+  its own sliding-window Gram matrix
   (:mod:`tcs_identifier.core.identifiability`) is read: the excitation over time.  The
   summary is :func:`tcs_identifier.core.summary.summarize`, the object
   ``tcs-identify --json`` prints.
@@ -29,11 +30,16 @@ from ..cli.common import CliError, key_values
 from ..cli.identify import identify, prepare
 from ..core.identifier import History, Identifier, SampleError
 from ..core.models import load_model
+from ..core.outputs import by_topic
+from ..core.session import NS_PER_S, origin_of, seconds
 from ..core.summary import summarize, summarize_history
 from ..data import bag_topics, DataError, read_bag
+from ..data.bagwriter import topic_name
 from ..data.csvfile import read_csv
 from ..data.dispatch import BAG_SUFFIXES
-from ..data.outputs import RESULT_TOPICS
+
+ESTIMATES = 'estimates'           # output registry topics a result history must have
+ERRORS = 'prediction_errors'
 
 CHECKS = 400   # excitation checks per run (slices of the identifier run)
 PROG = 'tcs-report'
@@ -67,6 +73,7 @@ class RunData:
     stopped: Optional[str] = None        # why the run stopped early, if it did
     analysis: Optional[object] = None    # tcs-analyze's Analysis (issue 11), where available
     analysis_reason: Optional[str] = None   # why there is none
+    origin: float = 0.0                  # stamp (s) that history.t counts from
 
     @property
     def warnings(self) -> List[str]:
@@ -100,11 +107,16 @@ class SlicedRun:
 
     Calling it is a drop-in for ``ident.run(t, values, progress=...)``: ``run`` is
     ``step`` applied to many samples, so slices give the same estimates as one call.
+    :meth:`install` puts it in place of the identifier's own ``run`` (an attribute of
+    that one object), so a :class:`~tcs_identifier.core.session.Session` feeding the
+    identifier goes through it unchanged; slices are ``every`` samples long.
     """
 
-    def __init__(self, ident: Identifier, checks: int = CHECKS):
+    def __init__(self, ident: Identifier, checks: int = CHECKS, every: Optional[int] = None):
         self.ident = ident
         self.checks = checks
+        self.every = every
+        self._run = type(ident).run.__get__(ident)     # the class's own run, bound
         self.t: List[float] = []
         self.rel: List[np.ndarray] = []
         self.unid: List[np.ndarray] = []
@@ -126,14 +138,24 @@ class SlicedRun:
         self.std.append(np.full(len(self.ident.physical_names), np.nan) if phys is None
                         else np.asarray(phys, dtype=float))
 
-    def __call__(self, t: np.ndarray, values: np.ndarray, progress=None) -> History:
+    def install(self, total: int) -> 'SlicedRun':
+        """Replace the identifier's ``run``, slicing about ``total`` samples ``checks`` ways."""
+        self.every = max(1, -(-total // self.checks))
+        self.ident.run = self
+        return self
+
+    def __call__(self, t: np.ndarray, values: np.ndarray, record: bool = True,
+                 progress=None) -> History:
         """Run the identifier over all samples; raise SampleError as ``Identifier.run`` does."""
         total = t.shape[0]
-        edges = np.unique(np.linspace(0, total, self.checks + 1).astype(np.int64))
+        if self.every:
+            edges = np.unique(np.append(np.arange(0, total, self.every), total))
+        else:
+            edges = np.unique(np.linspace(0, total, self.checks + 1).astype(np.int64))
         parts: List[History] = []
         for a, b in zip(edges[:-1].tolist(), edges[1:].tolist()):
             try:
-                parts.append(self.ident.run(t[a:b], values[a:b]))
+                parts.append(self._run(t[a:b], values[a:b]))
             except SampleError as exc:
                 part = getattr(exc, 'history', None)
                 if part is not None:
@@ -181,28 +203,31 @@ def is_result_bag(path: str) -> bool:
     if not (p.is_dir() or p.suffix.lower() in BAG_SUFFIXES):
         return False
     topics = bag_topics(p)
-    return RESULT_TOPICS['estimates'] in topics and RESULT_TOPICS['prediction_errors'] in topics
+    return topic_name(ESTIMATES) in topics and topic_name(ERRORS) in topics
 
 
 def from_samples(args) -> RunData:
     """Read and identify samples as ``tcs-identify`` does, recording the excitation."""
-    prep = prepare(args)
-    check_length(prep.stream.t, prep.ident, str(args.data))
-    runner = SlicedRun(prep.ident)
-    hist, error, stopped = identify(args, prep, runner, PROG)
-    if hist is None or not hist.t.shape[0]:
+    prep = prepare(args, PROG)
+    ident = prep.session.identifier
+    check_length(prep.stream.t, ident, str(args.data))
+    runner = SlicedRun(ident).install(len(prep.stream))
+    done = identify(args, prep, PROG)
+    hist, used = done.history, done.used
+    if not hist.t.shape[0]:
         raise CliError('%s: no sample was identified%s'
-                       % (args.data, ': ' + stopped if stopped else ''))
-    k = hist.t.shape[0]
-    signals = {s: prep.values[:k, i] for i, s in enumerate(prep.ident.signal_names)}
-    res = summarize(prep.ident, hist, prep.truth)
-    if stopped:
-        res['error'] = error or stopped
+                       % (args.data, ': ' + done.stopped if done.stopped else ''))
     mapping = key_values(args.map, '--map', numeric=False)
-    analysis, why = analysis_of(prep.ident, hist.t,
-                                lambda n: prep.stream.columns([n], mapping)[:k, 0], prep.truth)
-    return RunData(prep.ident, hist, res, signals, runner.result(), prep.truth,
-                   str(args.data), 'samples', stopped, analysis, why)
+    cols = used.columns(ident.signal_names, mapping)
+    signals = {s: cols[:, i] for i, s in enumerate(ident.signal_names)}
+    res = summarize(ident, hist, prep.truth)
+    if done.stopped:
+        res['error'] = done.error or done.stopped
+    analysis, why = analysis_of(ident, used.t, lambda n: used.columns([n], mapping)[:, 0],
+                                prep.truth)
+    return RunData(ident, hist, res, signals, runner.result(), prep.truth, str(args.data),
+                   'samples', done.stopped, analysis, why,
+                   origin=prep.session.origin_ns / NS_PER_S)
 
 
 NO_ANALYSIS = 'not available: needs tcs-analyze (issue 11)'
@@ -260,10 +285,13 @@ def _truth(args, meta: dict) -> Optional[dict]:
     return key_values(args.truth, '--truth') or meta.get('parameters') or None
 
 
-def _history_data(args, ident: Identifier, t, theta, errors, signals, meta, kind,
-                  column=None) -> RunData:
+def _history_data(args, ident: Identifier, stamps_ns: np.ndarray, theta, errors, zhat,
+                  signals, meta, kind, column=None) -> RunData:
+    """Build the run data of a recorded history, on the session's time base (origin_of)."""
+    origin = origin_of(int(stamps_ns[0]))
+    t = seconds(stamps_ns, origin)
     check_length(t, ident, str(args.data))
-    hist = History(t, theta, errors, np.full_like(errors, np.nan))
+    hist = History(t, theta, errors, zhat)
     truth = _truth(args, meta)
     res = summarize_history(ident, hist, truth)
     if column is None:
@@ -271,20 +299,33 @@ def _history_data(args, ident: Identifier, t, theta, errors, signals, meta, kind
     else:
         analysis, why = analysis_of(ident, t, column, truth)
     return RunData(ident, hist, res, signals, None, truth, str(args.data), kind, None,
-                   analysis, why)
+                   analysis, why, origin=origin / NS_PER_S)
+
+
+def _output(ident: Identifier, name: str, get) -> np.ndarray:
+    """Return the rows of output ``name`` (the output registry) via ``get(output)``."""
+    out = by_topic()[name]
+    return get(out, list(out.names(ident)))
 
 
 def from_result_bag(args) -> RunData:
-    """Take a ``tcs-identify --out-bag`` result bag: estimates and errors as recorded."""
-    est = read_bag(args.data, RESULT_TOPICS['estimates'])
-    err = read_bag(args.data, RESULT_TOPICS['prediction_errors'])
-    ident = Identifier(_model_for(args, est.meta, str(args.data)))
-    theta = est.columns(ident.parameter_names)
-    errors = err.columns(ident.output_names)
-    if not (err.t.shape == est.t.shape and np.array_equal(err.t, est.t)):
-        raise CliError('%s: %s and %s have different stamps: not one result history'
-                       % (args.data, RESULT_TOPICS['estimates'],
-                          RESULT_TOPICS['prediction_errors']))
+    """Take a ``tcs-identify --out-bag`` result bag: the recorded outputs as they are."""
+    first = read_bag(args.data, ESTIMATES)
+    ident = Identifier(_model_for(args, first.meta, str(args.data)))
+
+    def get(out, names):
+        stream = first if out.topic == ESTIMATES else read_bag(args.data, out.topic)
+        if not np.array_equal(stream.ns, first.ns):
+            raise CliError('%s: %s and %s have different stamps: not one result history'
+                           % (args.data, ESTIMATES, out.topic))
+        return stream.columns(names)
+    theta = _output(ident, ESTIMATES, get)
+    errors = _output(ident, ERRORS, get)
+    try:
+        zhat = _output(ident, 'model_outputs', get)
+    except (DataError, KeyError):     # result bags written before the model outputs
+        zhat = np.full_like(errors, np.nan)
+    est = first
     signals, meta, column = None, dict(est.meta), None
     source = est.meta.get('source_topic', args.topic)
     mapping = key_values(args.map, '--map', numeric=False)
@@ -297,16 +338,23 @@ def from_result_bag(args) -> RunData:
             column = lambda n: samples.columns([n], mapping)[:, 0]  # noqa: E731
     except Exception:  # noqa: B902 - the samples are optional in a result history
         signals = None
-    return _history_data(args, ident, est.t, theta, errors, signals, meta, 'result bag',
-                         column)
+    return _history_data(args, ident, est.ns, theta, errors, zhat, signals, meta,
+                         'result bag', column)
 
 
 def from_history_csv(args, stream) -> RunData:
-    """Take a ``tcs-identify --out-csv`` history: columns t, est_*, par_*, err_*."""
+    """Take a ``tcs-identify --out-csv`` history: columns t and <prefix><name> per output."""
     ident = Identifier(_model_for(args, stream.meta, str(args.data)))
-    theta = stream.columns(['est_' + p for p in ident.parameter_names])
-    errors = stream.columns(['err_' + o for o in ident.output_names])
-    return _history_data(args, ident, stream.t, theta, errors, None, stream.meta,
+
+    def get(out, names):
+        return stream.columns([out.prefix + n for n in names])
+    theta = _output(ident, ESTIMATES, get)
+    errors = _output(ident, ERRORS, get)
+    try:
+        zhat = _output(ident, 'model_outputs', get)
+    except (DataError, KeyError):
+        zhat = np.full_like(errors, np.nan)
+    return _history_data(args, ident, stream.ns, theta, errors, zhat, None, stream.meta,
                          'history CSV')
 
 
@@ -316,7 +364,7 @@ def collect(args) -> RunData:
     if is_result_bag(path):
         return from_result_bag(args)
     if Path(path).suffix.lower() == '.csv' and _is_history_csv(path):
-        return from_history_csv(args, read_csv(path, allow_nan=True))
+        return from_history_csv(args, read_csv(path))
     return from_samples(args)
 
 

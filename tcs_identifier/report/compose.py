@@ -69,15 +69,18 @@ class Entry:
     reason: Optional[str] = None     # set when the figure is not available
 
 
-BIG_STAMP = 1e5    # stamps beyond this (wall-clock bags) are plotted from the first one
-
-
 def clock(data: RunData) -> Tuple[float, str]:
-    """Return (offset, x-axis label): wall-clock stamps are plotted from the first stamp."""
-    t0 = float(data.history.t[0])
-    if abs(t0) < BIG_STAMP:
+    """
+    Return (offset, x-axis label) of the time axis.
+
+    ``history.t`` counts seconds from the session's time origin (the whole second at or
+    before the first stamp); where that origin is not 0 (wall-clock stamps) the label
+    says so.
+    """
+    if not data.origin:
         return 0.0, 't [s]'
-    return t0, 't - %.10g [s] (stamp of the first sample)' % t0
+    return 0.0, 't [s] from stamp %.10g s (the whole second before the first sample)' % (
+        data.origin)
 
 
 def _equation_of(data: RunData) -> Dict[str, str]:
