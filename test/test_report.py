@@ -211,7 +211,6 @@ def test_report_from_result_bag_and_history_csv(simulated, tmp_path, capsys):
     data = simulated[('corrector', 'paper')]
     res = identify_json(capsys, data, '--model', 'corrector', '--out-bag', tmp_path / 'res',
                         '--out-csv', tmp_path / 'hist.csv')
-    none = {'identifiable', 'parameters_identifiable', 'excitation'}
     for src, signals in ((tmp_path / 'res', True), (tmp_path / 'hist.csv', False)):
         out = tmp_path / ('r_' + src.stem)
         rc, io = make_report(capsys, src, '--model', 'corrector', '--out', out)
@@ -220,9 +219,9 @@ def test_report_from_result_bag_and_history_csv(simulated, tmp_path, capsys):
         got = json.loads((out / 'summary.json').read_text())
         assert got['excitation'] is None
         assert set(got['identifiable'].values()) == {None}       # not judged, and says so
-        skip = none | {'true_parameters', 'relative_errors'}
-        same = {k: v for k, v in res.items() if k not in skip}
-        assert {k: got[k] for k in same} == same                  # as recorded, not rerun
+        recorded = ('system', 'model', 'samples', 't_end', 'estimates', 'parameters', 'law',
+                    'prediction_error_rms')
+        assert {k: got[k] for k in recorded} == {k: res[k] for k in recorded}   # not rerun
         if signals:
             assert got['relative_errors'] == res['relative_errors']
         shown, drawn = figure_keys(page)

@@ -28,6 +28,7 @@ from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
+from ..core.noisecheck import noise_bias, noise_levels, sampling_bias
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.samples import REJECTED
 from ..core.session import POLICIES, Session
@@ -51,8 +52,12 @@ def add_source_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--truth', action='append', metavar='NAME=VALUE', default=[],
                    help='true physical parameter for the error column (repeatable; default: '
                    'the true parameters recorded in the data, if any)')
-    p.add_argument('--law', help="override the model's adaptation law law.type (known: %s)"
-                   % ', '.join(sorted(LAWS)))
+    p.add_argument('--law', choices=sorted(LAWS),
+                   help="adaptation law (default: the model file's law.type; docs/laws.md)")
+    p.add_argument('--no-noise-check', action='store_true',
+                   help='skip the checks of noise-induced bias (two extra runs on the data '
+                   'with added noise) and of sampling bias (runs on every second and fourth '
+                   'sample; docs/laws.md)')
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -94,13 +99,10 @@ def _load(args, stream: SampleStream):
             raise CliError("--constant: model '%s' has no constant '%s' (constants: %s)"
                            % (model.name, unknown[0], ', '.join(model.constants) or 'none'))
         overrides['constants'] = dict(model.raw.get('constants') or {}, **consts)
-    if args.law is not None:
-        overrides['law'] = dict(model.raw.get('law') or {}, type=args.law)
     if args.gamma is not None:
         if not args.gamma > 0:
             raise CliError('--gamma must be > 0, got %r' % args.gamma)
-        overrides['law'] = dict(overrides.get('law') or model.raw.get('law') or {},
-                                gamma=args.gamma)
+        overrides['law'] = dict(model.raw.get('law') or {}, gamma=args.gamma)
     if overrides:
         model = load_model(model.source, overrides)
     return model
@@ -117,6 +119,25 @@ def write_history(path, ident, hist, used: SampleStream) -> None:
     names, values = history_columns(ident, hist)
     meta = {'model': ident.model.name, 'system': ident.model.system}
     write_csv(path, SampleStream(used.t, names, values, meta, str(path)), samples=False)
+
+
+def noise_check(ident, t, values) -> dict:
+    """
+    Return the noise levels, the SIMEX bias and the sampling check of the physical estimates.
+
+    The re-runs and their base run are one Identifier each over ``t``, ``values`` (the
+    samples the session identified), with the law and options of ``ident``.
+    """
+    options = ident.law_options
+
+    def run(tt, v):
+        other = Identifier(ident.model, options)
+        other.run(tt, v, record=False)
+        return other.physical()
+    levels = noise_levels(values)
+    base = run(t, values)
+    bias = noise_bias(lambda v: run(t, v), values, base, levels) if levels.any() else None
+    return {'levels': levels, 'bias': bias, 'sampling': sampling_bias(run, t, values, base)}
 
 
 def _read(args):
@@ -191,6 +212,7 @@ class Identified:
 
     history: History
     used: SampleStream              # the identified input samples, one per history row
+    index: np.ndarray               # their indices in the input
     error: Optional[str]
     stopped: Optional[str]
 
@@ -202,7 +224,8 @@ def prepare(args, prog: str = PROG) -> Prepared:
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    session = Session(Identifier(model), policy=args.on_bad_sample)
+    session = Session(Identifier(model, {'type': args.law} if args.law else None),
+                      policy=args.on_bad_sample)
     values = stream.columns(session.identifier.signal_names,
                             key_values(args.map, '--map', numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
@@ -223,7 +246,22 @@ def identify(args, prep: Prepared, prog: str = PROG) -> Identified:
         print('%s: dropped %d samples (%s)' % (prog, len(stream) - batch.index.shape[0],
                                                ', '.join('%s %d' % x for x in dropped.items())),
               file=sys.stderr)
-    return Identified(batch.history, stream.rows(batch.index), error, stopped)
+    return Identified(batch.history, stream.rows(batch.index), batch.index, error, stopped)
+
+
+def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
+    """Return the result object (``--json``): the noise and sampling checks, the summary."""
+    ident = prep.session.identifier
+    noise = None
+    if not args.no_noise_check and done.index.shape[0] > 8:
+        if not args.quiet and done.index.shape[0] > 1_000_000:
+            print('%s: checking noise and sampling bias (up to five more runs; '
+                  '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
+        noise = noise_check(ident, done.used.t, prep.values[done.index])
+    res = summarize(ident, done.history, prep.truth, noise)
+    if done.stopped:
+        res['error'] = done.error or done.stopped
+    return res
 
 
 def run(args) -> int:
@@ -236,9 +274,7 @@ def run(args) -> int:
         write_history(args.out_csv, ident, hist, used)
     if args.out_bag:
         write_bag(args, ident, hist, used, stopped)
-    res = summarize(ident, hist, prep.truth)
-    if stopped:
-        res['error'] = done.error or stopped
+    res = result(args, prep, done)
     if args.json:
         print(json.dumps(res, indent=2))
     else:

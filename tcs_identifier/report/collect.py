@@ -27,7 +27,7 @@ from typing import Dict, List, Optional
 import numpy as np
 
 from ..cli.common import CliError, key_values
-from ..cli.identify import identify, prepare
+from ..cli.identify import identify, prepare, result
 from ..core.identifier import History, Identifier, SampleError
 from ..core.models import load_model
 from ..core.outputs import by_topic
@@ -220,9 +220,7 @@ def from_samples(args) -> RunData:
     mapping = key_values(args.map, '--map', numeric=False)
     cols = used.columns(ident.signal_names, mapping)
     signals = {s: cols[:, i] for i, s in enumerate(ident.signal_names)}
-    res = summarize(ident, hist, prep.truth)
-    if done.stopped:
-        res['error'] = done.error or done.stopped
+    res = result(args, prep, done, PROG)
     analysis, why = analysis_of(ident, used.t, lambda n: used.columns([n], mapping)[:, 0],
                                 prep.truth)
     return RunData(ident, hist, res, signals, runner.result(), prep.truth, str(args.data),
