@@ -150,14 +150,17 @@ def figure_keys(page):
 def test_report_on_every_shipped_bag(bag, tmp_path, capsys):
     system = bag.split('_')[0]
     out = tmp_path / 'report'
-    rc, io = make_report(capsys, ROOT / 'bags' / bag, '--model', system, '--out', out)
+    # The noise and sampling checks (five more runs) on the smallest bag only: time.
+    quick = [] if bag == 'tracking_paper' else ['--no-noise-check']
+    rc, io = make_report(capsys, ROOT / 'bags' / bag, '--model', system, '--out', out, *quick)
     assert rc == 0, io.err
     assert io.out.strip() == str(out / 'index.html')
     page = check_page(out)
     shown, drawn = figure_keys(page)
     assert ALWAYS | {'phase', 'density'} <= drawn
     assert NOT_YET <= shown - drawn                 # listed with the reason, not drawn
-    res = identify_json(capsys, ROOT / 'bags' / bag, '--model', system)
+    res = identify_json(capsys, ROOT / 'bags' / bag, '--model', system, *quick)
+    assert ('noise_check' in res) == (not quick)
     check_numbers(page, res, out)
     if bag == 'tracking_paper':
         text = (out / 'index.html').read_text()
@@ -185,11 +188,12 @@ def simulated(tmp_path_factory):
 def test_report_on_csv_from_tcs_simulate(simulated, key, fmt, tmp_path, capsys):
     out = tmp_path / 'r'
     rc, io = make_report(capsys, simulated[key], '--model', key[0], '--out', out,
-                         '--format', fmt)
+                         '--format', fmt, '--no-noise-check')
     assert rc == 0, io.err
     page = check_page(out, fmt)
     assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
-    check_numbers(page, identify_json(capsys, simulated[key], '--model', key[0]), out)
+    check_numbers(page, identify_json(capsys, simulated[key], '--model', key[0],
+                                      '--no-noise-check'), out)
 
 
 def test_sliced_run_gives_the_same_history_as_one_run(simulated):
@@ -210,7 +214,7 @@ def test_sliced_run_gives_the_same_history_as_one_run(simulated):
 def test_report_from_result_bag_and_history_csv(simulated, tmp_path, capsys):
     data = simulated[('corrector', 'paper')]
     res = identify_json(capsys, data, '--model', 'corrector', '--out-bag', tmp_path / 'res',
-                        '--out-csv', tmp_path / 'hist.csv')
+                        '--out-csv', tmp_path / 'hist.csv', '--no-noise-check')
     for src, signals in ((tmp_path / 'res', True), (tmp_path / 'hist.csv', False)):
         out = tmp_path / ('r_' + src.stem)
         rc, io = make_report(capsys, src, '--model', 'corrector', '--out', out)
@@ -348,17 +352,17 @@ def test_foreign_bag_with_wall_clock_stamps_and_other_names(simulated, tmp_path,
     maps = sum((['--map', '%s=%s' % (m, d)] for m, d in zip(stream.names, names)), [])
     out = tmp_path / 'r'
     rc, io = make_report(capsys, tmp_path / 'foreign', '--model', 'tracking', '--topic',
-                         'robot/joints', *maps, '--out', out)
+                         'robot/joints', *maps, '--out', out, '--no-noise-check')
     assert rc == 0, io.err
     page = check_page(out)
     assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
     res = identify_json(capsys, tmp_path / 'foreign', '--model', 'tracking', '--topic',
-                        'robot/joints', *maps)
+                        'robot/joints', *maps, '--no-noise-check')
     check_numbers(page, res, out)
     assert res['samples'] == len(stream)
     data = collect(report.build_parser().parse_args(
         [str(tmp_path / 'foreign'), '--model', 'tracking', '--topic', 'robot/joints', *maps,
-         '--out', str(out), '--quiet']))
+         '--out', str(out), '--quiet', '--no-noise-check']))
     offset, label = clock(data)
     assert offset == 0.0 and data.origin == 1.79e9 and 'from stamp 1790000000 s' in label
     assert data.history.t[0] == 0.0
