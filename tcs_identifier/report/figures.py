@@ -233,6 +233,7 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
         if lim:
             ax.set_ylim(*lim)
         ax.set_ylabel(_label(name, units[i] if units else None))
+        ax.ticklabel_format(axis='y', useOffset=False)     # values, not offsets from them
         ax.text(0.99, 0.04, _final_text(est[-1, i], true), transform=ax.transAxes,
                 ha='right', va='bottom', fontsize='small',
                 bbox={'facecolor': 'white', 'alpha': 0.8, 'lw': 0})
