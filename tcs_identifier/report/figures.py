@@ -123,20 +123,20 @@ def _limits(values: Array, extra: Sequence[float] = ()) -> Optional[Tuple[float,
     return float(lo - pad), float(hi + pad)
 
 
-def _focus(t: Array, values: Array, extra: Sequence[float] = ()) -> Optional[Tuple[float, float]]:
+def _focus(t: Array, values: Array, extra: Sequence[float] = (),
+           skip: Optional[float] = None) -> Optional[Tuple[float, float]]:
     """
-    Return y-limits for a converging estimate.
+    Return y-limits for an estimate: its robust range after the first ``skip`` seconds.
 
-    The second half of the run and ``extra`` are shown in full, the start-up transient
-    only up to twice that span beyond it (it may be huge).
+    The start-up transient (the first excitation window, or the first 10 % of the run)
+    may be orders of magnitude larger than everything after it; it is left out of the
+    range, so the approach to the end value stays readable.  ``extra`` (the truth, the
+    end value) is always inside.
     """
     v = np.asarray(values, dtype=float)
-    late = _limits(v[t >= t[0] + 0.5 * (t[-1] - t[0])], extra)
-    full = _limits(v, extra)
-    if late is None or full is None:
-        return full or late
-    span = max(late[1] - late[0], 1e-9)
-    return max(full[0], late[0] - 2 * span), min(full[1], late[1] + 2 * span)
+    skip = 0.1 * (t[-1] - t[0]) if skip is None else min(skip, 0.5 * (t[-1] - t[0]))
+    late = v[t >= t[0] + skip]
+    return _limits(late if np.isfinite(late).any() else v, list(extra) + [v[-1]])
 
 
 def _final_text(value: float, true: Optional[float]) -> str:
@@ -229,7 +229,7 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
         if true is not None and math.isfinite(true):
             handles['true'] = ax.axhline(true, color=TRUTH, ls='--', lw=1.0,
                                          label='true value')
-        lim = _focus(td, ed[:, i], [true] if true is not None else ())
+        lim = _focus(td, ed[:, i], [true] if true is not None else (), warmup)
         if lim:
             ax.set_ylim(*lim)
         ax.set_ylabel(_label(name, units[i] if units else None))
