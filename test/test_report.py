@@ -17,7 +17,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from tcs_identifier.cli import demo, identify, report, simulate
+from tcs_identifier.cli import analyze, demo, identify, report, simulate
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
@@ -29,7 +29,6 @@ from tcs_identifier.report.page import page
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = ['tracking_rich', 'tracking_paper', 'corrector_rich', 'corrector_paper']
 ALWAYS = {'adaptation', 'errors', 'excitation', 'loops'}
-NOT_YET = {'secants', 'lyapunov'}      # need tcs-analyze (issue 11)
 
 
 class Page(HTMLParser):
@@ -157,8 +156,10 @@ def test_report_on_every_shipped_bag(bag, tmp_path, capsys):
     assert io.out.strip() == str(out / 'index.html')
     page = check_page(out)
     shown, drawn = figure_keys(page)
-    assert ALWAYS | {'phase', 'density'} <= drawn
-    assert NOT_YET <= shown - drawn                 # listed with the reason, not drawn
+    # Secants (18): Example 1's model declares the structure pairs, the corrector's none.
+    assert ALWAYS | {'phase', 'density'} | ({'secants'} if system == 'tracking' else set()) \
+        <= drawn
+    assert {'secants', 'lyapunov'} <= shown         # drawn where computed, else the reason
     res = identify_json(capsys, ROOT / 'bags' / bag, '--model', system, *quick)
     assert ('noise_check' in res) == (not quick)
     check_numbers(page, res, out)
@@ -324,9 +325,7 @@ def test_figures_from_plain_arrays(tmp_path):
         assert png_size(path) == size and size[0] == 1000
 
 
-def test_analysis_figures_and_table_where_tcs_analyze_exists(tmp_path, capsys):
-    pytest.importorskip('tcs_identifier.core.analysis')
-    from tcs_identifier.cli import analyze
+def test_analysis_figures_and_table_from_tcs_analyze(tmp_path, capsys):
     bag = ROOT / 'bags' / 'tracking_paper'
     out = tmp_path / 'r'
     rc, io = make_report(capsys, bag, '--model', 'tracking', '--out', out)

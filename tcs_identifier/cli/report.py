@@ -103,7 +103,7 @@ def run(args) -> int:
         print('%s: wrote %s (%d samples, %.1f s)'
               % (PROG, index, data.summary['samples'], time.monotonic() - start),
               file=sys.stderr)
-    print(os.fspath(index))
+    print(json.dumps(data.summary, indent=2) if args.json else os.fspath(index))
     if not data.stopped:
         return 0
     return fail(PROG, '%s; the report covers the %d samples before it'

@@ -135,21 +135,27 @@ def analysis_table(analysis) -> str:
     summary = analysis.result.get('summary') or {}
     rows = []
     for name, s in summary.items():
-        if name == 'cross_connection':
+        if not (isinstance(s, dict) and 'theorem' in s):      # per-equation entries only
             continue
         rows.append(_row([
             '<td class="name">(%s)</td>' % escape(name),
             _flag(s.get('ec_holds'), 'yes', 'NO', '?'),
+            _flag(s.get('c1y_identifiable'), 'yes', 'NO', '?'),
             '<td>%s</td>' % escape(', '.join(s.get('unexcited_parameters') or []) or 'none'),
             '<td>%s</td>' % escape('Theorem %s: %s' % (s.get('theorem'), s.get('condition'))),
             _flag(s.get('condition_holds'), 'holds', 'FAILS', '?'),
             _flag(s.get('bound_held'), 'held', 'VIOLATED', 'not computed')]))
     cc = summary.get('cross_connection') or {}
-    table = _table('analysis', ['equation', 'EC (8) holds', 'unexcited parameters',
-                                'condition', 'holds', 'V bound'], rows)
+    table = _table('analysis', ['equation', 'EC (8) holds', 'C_1,y-identifiable',
+                                'unexcited parameters', 'condition', 'holds', 'V bound'], rows)
     verdict = cc.get('verdict') or 'none (%s)' % (cc.get('reason') or '?')
+    sync = summary.get('input_s_synchronising')
+    notes = ''.join('<p class="note">%s</p>' % escape(str(w))
+                    for w in analysis.result.get('warnings') or [])
     return table + ('<p id="cross">Secant test (18) of the cross-connection: <b>%s</b></p>'
-                    % escape(str(verdict)))
+                    % escape(str(verdict))) + (
+        '<p>Input S-synchronising: %s</p>' % ('yes' if sync else 'no')
+        if sync is not None else '') + notes
 
 
 def _warnings(res: dict, kind: str, stopped: Optional[str],
