@@ -339,11 +339,12 @@ def _lyapunov_drawer(name: str, th: dict, series: dict, off: float, xlabel: str)
     t = _nums(series['t']) - off
     actual = {'V_e': _nums(series['V_e']), 'V_Delta': _nums(series['V_Delta'])}
     bound = {'V_e': _nums(series['bound_V_e']), 'V_Delta': _nums(series['bound_V_Delta'])}
-    held = th.get('bound_held')
+    held = {True: 'held', False: 'VIOLATED'}.get(th.get('bound_held'), '?')
+    if th.get('bound_vacuous'):
+        held += ', but vacuous (the comparison system is not Hurwitz: the bound grows)'
     return lambda: F.lyapunov(t, actual, bound, xlabel=xlabel,
                               title='Model (%s): Theorem %s bound %s' % (
-                                  name, th.get('theorem'),
-                                  {True: 'held', False: 'VIOLATED'}.get(held, '?')))
+                                  name, th.get('theorem'), held))
 
 
 def write_figures(data: RunData, out: str, fmt: str = 'png',
