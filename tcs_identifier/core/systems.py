@@ -164,17 +164,43 @@ SYSTEMS: Dict[str, System] = {s.name: s for s in (
                        'empty = the default two-layer system'),
 )}
 
+
+def _register_described() -> None:
+    """Register the shipped described systems (config/systems, docs/systems.md)."""
+    from tcs_identifier.core.structure import registry
+    for entry in registry.shipped():
+        SYSTEMS.setdefault(entry.name, entry)
+
+
+_register_described()
+
 #: The names of the registered systems, in registry order.
 NAMES: Tuple[str, ...] = tuple(SYSTEMS)
 
 
 def get(name: str) -> System:
-    """Return a registered system; PlantConfigError naming the known ones otherwise."""
+    """
+    Return a registered system; PlantConfigError naming the known ones otherwise.
+
+    A name that is no registered system but a description file (docs/systems.md) is
+    registered on first use, under that name and under the description's own name.
+    """
     try:
         return SYSTEMS[name]
     except (KeyError, TypeError):
-        raise PlantConfigError('unknown system %r (one of: %s)'
-                               % (name, ', '.join(NAMES))) from None
+        pass
+    from tcs_identifier.core.structure import registry
+    entry = registry.described(name) if isinstance(name, str) else None
+    if entry is None:
+        raise PlantConfigError('unknown system %r (one of: %s; or a system description file, '
+                               'docs/systems.md)' % (name, ', '.join(NAMES))) from None
+    taken = SYSTEMS.get(entry.name)
+    if taken is not None and not registry.same_system(taken, entry):
+        raise PlantConfigError(
+            '%s: the name %r is taken by the registered system %r (%s); rename the '
+            'description' % (name, entry.name, taken.name, taken.description))
+    SYSTEMS[name] = SYSTEMS[entry.name] = entry
+    return entry
 
 
 def make_plant(system: str, parameters: Any = None, inputs: Optional[Mapping] = None,
