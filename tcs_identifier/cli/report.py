@@ -23,14 +23,13 @@ from .common import CliError, fail, run_main
 from .identify import add_source_arguments, INPUT_ERRORS
 
 PROG = 'tcs-report'
+ABOUT = ("Write the paper's figures and the result tables of an identification run (samples, "
+         'a result bag or an --out-csv history) to a folder with an index.html.')
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser (the data options are tcs-identify's)."""
-    p = argparse.ArgumentParser(
-        prog=PROG, description="Write the paper's figures and the result tables of an "
-        'identification run (samples, a result bag or an --out-csv history) to a folder '
-        'with an index.html.')
+    p = argparse.ArgumentParser(prog=PROG, description=ABOUT)
     add_source_arguments(p)
     p.add_argument('--out', '-o', required=True, metavar='DIR',
                    help='folder for the figures, summary.json and index.html (created; '
