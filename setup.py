@@ -40,6 +40,7 @@ setup(
             'tcs-identify = tcs_identifier.cli.identify:main',
             'tcs-simulate = tcs_identifier.cli.simulate:main',
             'tcs-demo = tcs_identifier.cli.demo:main',
+            'tcs-report = tcs_identifier.cli.report:main',
             'tcs-model = tcs_identifier.cli.model:main',
             'tcs-analyze = tcs_identifier.cli.analyze:main',
             'plant_node = tcs_identifier.nodes.plant_node:main',

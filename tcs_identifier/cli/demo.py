@@ -15,6 +15,7 @@ import sys
 import numpy as np
 
 from .common import CliError, Progress, run_main
+from .report import check_out, write_report
 from .table import format_result
 from ..core.identifier import Identifier
 from ..core.laws import LAWS
@@ -22,6 +23,7 @@ from ..core.plants import make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs
 from ..core.summary import summarize
 from ..core.systems import SYSTEMS
+from ..report.collect import from_arrays
 
 PROG = 'tcs-demo'
 
@@ -47,6 +49,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="offline: noise std as a fraction of each signal's RMS (default 0)")
     p.add_argument('--law', choices=sorted(LAWS),
                    help="adaptation law (default: the model file's; docs/laws.md)")
+    p.add_argument('--report', metavar='DIR', help="also write the run's figures and "
+                   'index.html to DIR (tcs-report, docs/report.md)')
     return p
 
 
@@ -75,6 +79,7 @@ def run_offline(args) -> int:
     args.noise = args.noise or 0.0
     if not (duration > 0 and args.rate > 0):
         raise CliError('--duration and --rate must be > 0')
+    out = check_out(args.report) if args.report else None
     plant = make_plant(args.system, None, inputs)
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
@@ -83,12 +88,20 @@ def run_offline(args) -> int:
                     noise_relative=args.noise_relative or 0.0)
     ident = Identifier(args.system, {'type': args.law} if args.law else None)
     cols = dict(zip(plant.signal_names, v.T))
-    hist = ident.run(t, np.column_stack([cols[s] for s in ident.signal_names]),
-                     progress=Progress(PROG, 'identified'))
+    values = np.column_stack([cols[s] for s in ident.signal_names])
+    if out is not None:
+        data = from_arrays(ident, t, values, plant.parameters, 'tcs-demo --offline (%s, %s '
+                           'input)' % (args.system, args.input or 'rich'),
+                           progress=Progress(PROG, 'identified'))
+        hist = data.history
+    else:
+        hist = ident.run(t, values, progress=Progress(PROG, 'identified'))
     checkpoints = np.linspace(0, duration, 11)[1:]
     print(convergence_table(ident, hist, plant.parameters, checkpoints))
     print()
     print(format_result(summarize(ident, hist, plant.parameters)))
+    if out is not None:
+        print('%s: report: %s' % (PROG, write_report(data, out)), file=sys.stderr)
     return 0
 
 
@@ -102,10 +115,11 @@ def run(args) -> int:
                            'config/%s.yaml)' % (name.replace('_', '-'), args.system))
     from .live import main as live_main
     argv = ['--system', args.system]
-    for name in ('duration', 'rate', 'time_scale', 'law'):
+    for name in ('duration', 'rate', 'time_scale', 'law', 'report'):
         if getattr(args, name) is not None:
             value = getattr(args, name)
-            argv += ['--' + name.replace('_', '-'), value if name == 'law' else repr(value)]
+            argv += ['--' + name.replace('_', '-'),
+                     value if isinstance(value, str) else repr(value)]
     return live_main(argv)
 
 

@@ -13,16 +13,19 @@ rejected sample (NaN or Inf, a repeated or older stamp) and goes on, as the node
 """
 
 import argparse
+from dataclasses import dataclass
 import json
 from pathlib import Path
 import sys
 import time
+from typing import Optional
 
+import numpy as np
 
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
 from .table import format_result
 from ..core.expressions import ExpressionError
-from ..core.identifier import Identifier
+from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias
@@ -39,10 +42,8 @@ from ..data.outputs import write_results
 PROG = 'tcs-identify'
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog=PROG, description='Identify an interconnected system from recorded samples '
-        '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
+def add_source_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options that say what to identify and how (shared with ``tcs-report``)."""
     add_data_arguments(p, 'for the error column')
     p.add_argument('--sources', metavar='PARAMS.yaml',
                    help='take the signal sources (source.*, signal_map.*, align.*) from '
@@ -55,8 +56,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--max-age', type=float, help='align.max_age [s] (default 0.1)')
     p.add_argument('--initial', metavar='FILE', help='start from saved estimates (a file of '
                    "identifier_node's ~/save or of --save), with their state")
-    p.add_argument('--save', metavar='FILE', help='write the final estimates and state to FILE '
-                   '(usable as --initial and as initial_estimates)')
     p.add_argument('--law', choices=sorted(LAWS),
                    help="adaptation law (default: the model file's law.type; docs/laws.md)")
     p.add_argument('--no-noise-check', action='store_true',
@@ -66,6 +65,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
+    p.add_argument('--on-bad-sample', choices=POLICIES, default='stop',
+                   help='a rejected sample (NaN or Inf, a stamp not after the last): stop '
+                   'there (default) or drop it and go on, as identifier_node does')
+    p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog=PROG, description='Identify an interconnected system from recorded samples '
+        '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
+    add_source_arguments(p)
+    p.add_argument('--save', metavar='FILE', help='write the final estimates and state to FILE '
+                   '(usable as --initial and as initial_estimates)')
     p.add_argument('--out-csv', metavar='FILE', help='write t and every output (estimates, '
                    'physical parameters, prediction errors, model outputs) per sample to a '
                    'CSV file')
@@ -76,10 +88,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help='storage of --out-bag (default mcap)')
     p.add_argument('--out-compress', action='store_true',
                    help='zstd-compress the MCAP chunks of --out-bag')
-    p.add_argument('--on-bad-sample', choices=POLICIES, default='stop',
-                   help='a rejected sample (NaN or Inf, a stamp not after the last): stop '
-                   'there (default) or drop it and go on, as identifier_node does')
-    p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
     return p
 
 
@@ -192,58 +200,100 @@ def _where(hist, used: SampleStream) -> str:
     return 'results and outputs are up to sample %d, t=%r s' % (last, float(used.t[last]))
 
 
-def run(args) -> int:
-    _check_outputs(args)
+@dataclass
+class Prepared:
+    """Samples read and the session built as the options ask, ready to run."""
+
+    stream: SampleStream
+    stopped: Optional[str]          # why reading stopped early, if it did
+    session: Session
+    values: np.ndarray              # (N, len(signal_names)), the model's signals
+    truth: Optional[dict]
+
+
+@dataclass
+class Identified:
+    """What a run gave: the history, the input samples it used, where it stopped."""
+
+    history: History
+    used: SampleStream              # the identified input samples, one per history row
+    index: np.ndarray               # their indices in the input
+    error: Optional[str]
+    stopped: Optional[str]
+
+
+def prepare(args, prog: str = PROG) -> Prepared:
+    """Read the data and build the session (the path ``tcs-report`` shares)."""
     stream, stopped, took = _read_any(args)
     model = _load(args, stream)
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
-        print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
+        print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
     session = Session(Identifier(model, {'type': args.law} if args.law else None),
                       policy=args.on_bad_sample)
     ident = session.identifier
     if args.initial:
         for line in resume(session, load_estimates(args.initial), where=args.initial):
-            print('%s: warning: %s' % (PROG, line), file=sys.stderr)
+            print('%s: warning: %s' % (prog, line), file=sys.stderr)
     if isinstance(stream, _Pending):
-        stream = stream.align(ident.signal_names, args)
+        stream = stream.align(ident.signal_names, args, prog)
         values = stream.values
     else:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
     truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
-    progress = Progress(PROG, 'identified', enabled=not args.quiet)
-    batch = session.feed_batch(stream.ns, values, progress=progress)
-    hist = batch.history
-    error = None
+    return Prepared(stream, stopped, session, values, truth)
+
+
+def identify(args, prep: Prepared, prog: str = PROG) -> Identified:
+    """Feed every sample through the session; say what was dropped (``--on-bad-sample``)."""
+    stream, session = prep.stream, prep.session
+    progress = Progress(prog, 'identified', enabled=not args.quiet)
+    batch = session.feed_batch(stream.ns, prep.values, progress=progress)
+    error, stopped = None, prep.stopped
     if batch.stop is not None:
         error = '%s: %s' % (stream.where(batch.stop.index), batch.stop.message)
         stopped = 'stopped at %s' % error
     if batch.index.shape[0] < len(stream) and batch.stop is None and not args.quiet:
         dropped = {r: n for r, n in session.gate.counts.items() if n and r in REJECTED}
-        print('%s: dropped %d samples (%s)' % (PROG, len(stream) - batch.index.shape[0],
+        print('%s: dropped %d samples (%s)' % (prog, len(stream) - batch.index.shape[0],
                                                ', '.join('%s %d' % x for x in dropped.items())),
               file=sys.stderr)
-    used = stream.rows(batch.index)
+    return Identified(batch.history, stream.rows(batch.index), batch.index, error, stopped)
+
+
+def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
+    """Return the result object (``--json``): the noise and sampling checks, the summary."""
+    ident = prep.session.identifier
+    noise = None
+    if not args.no_noise_check and done.index.shape[0] > 8:
+        if not args.quiet and done.index.shape[0] > 1_000_000:
+            print('%s: checking noise and sampling bias (up to five more runs; '
+                  '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
+        noise = noise_check(ident, done.used.t, prep.values[done.index])
+    res = summarize(ident, done.history, prep.truth, noise)
+    if done.stopped:
+        res['error'] = done.error or done.stopped
+    return res
+
+
+def run(args) -> int:
+    _check_outputs(args)
+    prep = prepare(args)
+    ident = prep.session.identifier
+    done = identify(args, prep)
+    hist, used, stopped = done.history, done.used, done.stopped
     if args.out_csv:
         write_history(args.out_csv, ident, hist, used)
     if args.out_bag:
         write_bag(args, ident, hist, used, stopped)
-    noise = None
-    if not args.no_noise_check and batch.index.shape[0] > 8:
-        if not args.quiet and batch.index.shape[0] > 1_000_000:
-            print('%s: checking noise and sampling bias (up to five more runs; '
-                  '--no-noise-check skips them)' % PROG, file=sys.stderr, flush=True)
-        noise = noise_check(ident, used.t, values[batch.index])
-    res = summarize(ident, hist, truth, noise)
-    if stopped:
-        res['error'] = error or stopped
+    res = result(args, prep, done)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
         print(format_result(res))
     if args.save:
-        save_estimates(args.save, session)
+        save_estimates(args.save, prep.session)
     if stopped:
         return fail(PROG, '%s; %s' % (stopped, _where(hist, used)))
     return 0
@@ -260,12 +310,12 @@ class _Pending:
     def __len__(self) -> int:
         return 0
 
-    def align(self, signals, args) -> SampleStream:
+    def align(self, signals, args, prog: str = PROG) -> SampleStream:
         """Read and align the mapped topics (data/multisource.py); print what was dropped."""
         multi = from_parameters(self.params, signals)
         if multi is None:
             raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
-        progress = Progress(PROG, 'read', enabled=not args.quiet)
+        progress = Progress(prog, 'read', enabled=not args.quiet)
         stamps, values, rejected = read_sources(self.path, multi, progress)
         if not stamps.shape[0]:
             raise CliError('%s: no sample could be aligned on %s (%s)%s' % (
@@ -275,12 +325,12 @@ class _Pending:
                 '; no message on %s' % multi.master))
         if not args.quiet:
             print('%s: aligned %d samples on %s (%s)%s' % (
-                PROG, stamps.shape[0], multi.master, multi.describe(),
+                prog, stamps.shape[0], multi.master, multi.describe(),
                 '; rejected %d: %s' % (len(rejected), rejected[0]) if rejected else ''),
                 file=sys.stderr)
             if multi.missing:
                 print('%s: %d messages lacked a mapped joint: %s'
-                      % (PROG, multi.missing, multi.first_missing), file=sys.stderr)
+                      % (prog, multi.missing, multi.first_missing), file=sys.stderr)
         return SampleStream(stamps / 1e9, tuple(signals), values, self.meta, self.path,
                             stamps_ns=stamps)
 
@@ -316,10 +366,13 @@ def _read_any(args):
     return _Pending(args.data, params), None, 0.0
 
 
+#: The exceptions that mean bad input to the commands reading data (one line, status 2).
+INPUT_ERRORS = (DataError, ModelError, ExpressionError)
+
+
 def main(argv=None) -> int:
     """Entry point of ``tcs-identify``."""
-    return run_main(PROG, run, build_parser().parse_args(argv),
-                    (DataError, ModelError, ExpressionError))
+    return run_main(PROG, run, build_parser().parse_args(argv), INPUT_ERRORS)
 
 
 if __name__ == '__main__':

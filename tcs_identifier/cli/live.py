@@ -57,6 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
                    % (DEMO_DOMAINS[0], DEMO_DOMAINS[-1]))
     p.add_argument('--log-dir', type=Path,
                    help="folder for the nodes' output (default: a temporary folder)")
+    p.add_argument('--report', metavar='DIR', help='also record the samples (recorder) and '
+                   "write the run's figures and index.html to DIR (tcs-report)")
     return p
 
 
@@ -229,6 +231,9 @@ def _run(args, env, log_dir):
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
 
+    if args.report:
+        from .report import check_out
+        check_out(args.report)
     params = args.params_file or share_file('config/%s.yaml' % args.system)
     plant_cfg, _ = read_params_file(params)
     system = plant_cfg.get('system', args.system)
@@ -240,7 +245,7 @@ def _run(args, env, log_dir):
     limit = duration / args.time_scale * 3.0 + 60.0
     plant_args = ['--params-file', str(params), '-p', 'duration:=%r' % float(duration),
                   '-p', 'time_scale:=%r' % float(args.time_scale),
-                  '-p', 'wait_for_subscribers:=1']
+                  '-p', 'wait_for_subscribers:=%d' % (2 if args.report else 1)]
     if args.rate:
         plant_args += ['-p', 'rate:=%r' % float(args.rate)]
     print('%s: %s for %g s simulated at %g Hz, time_scale %g (about %.0f s); parameter file '
@@ -260,8 +265,10 @@ def _run(args, env, log_dir):
         ident_args += ['-p', 'law:=%s' % args.law]
     ident = NodeProcess('identifier_node', ident_args, env,
                         log_dir / 'identifier_node.log', limit)
-    plant = None
+    plant = recorder = None
     try:
+        if args.report:
+            recorder = start_recorder(log_dir, expected, env, limit)
         plant = NodeProcess('plant_node', plant_args, env, log_dir / 'plant_node.log', limit)
         wall0 = time.monotonic()
         next_line = wall0 + args.progress_every
@@ -298,14 +305,55 @@ def _run(args, env, log_dir):
             print('%s: warning: the identifier received %s of %d samples: it could not keep '
                   'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
+        if recorder is not None:
+            return live_report(args, recorder, params, system, watcher.truth, log_dir,
+                               expected)
         return 0
     finally:
-        for proc in (plant, ident):
+        for proc in (plant, ident, recorder):
             if proc is not None and proc.poll() is None:
                 proc.stop()
         executor.shutdown()
         watcher.node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
+def start_recorder(log_dir: Path, samples: int, env, limit: float) -> NodeProcess:
+    """Start a recorder of the samples topic into ``log_dir/run`` (for ``--report``)."""
+    return NodeProcess('recorder', ['-p', 'output:=%s' % (log_dir / 'run'),
+                                    '-p', 'max_samples:=%d' % samples], env,
+                       log_dir / 'recorder.log', limit)
+
+
+def live_report(args, recorder: NodeProcess, params: Path, system: str, truth, log_dir: Path,
+                expected: int):
+    """
+    Close the recording and run ``tcs-report`` on it; return its exit status.
+
+    A recording that lost samples (a recorder that could not keep up) gives no report:
+    identifying across the gaps would show estimates the live identifier never had.
+    """
+    from .report import main as report_main
+    from ..data import DataError, read_bag
+    rc = recorder.stop()
+    if rc not in (0, None):
+        print(recorder.tail(), file=sys.stderr)
+        return fail(PROG, 'recorder failed (exit status %s); its last output above' % rc, 1)
+    try:
+        recorded = len(read_bag(log_dir / 'run'))
+    except DataError as exc:
+        return fail(PROG, '--report: %s' % exc, 1)
+    if recorded != expected:
+        return fail(PROG, '--report: the recorder kept %d of %d samples (it could not keep up: '
+                    'a busy machine?); no report from a recording with gaps; try a smaller '
+                    '--time-scale, or tcs-demo --offline --report' % (recorded, expected), 1)
+    _, ident_cfg = read_params_file(params)
+    argv = [str(log_dir / 'run'), '--model', str(ident_cfg.get('model', system)),
+            '--out', str(args.report), '--quiet'] + (['--law', args.law] if args.law else [])
+    for name, value in sorted((truth or {}).items()):
+        argv += ['--truth', '%s=%r' % (name, float(value))]
+    print('%s: report of the recorded run (%s):' % (PROG, log_dir / 'run'), flush=True)
+    return report_main(argv)
 
 
 def main(argv=None) -> int:

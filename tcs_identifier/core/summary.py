@@ -190,7 +190,33 @@ def summarize(ident: Identifier, history: Optional[History],
     the model does not estimate, e.g. those a generated model cannot recover,
     docs/systems.md).  Non-finite numbers become None.
     """
-    idf = ident.identifiability()
+    std_est, std_phys = ident.standard_deviations()
+    t_end = ident.t if ident.t is not None else None
+    return _result(ident, history, ident.estimates, int(ident.samples), t_end,
+                   ident.identifiability(), truth, noise, std_est, std_phys)
+
+
+def summarize_history(ident: Identifier, history: History,
+                      truth: Optional[Mapping[str, float]] = None) -> dict:
+    """
+    Build the result object from a recorded history alone (a result bag, ``--out-csv``).
+
+    The same keys and figures as :func:`summarize` for the same run, except what the
+    history does not record: the regressors' Gram matrix and the law's covariance.
+    ``identifiable`` and ``parameters_identifiable`` are None per parameter (not judged),
+    ``excitation`` is None, the standard deviations are None, and ``settled`` and
+    ``prediction_error_noise_fraction`` are judged over the model's ``excitation.window``
+    (a run's summary uses the span its Gram window covered) without the noise checks.
+    """
+    k = history.t.shape[0]
+    theta = history.theta[-1] if k else ident.estimates
+    return _result(ident, history, theta, k, history.t[-1] if k else None, None, truth,
+                   None, None, None)
+
+
+def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, samples: int,
+            t_end: Optional[float], idf, truth: Optional[Mapping[str, float]],
+            noise: Optional[Mapping[str, object]], std_est, std_phys) -> dict:
     rms = {}
     if history is not None and history.t.shape[0]:
         t = history.t
@@ -200,34 +226,43 @@ def summarize(ident: Identifier, history: Optional[History],
             rms[name] = _num(np.sqrt(np.mean(history.errors[tail, o] ** 2)))
     else:
         rms = dict.fromkeys(ident.output_names)
-    phys = ident.physical_dict()
-    std_est, std_phys = ident.standard_deviations()
+    phys = dict(zip(ident.physical_names, ident.physical(theta).tolist()))
     bias = None if not noise else noise.get('bias')
     sampling = None if not noise else noise.get('sampling')
-    reasons = settled_reasons(ident, history, idf.window, std_phys, bias, sampling)
-    out = {
-        'system': ident.model.system,
-        'model': ident.model.name,
-        'samples': int(ident.samples),
-        't_end': _num(ident.t) if ident.t is not None else None,
-        'estimates': {k: _num(v) for k, v in ident.estimates_dict().items()},
-        'parameters': {k: _num(v) for k, v in phys.items()},
-        'prediction_error_rms': rms,
-        'identifiable': dict(idf.identifiable),
-        'parameters_identifiable': physical_identifiable(ident, idf.identifiable),
-        'law': ident.law_name,
-        'estimates_std': _std_dict(ident.parameter_names, std_est),
-        'parameters_std': _std_dict(ident.physical_names, std_phys),
-        'settled': {k: (None if r is None else not r) for k, r in reasons.items()},
-        'settled_reasons': reasons,
-        'prediction_error_noise_fraction': noise_fractions(ident, history, idf.window),
-        'excitation': {
+    if idf is None:         # a recorded history: no regressors, nothing judged
+        window = float(ident.model.excitation['window'])
+        identifiable = dict.fromkeys(ident.parameter_names)
+        phys_identifiable = dict.fromkeys(ident.physical_names)
+        excitation = None
+    else:
+        window = idf.window
+        identifiable = dict(idf.identifiable)
+        phys_identifiable = physical_identifiable(ident, idf.identifiable)
+        excitation = {
             'window': idf.window,
             'min_eigenvalue': _num(idf.min_eigenvalue),
             'min_relative_eigenvalue': (_num(idf.relative_eigenvalues[0])
                                         if idf.relative_eigenvalues.size else None),
             'threshold': ident.model.excitation['threshold'],
-        },
+        }
+    reasons = settled_reasons(ident, history, window, std_phys, bias, sampling)
+    out = {
+        'system': ident.model.system,
+        'model': ident.model.name,
+        'samples': samples,
+        't_end': _num(t_end) if t_end is not None else None,
+        'estimates': {k: _num(v) for k, v in zip(ident.parameter_names, theta.tolist())},
+        'parameters': {k: _num(v) for k, v in phys.items()},
+        'prediction_error_rms': rms,
+        'identifiable': identifiable,
+        'parameters_identifiable': phys_identifiable,
+        'law': ident.law_name,
+        'estimates_std': _std_dict(ident.parameter_names, std_est),
+        'parameters_std': _std_dict(ident.physical_names, std_phys),
+        'settled': {k: (None if r is None else not r) for k, r in reasons.items()},
+        'settled_reasons': reasons,
+        'prediction_error_noise_fraction': noise_fractions(ident, history, window),
+        'excitation': excitation,
     }
     if noise:
         out['noise_check'] = {

@@ -21,7 +21,8 @@ PACKAGE = 'tcs_identifier'
 #: The domains tcs-demo picks from when no --domain-id is given (the tests use 120-229).
 DEMO_DOMAINS = range(100, 120)
 NODE_MODULES = {'plant_node': 'tcs_identifier.nodes.plant_node',
-                'identifier_node': 'tcs_identifier.nodes.identifier_node'}
+                'identifier_node': 'tcs_identifier.nodes.identifier_node',
+                'recorder': 'tcs_identifier.nodes.recorder'}
 
 
 def share_file(relative: str) -> Path:
