@@ -9,7 +9,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Python modules that are not ROS packages: their rosdep keys.
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
-          'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis'}
+          'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
+          'matplotlib': 'python3-matplotlib'}
 #: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
 OPTIONAL = {'compression', 'backports', 'lz4'}
 #: Used without an import: the pytest.ini timeout setting needs pytest-timeout; the launch
@@ -50,5 +51,5 @@ def test_test_depends_cover_the_tests():
     have = declared('exec_depend') | declared('test_depend')
     assert need - have == set()
     assert declared('test_depend') - need - INDIRECT == set()
-    assert 'python3-matplotlib' not in have and declared('license') == {'Apache-2.0'}
+    assert declared('license') == {'Apache-2.0'}
     assert 'Apache License' in (ROOT / 'LICENSE').read_text()
