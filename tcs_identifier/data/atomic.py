@@ -1,0 +1,117 @@
+"""
+Outputs that never destroy a file: checked against the inputs, written aside, renamed.
+
+A command that writes a file (``tcs-identify --out-csv``, ``tcs-simulate -o``) must not
+lose data when it fails or when the user names an input as the output:
+
+* :func:`check_outputs` refuses an output path that is one of the inputs (the same file
+  through another spelling, a symlink or a hard link included);
+* :func:`atomic_path` yields a temporary path in the output's own folder; when the block
+  ends normally the temporary file (or folder: a bag) is renamed onto the output, so an
+  existing file is replaced in one step; when it raises, the temporary file is removed
+  and an existing output is left exactly as it was.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+import contextlib
+import os
+from pathlib import Path
+import shutil
+import tempfile
+
+from .errors import DataError
+
+__all__ = ['atomic_path', 'check_outputs', 'OutputPathError', 'same_file']
+
+
+class OutputPathError(DataError):
+    """An output path cannot be used (it is an input, or two outputs coincide)."""
+
+
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """Return True if ``a`` and ``b`` name the same file or folder (existing or not)."""
+    pa, pb = Path(a), Path(b)
+    try:
+        if pa.exists() and pb.exists():
+            return os.path.samefile(pa, pb)
+    except OSError:
+        pass
+    return pa.resolve() == pb.resolve()
+
+
+def _contains(folder: Path, path: Path) -> bool:
+    try:
+        path.resolve().relative_to(folder.resolve())
+    except ValueError:
+        return False
+    return folder.is_dir()
+
+
+def check_outputs(outputs: Mapping[str, str | os.PathLike[str] | None],
+                  inputs: Sequence[str | os.PathLike[str]]) -> None:
+    """
+    Refuse outputs that would overwrite an input or each other.
+
+    ``outputs`` maps an option name (``'--out-csv'``) to its path (None: not given);
+    ``inputs`` are the files and folders the command reads.  Raises
+    :class:`OutputPathError` naming the option and the path.
+    """
+    given = [(k, Path(v)) for k, v in outputs.items() if v is not None]
+    for name, out in given:
+        for src in inputs:
+            src = Path(src)
+            if same_file(out, src) or _contains(src, out):
+                raise OutputPathError('%s: %s is also an input of this command; choose '
+                                      'another output path (nothing was written)'
+                                      % (name, out))
+    for i, (name, out) in enumerate(given):
+        for other, out2 in given[i + 1:]:
+            if same_file(out, out2):
+                raise OutputPathError('%s and %s name the same path %s' % (name, other, out))
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str], folder: bool = False) -> Iterator[Path]:
+    """
+    Yield a temporary path beside ``path``; rename it onto ``path`` if the block succeeds.
+
+    With ``folder`` the temporary path does not exist yet (a bag writer creates it); a
+    folder output is only renamed onto a path that does not exist (bags are never
+    replaced).  On an exception the temporary path is removed and ``path`` is untouched.
+    """
+    target = Path(path)
+    parent = target.parent if str(target.parent) else Path('.')
+    if not parent.is_dir():
+        raise OutputPathError('%s: folder %s does not exist' % (target, parent))
+    fd, tmp_name = tempfile.mkstemp(prefix='.%s.' % target.name, suffix='.tmp', dir=parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    if folder:
+        tmp.unlink()
+    try:
+        yield tmp
+        if folder:
+            if target.exists() or target.is_symlink():
+                raise OutputPathError('%s already exists; not overwriting' % target)
+            os.rename(tmp, target)
+        else:
+            if target.exists() and not target.is_file():
+                raise OutputPathError('%s exists and is not a file; not overwriting' % target)
+            mode = target.stat().st_mode & 0o777 if target.exists() else _default_mode()
+            os.chmod(tmp, mode)
+            os.replace(tmp, target)
+    except BaseException:
+        if tmp.is_dir() and not tmp.is_symlink():
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        raise
+
+
+def _default_mode() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
