@@ -289,7 +289,7 @@ class Identifier:
         self.t = float(t0)
         self._last = v0.copy()
         self._prev = None
-        self.samples = 1
+        self.samples += 1   # a restart (segment boundary) keeps the count
 
     def _advance(self, t: np.ndarray, v: np.ndarray, out) -> None:
         """Advance over samples t[1:], v[1:]; t[0], v[0] is the last sample processed."""

@@ -20,14 +20,19 @@ sample period h          ``h * r <= MAX_STEP_RATE`` (0.5), r the      the Heun s
                                                                       them; ms or ns stamps
                                                                       fail here
 adaptation gain          ``h * sqrt(10 gamma_i chi_i) <= MAX_STEP``   the law's fast mode
-(gain_scaling: power)    (0.3)                                        (frequency
+(gain_scaling: power)    (0.6)                                        (frequency
                                                                       sqrt(Gamma phi^2),
                                                                       capped at
                                                                       10 gamma chi) is
                                                                       resolved
-power_window, warmup,    ``10 h <= power_window``; every window       a power average over
-excitation window        ``<= WINDOW_MAX`` (1e9 s)                    fewer than 10 samples
-                                                                      is noise
+power_window             ``power_window >= max(10 h, 1 / r)``         a power that follows
+                                                                      phi^2 faster than the
+                                                                      observer makes the
+                                                                      gain gamma chi / phi^2
+                                                                      at zero crossings
+                                                                      (0.1 s diverged on the
+                                                                      shipped data)
+windows, warmup          ``<= WINDOW_MAX`` (1e9 s)                    stated range
 expression text          ``<= EXPRESSION_CHARS`` (2000) characters,   parsing stays cheap
                          nesting ``<= EXPRESSION_DEPTH`` (200)
 =======================  ===========================================  =====================
@@ -51,7 +56,7 @@ __all__ = ['check_gains', 'check_period', 'check_value', 'EXPRESSION_CHARS',
 SIGNAL_MAX = 1e12
 WINDOW_MAX = 1e9
 MAX_STEP_RATE = 0.5
-MAX_STEP = 0.3
+MAX_STEP = 0.6
 EXPRESSION_CHARS = 2000
 EXPRESSION_DEPTH = 200
 
@@ -105,21 +110,25 @@ def time_unit_hint(period: float, rate: float) -> str:
 
 
 def check_gains(period: float, gamma: Mapping[str, float], chi: Mapping[str, float],
-                scaling: str, power_window: float) -> Optional[str]:
+                scaling: str, power_window: float, rate: float = 0.0) -> Optional[str]:
     """
     Return None if the law's gains and window suit the sample period, else the problem.
 
     ``gamma`` maps each parameter to gamma_i and ``chi`` to the chi_i of its equations
-    (the average when it is shared, as the law uses it).  Only the power-normalised law
+    (the average when it is shared, as the law uses it); ``rate`` is the model's fastest
+    rate (:func:`fastest_rate`).  Measured on Example 1 at 100 Hz: gamma 220 converged,
+    300 diverged (the bound admits 180); power_window 0.3 s converged, 0.1 s diverged.  Only the power-normalised law
     has an up-front bound; with ``gain_scaling: none`` the bound depends on the signals,
     and :mod:`.divergence` is the only guard.
     """
     if not (period > 0 and math.isfinite(period)):
         return None
     if scaling == 'power':
-        if power_window < 10 * period:
-            return ('law.power_window %g s is shorter than 10 sample periods (%.3g s): the '
-                    'regressor power would be noise' % (power_window, 10 * period))
+        least = max(10 * period, 1.0 / rate if rate > 0 else 0.0)
+        if power_window < least:
+            return ('law.power_window %g s is below %.3g s (10 sample periods and the model\'s '
+                    'fastest time constant): the law can only diverge'
+                    % (power_window, least))
         worst = max(gamma, key=lambda p: gamma[p] * chi.get(p, 1.0), default=None)
         if worst is not None:
             fast = math.sqrt(10.0 * gamma[worst] * chi.get(worst, 1.0))

@@ -15,7 +15,8 @@ Rule, with h the nominal sample period (given, or the median step of the data):
   (:mod:`.trust`) wants warm-up plus one window of data after the boundary;
 * a step ``1.5 h < dt <= gap_factor * h`` is integrated as usual, and counts
   ``round(dt / h) - 1`` **lost samples**;
-* both are counted; lost samples also come from boundaries.
+* both are counted (a boundary as a gap, with its length, not as lost samples: a pause
+  of an hour lost nothing).
 
 :func:`find_segments` applies the rule to the stamps of a file; :class:`StepClassifier`
 to one stamp at a time (the live node), with the period taken from the first steps.
@@ -79,7 +80,6 @@ def find_segments(t: np.ndarray, gap_factor: float = DEFAULT_GAP_FACTOR,
         slow = (dt > LOST_FACTOR * h) & ~jump
     lost = int(np.sum(np.maximum(np.rint(dt[slow] / h) - 1, 1))) if slow.any() else 0
     idx = np.nonzero(jump)[0]
-    lost += int(sum(lost_in_step(float(d), h) for d in dt[idx]))
     return Segments(h, [0] + (idx + 1).tolist(), lost, dt[idx].tolist())
 
 
@@ -127,7 +127,7 @@ class StepClassifier:
             self._learn(dt)
             return Step(False, 0, dt)
         if dt > self.gap_factor * h:
-            return Step(True, lost_in_step(dt, h), dt)
+            return Step(True, 0, dt)
         if self.given is None and len(self._steps) < _PERIOD_STEPS:
             self._learn(dt)
         return Step(False, lost_in_step(dt, h), dt)

@@ -156,8 +156,8 @@ def _common_reason(t_end: Optional[float], ledger: Ledger, warmup: float,
         return 'no sample processed'
     if ledger.diverged is not None:
         d = ledger.diverged
-        return 'diverged at t=%s s%s: adaptation stopped, last good estimates restored' % (
-            _fmt(d.t), ' (%s)' % d.detail if d.detail else '')
+        return 'diverged at t=%s s: adaptation stopped, last good estimates restored' % (
+            _fmt(d.t))
     since = ledger.since
     have = float(t_end) - since.t
     need = needed(warmup, window)

@@ -1,0 +1,267 @@
+"""
+An identifier run with its safeguards: segments, divergence, loss, and the trust rule.
+
+:class:`Guard` wraps an :class:`~tcs_identifier.core.identifier.Identifier` and is what
+the sample session drives, per batch (``tcs-identify``, the bag player) or per sample
+(identifier_node):
+
+* stamps are cut into segments by :mod:`.segments`: at a boundary the identifier keeps
+  its estimates and restarts filters and model outputs from the new sample;
+* lost samples are counted (:mod:`.segments`), per second, so the share lost in the
+  assessment window is known;
+* :mod:`.divergence` watches the estimates and prediction errors; on divergence the
+  adaptation stops and the last good estimates are restored;
+* every disturbance goes into a :class:`~.trust.Ledger`, and :meth:`Guard.trust`
+  applies the trust rule of :mod:`.trust`.
+
+Before the first sample :meth:`Guard.check_period` refuses a sample period the model
+cannot resolve (ms or ns stamps) and gains that can only diverge (:mod:`.limits`).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+import math
+from typing import Callable, Optional
+
+import numpy as np
+
+from .divergence import DivergenceGuard
+from .identifiability import GramWindow
+from .identifier import History, Identifier
+from .limits import check_gains, check_period, fastest_rate
+from .segments import DEFAULT_GAP_FACTOR, find_segments, LOST_FACTOR, StepClassifier
+from .trust import judge, Ledger, Trust
+
+__all__ = ['Guard', 'LOSS_LIMIT']
+
+LOSS_LIMIT = 0.05
+"""Share of the expected samples lost within the assessment window above which no
+estimate is trusted (the interpolation over lost samples is then no longer the data)."""
+
+_CHUNK_SECONDS = 1.0
+
+
+class Guard:
+    """
+    Segments, divergence and loss around one identifier; the trust rule over its results.
+
+    ``gap_factor``: a step over this many nominal periods is a segment boundary;
+    ``period``: the nominal sample period (s), None to take it from the stamps;
+    ``check_every``: live, check for divergence every this many samples.
+    """
+
+    def __init__(self, ident: Identifier, gap_factor: float = DEFAULT_GAP_FACTOR,
+                 period: Optional[float] = None, check_every: int = 10):
+        self.ident = ident
+        self.gap_factor = float(gap_factor)
+        self.steps = StepClassifier(gap_factor, period)
+        self.check_every = max(int(check_every), 1)
+        self.ledger = Ledger()
+        self.guard = DivergenceGuard(ident.estimates, ident.parameter_names,
+                                     ident.output_names)
+        self._lost_marks: deque[tuple[float, int]] = deque()
+        self._since_check = 0
+        self.messages: list[str] = []
+
+    # -- facts of the model ------------------------------------------------------------------
+
+    @property
+    def rate(self) -> float:
+        """Return the model's fastest rate, 1/s (largest chi or filter pole)."""
+        m = self.ident.model
+        return fastest_rate(self.ident.chi, [f.mu for f in m.filters])
+
+    def check_period(self, period: Optional[float]) -> Optional[str]:
+        """Return the problem with this sample period for this model and its gains, or None."""
+        if period is None:
+            return None
+        problem = check_period(period, self.rate)
+        if problem:
+            return problem
+        ident = self.ident
+        opts = ident.law.options
+        chi_p = dict(zip(ident.parameter_names, ident.law.chi_p.tolist()))
+        gamma = dict(zip(ident.parameter_names, ident.gamma.tolist()))
+        return check_gains(period, gamma, chi_p, str(opts.get('gain_scaling')),
+                           float(opts.get('power_window', math.inf)), self.rate)
+
+    # -- state changes -----------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Start afresh: initial estimates, no history, no disturbance."""
+        self.ident.reset()
+        self.ident.adaptation = True
+        self.steps.clear()
+        self.ledger.clear()
+        self.guard = DivergenceGuard(self.ident.estimates, self.ident.parameter_names,
+                                     self.ident.output_names)
+        self._lost_marks.clear()
+
+    def restart(self) -> None:
+        """
+        Segment boundary: keep the estimates, restart filters and model outputs.
+
+        The next sample initialises the filters (p = 0) and the outputs (zhat = z) as the
+        first sample does, the law holds the estimates for its warm-up again, and the
+        excitation window starts empty.
+        """
+        ident = self.ident
+        ident._theta0 = ident.estimates
+        ident._last = None
+        ident._prev = None
+        ident.window = GramWindow.new(len(ident.parameter_names),
+                                      ident.model.excitation['window'])
+
+    def _diverged(self, at: int, t: np.ndarray) -> None:
+        ident = self.ident
+        good = self.guard.last_good()
+        n = len(ident.parameter_names)
+        ident._ls[:n] = good
+        ident.adaptation = False
+        self.ledger.record('divergence', self.guard.t_bad, self.guard.reason)
+        self.messages.append('diverged at t=%.6g s: %s; adaptation stopped, estimates of '
+                             't=%.6g s restored' % (self.guard.t_bad, self.guard.reason,
+                                                    self.guard.t_bad - self.guard.lag))
+        self.restart()
+
+    def _lost(self, t: float, lost: int) -> None:
+        self.ledger.lost += lost
+        marks = self._lost_marks
+        if not marks or t - marks[-1][0] >= 1.0:
+            marks.append((t, self.ledger.lost))
+        else:
+            marks[-1] = (marks[-1][0], self.ledger.lost)
+        horizon = 2.0 * (self.ident.model.excitation['window'] + 1.0)
+        while len(marks) > 2 and marks[1][0] < t - horizon:
+            marks.popleft()
+
+    def lost_in_window(self, t_end: float) -> int:
+        """Return the samples lost in the assessment window ending at ``t_end``."""
+        start = t_end - self.ident.model.excitation['window']
+        before = 0
+        for t, total in self._lost_marks:
+            if t < start:
+                before = total
+        return self.ledger.lost - before
+
+    # -- samples ----------------------------------------------------------------------------
+
+    def run(self, t: np.ndarray, values: np.ndarray,
+            progress: Optional[Callable[[int, int], None]] = None) -> History:
+        """
+        Process many samples (a file): segments, divergence checks per second of data.
+
+        Returns the History of every processed sample, like :meth:`Identifier.run`;
+        a :class:`SampleError` stops it the same way (its ``history`` holds the rows
+        processed before).
+        """
+        t = np.asarray(t, dtype=float).reshape(-1)
+        values = np.asarray(values, dtype=float)
+        seg = find_segments(t, self.gap_factor, self.steps.given)
+        if self.steps.period is None:
+            self.steps.period = seg.period
+        parts = []
+        if t.shape[0] and self.ledger.since is None:
+            self.ledger.record('start', t[0])
+        bounds = seg.starts[1:] + [t.shape[0]]
+        start = 0
+        for k, stop in enumerate(bounds):
+            if start > 0:
+                dt = seg.gap_steps[k - 1]
+                self.ledger.record('gap', t[start], 'a step of %.6g s' % dt)
+                self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, '
+                                     'estimates kept' % (dt, t[start]))
+                self.restart()
+            parts.append(self._run_segment(t[start:stop], values[start:stop], progress,
+                                           start, t.shape[0]))
+            start = stop
+        if seg.lost:
+            self._count_lost(t, seg.period)
+        if not parts:
+            return self.ident.run(t, values)
+        return History(*[np.concatenate([getattr(p, f) for p in parts])
+                         for f in ('t', 'theta', 'errors', 'zhat')])
+
+    def _count_lost(self, t: np.ndarray, period: float) -> None:
+        dt = np.diff(t)
+        slow = (dt > LOST_FACTOR * period) & ~(dt > self.gap_factor * period)
+        for i in np.nonzero(slow)[0]:
+            self._lost(float(t[i + 1]), max(int(round(dt[i] / period)) - 1, 1))
+
+    def _run_segment(self, t, values, progress, offset, total) -> History:
+        ident = self.ident
+        h = self.steps.period or 1.0
+        chunk = max(int(_CHUNK_SECONDS / h), 1)
+        parts = []
+        for a in range(0, t.shape[0], chunk):
+            b = min(a + chunk, t.shape[0])
+            try:
+                hist = ident.run(t[a:b], values[a:b])
+            except Exception as exc:      # SampleError: keep the rows processed so far
+                done = getattr(exc, 'history', None)
+                if done is not None:
+                    parts.append(done)
+                    exc.history = History(*[np.concatenate([getattr(p, f) for p in parts])
+                                            for f in ('t', 'theta', 'errors', 'zhat')])
+                raise
+            parts.append(hist)
+            if ident.adaptation:
+                bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
+                if bad is not None:
+                    self._diverged(bad, hist.t)
+            if progress is not None:
+                progress(offset + b, total)
+        return History(*[np.concatenate([getattr(p, f) for p in parts])
+                         for f in ('t', 'theta', 'errors', 'zhat')])
+
+    def step(self, t: float, values) -> None:
+        """Process one sample (live): segment rule, then the identifier, then the guard."""
+        ident = self.ident
+        if ident.t is None and self.ledger.since is None:
+            self.ledger.record('start', t)
+            self.steps.step(t)
+            ident.step(t, values)
+            return
+        s = self.steps.step(t)
+        if s.boundary:
+            self.ledger.record('gap', t, 'a step of %.6g s' % s.dt, lost=0)
+            self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, estimates '
+                                 'kept' % (s.dt, t))
+            self.restart()
+        if s.lost:
+            self._lost(float(t), s.lost)
+        ident.step(t, values)
+        self._since_check += 1
+        if ident.adaptation and self._since_check >= self.check_every:
+            self._since_check = 0
+            bad = self.guard.observe([t], ident.estimates[None, :], ident.zhat[None, :],
+                                     ident.errors[None, :])
+            if bad is not None:
+                self._diverged(bad, np.array([t]))
+
+    # -- the rule -------------------------------------------------------------------------
+
+    def trust(self, identifiable: dict, settled: dict) -> Trust:
+        """Apply the trust rule to the identifier's current estimates."""
+        ident = self.ident
+        values = {}
+        with np.errstate(all='ignore'):
+            for k, v in list(ident.estimates_dict().items()) + list(
+                    ident.physical_dict().items()):
+                values[k] = float(v) if math.isfinite(v) else None
+        deps = ident.model.physical_dependencies()
+        law = ident.law.options
+        window = float(ident.model.excitation['window'])
+        res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
+                    float(law.get('warmup', 0.0)), window)
+        if ident.t is not None and self.steps.period:
+            lost = self.lost_in_window(ident.t)
+            expected = window / self.steps.period
+            if lost > LOSS_LIMIT * expected:
+                why = 'lost %d of %d samples in the last %g s' % (lost, int(expected), window)
+                for k in res.trusted:
+                    if res.trusted[k]:
+                        res.trusted[k] = False
+                        res.reasons[k] = why
+        return res
