@@ -28,6 +28,8 @@ from typing import Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from .limits import ExpressionLimitError, parse_expression_tree
+
 
 class ExpressionError(ValueError):
     """A model expression is malformed or names something unknown."""
@@ -171,7 +173,9 @@ class _Parser:
                                   % (self.where, self.text))
         self.text = str(self.text)
         try:
-            tree = ast.parse(self.text.strip(), mode='eval')
+            tree = parse_expression_tree(self.text.strip())
+        except ExpressionLimitError as exc:
+            raise ExpressionError('%s: %s' % (self.where, exc)) from None
         except SyntaxError as exc:
             text = self.text.strip()
             off = (exc.offset or 0) - 1

@@ -99,6 +99,9 @@ def assess(gram: np.ndarray, names: Sequence[str], threshold: float, tolerance: 
     window is not identifiable either.
     """
     n = gram.shape[0]
+    if not np.all(np.isfinite(gram)):
+        # an overflow (signals beyond core.limits.SIGNAL_MAX): nothing can be judged
+        return Identifiability(dict.fromkeys(names, False), float('nan'), np.zeros(0), window)
     d = np.diag(gram).copy()
     scale = d.max() if n else 0.0
     ident = np.zeros(n, dtype=bool)

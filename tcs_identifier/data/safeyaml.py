@@ -118,8 +118,9 @@ def load_yaml(text: str, where: str) -> Any:
     if len(text) > MAX_CHARS:
         raise YamlError('%s: YAML document too large (%d characters, at most %d)'
                         % (where, len(text), MAX_CHARS))
-    loader = Loader(text)
+    loader = None
     try:
+        loader = Loader(text)
         node = loader.get_single_node()
         if node is None:
             return None
@@ -134,7 +135,8 @@ def load_yaml(text: str, where: str) -> Any:
         # e.g. a timestamp or a number the constructor cannot build
         raise YamlError('%s: not valid YAML: %s' % (where, str(exc).splitlines()[0])) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def load_yaml_file(path: str | os.PathLike[str]) -> Any:
