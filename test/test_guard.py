@@ -102,7 +102,7 @@ def test_short_runs_are_warming_up(data, seconds):
     n = int(seconds * 100) + 1
     guard, res, trust = run_guarded(t[:n], v[:n])
     assert not any(trust.trusted.values())
-    assert all(r.startswith('warming up') for r in trust.reasons.values()), trust.reasons
+    assert all(r.startswith('warming up: ') for r in trust.reasons.values()), trust.reasons
 
 
 def test_no_sample_says_so():

@@ -7,12 +7,24 @@ def _fmt(x, spec='%.6g') -> str:
     return '-' if x is None else spec % x
 
 
+def _shown(name: str, value, trusted: dict) -> str:
+    """Return a value as the tables show it: the number if trusted, else ``n/a``."""
+    return _fmt(value, '%.6g') if trusted.get(name) else 'n/a'
+
+
+def _verdict(name: str, trusted: dict, reasons: dict) -> str:
+    """Return the ``trusted`` column: ``yes`` or ``n/a (reason)``."""
+    return 'yes' if trusted.get(name) else 'n/a (%s)' % reasons.get(name, 'not trusted')
+
+
 def format_result(res: dict) -> str:
     """
     Format a result object as the tables ``tcs-identify`` and ``tcs-demo`` print.
 
-    Estimates of parameters that the data did not excite are not shown as numbers: the
-    law's value there is the initial guess plus a projection (Theorem 4), not a result.
+    Only trusted estimates (the rule of :mod:`tcs_identifier.core.trust`) are shown as
+    numbers; the others read ``n/a (reason)``: for example the law's value of a parameter
+    the data did not excite is the initial guess plus a projection (Theorem 4), not a
+    result.
     """
     lines: List[str] = []
     lines.append('%s model on %s data: %d samples, t_end = %s s'
@@ -20,31 +32,37 @@ def format_result(res: dict) -> str:
     ident = res['identifiable']
     settled = res.get('settled') or {}
     lines.append('')
+    trusted = res.get('trusted') or {}
+    reasons = res.get('reasons') or {}
     lines.append('Model parameters')
-    lines.append('  %-16s %14s  %s' % ('name', 'estimate', 'identifiable'))
+    lines.append('  %-16s %14s  %-12s  %s' % ('name', 'estimate', 'identifiable', 'trusted'))
     for k, v in res['estimates'].items():
         ok = ident.get(k, False)
-        lines.append('  %-16s %14s  %s' % (k, _fmt(v, '%.6g') if ok else 'n/a', 'yes' if ok
-                                           else 'NO (not excited)'))
+        lines.append('  %-16s %14s  %-12s  %s' % (k, _shown(k, v, trusted), 'yes' if ok
+                                                  else 'NO', _verdict(k, trusted, reasons)))
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
     pid = res['parameters_identifiable']
     lines.append('')
     lines.append('Physical parameters')
     if truth:
-        lines.append('  %-10s %12s %12s %12s  %s' % ('name', 'true', 'estimate', 'error',
-                                                     'identifiable'))
+        lines.append('  %-10s %12s %12s %12s  %-12s  %s' % ('name', 'true', 'estimate', 'error',
+                                                            'identifiable', 'trusted'))
     else:
-        lines.append('  %-10s %12s  %s' % ('name', 'estimate', 'identifiable'))
+        lines.append('  %-10s %12s  %-12s  %s' % ('name', 'estimate', 'identifiable',
+                                                  'trusted'))
     for k, v in res['parameters'].items():
         ok = pid.get(k, False)
-        est = _fmt(v, '%.6g') if ok else 'n/a'
+        est = _shown(k, v, trusted)
         flag = 'yes' if ok else 'NO'
+        why = _verdict(k, trusted, reasons)
         if truth:
-            err = ('%+.3f %%' % (100 * rel[k]) if ok and rel.get(k) is not None else '-')
-            lines.append('  %-10s %12s %12s %12s  %s' % (k, _fmt(truth.get(k)), est, err, flag))
+            err = ('%+.3f %%' % (100 * rel[k]) if trusted.get(k) and rel.get(k) is not None
+                   else '-')
+            lines.append('  %-10s %12s %12s %12s  %-12s  %s' % (k, _fmt(truth.get(k)), est, err,
+                                                                flag, why))
         else:
-            lines.append('  %-10s %12s  %s' % (k, est, flag))
+            lines.append('  %-10s %12s  %-12s  %s' % (k, est, flag, why))
     lines.append('')
     lines.append('Prediction error RMS (last 10 %% of the run): %s' % ', '.join(
         '%s: %s' % (k, _fmt(v, '%.3g')) for k, v in res['prediction_error_rms'].items()))
@@ -60,6 +78,14 @@ def format_result(res: dict) -> str:
                      'excited: the excitation is weak in their direction, so these estimates '
                      'are not final; run longer or use a richer input.'
                      % (', '.join(moving), exc['window']))
+    dist = res.get('disturbances') or {}
+    if dist.get('gaps') or dist.get('lost_samples') or dist.get('diverged'):
+        lines.append('')
+        lines.append('Disturbances: %d gap(s) (filters restarted, estimates kept), %d lost '
+                     'sample(s)%s' % (dist.get('gaps', 0), dist.get('lost_samples', 0),
+                                      '; DIVERGED at t=%.6g s: %s' % (
+                                          dist['diverged']['t'], dist['diverged']['reason'])
+                                      if dist.get('diverged') else ''))
     bad = [k for k, ok in ident.items() if not ok]
     if bad:
         lines.append('')

@@ -49,7 +49,9 @@ from collections.abc import Iterable, Mapping
 import math
 from typing import Optional
 
-__all__ = ['check_gains', 'check_period', 'check_value', 'EXPRESSION_CHARS',
+import numpy as np
+
+__all__ = ['check_gains', 'check_period', 'check_signals', 'check_value', 'EXPRESSION_CHARS',
            'EXPRESSION_DEPTH', 'ExpressionLimitError', 'parse_expression_tree',
            'SIGNAL_MAX', 'time_unit_hint', 'TIME_UNITS', 'WINDOW_MAX']
 
@@ -164,3 +166,22 @@ def parse_expression_tree(text: str) -> ast.Expression:
                                        % EXPRESSION_DEPTH)
         stack.extend((c, depth + 1) for c in ast.iter_child_nodes(node))
     return tree
+
+
+def check_signals(t, values, names, limit: float = SIGNAL_MAX) -> Optional[str]:
+    """
+    Return None if every sample is finite and within ``limit``, else where it first is not.
+
+    ``t`` (N,) stamps, ``values`` (N, len(names)).  Used on a simulated run (an unstable
+    plant grows without bound, then overflows to inf and nan) and on data read from a file.
+    """
+    v = np.asarray(values, dtype=float)
+    with np.errstate(invalid='ignore'):
+        bad = ~(np.abs(v) <= limit)
+    rows = np.flatnonzero(bad.any(axis=1)) if v.ndim == 2 else np.zeros(0, int)
+    if not rows.size:
+        return None
+    k = int(rows[0])
+    col = int(np.argmax(bad[k]))
+    return '%s = %r at t=%.6g s is beyond the admissible range |v| <= %g' % (
+        names[col], float(v[k, col]), float(t[k]), limit)

@@ -12,6 +12,7 @@ from typing import Dict, Mapping, Optional
 import numpy as np
 
 from .identifier import History, Identifier
+from .trust import judge, Ledger
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
 SETTLED = 0.01   # an estimate has settled when it moved less than 1 % over the last window
@@ -62,8 +63,29 @@ def settled(ident: Identifier, history: Optional[History],
     return out
 
 
+def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=None):
+    """
+    Return the :class:`~.trust.Trust` of a run (the rule of :mod:`.trust`).
+
+    ``guard`` is the run's :class:`~.guarded.Guard` (its disturbances, divergence and
+    loss); without one the run counts as one undisturbed segment from its first sample.
+    """
+    if guard is not None:
+        return guard.trust(res['identifiable'], res['settled'])
+    ledger = Ledger()
+    if history is not None and history.t.shape[0]:
+        ledger.record('start', float(history.t[0]))
+    elif ident.t is not None:
+        ledger.record('start', float(ident.t))
+    values = dict(res['estimates'], **res['parameters'])
+    law = ident.law.options
+    return judge(values, ident.model.physical_dependencies(), res['identifiable'],
+                 res['settled'], ident.t, ledger, float(law.get('warmup', 0.0)),
+                 float(ident.model.excitation['window']))
+
+
 def summarize(ident: Identifier, history: Optional[History],
-              truth: Optional[Mapping[str, float]] = None) -> dict:
+              truth: Optional[Mapping[str, float]] = None, guard=None) -> dict:
     """
     Build the result object of a run.
 
@@ -71,8 +93,12 @@ def summarize(ident: Identifier, history: Optional[History],
     ``parameters`` (physical), ``prediction_error_rms`` (per output, last 10 % of the
     run), ``identifiable`` (per model parameter), ``parameters_identifiable`` (per
     physical parameter), ``settled`` (per model and physical parameter, see
-    :func:`settled`), ``excitation`` (windowed Gram figures) and, when ``truth`` is
-    given, ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
+    :func:`settled`), ``excitation`` (windowed Gram figures), ``trusted`` and
+    ``reasons`` (per model and physical parameter: may the value be read as a result,
+    and if not, why; :mod:`.trust`), ``disturbances`` (gaps, lost samples, resets and
+    divergence seen) and, when ``truth`` is given, ``true_parameters`` and
+    ``relative_errors``.  Non-finite numbers become None.  ``guard``: the run's
+    :class:`~.guarded.Guard`, if it had one.
     """
     idf = ident.identifiability()
     rms = {}
@@ -104,6 +130,10 @@ def summarize(ident: Identifier, history: Optional[History],
             'threshold': ident.model.excitation['threshold'],
         },
     }
+    trust = trust_of(ident, history, out, guard)
+    out['trusted'] = trust.trusted
+    out['reasons'] = trust.reasons
+    out['disturbances'] = disturbances(guard)
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
         out['true_parameters'] = known
@@ -111,3 +141,14 @@ def summarize(ident: Identifier, history: Optional[History],
             k: (_num((phys[k] - v) / v) if v != 0 else _num(phys[k] - v))
             for k, v in known.items()}
     return out
+
+
+def disturbances(guard=None) -> dict:
+    """Return what disturbed a run: counts of gaps and resets, lost samples, divergence."""
+    if guard is None:
+        return {'gaps': 0, 'resets': 0, 'lost_samples': 0, 'diverged': None}
+    led = guard.ledger
+    div = led.diverged
+    return {'gaps': led.counts.get('gap', 0), 'resets': led.counts.get('reset', 0),
+            'lost_samples': led.lost,
+            'diverged': None if div is None else {'t': div.t, 'reason': div.detail}}

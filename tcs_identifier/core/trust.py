@@ -163,7 +163,7 @@ def _common_reason(t_end: Optional[float], ledger: Ledger, warmup: float,
     need = needed(warmup, window)
     if have < need:
         if since.kind == 'start':
-            return 'warming up (%s of %s s of data: warm-up %s s + window %s s)' % (
+            return 'warming up: %s of %s s, warm-up %s s + window %s s' % (
                 _fmt(max(have, 0.0)), _fmt(need), _fmt(warmup), _fmt(window))
         return '%s: filters restarted, not enough data since (%s of %s s)' % (
             since.describe(), _fmt(max(have, 0.0)), _fmt(need))
