@@ -23,7 +23,7 @@ from tcs_identifier.core.guarded import Guard
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.samples import DROP, SampleGate
 from tcs_identifier.core.summary import summarize
-from tcs_identifier.data.safeyaml import load_yaml, YamlError
+from tcs_identifier.core.safeyaml import load_yaml, YamlError
 
 FAST = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

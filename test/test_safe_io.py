@@ -9,7 +9,7 @@ import pytest
 
 from tcs_identifier.core import expressions as ex
 from tcs_identifier.data.atomic import atomic_path, check_outputs, OutputPathError
-from tcs_identifier.data.safeyaml import load_yaml, load_yaml_file, MAX_NODES, YamlError
+from tcs_identifier.core.safeyaml import load_yaml, load_yaml_file, MAX_NODES, YamlError
 
 BOMB = '\n'.join(['a0: &a0 [x, x, x, x, x, x, x, x, x, x]'] + [
     'a%d: &a%d [*a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d]'

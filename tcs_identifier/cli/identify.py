@@ -19,12 +19,15 @@ import time
 import numpy as np
 
 from .common import CliError, fail, key_values, Progress, run_main
+from .preflight import add_options, check_data, check_truth, to_seconds
 from .table import format_result
 from ..core.expressions import ExpressionError
+from ..core.guarded import Guard
 from ..core.identifier import Identifier, SampleError
 from ..core.models import load_model, ModelError
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream
+from ..data.atomic import atomic_path, check_outputs
 from ..data.bagfile import topic_name
 from ..data.outputs import raw_samples, RESULT_TOPICS, write_results
 
@@ -59,6 +62,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out-compress', action='store_true',
                    help='zstd-compress the MCAP chunks of --out-bag')
     p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+    add_options(p)
     return p
 
 
@@ -96,7 +100,7 @@ def write_history(path, ident, hist) -> None:
              + ['err_' + o for o in ident.output_names])
     values = np.hstack([hist.t[:, None], hist.theta, ident.physical(hist.theta), hist.errors])
     try:
-        with open(path, 'w', encoding='utf-8', newline='') as f:
+        with atomic_path(path) as tmp, open(tmp, 'w', encoding='utf-8', newline='') as f:
             f.write('# model: %s\n' % json.dumps(ident.model.name))
             f.write('# system: %s\n' % json.dumps(ident.model.system))
             f.write(','.join(names) + '\n')
@@ -149,6 +153,8 @@ def write_bag(args, ident, hist, stream, stopped) -> None:
 
 
 def _check_outputs(args) -> None:
+    inputs = [args.data] + ([args.model] if args.model and Path(args.model).exists() else [])
+    check_outputs({'--out-csv': args.out_csv, '--out-bag': args.out_bag}, inputs)
     if args.out_bag and (Path(args.out_bag).exists() or Path(args.out_bag).is_symlink()):
         raise CliError('--out-bag: %s already exists; not overwriting' % args.out_bag)
     if args.out_bag and topic_name(args.topic) in RESULT_TOPICS.values():
@@ -171,11 +177,15 @@ def run(args) -> int:
     model = _load(args, stream)
     ident = Identifier(model)
     values = stream.columns(ident.signal_names, key_values(args.map, '--map', numeric=False))
-    truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
+    truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
+                                                             str(args.data))
+    guard = Guard(ident, args.gap_factor)
+    t = stream.t = to_seconds(stream.t, args.time_unit)
+    check_data(guard, t, values, ident.signal_names, args.gap_factor)
     progress = Progress(PROG, 'identified', enabled=not args.quiet)
     error = None
     try:
-        hist = ident.run(stream.t, values, progress=progress)
+        hist = guard.run(t, values, progress=progress)
     except SampleError as exc:
         hist = getattr(exc, 'history', None)
         error = str(exc)
@@ -184,7 +194,7 @@ def run(args) -> int:
         write_history(args.out_csv, ident, hist)
     if args.out_bag and hist is not None:
         write_bag(args, ident, hist, stream, stopped)
-    res = summarize(ident, hist, truth)
+    res = summarize(ident, hist, truth, guard)
     if stopped:
         res['error'] = error or stopped
     if args.json:

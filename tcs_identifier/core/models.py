@@ -16,9 +16,9 @@ import os
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
-import yaml
-
 from . import expressions as ex
+from .limits import SIGNAL_MAX, WINDOW_MAX
+from .safeyaml import load_yaml_file, YamlError
 
 MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'excitation',
               'equations', 'initial', 'gamma', 'parameters', 'references', 'interpolation'}
@@ -117,15 +117,9 @@ def load_model(name_or_path, overrides: Optional[Mapping[str, object]] = None) -
         return compile_model(dict(name_or_path), '<dict>')
     path = find_model(str(name_or_path))
     try:
-        with open(path, encoding='utf-8') as f:
-            data = yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = ' line %d' % (mark.line + 1) if mark is not None else ''
-        raise ModelError('%s:%s: not valid YAML: %s' % (path, where,
-                                                        getattr(exc, 'problem', exc))) from None
-    except OSError as exc:
-        raise ModelError('%s: cannot read: %s' % (path, exc.strerror)) from None
+        data = load_yaml_file(path)
+    except YamlError as exc:
+        raise ModelError(str(exc)) from None
     if overrides:
         data = dict(data or {})
         data.update(overrides)
@@ -138,6 +132,9 @@ def _number(value, where, positive=False, nonneg=False) -> float:
     v = float(value)
     if not math.isfinite(v):
         raise ModelError('%s: must be finite, got %r' % (where, value))
+    if abs(v) > SIGNAL_MAX:
+        raise ModelError('%s: %r is outside the admissible range |v| <= %g (core/limits.py)'
+                         % (where, value, SIGNAL_MAX))
     if positive and v <= 0:
         raise ModelError('%s: must be > 0, got %r' % (where, value))
     if nonneg and v < 0:
@@ -205,6 +202,9 @@ def compile_model(data, source: str) -> Model:
     exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
     _check_keys(exc, set(EXCITATION_DEFAULTS), where0 + ': excitation')
     exc['window'] = _number(exc['window'], where0 + ': excitation: window', positive=True)
+    if exc['window'] > WINDOW_MAX:
+        raise ModelError('%s: excitation: window: %r s is outside the admissible range '
+                         '(at most %g s)' % (where0, exc['window'], WINDOW_MAX))
     exc['threshold'] = _number(exc['threshold'], where0 + ': excitation: threshold',
                                positive=True)
     exc['direction_tolerance'] = _number(exc['direction_tolerance'],

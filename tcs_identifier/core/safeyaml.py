@@ -25,8 +25,6 @@ from typing import Any
 
 import yaml
 
-from .errors import DataError
-
 __all__ = ['Loader', 'load_yaml', 'load_yaml_file', 'MAX_CHARS', 'MAX_DEPTH', 'MAX_NODES',
            'YamlError']
 
@@ -42,7 +40,7 @@ MAX_DEPTH = 100
 _FLOAT_12 = re.compile(r'''^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$''')
 
 
-class YamlError(DataError):
+class YamlError(ValueError):
     """A YAML document could not be read; the message is one line naming its source."""
 
 
@@ -126,6 +124,8 @@ def load_yaml(text: str, where: str) -> Any:
             return None
         _expanded_size(node, where)
         return loader.construct_document(node)
+    except YamlError:
+        raise
     except yaml.YAMLError as exc:
         problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
         raise YamlError('%s:%s not valid YAML: %s' % (where, _mark(exc), problem)) from None

@@ -1,0 +1,79 @@
+"""
+Checks a command makes before it identifies anything: units, ranges, rates, outputs.
+
+Each check stops the command with one line (:class:`~.common.CliError`, exit status 2)
+before a sample is processed or a file is touched, so a user never gets a confident
+wrong number from data the identifier cannot handle:
+
+* ``--time-unit`` converts a time column in ms, us or ns to seconds; without it, a
+  sample period the model cannot resolve is refused with a hint (:mod:`..core.limits`);
+* signal values beyond the admissible range (|v| <= 1e12) are refused, naming the
+  signal and the stamp;
+* gains and windows that can only diverge at the data's sample period are refused;
+* true parameters recorded in the data (``# parameters:``) must map names to numbers;
+* an output path that is also an input is refused (:mod:`..data.atomic`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Mapping
+import math
+from typing import Optional
+
+import numpy as np
+
+from .common import CliError
+from ..core.limits import check_signals, TIME_UNITS
+from ..core.segments import DEFAULT_GAP_FACTOR, LOST_FACTOR, observed_period
+
+__all__ = ['add_options', 'check_data', 'check_truth', 'to_seconds']
+
+
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--time-unit`` and ``--gap-factor`` to a command that reads samples."""
+    parser.add_argument('--time-unit', choices=tuple(TIME_UNITS), default='s',
+                        help='unit of the time column or stamps: s (default), ms, us, ns')
+    parser.add_argument('--gap-factor', type=float, default=DEFAULT_GAP_FACTOR,
+                        metavar='F', help='a stamp step over F nominal sample periods is a '
+                        'gap: filters restart, estimates are kept (default %g)'
+                        % DEFAULT_GAP_FACTOR)
+
+
+def to_seconds(t: np.ndarray, unit: str) -> np.ndarray:
+    """Return stamps given in ``unit`` as seconds."""
+    return np.asarray(t, dtype=float) * TIME_UNITS[unit]
+
+
+def check_data(guard, t: np.ndarray, values: np.ndarray, names, gap_factor: float) -> None:
+    """
+    Refuse data this identifier cannot give a result from (module docstring).
+
+    ``guard`` is the run's :class:`~..core.guarded.Guard`; ``t`` in seconds; ``values``
+    (N, len(names)) in the identifier's signal order.
+    """
+    if not (math.isfinite(gap_factor) and gap_factor > LOST_FACTOR):
+        raise CliError('--gap-factor must be a number > %g, got %r' % (LOST_FACTOR, gap_factor))
+    problem = check_signals(t, values, tuple(names))
+    if problem:
+        raise CliError('%s; rescale the data (signals beyond this overflow the regressor '
+                       'products)' % problem)
+    problem = guard.check_period(observed_period(t))
+    if problem:
+        raise CliError(problem)
+
+
+def check_truth(value: object, where: str) -> Optional[dict]:
+    """Return recorded true parameters as a name -> float map; one line if misshapen."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise CliError('%s: the recorded parameters must map names to numbers, got %s'
+                       % (where, type(value).__name__))
+    out = {}
+    for k, v in value.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise CliError('%s: recorded parameter %s must be a finite number, got %r'
+                           % (where, k, v))
+        out[str(k)] = float(v)
+    return out
