@@ -14,10 +14,11 @@ import sys
 import time
 
 from tcs_identifier import __version__
+from tcs_identifier.core.limits import check_signals
 from tcs_identifier.core.plants import make_plant, PlantConfigError, simulate, SYSTEMS
+from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.core.signals import SignalSpecError
 from tcs_identifier.data import DataError, SampleStream, write_bag
-import yaml
 
 PROG = 'tcs-simulate'
 CONFIG_KEYS = ('system', 'parameters', 'inputs', 'rate', 'duration', 'noise_std', 'seed',
@@ -98,13 +99,9 @@ def build_parser():
 
 def _yaml(text, what):
     try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        detail = getattr(exc, 'problem', None) or 'invalid syntax'
-        mark = getattr(exc, 'problem_mark', None)
-        if mark is not None:
-            detail += ' (line %d, column %d)' % (mark.line + 1, mark.column + 1)
-        raise CliError('%s: cannot parse YAML/JSON: %s' % (what, detail)) from None
+        return load_yaml(text, what)
+    except YamlError as exc:
+        raise CliError('%s: cannot parse YAML/JSON: %s' % (what, exc.problem)) from None
 
 
 def _pairs(items, option):
@@ -248,6 +245,10 @@ def _simulate(args, settings):
     progress = _Progress(settings['duration'], not args.quiet)
     t, values = simulate(plant, settings['duration'], settings['rate'],
                          settings['noise_std'], settings['seed'], progress=progress)
+    blown = check_signals(t, values, plant.signal_names)
+    if blown:
+        raise CliError('the simulated plant is unstable: %s; nothing written (check the '
+                       'parameters: %s)' % (blown, json.dumps(plant.parameters)))
     return plant, t, values
 
 

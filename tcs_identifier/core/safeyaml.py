@@ -41,7 +41,17 @@ _FLOAT_12 = re.compile(r'''^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+
 
 
 class YamlError(ValueError):
-    """A YAML document could not be read; the message is one line naming its source."""
+    """
+    A YAML document could not be read; the message is one line naming its source.
+
+    ``where`` names the source, ``problem`` says what is wrong (the message is both).
+    """
+
+    def __init__(self, where: str, problem: str) -> None:
+        """Store the source and the problem; the message is ``where: problem``."""
+        super().__init__('%s: %s' % (where, problem))
+        self.where = where
+        self.problem = problem
 
 
 class Loader(yaml.SafeLoader):
@@ -75,16 +85,15 @@ def _expanded_size(root: yaml.Node, where: str) -> int:
             size[key] = 1 + sum(size[id(c)] for c in children)
             depth[key] = 1 + max((depth[id(c)] for c in children), default=0)
             if size[key] > MAX_NODES:
-                raise YamlError('%s: YAML document too large: more than %d nodes once its '
-                                'aliases are expanded (an alias bomb?)' % (where, MAX_NODES))
+                raise YamlError(where, 'YAML document too large: more than %d nodes once its '
+                                'aliases are expanded (an alias bomb?)' % MAX_NODES)
             if depth[key] > MAX_DEPTH:
-                raise YamlError('%s: YAML document nested more than %d levels deep'
-                                % (where, MAX_DEPTH))
+                raise YamlError(where, 'YAML document nested more than %d levels deep' % MAX_DEPTH)
             continue
         if key in size:
             continue
         if key in active:
-            raise YamlError('%s: YAML document refers to itself (a recursive alias)' % where)
+            raise YamlError(where, 'YAML document refers to itself (a recursive alias)')
         active.add(key)
         stack.append((node, True))
         stack.extend((c, False) for c in children if id(c) not in size)
@@ -101,7 +110,7 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
 
 def _mark(exc: yaml.YAMLError) -> str:
     mark = getattr(exc, 'problem_mark', None)
-    return ' line %d:' % (mark.line + 1) if mark is not None else ''
+    return 'line %d: ' % (mark.line + 1) if mark is not None else ''
 
 
 def load_yaml(text: str, where: str) -> Any:
@@ -112,10 +121,10 @@ def load_yaml(text: str, where: str) -> Any:
     Raises :class:`YamlError` (one line) for any document it refuses.
     """
     if not isinstance(text, str):
-        raise YamlError('%s: expected YAML text, got %s' % (where, type(text).__name__))
+        raise YamlError(where, 'expected YAML text, got %s' % type(text).__name__)
     if len(text) > MAX_CHARS:
-        raise YamlError('%s: YAML document too large (%d characters, at most %d)'
-                        % (where, len(text), MAX_CHARS))
+        raise YamlError(where, 'YAML document too large (%d characters, at most %d)'
+                        % (len(text), MAX_CHARS))
     loader = None
     try:
         loader = Loader(text)
@@ -128,12 +137,12 @@ def load_yaml(text: str, where: str) -> Any:
         raise
     except yaml.YAMLError as exc:
         problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
-        raise YamlError('%s:%s not valid YAML: %s' % (where, _mark(exc), problem)) from None
+        raise YamlError(where, '%snot valid YAML: %s' % (_mark(exc), problem)) from None
     except RecursionError:
-        raise YamlError('%s: YAML document nested too deeply' % where) from None
+        raise YamlError(where, 'YAML document nested too deeply') from None
     except (ValueError, TypeError, OverflowError) as exc:
         # e.g. a timestamp or a number the constructor cannot build
-        raise YamlError('%s: not valid YAML: %s' % (where, str(exc).splitlines()[0])) from None
+        raise YamlError(where, 'not valid YAML: %s' % str(exc).splitlines()[0]) from None
     finally:
         if loader is not None:
             loader.dispose()
@@ -146,12 +155,12 @@ def load_yaml_file(path: str | os.PathLike[str]) -> Any:
         with open(path, 'rb') as f:
             raw = f.read(MAX_CHARS * 4 + 1)
     except OSError as exc:
-        raise YamlError('%s: cannot read: %s' % (where, exc.strerror or exc)) from None
+        raise YamlError(where, 'cannot read: %s' % (exc.strerror or exc)) from None
     if len(raw) > MAX_CHARS * 4:
-        raise YamlError('%s: YAML file too large (more than %d bytes)' % (where, MAX_CHARS * 4))
+        raise YamlError(where, 'YAML file too large (more than %d bytes)' % (MAX_CHARS * 4))
     try:
         text = raw.decode('utf-8-sig')
     except UnicodeDecodeError as exc:
-        raise YamlError('%s: not UTF-8 text (byte 0x%02x at offset %d); save the file as '
-                        'UTF-8' % (where, raw[exc.start], exc.start)) from None
+        raise YamlError(where, 'not UTF-8 text (byte 0x%02x at offset %d); save the file as '
+                        'UTF-8' % (raw[exc.start], exc.start)) from None
     return load_yaml(text, where)
