@@ -182,3 +182,13 @@ def test_lost_samples_in_the_window_make_results_untrusted(data):
     assert guard.ledger.lost > 1000
     assert not any(trust.trusted.values())
     assert all(r.startswith('lost ') for r in trust.reasons.values()), trust.reasons
+
+
+def test_live_settled_agrees_with_the_history(data):
+    """Without a history (the node) the kept estimates give the same verdicts."""
+    t, v = data
+    for n in (30001, 15001):
+        guard, res, _ = run_guarded(t[:n], v[:n])
+        assert guard.settled() == res['settled']
+    guard, res, _ = run_guarded(t[:9001], v[:9001])
+    assert set(guard.settled().values()) == {None} == set(res['settled'].values())

@@ -21,6 +21,7 @@ cannot resolve (ms or ns stamps) and gains that can only diverge (:mod:`.limits`
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
 import math
 from typing import Callable, Optional
 
@@ -30,7 +31,8 @@ from .divergence import DivergenceGuard
 from .identifiability import GramWindow
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
-from .segments import DEFAULT_GAP_FACTOR, find_segments, LOST_FACTOR, StepClassifier
+from .segments import DEFAULT_GAP_FACTOR, find_segments, LOST_FACTOR, lost_in_step
+from .segments import StepClassifier
 from .trust import judge, Ledger, Trust
 
 __all__ = ['Guard', 'LOSS_LIMIT']
@@ -61,6 +63,7 @@ class Guard:
         self.guard = DivergenceGuard(ident.estimates, ident.parameter_names,
                                      ident.output_names)
         self._lost_marks: deque[tuple[float, int]] = deque()
+        self._snaps: deque[tuple[float, np.ndarray]] = deque()
         self._since_check = 0
         self.messages: list[str] = []
 
@@ -88,15 +91,26 @@ class Guard:
 
     # -- state changes -----------------------------------------------------------------------
 
-    def reset(self) -> None:
-        """Start afresh: initial estimates, no history, no disturbance."""
+    def reset(self, t: Optional[float] = None, why: str = '') -> None:
+        """
+        Start afresh: initial estimates, adaptation on, no divergence.
+
+        ``t`` None forgets every disturbance too (a new run); with ``t`` the reset is
+        recorded (a loop of a bag, a ``~/reset`` call) and the counts are kept.
+        """
         self.ident.reset()
         self.ident.adaptation = True
         self.steps.clear()
-        self.ledger.clear()
+        if t is None:
+            self.ledger.clear()
+        else:
+            self.ledger.diverged = None
+            self.ledger.record('reset', t, why)
         self.guard = DivergenceGuard(self.ident.estimates, self.ident.parameter_names,
                                      self.ident.output_names)
         self._lost_marks.clear()
+        self._snaps.clear()
+        self.ledger.lost = 0 if t is None else self.ledger.lost
 
     def restart(self) -> None:
         """
@@ -114,6 +128,7 @@ class Guard:
                                       ident.model.excitation['window'])
 
     def _diverged(self, at: int, t: np.ndarray) -> None:
+        """Stop adaptation, restore the last good estimates, restart the segment."""
         ident = self.ident
         good = self.guard.last_good()
         n = len(ident.parameter_names)
@@ -148,40 +163,50 @@ class Guard:
     # -- samples ----------------------------------------------------------------------------
 
     def run(self, t: np.ndarray, values: np.ndarray,
-            progress: Optional[Callable[[int, int], None]] = None) -> History:
+            progress: Optional[Callable[[int, int], None]] = None,
+            starts: Optional[Sequence[int]] = None, period: Optional[float] = None) -> History:
         """
         Process many samples (a file): segments, divergence checks per second of data.
 
-        Returns the History of every processed sample, like :meth:`Identifier.run`;
-        a :class:`SampleError` stops it the same way (its ``history`` holds the rows
+        ``starts``: indices of the samples after a gap (the session's gate decides them);
+        None applies :func:`.segments.find_segments` here.  ``period``: the nominal sample
+        period for counting lost samples (None: the gate's, or observed).  Returns the
+        History of every processed sample, like :meth:`Identifier.run`; a
+        :class:`SampleError` stops it the same way (its ``history`` holds the rows
         processed before).
         """
         t = np.asarray(t, dtype=float).reshape(-1)
         values = np.asarray(values, dtype=float)
-        seg = find_segments(t, self.gap_factor, self.steps.given)
+        if starts is None or period is None:
+            seg = find_segments(t, self.gap_factor, period or self.steps.given)
+            starts = seg.starts[1:] if starts is None else list(starts)
+            period = period or seg.period
         if self.steps.period is None:
-            self.steps.period = seg.period
-        parts = []
+            self.steps.period = period
         if t.shape[0] and self.ledger.since is None:
             self.ledger.record('start', t[0])
-        bounds = seg.starts[1:] + [t.shape[0]]
+        parts = []
+        bounds = [int(i) for i in starts if 0 < i < t.shape[0]] + [t.shape[0]]
         start = 0
-        for k, stop in enumerate(bounds):
+        for stop in bounds:
             if start > 0:
-                dt = seg.gap_steps[k - 1]
-                self.ledger.record('gap', t[start], 'a step of %.6g s' % dt)
-                self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, '
-                                     'estimates kept' % (dt, t[start]))
-                self.restart()
+                self.boundary(float(t[start]), float(t[start] - t[start - 1]))
             parts.append(self._run_segment(t[start:stop], values[start:stop], progress,
                                            start, t.shape[0]))
             start = stop
-        if seg.lost:
-            self._count_lost(t, seg.period)
+        if period:
+            self._count_lost(t, period)
         if not parts:
             return self.ident.run(t, values)
-        return History(*[np.concatenate([getattr(p, f) for p in parts])
-                         for f in ('t', 'theta', 'errors', 'zhat')])
+        return _join(parts)
+
+    def boundary(self, t: float, dt: float) -> None:
+        """A gap of ``dt`` s before the sample at ``t``: record it and restart the segment."""
+        self.ledger.record('gap', t, 'a step of %.6g s' % dt)
+        self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, estimates '
+                             'kept' % (dt, t))
+        del self.messages[:-20]
+        self.restart()
 
     def _count_lost(self, t: np.ndarray, period: float) -> None:
         dt = np.diff(t)
@@ -202,43 +227,89 @@ class Guard:
                 done = getattr(exc, 'history', None)
                 if done is not None:
                     parts.append(done)
-                    exc.history = History(*[np.concatenate([getattr(p, f) for p in parts])
-                                            for f in ('t', 'theta', 'errors', 'zhat')])
+                    exc.history = _join(parts)
                 raise
             parts.append(hist)
+            self._snapshot(hist.t, hist.theta)
             if ident.adaptation:
                 bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
                 if bad is not None:
                     self._diverged(bad, hist.t)
             if progress is not None:
                 progress(offset + b, total)
-        return History(*[np.concatenate([getattr(p, f) for p in parts])
-                         for f in ('t', 'theta', 'errors', 'zhat')])
+        return _join(parts)
 
-    def step(self, t: float, values) -> None:
-        """Process one sample (live): segment rule, then the identifier, then the guard."""
+    def step(self, t: float, values, boundary: Optional[bool] = None,
+             period: Optional[float] = None) -> None:
+        """
+        Process one sample (live): segment rule, then the identifier, then the guard.
+
+        ``boundary``: the session's gate found a gap before this sample (None: decide
+        here); ``period``: the nominal period for counting lost samples (None: here).
+        """
         ident = self.ident
         if ident.t is None and self.ledger.since is None:
             self.ledger.record('start', t)
             self.steps.step(t)
             ident.step(t, values)
+            self._snapshot([t], ident.estimates[None, :])
             return
         s = self.steps.step(t)
-        if s.boundary:
-            self.ledger.record('gap', t, 'a step of %.6g s' % s.dt, lost=0)
-            self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, estimates '
-                                 'kept' % (s.dt, t))
-            self.restart()
-        if s.lost:
-            self._lost(float(t), s.lost)
+        if boundary is None:
+            boundary = s.boundary
+        if period is not None and ident.t is not None:
+            lost = 0 if boundary else lost_in_step(t - ident.t, period)
+        else:
+            lost = 0 if boundary else s.lost
+        if boundary:
+            self.boundary(float(t), float(s.dt))
+        if lost:
+            self._lost(float(t), lost)
         ident.step(t, values)
         self._since_check += 1
-        if ident.adaptation and self._since_check >= self.check_every:
+        if self._since_check >= self.check_every:
             self._since_check = 0
-            bad = self.guard.observe([t], ident.estimates[None, :], ident.zhat[None, :],
-                                     ident.errors[None, :])
-            if bad is not None:
-                self._diverged(bad, np.array([t]))
+            theta = ident.estimates[None, :]
+            self._snapshot([t], theta)
+            if ident.adaptation:
+                bad = self.guard.observe([t], theta, ident.zhat[None, :],
+                                         ident.errors[None, :])
+                if bad is not None:
+                    self._diverged(bad, np.array([t]))
+
+    def _snapshot(self, t, theta) -> None:
+        """Keep the newest estimates about window / 10 apart (:meth:`settled` without history)."""
+        snaps = self._snaps
+        if snaps and t[-1] - snaps[-1][0] < self.window / 10.0:
+            return
+        snaps.append((float(t[-1]), np.array(theta[-1], dtype=float)))
+        while len(snaps) > 2 and snaps[1][0] <= t[-1] - 1.5 * self.window:
+            snaps.popleft()
+
+    @property
+    def window(self) -> float:
+        """Return the assessment window (s): the model's ``excitation.window``."""
+        return float(self.ident.model.excitation['window'])
+
+    def settled(self) -> dict:
+        """
+        Return :func:`.summary.settled` from the kept estimates (live: no history).
+
+        None per parameter while less than two windows have run since the segment began.
+        """
+        from .summary import settled_between
+        ident = self.ident
+        names = tuple(ident.parameter_names) + tuple(ident.physical_names)
+        since = self.ledger.since
+        if ident.t is None or since is None or ident.t - since.t < 2 * self.window:
+            return dict.fromkeys(names)
+        then = None
+        for ts, theta in self._snaps:
+            if ts <= ident.t - self.window:
+                then = theta
+        if then is None:
+            return dict.fromkeys(names)
+        return settled_between(ident, ident.estimates, then)
 
     # -- the rule -------------------------------------------------------------------------
 
@@ -265,3 +336,11 @@ class Guard:
                         res.trusted[k] = False
                         res.reasons[k] = why
         return res
+
+
+def _join(parts: Sequence[History]) -> History:
+    """Return consecutive histories as one."""
+    if len(parts) == 1:
+        return parts[0]
+    return History(*[np.concatenate([getattr(p, f) for p in parts])
+                     for f in ('t', 'theta', 'errors', 'zhat')])

@@ -48,9 +48,16 @@ def settled(ident: Identifier, history: Optional[History],
     if t[-1] - t[0] < 2 * window:
         return dict.fromkeys(names)
     k = int(np.searchsorted(t, t[-1] - window))
+    return settled_between(ident, history.theta[-1], history.theta[k])
+
+
+def settled_between(ident: Identifier, theta_now: np.ndarray,
+                    theta_then: np.ndarray) -> Dict[str, Optional[bool]]:
+    """Return :func:`settled` from the estimates now and one window before (live or offline)."""
+    names = tuple(ident.parameter_names) + tuple(ident.physical_names)
     with np.errstate(all='ignore'):
-        now = np.concatenate([history.theta[-1], ident.physical(history.theta[-1])])
-        then = np.concatenate([history.theta[k], ident.physical(history.theta[k])])
+        now = np.concatenate([theta_now, ident.physical(theta_now)])
+        then = np.concatenate([theta_then, ident.physical(theta_then)])
         moved = np.abs(now - then) / np.abs(now)
     own = {n: bool(m < SETTLED) for n, m in zip(names, moved.tolist())}
     users: Dict[str, list] = {p: [] for p in ident.parameter_names}
@@ -121,7 +128,7 @@ def summarize(ident: Identifier, history: Optional[History],
         'prediction_error_rms': rms,
         'identifiable': dict(idf.identifiable),
         'parameters_identifiable': physical_identifiable(ident, idf.identifiable),
-        'settled': settled(ident, history, idf.window),
+        'settled': settled(ident, history, float(ident.model.excitation['window'])),
         'excitation': {
             'window': idf.window,
             'min_eigenvalue': _num(idf.min_eigenvalue),
