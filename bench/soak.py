@@ -147,8 +147,8 @@ def report(args, expected, values, memory, checkpoints) -> int:
         slope = np.polyfit(tail[:, 0], tail[:, 1], 1)[0] * 3600.0 if tail.shape[0] > 2 else 0
         growth = tail[-1, 1] - tail[0, 1]
         print('memory: %.1f MiB after the warm-up, %.1f MiB at the end, max %.1f MiB; '
-              'slope %.2f MiB per simulated hour' % (tail[0, 1], tail[-1, 1],
-                                                    mem[:, 1].max(), slope))
+              'slope %.2f MiB per simulated hour'
+              % (tail[0, 1], tail[-1, 1], mem[:, 1].max(), slope))
         ok &= growth < args.max_growth
     if len(checkpoints) >= 2:
         names = list(checkpoints[-1][1])

@@ -15,7 +15,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 import pytest
 
 from tcs_identifier.cli import identify, simulate as simulate_cli
@@ -41,7 +40,7 @@ def write(path, t, names, v, meta=None):
 
 
 def identify_json(capsys, *args):
-    """Run tcs-identify in this process; return (status, result or None, stderr lines)."""
+    """Run tcs-identify in this process; return status, result (or None), stderr lines."""
     status = identify.main([str(a) for a in args] + ['--json', '--quiet'])
     out, err = capsys.readouterr()
     assert 'Traceback' not in err
@@ -49,7 +48,7 @@ def identify_json(capsys, *args):
 
 
 def assert_rule(status, res, err):
-    """The rule of the module docstring."""
+    """Check the rule of the module docstring."""
     if status == 2 and res is None:
         assert len(err) == 1 and err[0].startswith('tcs-identify: error: '), err
         return
@@ -201,7 +200,7 @@ def test_windows_beyond_the_range(tmp_path, capsys, run300, text):
 # -- models --------------------------------------------------------------------------------
 
 def bomb(indent):
-    """A list of 9 nested anchors: 10**9 elements once expanded (the billion laughs)."""
+    """Return 9 nested anchors: 10**9 elements once expanded (the billion laughs)."""
     rows = ['- &a0 [x, x, x, x, x, x, x, x, x, x]'] + [
         '- &a%d [%s]' % (i, ', '.join(['*a%d' % (i - 1)] * 10)) for i in range(1, 9)]
     return ''.join('\n' + ' ' * indent + r for r in rows)
@@ -312,7 +311,7 @@ def test_scientific_notation_is_a_number(tmp_path, capsys):
 
 
 def test_commands_as_processes_exit_2_without_traceback(tmp_path, run300):
-    """The same refusals through the console scripts' processes."""
+    """Refuse the same way through the console scripts' processes."""
     t, names, v = run300
     path = write(tmp_path / 'x.csv', t * 1000.0, names, v)
     r = subprocess.run([sys.executable, '-m', 'tcs_identifier.cli.identify', str(path),

@@ -15,15 +15,15 @@ Property-based tests (hypothesis): generated input never breaks the documented c
 import math
 import time
 
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 
 from tcs_identifier.core import expressions as ex
 from tcs_identifier.core.guarded import Guard
 from tcs_identifier.core.identifier import Identifier, SampleError
+from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.core.samples import DROP, SampleGate
 from tcs_identifier.core.summary import summarize
-from tcs_identifier.core.safeyaml import load_yaml, YamlError
 
 FAST = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

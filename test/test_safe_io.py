@@ -1,6 +1,6 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
-"""The safe YAML loader (data/safeyaml.py) and outputs that never destroy a file (data/atomic.py)."""
+"""The safe YAML loader (core/safeyaml.py) and outputs that never lose a file (data/atomic.py)."""
 
 import os
 import time
@@ -8,8 +8,8 @@ import time
 import pytest
 
 from tcs_identifier.core import expressions as ex
-from tcs_identifier.data.atomic import atomic_path, check_outputs, OutputPathError
 from tcs_identifier.core.safeyaml import load_yaml, load_yaml_file, MAX_NODES, YamlError
+from tcs_identifier.data.atomic import atomic_path, check_outputs, OutputPathError
 
 BOMB = '\n'.join(['a0: &a0 [x, x, x, x, x, x, x, x, x, x]'] + [
     'a%d: &a%d [*a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d, *a%d]'

@@ -201,7 +201,7 @@ class Guard:
         return _join(parts)
 
     def boundary(self, t: float, dt: float) -> None:
-        """A gap of ``dt`` s before the sample at ``t``: record it and restart the segment."""
+        """Record a gap of ``dt`` s before the sample at ``t`` and restart the segment."""
         self.ledger.record('gap', t, 'a step of %.6g s' % dt)
         self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, estimates '
                              'kept' % (dt, t))
@@ -288,7 +288,7 @@ class Guard:
 
     @property
     def window(self) -> float:
-        """Return the assessment window (s): the model's ``excitation.window``."""
+        """Return the assessment window in s (the model's ``excitation.window``)."""
         return float(self.ident.model.excitation['window'])
 
     def settled(self) -> dict:

@@ -119,16 +119,16 @@ def check_gains(period: float, gamma: Mapping[str, float], chi: Mapping[str, flo
     ``gamma`` maps each parameter to gamma_i and ``chi`` to the chi_i of its equations
     (the average when it is shared, as the law uses it); ``rate`` is the model's fastest
     rate (:func:`fastest_rate`).  Measured on Example 1 at 100 Hz: gamma 220 converged,
-    300 diverged (the bound admits 180); power_window 0.3 s converged, 0.1 s diverged.  Only the power-normalised law
-    has an up-front bound; with ``gain_scaling: none`` the bound depends on the signals,
-    and :mod:`.divergence` is the only guard.
+    300 diverged (the bound admits 180); power_window 0.3 s converged, 0.1 s diverged.
+    Only the power-normalised law has an up-front bound; with ``gain_scaling: none`` the
+    bound depends on the signals, and :mod:`.divergence` is the only guard.
     """
     if not (period > 0 and math.isfinite(period)):
         return None
     if scaling == 'power':
         least = max(10 * period, 1.0 / rate if rate > 0 else 0.0)
         if power_window < least:
-            return ('law.power_window %g s is below %.3g s (10 sample periods and the model\'s '
+            return ("law.power_window %g s is below %.3g s (10 sample periods and the model's "
                     'fastest time constant): the law can only diverge'
                     % (power_window, least))
         worst = max(gamma, key=lambda p: gamma[p] * chi.get(p, 1.0), default=None)

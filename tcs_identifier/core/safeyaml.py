@@ -37,7 +37,7 @@ MAX_NODES = 100_000
 MAX_DEPTH = 100
 """Deepest nesting of mappings and sequences."""
 
-_FLOAT_12 = re.compile(r'''^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$''')
+_FLOAT_12 = re.compile(r'^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$')
 
 
 class YamlError(ValueError):

@@ -61,11 +61,6 @@ class Segments:
     lost: int
     gap_steps: list[float]  # the step (s) before each start after the first
 
-    @property
-    def boundaries(self) -> int:
-        """Return the number of segment boundaries (gaps and jumps)."""
-        return len(self.starts) - 1
-
 
 def find_segments(t: np.ndarray, gap_factor: float = DEFAULT_GAP_FACTOR,
                   period: Optional[float] = None) -> Segments:
