@@ -318,3 +318,22 @@ def test_commands_as_processes_exit_2_without_traceback(tmp_path, run300):
                         '--out-csv', str(path)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and 'Traceback' not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+# -- bags ----------------------------------------------------------------------------------
+
+def test_bag_with_a_pause_and_wall_clock_stamps(tmp_path, capsys, run300):
+    """A recording paused for a day, stamped with the wall clock, read from a bag."""
+    from tcs_identifier.data import write_bag
+    t, names, v = run300
+    t = t + 1.79e9
+    t[t >= 1.79e9 + 270.0] += 86400.0
+    bag = tmp_path / 'paused'
+    write_bag(bag, SampleStream(t, names, v, meta={'system': 'tracking',
+                                                   'parameters': TRUTH}))
+    status, res, err = identify_json(capsys, bag)
+    assert status == 0, err
+    assert_rule(status, res, err)
+    assert res['disturbances']['gaps'] == 1
+    assert not any(res['trusted'].values())
+    assert res['reasons']['a_x'].startswith('gap at t=')
