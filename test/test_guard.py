@@ -192,3 +192,25 @@ def test_live_settled_agrees_with_the_history(data):
         assert guard.settled() == res['settled']
     guard, res, _ = run_guarded(t[:9001], v[:9001])
     assert set(guard.settled().values()) == {None} == set(res['settled'].values())
+
+
+def test_health_levels(data):
+    from tcs_identifier.core.guarded import health
+    t, v = data
+    guard, res, _ = run_guarded(t, v)
+    level, message, pairs = health(guard, res['identifiable'])
+    assert (level, message) == ('OK', '')
+    assert dict(pairs)['trusted k'] is True and dict(pairs)['lost samples'] == 0
+    guard, res, _ = run_guarded(t[:2001], v[:2001])
+    level, message, pairs = health(guard, res['identifiable'])
+    assert level == 'WARN' and message.startswith('not trusted: warming up: 20 of 70 s')
+    assert message.endswith('(all)')
+    assert dict(pairs)['reason a_x'].startswith('warming up')
+    guard, res, _ = run_guarded(t, v, {'gamma': 300.0})
+    level, message, pairs = health(guard, res['identifiable'])
+    assert level == 'ERROR' and message.startswith('diverged at t=')
+    keep = np.ones(t.shape[0], dtype=bool)
+    keep[-5000::3] = False
+    guard, res, _ = run_guarded(t[keep], v[keep])
+    level, message, _ = health(guard, res['identifiable'])
+    assert level == 'ERROR' and 'lost' in message

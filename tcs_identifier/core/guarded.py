@@ -344,3 +344,36 @@ def _join(parts: Sequence[History]) -> History:
         return parts[0]
     return History(*[np.concatenate([getattr(p, f) for p in parts])
                      for f in ('t', 'theta', 'errors', 'zhat')])
+
+
+def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, object]]]:
+    """
+    Return (level, message, key-values) of the trust rule for a live report.
+
+    ``level`` is ``'ERROR'`` on divergence or when lost samples make the results
+    unreliable (rule 7), ``'WARN'`` while any parameter is untrusted, else ``'OK'``;
+    ``message`` says why in one line (empty when OK).  Key-values: ``lost samples``,
+    ``diverged``, and per model and physical parameter ``trusted <name>`` and, if
+    untrusted, ``reason <name>``.
+    """
+    trust = guard.trust(identifiable, guard.settled())
+    led = guard.ledger
+    pairs: list[tuple[str, object]] = [
+        ('lost samples', led.lost),
+        ('diverged', 'no' if led.diverged is None else 'at t=%.6g s: %s'
+         % (led.diverged.t, led.diverged.detail))]
+    pairs += [('trusted ' + k, v) for k, v in trust.trusted.items()]
+    pairs += [('reason ' + k, r) for k, r in trust.reasons.items()]
+    untrusted = [k for k, ok in trust.trusted.items() if not ok]
+    if led.diverged is not None:
+        return 'ERROR', 'diverged at t=%.6g s (%s): adaptation stopped, last good estimates ' \
+            'restored; ~/reset to start again' % (led.diverged.t, led.diverged.detail), pairs
+    lossy = [k for k in untrusted if trust.reasons[k].startswith('lost ')]
+    if lossy:
+        return 'ERROR', trust.reasons[lossy[0]] + ': results unreliable', pairs
+    if untrusted:
+        first = trust.reasons[untrusted[0]]
+        same = [k for k in untrusted if trust.reasons[k] == first]
+        return 'WARN', 'not trusted: %s (%s)' % (
+            first, ', '.join(same) if len(same) < len(trust.trusted) else 'all'), pairs
+    return 'OK', '', pairs
