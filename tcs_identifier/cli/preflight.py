@@ -26,6 +26,7 @@ import numpy as np
 from .common import CliError
 from ..core.limits import check_signals, TIME_UNITS
 from ..core.segments import DEFAULT_GAP_FACTOR, LOST_FACTOR, observed_period
+from ..data.jointstate import seconds_to_ns
 
 __all__ = ['add_options', 'check_data', 'check_truth', 'to_seconds']
 
@@ -40,9 +41,13 @@ def add_options(parser: argparse.ArgumentParser) -> None:
                         % DEFAULT_GAP_FACTOR)
 
 
-def to_seconds(t: np.ndarray, unit: str) -> np.ndarray:
-    """Return stamps given in ``unit`` as seconds."""
-    return np.asarray(t, dtype=float) * TIME_UNITS[unit]
+def to_seconds(stream, unit: str) -> None:
+    """Convert a stream's stamps given in ``unit`` to seconds, in place (``s``: nothing)."""
+    factor = TIME_UNITS[unit]
+    if factor == 1.0:
+        return
+    stream.t = np.asarray(stream.t, dtype=float) * factor
+    stream.stamps_ns = seconds_to_ns(stream.t)
 
 
 def check_data(guard, t: np.ndarray, values: np.ndarray, names, gap_factor: float) -> None:

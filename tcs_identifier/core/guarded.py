@@ -28,7 +28,6 @@ from typing import Callable, Optional
 import numpy as np
 
 from .divergence import DivergenceGuard
-from .identifiability import GramWindow
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
 from .segments import DEFAULT_GAP_FACTOR, find_segments, LOST_FACTOR, lost_in_step
@@ -113,26 +112,13 @@ class Guard:
         self.ledger.lost = 0 if t is None else self.ledger.lost
 
     def restart(self) -> None:
-        """
-        Segment boundary: keep the estimates, restart filters and model outputs.
-
-        The next sample initialises the filters (p = 0) and the outputs (zhat = z) as the
-        first sample does, the law holds the estimates for its warm-up again, and the
-        excitation window starts empty.
-        """
-        ident = self.ident
-        ident._theta0 = ident.estimates
-        ident._last = None
-        ident._prev = None
-        ident.window = GramWindow.new(len(ident.parameter_names),
-                                      ident.model.excitation['window'])
+        """Segment boundary: keep the estimates, restart filters and model outputs."""
+        self.ident.restart()
 
     def _diverged(self, at: int, t: np.ndarray) -> None:
         """Stop adaptation, restore the last good estimates, restart the segment."""
         ident = self.ident
-        good = self.guard.last_good()
-        n = len(ident.parameter_names)
-        ident._ls[:n] = good
+        ident.set_estimates(self.guard.last_good())
         ident.adaptation = False
         self.ledger.record('divergence', self.guard.t_bad, self.guard.reason)
         self.messages.append('diverged at t=%.6g s: %s; adaptation stopped, estimates of '
