@@ -7,6 +7,7 @@ the header ``t,<signal names>`` and one row per sample with full float precision
 """
 
 import argparse
+import json
 import math
 import os
 import sys

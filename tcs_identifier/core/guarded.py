@@ -82,7 +82,7 @@ class Guard:
         if problem:
             return problem
         ident = self.ident
-        opts = ident.law.options
+        opts = ident.law_options
         chi_p = dict(zip(ident.parameter_names, ident.law.chi_p.tolist()))
         gamma = dict(zip(ident.parameter_names, ident.gamma.tolist()))
         return check_gains(period, gamma, chi_p, str(opts.get('gain_scaling')),
@@ -308,7 +308,7 @@ class Guard:
                     ident.physical_dict().items()):
                 values[k] = float(v) if math.isfinite(v) else None
         deps = ident.model.physical_dependencies()
-        law = ident.law.options
+        law = ident.law_options
         window = float(ident.model.excitation['window'])
         res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
                     float(law.get('warmup', 0.0)), window)

@@ -85,7 +85,7 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     elif ident.t is not None:
         ledger.record('start', float(ident.t))
     values = dict(res['estimates'], **res['parameters'])
-    law = ident.law.options
+    law = ident.law_options
     return judge(values, ident.model.physical_dependencies(), res['identifiable'],
                  res['settled'], ident.t, ledger, float(law.get('warmup', 0.0)),
                  float(ident.model.excitation['window']))

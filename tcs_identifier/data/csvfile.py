@@ -18,6 +18,7 @@ from typing import Any, TextIO, TYPE_CHECKING
 
 import numpy as np
 
+from .atomic import atomic_path
 from .errors import DataError
 from .streams import check_writable, meta_json, SampleStream
 
@@ -254,10 +255,8 @@ def write_csv(path: str | os.PathLike[str] | TextIO, stream: SampleStream,
         return
     path = Path(path)
     text = '\n'.join(csv_lines(stream, str(path), comments, samples)) + '\n'
-    tmp = path.with_name(f'.{path.name}.tmp')
     try:
-        tmp.write_text(text, encoding='utf-8')
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            tmp.write_text(text, encoding='utf-8')
     except OSError as err:
-        tmp.unlink(missing_ok=True)
         raise DataError(f'{path}: cannot write ({err.strerror})') from None
