@@ -44,7 +44,7 @@ identifier_node:
     diagnostics_period: 1.0     # /diagnostics period [s of wall-clock time] (read-only)
     publish_every: 1            # publish outputs after every Nth processed sample
     loop_threshold: 1.0         # a stamp this far [s] back = the stream restarted: reset
-    gap_factor: 3.0             # a step over this many nominal periods is counted as a gap
+    gap_factor: 10.0            # a step over this many nominal periods is a gap: filters restart
     signal_map:                 # model signal: JointState name carrying it; quote names ('y' unquoted is a bool)
       g: 'g'
       x1: 'x1'

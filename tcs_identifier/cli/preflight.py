@@ -59,7 +59,7 @@ def check_data(guard, t: np.ndarray, values: np.ndarray, names, gap_factor: floa
     """
     if not (math.isfinite(gap_factor) and gap_factor > LOST_FACTOR):
         raise CliError('--gap-factor must be a number > %g, got %r' % (LOST_FACTOR, gap_factor))
-    problem = check_signals(t, values, tuple(names))
+    problem = check_signals(t, values, tuple(names), finite_only=True)
     if problem:
         raise CliError('%s; rescale the data (signals beyond this overflow the regressor '
                        'products)' % problem)

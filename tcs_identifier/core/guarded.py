@@ -68,25 +68,9 @@ class Guard:
 
     # -- facts of the model ------------------------------------------------------------------
 
-    @property
-    def rate(self) -> float:
-        """Return the model's fastest rate, 1/s (largest chi or filter pole)."""
-        m = self.ident.model
-        return fastest_rate(self.ident.chi, [f.mu for f in m.filters])
-
     def check_period(self, period: Optional[float]) -> Optional[str]:
         """Return the problem with this sample period for this model and its gains, or None."""
-        if period is None:
-            return None
-        problem = check_period(period, self.rate)
-        if problem:
-            return problem
-        ident = self.ident
-        opts = ident.law_options
-        chi_p = dict(zip(ident.parameter_names, ident.law.chi_p.tolist()))
-        gamma = dict(zip(ident.parameter_names, ident.gamma.tolist()))
-        return check_gains(period, gamma, chi_p, str(opts.get('gain_scaling')),
-                           float(opts.get('power_window', math.inf)), self.rate)
+        return admissible(self.ident, period)
 
     # -- state changes -----------------------------------------------------------------------
 
@@ -330,6 +314,27 @@ def _join(parts: Sequence[History]) -> History:
         return parts[0]
     return History(*[np.concatenate([getattr(p, f) for p in parts])
                      for f in ('t', 'theta', 'errors', 'zhat')])
+
+
+def admissible(ident: Identifier, period: Optional[float]) -> Optional[str]:
+    """
+    Return None if ``ident``'s model and gains suit the sample ``period``, else the problem.
+
+    The checks of :mod:`.limits`: the period resolves the model's fastest rate (else the
+    stamps are likely in ms or ns), and the law's gains and power window cannot only
+    diverge at this period.  None period: not known yet, nothing to check.
+    """
+    if period is None:
+        return None
+    rate = fastest_rate(ident.chi, [f.mu for f in ident.model.filters])
+    problem = check_period(period, rate)
+    if problem:
+        return problem
+    opts = ident.law_options
+    chi_p = dict(zip(ident.parameter_names, ident.law.chi_p.tolist()))
+    gamma = dict(zip(ident.parameter_names, ident.gamma.tolist()))
+    return check_gains(period, gamma, chi_p, str(opts.get('gain_scaling')),
+                       float(opts.get('power_window', math.inf)), rate)
 
 
 def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, object]]]:

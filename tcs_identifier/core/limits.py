@@ -168,16 +168,21 @@ def parse_expression_tree(text: str) -> ast.Expression:
     return tree
 
 
-def check_signals(t, values, names, limit: float = SIGNAL_MAX) -> Optional[str]:
+def check_signals(t, values, names, limit: float = SIGNAL_MAX,
+                  finite_only: bool = False) -> Optional[str]:
     """
-    Return None if every sample is finite and within ``limit``, else where it first is not.
+    Return None if every sample is within ``limit``, else where it first is not.
 
-    ``t`` (N,) stamps, ``values`` (N, len(names)).  Used on a simulated run (an unstable
-    plant grows without bound, then overflows to inf and nan) and on data read from a file.
+    ``t`` (N,) stamps, ``values`` (N, len(names)).  A NaN or Inf counts as beyond the
+    limit unless ``finite_only`` (data files: the sample path drops or stops at those
+    with its own message).  Used on a simulated run (an unstable plant grows without
+    bound, then overflows to inf and nan) and on data read from a file.
     """
     v = np.asarray(values, dtype=float)
     with np.errstate(invalid='ignore'):
-        bad = ~(np.abs(v) <= limit)
+        bad = np.abs(v) > limit if finite_only else ~(np.abs(v) <= limit)
+        if finite_only:
+            bad &= np.isfinite(v)
     rows = np.flatnonzero(bad.any(axis=1)) if v.ndim == 2 else np.zeros(0, int)
     if not rows.size:
         return None

@@ -22,6 +22,8 @@ reason                     action      meaning
                                        than ``loop_threshold`` s
 ``non_finite_regressor``   drop        accepted here, rejected by the identifier (the
                                        model divides by zero on this sample)
+``bad_names``              drop        the message names a signal twice (live; the bag
+                                       readers refuse such a message)
 =========================  ==========  ================================================
 
 The nominal sample period is the median of the last stamp differences (or given).
@@ -46,8 +48,9 @@ DROP = 'drop'
 RESET = 'reset'
 
 REASONS = ('ok', 'gap', 'loop', 'missing', 'non_finite', 'duplicate', 'older',
-           'non_finite_regressor')
-REJECTED = ('missing', 'non_finite', 'duplicate', 'older', 'non_finite_regressor')
+           'non_finite_regressor', 'bad_names')
+REJECTED = ('missing', 'non_finite', 'duplicate', 'older', 'non_finite_regressor',
+            'bad_names')
 #: The index of each reason in :data:`REASONS` (the codes of :meth:`SampleGate.check_batch`).
 CODES = {r: i for i, r in enumerate(REASONS)}
 _PROCESSED = (CODES['ok'], CODES['gap'], CODES['loop'])

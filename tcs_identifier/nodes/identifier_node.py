@@ -28,7 +28,9 @@ from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
 from tcs_identifier.core.models import load_model, ModelError
 from tcs_identifier.core.outputs import OUTPUTS
-from tcs_identifier.core.samples import REJECTED, SampleGate
+from tcs_identifier.core.guarded import admissible, health
+from tcs_identifier.core.samples import DROP, REJECTED, SampleGate, Verdict
+from tcs_identifier.core.segments import DEFAULT_GAP_FACTOR
 from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
 from tcs_identifier.data.jointstate import stamp_ns
@@ -70,9 +72,10 @@ STATIC = (
     *(ParamSpec('publish.' + o.topic, o.publish,
                 'Publish %s (sensor_msgs/JointState) after each processed sample.'
                 % o.description, read_only=True) for o in OUTPUTS),
-    ParamSpec('gap_factor', 3.0,
-              'A step longer than this many nominal sample periods is counted as a gap '
-              '(and processed).', (1.01, 1e9)),
+    ParamSpec('gap_factor', DEFAULT_GAP_FACTOR,
+              'A step longer than this many nominal sample periods is a gap: the filters '
+              'restart from the new sample, the estimates are kept (docs/trust.md).',
+              (1.6, 1e9)),
 )
 
 _POSITIVE = (0.0, 1e12)
@@ -277,12 +280,17 @@ class IdentifierNode(Node):
         self.create_timer(values['diagnostics_period'], self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         add_validator(self, self._apply)
-        for name in unknown_overrides(self, ('signal_map.', 'chi.', 'gamma.', 'constants.',
-                                             'law.')):
-            self.get_logger().warning('ignoring unknown parameter %r (model %s has signals '
-                                      '%s, equations %s, parameters %s)'
-                                      % (name, model.name, ' '.join(model.signals),
-                                         ' '.join(model.output_names), ' '.join(model.params)))
+        for name in unknown_overrides(self):
+            if name.startswith(('signal_map.', 'chi.', 'gamma.', 'constants.', 'law.')):
+                self.get_logger().warning(
+                    'ignoring unknown parameter %r (model %s has signals %s, equations %s, '
+                    'parameters %s)' % (name, model.name, ' '.join(model.signals),
+                                        ' '.join(model.output_names), ' '.join(model.params)))
+            else:
+                self.get_logger().warning(
+                    'ignoring unknown parameter %r (not a parameter of %s; see docs/nodes.md)'
+                    % (name, NODE_NAME))
+        self._warned_rate = False
         self.get_logger().info(
             'identifying model %s (%s) from %s: signals %s (signal_map: %s)'
             % (model.name, ', '.join(self.ident.parameter_names), self._sub.topic_name,
@@ -302,6 +310,13 @@ class IdentifierNode(Node):
 
     def _on_sample(self, raw):
         sec, nanosec, values, msg = self._reader.read(raw)
+        if msg is not None and len(set(msg.name)) != len(msg.name):
+            # As the bag readers do: a message naming a signal twice is refused.
+            verdict = self.gate.record(Verdict(
+                'bad_names', DROP, None, 'sample at t=%d.%09d s has duplicate JointState '
+                'names %s; dropped' % (sec, nanosec, ' '.join(msg.name))))
+            self._report(verdict, raw, msg)
+            return
         verdict = self.session.feed(stamp_ns(sec, nanosec), values)
         if verdict.reason != 'ok':
             self._report(verdict, raw, msg)
@@ -337,7 +352,7 @@ class IdentifierNode(Node):
     # -- services ----------------------------------------------------------------------------
 
     def _on_reset(self, request, response):
-        self.ident.reset()
+        self.session.reset('~/reset')
         response.success = True
         response.message = ('estimates reset to their initial values; the next sample starts '
                             'the identification afresh')
@@ -377,6 +392,9 @@ class IdentifierNode(Node):
             new = None
         gate_args = (values['loop_threshold'], values['gap_factor'])
         SampleGate(model.signals, *gate_args)
+        problem = admissible(new if new is not None else self._scratch, self.gate.nominal_period)
+        if problem:
+            raise ConfigError(problem)
         # Everything is checked: apply.
         if new is not None:
             self.session.identifier = new
@@ -433,7 +451,15 @@ class IdentifierNode(Node):
             level, message = WARN, ('%d samples rejected, %d loop resets since the last report'
                                     % (d_rejected, d_loops))
         else:
-            level, message = OK, 'identifying: all parameters identifiable'
+            level, message = OK, 'identifying: all parameters identifiable and trusted'
+        # The trust rule (docs/trust.md): divergence, loss, warm-up, gaps, settling.
+        named = {'OK': OK, 'WARN': WARN, 'ERROR': ERROR}
+        t_level, t_message, t_pairs = health(self.session.guard, check.identifiable)
+        problem = admissible(ident, gate.nominal_period)
+        if problem:
+            level, message = ERROR, problem
+        elif finite and named[t_level] > level:
+            level, message = named[t_level], t_message
         if not ident.adaptation:
             message += ' (adaptation frozen)'
         nominal = gate.nominal_period
@@ -462,6 +488,7 @@ class IdentifierNode(Node):
         pairs += [('identifiable ' + p, ok) for p, ok in check.identifiable.items()]
         pairs += [('identifiable ' + p, ok) for p, ok in phys_ok.items()]
         pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
+        pairs += t_pairs
         return diagnostic_status('%s: %s' % (self.get_fully_qualified_name(), model.name),
                                  level, message, model.system, pairs)
 

@@ -115,6 +115,8 @@ class RawSampleReader:
         names = tuple(msg.name)
         if found is None or found[1] != names or found[0].count != len(msg.position):
             return
+        if len(set(names)) != len(names):
+            return      # duplicate names: always deserialized, and refused by the node
         layout = found[0]
         column = {n: i for i, n in enumerate(names)}
         try:

@@ -13,9 +13,10 @@ would otherwise raise KeyboardInterrupt in the middle of the clean-up.
 import gc
 import re
 import signal
+import threading
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 
 from .params import ConfigError
@@ -83,19 +84,32 @@ def freeze_heap() -> None:
 
 def spin_with(node, executor_kind: str) -> None:
     """
-    Spin ``node`` until shutdown with ``executor_kind`` 'events' or 'single'.
+    Spin ``node`` until shutdown, Ctrl-C or SIGTERM with ``executor_kind`` 'events' or 'single'.
 
-    'events' is ``rclpy.experimental.EventsExecutor`` run as a ``spin_once`` loop:
-    ``EventsExecutor.spin()`` ignores Ctrl-C in Jazzy, the loop does not.  'single' is
-    ``rclpy.spin`` (the ``SingleThreadedExecutor``).
+    'events' is ``rclpy.experimental.EventsExecutor``, 'single' the
+    ``SingleThreadedExecutor``, both run as a ``spin_once`` loop (``EventsExecutor.spin()``
+    ignores Ctrl-C in Jazzy).  SIGINT and SIGTERM only ask the loop to stop: the default
+    handler raised KeyboardInterrupt inside whichever callback was running, and under a
+    full-speed stream that was a sample callback (a FATAL "Exception in subscriptions
+    callback" with a partial traceback); now the callback in flight finishes and the
+    node shuts down cleanly.
     """
-    if executor_kind == 'events':
-        executor = EventsExecutor()
-        executor.add_node(node)
-        while rclpy.ok():
+    executor = EventsExecutor() if executor_kind == 'events' else SingleThreadedExecutor()
+    executor.add_node(node)
+    stop = threading.Event()
+    previous = {}
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous[sig] = signal.signal(sig, lambda *_: stop.set())
+    except ValueError:      # not the main thread: rclpy's handlers stay
+        pass
+    try:
+        while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
-    else:
-        rclpy.spin(node)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        executor.remove_node(node)
 
 
 def run_node(args, node_name: str, make_node, spin) -> int:
