@@ -19,8 +19,10 @@ from .table import format_result
 from ..core.identifier import Identifier
 from ..core.plants import make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs
+from ..core.session import Session
 from ..core.summary import summarize
 from ..core.systems import SYSTEMS
+from ..data.jointstate import seconds_to_ns
 
 PROG = 'tcs-demo'
 
@@ -75,14 +77,20 @@ def run_offline(args) -> int:
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
           file=sys.stderr)
     t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1)
-    ident = Identifier(args.system)
+    session = Session(Identifier(args.system))
+    ident = session.identifier
     cols = dict(zip(plant.signal_names, v.T))
-    hist = ident.run(t, np.column_stack([cols[s] for s in ident.signal_names]),
-                     progress=Progress(PROG, 'identified'))
+    hist = session.feed_batch(seconds_to_ns(t),
+                              np.column_stack([cols[s] for s in ident.signal_names]),
+                              progress=Progress(PROG, 'identified')).history
     checkpoints = np.linspace(0, duration, 11)[1:]
     print(convergence_table(ident, hist, plant.parameters, checkpoints))
     print()
-    print(format_result(summarize(ident, hist, plant.parameters)))
+    res = summarize(ident, hist, plant.parameters, session.guard)
+    print(format_result(res))
+    if res['disturbances']['diverged']:
+        raise CliError('the result is not reliable: the law diverged at t=%g s'
+                       % res['disturbances']['diverged']['t'])
     return 0
 
 

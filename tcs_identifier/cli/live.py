@@ -8,7 +8,8 @@ largest parameter error so far) and ends with a table of true value, estimate an
 relative error per physical parameter and the parameters the data did not identify.
 It reads everything from the topics, as any ROS user could: ``parameters``,
 ``true_parameters`` and ``/diagnostics``.  Exit status: 0, 1 if a node failed, 2 for bad
-usage or configuration, 130 when interrupted.
+usage or configuration, 3 when loss or divergence make the result unreliable
+(docs/trust.md), 130 when interrupted.
 """
 
 import argparse
@@ -19,9 +20,9 @@ import sys
 import tempfile
 import time
 
+from tcs_identifier.core.safeyaml import load_yaml_file, YamlError
 from tcs_identifier.core.systems import SYSTEMS
 from tcs_identifier.nodes.processes import NodeProcess, ros_env, share_file
-import yaml
 
 PROG = 'tcs-demo'
 QUIET_AFTER_PLANT = 3.0
@@ -69,11 +70,9 @@ def _section(data, node):
 def read_params_file(path: Path):
     """Return (plant parameters, identifier parameters) of a ROS parameter file."""
     try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise LiveError('%s: cannot read: %s' % (path, exc.strerror)) from None
-    except yaml.YAMLError as exc:
-        raise LiveError('%s: not valid YAML: %s' % (path, exc)) from None
+        data = load_yaml_file(path)
+    except YamlError as exc:
+        raise LiveError(str(exc)) from None
     if not isinstance(data, dict):
         raise LiveError('%s: not a ROS parameter file' % path)
     return _section(data, 'plant_node'), _section(data, 'identifier_node')
@@ -175,19 +174,21 @@ def final_table(watcher):
         est = dict(zip(watcher.estimate.name, watcher.estimate.position))
     truth = watcher.truth or {}
     names = list(est) or list(truth)
-    rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable')]
+    rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable', 'trusted')]
     for name in names:
         ident = values.get('identifiable ' + name, '?')
+        trusted = values.get('trusted ' + name) == 'true'
         true = truth.get(name)
         value = est.get(name)
         err = None
         if true is not None and value is not None:
             err = abs(value - true) / abs(true) if true else abs(value - true)
         rows.append((name, '%.6g' % true if true is not None else '-',
-                     '%.6g' % value if value is not None else '-',
-                     _pct(err) if ident == 'true' else 'n/a (%s)' % _pct(err),
-                     {'true': 'yes', 'false': 'NO'}.get(ident, ident)))
-    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+                     '%.6g' % value if value is not None and trusted else 'n/a',
+                     _pct(err) if trusted else '-',
+                     {'true': 'yes', 'false': 'NO'}.get(ident, ident),
+                     'yes' if trusted else 'n/a (%s)' % values.get('reason ' + name, '?')))
+    widths = [max(len(r[i]) for r in rows) for i in range(6)]
     lines = ['  '.join(c.ljust(w) if i == 0 else c.rjust(w)
                        for i, (c, w) in enumerate(zip(r, widths))) for r in rows]
     lines.insert(1, '  '.join('-' * w for w in widths))
@@ -198,6 +199,30 @@ def final_table(watcher):
     lines.append('not identifiable (model parameters): %s' % (', '.join(weak) or 'none'))
     lines.append('diagnostics: %s' % (watcher.status.message if watcher.status else 'none'))
     return '\n'.join(lines)
+
+
+def unreliable(values, expected: int) -> int:
+    """
+    Return 3 (and say why) when loss or divergence make the result unreliable, else 0.
+
+    Read from the identifier's last diagnostics (docs/trust.md): a divergence, samples
+    lost (stamp gaps at the nominal rate) or not received, or no diagnostics at all.
+    Estimates untrusted for other reasons (warming up, not excited) read ``n/a`` in the
+    table and keep status 0.
+    """
+    if not values or 'lost samples' not in values:
+        why = 'no diagnostics from identifier_node'
+    elif values.get('diverged', 'no') != 'no':
+        why = 'the law diverged %s' % values['diverged']
+    elif values.get('lost samples') not in ('0', None):
+        why = '%s samples lost (stamp gaps at the nominal rate)' % values['lost samples']
+    elif values.get('samples received') != str(expected):
+        why = 'identifier_node received %s of %d samples' % (
+            values.get('samples received'), expected)
+    else:
+        return 0
+    print('%s: error: the result is not reliable: %s' % (PROG, why), file=sys.stderr)
+    return 3
 
 
 def _caught_up(watcher, expected):
@@ -286,7 +311,7 @@ def _run(args, env, log_dir):
             print('%s: warning: the identifier received %s of %d samples: it could not keep '
                   'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
-        return 0
+        return unreliable(values, expected)
     finally:
         for proc in (plant, ident):
             if proc is not None and proc.poll() is None:

@@ -104,7 +104,7 @@ class Session:
 
     @property
     def identifier(self) -> Identifier:
-        """Return the identifier (setting a new one starts its safeguards afresh)."""
+        """Return the identifier; setting a new one starts its safeguards afresh."""
         return self._identifier
 
     @identifier.setter

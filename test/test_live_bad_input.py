@@ -1,0 +1,160 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+Bad input live, through identifier_node as a user runs it (docs/bad_input.md, live rows).
+
+In-process nodes fed by a test publisher (as test_identifier_node.py), and node processes
+for what only a process shows (log lines, Ctrl-C under load).  The rule: an estimate more
+than 5 % off is never reported trusted; the diagnostics WARN or ERROR with the reason.
+"""
+
+from conftest import run_node
+import time
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from test_identifier_node import model_values, NAMES, RICH, Stream
+
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.core.plants import make_plant, simulate
+from tcs_identifier.core.session import Session
+from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.messages import level_name, status_values
+from tcs_identifier.nodes.processes import NodeProcess, ros_env
+
+TRUTH = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
+
+
+@pytest.fixture(scope='module')
+def long_run():
+    """Return (stamps in ns, values) of 200 s of the tracking plant at 100 Hz, noise-free."""
+    t, v = simulate(make_plant('tracking', None, RICH), 200.0, 100.0)
+    return np.arange(t.size, dtype=np.int64) * 10_000_000, v
+
+
+def diagnostics(node):
+    status = node.diagnostic_status()
+    return level_name(status.level), status.message, status_values(status)
+
+
+def assert_rule(kv):
+    for k, truth in TRUTH.items():
+        v = float(kv['estimate ' + k])
+        if not (abs(v - truth) <= 0.05 * abs(truth)):
+            assert kv['trusted ' + k] == 'false', (k, v)
+            assert kv['reason ' + k]
+
+
+def test_clock_jump_live_is_a_gap_like_offline(nodes, feeder, executor, spin, long_run):
+    stamps, values = long_run
+    stamps = stamps.copy()
+    stamps[stamps >= 150 * 10**9] += 3600 * 10**9
+    node = nodes(IdentifierNode)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps, values, chunk=500)
+    level, message, kv = diagnostics(node)
+    assert kv['gaps'] == '1' and kv['lost samples'] == '0'
+    assert_rule(kv)
+    assert level == 'WARN' and message.startswith('not trusted: gap at t=3750 s: filters '
+                                                  'restarted, not enough data since')
+    for k, truth in TRUTH.items():          # estimates kept: no 1e11 .. 1e15
+        assert abs(float(kv['estimate ' + k]) - truth) < 0.05 * truth
+    # The same stamps offline (the session's batch path): the same gap, the same numbers.
+    ref = Session(Identifier('tracking'))
+    ref.feed_batch(stamps, model_values(values, ref.identifier))
+    assert ref.guard.ledger.counts.get('gap') == 1
+    np.testing.assert_allclose(node.ident.estimates, ref.identifier.estimates, rtol=0,
+                               atol=1e-9)
+
+
+def test_short_live_run_is_warming_up(nodes, feeder, executor, spin, long_run):
+    stamps, values = long_run
+    node = nodes(IdentifierNode)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps[:2001], values[:2001])
+    level, message, kv = diagnostics(node)
+    assert level == 'WARN' and message.startswith('not trusted: warming up: 20 of 70 s')
+    assert all(kv['trusted ' + k] == 'false' for k in TRUTH)
+
+
+def test_lost_samples_are_counted_and_error(nodes, feeder, executor, spin, long_run):
+    """A publisher that outran the node: every third sample of the last 60 s never came."""
+    stamps, values = long_run
+    keep = np.ones(stamps.shape[0], dtype=bool)
+    keep[-6000::3] = False
+    node = nodes(IdentifierNode)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps[keep], values[keep], chunk=500)
+    level, message, kv = diagnostics(node)
+    assert int(kv['lost samples']) == 2000
+    assert level == 'ERROR' and 'lost' in message and 'unreliable' in message
+    assert not any(kv['trusted ' + k] == 'true' for k in TRUTH)
+
+
+def test_gains_that_can_only_diverge_live(nodes, feeder, executor, spin, long_run):
+    stamps, values = long_run
+    node = nodes(IdentifierNode, gamma__ahat_y=300.0)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps[:8000], values[:8000], chunk=500)
+    level, message, kv = diagnostics(node)
+    assert level == 'ERROR' and 'can only diverge' in message
+    assert_rule(kv)
+    assert all(np.isfinite(node.ident.estimates))
+    assert np.max(np.abs(node.ident.estimates)) < 1e6
+    assert kv['diverged'].startswith('at t=')
+    # Set at run time, now that the rate is known: refused with the reason.
+    for name, value in (('gamma.ahat_x', 1000.0), ('law.power_window', 0.1)):
+        result = node.set_parameters([Parameter(name, value=value)])[0]
+        assert not result.successful and 'can only diverge' in result.reason, result.reason
+
+
+def test_duplicate_joint_state_names_are_refused(nodes, feeder, executor, spin, long_run):
+    stamps, values = long_run
+    node = nodes(IdentifierNode)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    stream.send(stamps[:500], values[:500])
+    before = node.ident.estimates.copy()
+    stream.send_msg(feeder.message(stamps[500], NAMES + ('x',), list(values[500]) + [99.0]))
+    level, message, kv = diagnostics(node)
+    assert kv['rejected bad_names'] == '1'
+    np.testing.assert_array_equal(node.ident.estimates, before)
+    stream.send(stamps[500:600], values[500:600])
+    assert node.gate.processed == 600
+
+
+def test_unknown_parameters_are_warned():
+    rc, out = run_node('tcs_identifier.nodes.identifier_node',
+                       ['-p', 'publsh_every:=2', '-p', 'qos.profil:=reliable',
+                        '-p', 'gama.ahat_x:=1.0'], wait_for='identifying model')
+    assert rc == 0, out
+    for name in ('publsh_every', 'qos.profil', 'gama.ahat_x'):
+        assert "ignoring unknown parameter '%s'" % name in out, out
+
+
+@pytest.mark.parametrize('run', range(3))
+def test_ctrl_c_under_full_speed_load_is_clean(tmp_path, run):
+    """plant_node at 10,000 samples/s into identifier_node; SIGINT while it is busy."""
+    env = ros_env()
+    ident = NodeProcess('identifier_node', [], env, tmp_path / 'ident.log', 60.0)
+    plant = NodeProcess('plant_node', ['-p', 'rate:=1000.0', '-p', 'time_scale:=10.0',
+                                       '-p', 'wait_for_subscribers:=1'], env,
+                        tmp_path / 'plant.log', 60.0)
+    try:
+        deadline = time.monotonic() + 30.0
+        while 'identifying model' not in ident.output() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(2.0 + 0.3 * run)
+        ident.interrupt()
+        rc = ident.wait(20.0)
+    finally:
+        plant.stop()
+        ident.stop()
+    out = ident.output()
+    assert rc == 0, out
+    assert 'Traceback' not in out and 'FATAL' not in out and 'Exception' not in out, out
