@@ -16,7 +16,8 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.exceptions import ParameterException
-import yaml
+
+from tcs_identifier.core.safeyaml import load_yaml, load_yaml_file, YamlError
 
 
 class ConfigError(ValueError):
@@ -144,16 +145,45 @@ def values_of(node, names) -> Dict[str, object]:
 
 
 def parse_yaml(text: str, name: str):
-    """Parse a YAML/JSON string parameter; an empty string gives None."""
+    """Parse a YAML/JSON string parameter (the safe loader); an empty string gives None."""
     if text is None or not str(text).strip():
         return None
     try:
-        return yaml.safe_load(str(text))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        where = ' at column %d' % (mark.column + 1) if mark is not None else ''
-        raise ConfigError('parameter %r is not valid YAML%s: %s'
-                          % (name, where, getattr(exc, 'problem', None) or exc)) from None
+        return load_yaml(str(text), 'parameter %r' % name)
+    except YamlError as exc:
+        raise ConfigError('parameter %r is not valid YAML: %s' % (name, exc.problem)) from None
+
+
+def params_file_sections(argv: Sequence[str]) -> List[Tuple[str, List[str]]]:
+    """Return (path, top-level sections) of every ``--params-file`` in ``argv``."""
+    out = []
+    args = list(argv or ())
+    for i, a in enumerate(args[:-1]):
+        if a == '--params-file':
+            try:
+                data = load_yaml_file(args[i + 1])
+            except YamlError:
+                continue        # rcl reports a file it cannot read
+            if isinstance(data, Mapping):
+                out.append((args[i + 1], [str(k) for k in data]))
+    return out
+
+
+def missing_sections(argv: Sequence[str], node_name: str) -> List[str]:
+    """
+    Return one warning per parameter file that has no section for ``node_name``.
+
+    A misspelt section (``identifer_node:``) is otherwise ignored silently by rcl, and the
+    node runs with its defaults.
+    """
+    def applies(section: str) -> bool:
+        last = section.rstrip('/').rsplit('/', 1)[-1]
+        return last in (node_name, '**', '*')
+
+    return ['parameter file %s has no section for %s (sections: %s): its parameters do not '
+            'apply to this node' % (path, node_name, ', '.join(sections) or 'none')
+            for path, sections in params_file_sections(argv)
+            if not any(applies(s) for s in sections)]
 
 
 def require_mapping(value, name: str) -> Mapping:

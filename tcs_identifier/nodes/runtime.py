@@ -13,13 +13,14 @@ would otherwise raise KeyboardInterrupt in the middle of the clean-up.
 import gc
 import re
 import signal
+import sys
 import threading
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 
-from .params import ConfigError
+from .params import ConfigError, missing_sections
 
 
 def init_rclpy(args, node_name: str) -> bool:
@@ -97,18 +98,17 @@ def spin_with(node, executor_kind: str) -> None:
     executor = EventsExecutor() if executor_kind == 'events' else SingleThreadedExecutor()
     executor.add_node(node)
     stop = threading.Event()
-    previous = {}
     try:
+        # Kept until the process ends: rclpy's own handler passes the signal on to the
+        # previous handler later too, and must never find the raising default again.
         for sig in (signal.SIGINT, signal.SIGTERM):
-            previous[sig] = signal.signal(sig, lambda *_: stop.set())
+            signal.signal(sig, lambda *_: stop.set())
     except ValueError:      # not the main thread: rclpy's handlers stay
         pass
     try:
         while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=0.1)
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
         executor.remove_node(node)
 
 
@@ -122,6 +122,8 @@ def run_node(args, node_name: str, make_node, spin) -> int:
     """
     if not init_rclpy(args, node_name):
         return 2
+    for warning in missing_sections(sys.argv if args is None else args, node_name):
+        rclpy.logging.get_logger(node_name).warning(warning)
     node = None
     status = 0
     try:
