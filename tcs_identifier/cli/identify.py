@@ -31,7 +31,7 @@ from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
 from ..data.atomic import check_outputs
-from ..data.bagfile import topic_name
+from ..data.bagwriter import topic_name
 from ..data.outputs import write_results
 
 PROG = 'tcs-identify'

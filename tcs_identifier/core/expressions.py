@@ -29,9 +29,10 @@ from typing import Callable, Iterator, List, Mapping, NoReturn, Optional, Sequen
 import numpy as np
 
 from .limits import ExpressionLimitError, parse_expression_tree
+from ..errors import TcsError
 
 
-class ExpressionError(ValueError):
+class ExpressionError(TcsError, ValueError):
     """A model expression is malformed or names something unknown."""
 
 

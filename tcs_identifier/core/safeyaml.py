@@ -25,6 +25,8 @@ from typing import Any
 
 import yaml
 
+from ..errors import TcsError
+
 __all__ = ['Loader', 'load_yaml', 'load_yaml_file', 'MAX_CHARS', 'MAX_DEPTH', 'MAX_NODES',
            'YamlError']
 
@@ -40,18 +42,18 @@ MAX_DEPTH = 100
 _FLOAT_12 = re.compile(r'^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$')
 
 
-class YamlError(ValueError):
+class YamlError(TcsError):
     """
     A YAML document could not be read; the message is one line naming its source.
 
     ``where`` names the source, ``problem`` says what is wrong (the message is both).
     """
 
+    fields = ('where', 'problem')
+
     def __init__(self, where: str, problem: str) -> None:
         """Store the source and the problem; the message is ``where: problem``."""
-        super().__init__('%s: %s' % (where, problem))
-        self.where = where
-        self.problem = problem
+        super().__init__('%s: %s' % (where, problem), where=where, problem=problem)
 
 
 class Loader(yaml.SafeLoader):

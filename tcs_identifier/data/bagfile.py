@@ -17,39 +17,27 @@ import json
 import os
 from pathlib import Path
 import shutil
+import struct
 from typing import Any, TYPE_CHECKING
 import warnings
 
 import numpy as np
-from rosbags.interfaces import (
-    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
+from .bagwriter import BagWriter, META_TOPIC, STORAGES, topic_name
 from .errors import DataError, PartialDataError
 from .jointstate import Decoder, encode, JOINT_STATE, split_ns, stamp_ns, STRING, typestore
-from .streams import check_writable, json_default, meta_json, SampleStream
+from .mcapdirect import read_direct
+from .mcapscan import Damage
+from .streams import check_writable, meta_json, SampleStream
 
 if TYPE_CHECKING:
     from collections.abc import Iterator, Mapping
 
-#: Topic carrying the JSON metadata of the sample topics.
-META_TOPIC = '/tcs/meta'
 #: Messages decoded at a time.
 BATCH = 65536
-_INFINITE = QosTime(9223372036, 854775807)
-#: Offered QoS of a sample topic: an rclpy default (reliable) publisher.
-SAMPLES_QOS = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE,
-                  _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-#: Offered QoS of the metadata topic: latched, so late subscribers of a playback get it.
-META_QOS = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
-               _INFINITE, _INFINITE, QosLiveliness.AUTOMATIC, _INFINITE, False)
-STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
-
-
-def topic_name(topic: str) -> str:
-    """Return the absolute topic name: 'signals' -> '/signals'."""
-    return topic if topic.startswith('/') else f'/{topic}'
+#: Largest MCAP bag (bytes, all files) read in one direct pass (:mod:`.mcapdirect`).
+DIRECT_LIMIT = 1 << 30
 
 
 @contextmanager
@@ -139,7 +127,7 @@ def read_bag(path: str | os.PathLike[str], topic: str = 'signals',
         raise DataError(f'{path}: empty time window start={start!r} >= stop={stop!r}')
     with open_bag(path) as bag:
         key = _find_topic(path, bag, topic)
-        read = _collect(bag, key, fast, raw)
+        read = _collect_direct(bag, key, fast, raw) or _collect(bag, key, fast, raw)
         damage = bag.damage
         expected = bag.count(key)
         if not read.failure and read.count < expected:
@@ -200,6 +188,48 @@ def _collect(bag: Bag, key: str, fast: bool, raw: bool = False) -> _Read:
     if errors and not failure:
         failure = f'reading stopped at message {count} ({one_line(errors[0])})'
     return _Read(decoder.names or (), parts, meta_raws, count, failure, kept)
+
+
+def _collect_direct(bag: Bag, key: str, fast: bool, raw: bool) -> _Read | None:
+    """
+    Read the messages of ``key`` (and /tcs/meta) of an intact MCAP bag in one pass.
+
+    The result equals :func:`_collect`'s; None when the bag is not one this path reads
+    (not MCAP, too large, messages out of order, damage): then rosbags reads it.
+    """
+    files = bag.mcap_files() if fast and not bag.damage else []
+    if not files or sum(f.stat().st_size for f in files) > DIRECT_LIMIT:
+        return None
+    try:
+        runs = read_direct(files, (key, META_TOPIC))
+    except (Damage, struct.error, ValueError, UnicodeDecodeError):
+        return None
+    if runs is None:
+        return None
+    decoder = Decoder(fast)
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    meta_raws: list[bytes] = []
+    kept: list[bytes] | None = [] if raw else None
+    count = 0
+    for run in runs:
+        if run.topic != key:
+            meta_raws.extend(run.raws if run.rows is None else [r.tobytes() for r in run.rows])
+            continue
+        if run.rows is not None:
+            sec, nsec, values, bad = decoder.decode_rows(run.rows)
+        else:
+            sec, nsec, values, bad = decoder.decode(run.raws)
+        parts.append((sec, nsec, values))
+        if kept is not None:
+            kept.extend(run.raws[:len(sec)] if run.rows is None
+                        else [r.tobytes() for r in run.rows[:len(sec)]])
+        count += len(sec)
+        if bad:
+            index, reason = bad
+            return _Read(decoder.names or (), parts, meta_raws, count,
+                         f'message {count} (recorded at {run.times[index] / 1e9:.9f} s) '
+                         f'{reason}', kept)
+    return _Read(decoder.names or (), parts, meta_raws, count, '', kept)
 
 
 def _assemble(path: Path, key: str, read: _Read, meta: dict[str, Any], damage: str,
@@ -284,31 +314,29 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         if merged:
             metas[key] = merged
     try:
-        _write(path, STORAGES[storage], prepared, metas)
+        _write(path, storage, prepared, metas)
     except Exception as err:  # noqa: B902 - leave no half-written bag behind
         shutil.rmtree(path, ignore_errors=True)
+        if isinstance(err, DataError):
+            raise
         raise DataError(f'{path}: cannot write bag ({one_line(err)})') from None
 
 
-def _write(path: Path, plugin: StoragePlugin,
+def _write(path: Path, storage: str,
            prepared: dict[str, tuple[tuple[str, ...], np.ndarray, list[bytes]]],
            metas: dict[str, dict[str, Any]]) -> None:
-    store = typestore()
+    """Write the encoded streams through the one streaming writer, merged by stamp."""
     keys = list(prepared)
     stamps = np.concatenate([prepared[k][1] for k in keys])
     which = np.concatenate([np.full(len(prepared[k][1]), i) for i, k in enumerate(keys)])
     index = np.concatenate([np.arange(len(prepared[k][1])) for k in keys])
     order = np.lexsort((index, which, stamps)) if len(keys) > 1 else index
-    with Writer(path, version=9, storage_plugin=plugin) as writer:
+    with BagWriter(path, storage) as writer:
         if metas:
-            conn = writer.add_connection(META_TOPIC, STRING, typestore=store,
-                                         offered_qos_profiles=[META_QOS])
-            text = json.dumps(metas, default=json_default)
-            msg = store.types[STRING](data=text)
-            writer.write(conn, int(stamps.min()), bytes(store.serialize_cdr(msg, STRING)))
-        conns = [writer.add_connection(k, JOINT_STATE, typestore=store,
-                                       offered_qos_profiles=[SAMPLES_QOS]) for k in keys]
+            writer.write_meta(metas, int(stamps.min()))
+        for key in keys:
+            writer.add_topic(key, JOINT_STATE)
         raws = [prepared[k][2] for k in keys]
         for stamp, i, j in zip(stamps[order].tolist(), which[order].tolist(),
                                index[order].tolist()):
-            writer.write(conns[i], stamp, raws[i][j])
+            writer.write(keys[i], stamp, raws[i][j])

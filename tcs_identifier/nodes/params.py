@@ -18,9 +18,10 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.exceptions import ParameterException
 
 from tcs_identifier.core.safeyaml import load_yaml, load_yaml_file, YamlError
+from tcs_identifier.errors import TcsError
 
 
-class ConfigError(ValueError):
+class ConfigError(TcsError, ValueError):
     """A bad parameter value; the one-line message names the parameter."""
 
 
