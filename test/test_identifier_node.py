@@ -331,7 +331,7 @@ def test_diagnostics(make_node, make_collector, feeder, executor, spin, rich):
     kv = status_values(status)
     # 60 s of data: identifiable, but shorter than warm-up + window (docs/trust.md).
     assert level_name(status.level) == 'WARN', status.message
-    assert status.message.startswith('not trusted: warming up: 59.99 of 70 s'), status.message
+    assert status.message.startswith('not trusted: warming up: 60 of 70 s'), status.message
     assert kv['trusted a_x'] == 'false' and kv['reason a_x'].startswith('warming up')
     for name in ('ahat_x', 'bhat_x', 'ahat_y', 'ahat_py', 'ahat_theta', 'ahat_upsilon', 'a_x',
                  'b_x', 'a_y', 'b_y', 'k'):

@@ -8,13 +8,12 @@ for what only a process shows (log lines, Ctrl-C under load).  The rule: an esti
 than 5 % off is never reported trusted; the diagnostics WARN or ERROR with the reason.
 """
 
-from conftest import run_node
 import time
 
+from conftest import run_node
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
-from test_identifier_node import model_values, NAMES, RICH, Stream
 
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.plants import make_plant, simulate
@@ -22,6 +21,7 @@ from tcs_identifier.core.session import Session
 from tcs_identifier.nodes.identifier_node import IdentifierNode
 from tcs_identifier.nodes.messages import level_name, status_values
 from tcs_identifier.nodes.processes import NodeProcess, ros_env
+from test_identifier_node import model_values, NAMES, RICH, Stream
 
 TRUTH = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
 
@@ -160,8 +160,8 @@ def test_ctrl_c_under_full_speed_load_is_clean(tmp_path, run):
 
 
 def test_misspelt_node_section_is_warned(tmp_path, config_dir):
-    text = (config_dir / 'tracking.yaml').read_text().replace('identifier_node:',
-                                                               'identifer_node:')
+    text = (config_dir / 'tracking.yaml').read_text()
+    text = text.replace('identifier_node:', 'identifer_node:')
     path = tmp_path / 'typo.yaml'
     path.write_text(text)
     rc, out = run_node('tcs_identifier.nodes.identifier_node', ['--params-file', str(path)],

@@ -24,11 +24,11 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
+from tcs_identifier.core.guarded import admissible, health
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
 from tcs_identifier.core.models import load_model, ModelError
 from tcs_identifier.core.outputs import OUTPUTS
-from tcs_identifier.core.guarded import admissible, health
 from tcs_identifier.core.samples import DROP, REJECTED, SampleGate, Verdict
 from tcs_identifier.core.segments import DEFAULT_GAP_FACTOR
 from tcs_identifier.core.session import Session
