@@ -83,6 +83,8 @@ class DivergenceGuard:
         """
         if self.diverged:
             return 0
+        if len(t) == 1 and self._healthy_row(float(t[0]), theta[0], zhat[0], errors[0]):
+            return None             # the live path: one row, checked without numpy
         t = np.asarray(t, dtype=float).reshape(-1)
         if not t.shape[0]:
             return None
@@ -118,6 +120,28 @@ class DivergenceGuard:
                            '|output| so far (%.3g)' % (self.outputs[o], errors[k, o],
                                                        self.ratio, scale[k, o]))
         return k
+
+    def _healthy_row(self, t: float, theta, zhat, errors) -> bool:
+        """Check one row in plain Python; keep it if healthy (False: let numpy say why)."""
+        limit = self.theta_max
+        for x in theta:
+            if not (abs(x) <= limit):
+                return False
+        scale = self.scale
+        new = scale.copy()
+        for o, (zh, e) in enumerate(zip(zhat, errors)):
+            z = abs(zh - e)
+            if not (z == z and abs(e) <= self.ratio * max(scale[o], z)):
+                return False
+            if z > new[o]:
+                new[o] = z
+        self.scale = new
+        good = self._good
+        if not good or t - good[-1][0] >= self.lag / 4.0:
+            good.append((t, np.array(theta, dtype=float)))
+            while len(good) > 2 and good[1][0] <= t - self.lag:
+                good.popleft()
+        return True
 
     def _keep(self, t: np.ndarray, theta: np.ndarray) -> None:
         """Keep rows about lag / 4 apart, reaching at least ``lag`` back from the newest."""

@@ -49,11 +49,12 @@ class Guard:
 
     ``gap_factor``: a step over this many nominal periods is a segment boundary;
     ``period``: the nominal sample period (s), None to take it from the stamps;
-    ``check_every``: live, check for divergence every this many samples.
+    ``check_every``: live, check for divergence every this many samples (50: 0.05 s at
+    1 kHz).
     """
 
     def __init__(self, ident: Identifier, gap_factor: float = DEFAULT_GAP_FACTOR,
-                 period: Optional[float] = None, check_every: int = 10):
+                 period: Optional[float] = None, check_every: int = 50):
         self.ident = ident
         self.gap_factor = float(gap_factor)
         self.steps = StepClassifier(gap_factor, period)
@@ -215,25 +216,30 @@ class Guard:
         Process one sample (live): segment rule, then the identifier, then the guard.
 
         ``boundary``: the session's gate found a gap before this sample (None: decide
-        here); ``period``: the nominal period for counting lost samples (None: here).
+        here with :class:`.segments.StepClassifier`); ``period``: the nominal period for
+        counting lost samples (None: the classifier's).  The per-sample path of
+        identifier_node: a few float operations; the divergence check runs every
+        ``check_every`` samples.
         """
         ident = self.ident
-        if ident.t is None and self.ledger.since is None:
-            self.ledger.record('start', t)
-            self.steps.step(t)
+        last = ident.t
+        if last is None:
+            if self.ledger.since is None:
+                self.ledger.record('start', t)
+            if boundary is None:
+                self.steps.step(t)
             ident.step(t, values)
             self._snapshot([t], ident.estimates[None, :])
             return
-        s = self.steps.step(t)
+        dt = t - last
         if boundary is None:
-            boundary = s.boundary
-        if period is not None and ident.t is not None:
-            lost = 0 if boundary else lost_in_step(t - ident.t, period)
+            s = self.steps.step(t)
+            boundary, lost = s.boundary, s.lost
         else:
-            lost = 0 if boundary else s.lost
+            lost = lost_in_step(dt, period) if period and dt > LOST_FACTOR * period else 0
         if boundary:
-            self.boundary(float(t), float(s.dt))
-        if lost:
+            self.boundary(float(t), float(dt))
+        elif lost:
             self._lost(float(t), lost)
         ident.step(t, values)
         self._since_check += 1
