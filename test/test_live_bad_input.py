@@ -33,6 +33,14 @@ def long_run():
     return np.arange(t.size, dtype=np.int64) * 10_000_000, v
 
 
+def started(nodes, feeder, executor, spin, **overrides):
+    """Return (identifier_node, Stream) with the test publisher matched."""
+    node = nodes(IdentifierNode, **overrides)
+    stream = Stream(feeder, node, executor, spin)
+    stream.wait_matched()
+    return node, stream
+
+
 def diagnostics(node):
     status = node.diagnostic_status()
     return level_name(status.level), status.message, status_values(status)
@@ -50,9 +58,7 @@ def test_clock_jump_live_is_a_gap_like_offline(nodes, feeder, executor, spin, lo
     stamps, values = long_run
     stamps = stamps.copy()
     stamps[stamps >= 150 * 10**9] += 3600 * 10**9
-    node = nodes(IdentifierNode)
-    stream = Stream(feeder, node, executor, spin)
-    stream.wait_matched()
+    node, stream = started(nodes, feeder, executor, spin)
     stream.send(stamps, values, chunk=500)
     level, message, kv = diagnostics(node)
     assert kv['gaps'] == '1' and kv['lost samples'] == '0'
@@ -71,9 +77,7 @@ def test_clock_jump_live_is_a_gap_like_offline(nodes, feeder, executor, spin, lo
 
 def test_short_live_run_is_warming_up(nodes, feeder, executor, spin, long_run):
     stamps, values = long_run
-    node = nodes(IdentifierNode)
-    stream = Stream(feeder, node, executor, spin)
-    stream.wait_matched()
+    node, stream = started(nodes, feeder, executor, spin)
     stream.send(stamps[:2001], values[:2001])
     level, message, kv = diagnostics(node)
     assert level == 'WARN' and message.startswith('not trusted: warming up: 20 of 70 s')
@@ -85,9 +89,7 @@ def test_lost_samples_are_counted_and_error(nodes, feeder, executor, spin, long_
     stamps, values = long_run
     keep = np.ones(stamps.shape[0], dtype=bool)
     keep[-6000::3] = False
-    node = nodes(IdentifierNode)
-    stream = Stream(feeder, node, executor, spin)
-    stream.wait_matched()
+    node, stream = started(nodes, feeder, executor, spin)
     stream.send(stamps[keep], values[keep], chunk=500)
     level, message, kv = diagnostics(node)
     assert int(kv['lost samples']) == 2000
@@ -97,9 +99,7 @@ def test_lost_samples_are_counted_and_error(nodes, feeder, executor, spin, long_
 
 def test_gains_that_can_only_diverge_live(nodes, feeder, executor, spin, long_run):
     stamps, values = long_run
-    node = nodes(IdentifierNode, gamma__ahat_y=300.0)
-    stream = Stream(feeder, node, executor, spin)
-    stream.wait_matched()
+    node, stream = started(nodes, feeder, executor, spin, gamma__ahat_y=300.0)
     stream.send(stamps[:8000], values[:8000], chunk=500)
     level, message, kv = diagnostics(node)
     assert level == 'ERROR' and 'can only diverge' in message
@@ -114,9 +114,7 @@ def test_gains_that_can_only_diverge_live(nodes, feeder, executor, spin, long_ru
 
 def test_duplicate_joint_state_names_are_refused(nodes, feeder, executor, spin, long_run):
     stamps, values = long_run
-    node = nodes(IdentifierNode)
-    stream = Stream(feeder, node, executor, spin)
-    stream.wait_matched()
+    node, stream = started(nodes, feeder, executor, spin)
     stream.send(stamps[:500], values[:500])
     before = node.ident.estimates.copy()
     stream.send_msg(feeder.message(stamps[500], NAMES + ('x',), list(values[500]) + [99.0]))
@@ -169,3 +167,29 @@ def test_misspelt_node_section_is_warned(tmp_path, config_dir):
     assert rc == 0, out
     assert ('parameter file %s has no section for identifier_node (sections: plant_node, '
             'identifer_node)' % path) in out, out
+
+
+def test_alias_bomb_model_stops_the_node_with_one_line(tmp_path):
+    rows = ['- &a0 [x, x, x, x, x, x, x, x, x, x]'] + [
+        '- &a%d [%s]' % (i, ', '.join(['*a%d' % (i - 1)] * 10)) for i in range(1, 9)]
+    model = tmp_path / 'bomb.yaml'
+    model.write_text('name: bomb\ndescription:\n' + ''.join('  %s\n' % r for r in rows))
+    start = time.monotonic()
+    rc, out = run_node('tcs_identifier.nodes.identifier_node', ['-p', 'model:=%s' % model])
+    assert time.monotonic() - start < 20.0
+    assert rc == 2 and 'Traceback' not in out, out
+    assert 'aliases are expanded' in out
+
+
+@pytest.mark.parametrize('values,status', [
+    ({'lost samples': '0', 'diverged': 'no', 'samples received': '101'}, 0),
+    ({'lost samples': '12', 'diverged': 'no', 'samples received': '89'}, 3),
+    ({'lost samples': '0', 'diverged': 'at t=5 s: runaway', 'samples received': '101'}, 3),
+    ({'lost samples': '0', 'diverged': 'no', 'samples received': '90'}, 3),
+    ({}, 3),
+])
+def test_demo_exit_status_when_unreliable(values, status, capsys):
+    from tcs_identifier.cli.live import unreliable
+    assert unreliable(values, 101) == status
+    err = capsys.readouterr().err
+    assert ('not reliable' in err) == (status == 3)
