@@ -137,9 +137,16 @@ def report(args, expected, values, memory, checkpoints) -> int:
     ok = True
     received = values.get('samples received', '?')
     print()
-    print('samples: sent %d, received %s, lost %s, gaps %s, level %s'
+    trusted = [k[len('trusted '):] for k, v in values.items()
+               if k.startswith('trusted ') and v == 'true']
+    print('samples: sent %d, received %s, lost %s, gaps %s; trusted: %s'
           % (expected, received, values.get('lost samples', '?'), values.get('gaps', '?'),
-             values.get('trusted k', '?')))
+             ' '.join(trusted) or 'none'))
+    if checkpoints:
+        truth = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
+        final = checkpoints[-1][1]
+        print('final relative errors: %s' % '  '.join(
+            '%s %.2e' % (k, abs(final[k] - v) / v) for k, v in truth.items() if k in final))
     ok &= received == str(expected)
     mem = np.array([m for m in memory if np.isfinite(m[1])])
     if mem.shape[0] >= 4:

@@ -17,9 +17,10 @@ from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.models import load_model
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs
-from tcs_identifier.core.segments import find_segments, StepClassifier
+from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import summarize
 from tcs_identifier.core.trust import judge, Ledger
+from tcs_identifier.data.jointstate import seconds_to_ns
 
 TRUTH = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
 
@@ -34,18 +35,20 @@ def data():
 
 
 def run_guarded(t, v, law=None, per_sample=False):
+    """Run the samples through a Session (the one sample path); return guard, result, trust."""
     model = load_model('tracking')
     if law:
         model = load_model(model.source, {'law': dict(model.raw['law'], **law)})
-    ident = Identifier(model)
-    guard = Guard(ident)
+    session = Session(Identifier(model))
+    ns = seconds_to_ns(t)
     if per_sample:
-        for tk, vk in zip(t, v):
-            guard.step(float(tk), vk)
+        for tk, vk in zip(ns.tolist(), v.tolist()):
+            session.feed(tk, vk)
         hist = None
     else:
-        hist = guard.run(t, v)
-    res = summarize(ident, hist, TRUTH)
+        hist = session.feed_batch(ns, v).history
+    guard, ident = session.guard, session.identifier
+    res = summarize(ident, hist, TRUTH, guard)
     trust = guard.trust(res['identifiable'], res['settled']) if hist is not None else None
     return guard, res, trust
 
@@ -161,17 +164,18 @@ def test_live_steps_equal_the_batch(data):
                                atol=1e-12)
 
 
-def test_segments_rule():
-    t = np.concatenate([np.arange(0, 1, 0.01), 1.03 + np.arange(0, 1, 0.01),
-                        10.0 + np.arange(0, 1, 0.01)])
-    seg = find_segments(t)
-    assert seg.period == pytest.approx(0.01)
-    assert seg.starts == [0, 200]
-    assert seg.lost == 3          # 1.00, 1.01, 1.02
-    steps = StepClassifier()
-    kinds = [steps.step(x) for x in t]
-    assert [i for i, s in enumerate(kinds) if s.boundary] == [200]
-    assert sum(s.lost for s in kinds) == 3
+def test_gaps_and_lost_samples_are_counted_alike_in_batch_and_live():
+    """One rule (the gate's nominal period): a 8 s pause is a gap, 3 missing samples lost."""
+    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
+    t, v = simulate(plant, 3.0, 100.0)
+    v = v[:, :5]
+    t = np.concatenate([t[:100], 1.03 + t[:100], 10.0 + t[:100]])
+    v = np.concatenate([v[:100], v[:100], v[:100]])
+    for per_sample in (False, True):
+        guard, _, _ = run_guarded(t, v, per_sample=per_sample)
+        assert guard.ledger.counts == {'start': 1, 'gap': 1}, per_sample
+        assert guard.ledger.lost == 3            # 1.00, 1.01, 1.02
+        assert guard.period == pytest.approx(0.01)
 
 
 def test_lost_samples_in_the_window_make_results_untrusted(data):

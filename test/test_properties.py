@@ -19,10 +19,9 @@ from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 
 from tcs_identifier.core import expressions as ex
-from tcs_identifier.core.guarded import Guard
-from tcs_identifier.core.identifier import Identifier, SampleError
+from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.safeyaml import load_yaml, YamlError
-from tcs_identifier.core.samples import DROP, SampleGate
+from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import summarize
 
 FAST = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -73,28 +72,18 @@ STEPS = st.one_of(st.sampled_from([0.01, 0.01, 0.01, 0.0, -0.01, -5.0, 0.05, 0.5
                 max_size=60))
 def test_sample_stream_never_breaks_or_trusts_a_non_finite_value(samples):
     ident = _IDENT.setdefault('tracking', Identifier('tracking'))
-    guard = Guard(ident, check_every=1)
-    guard.reset()
-    gate = SampleGate(ident.signal_names)
+    session = Session(ident)
+    session.clear()
+    session.guard.check_every = 1
     t = 0.0
     for dt, vals in samples:
         t = t + dt if math.isfinite(dt) else dt
-        verdict = gate.check(t, vals)
-        gate.record(verdict)
-        if verdict.action == DROP:
-            continue
-        if verdict.action != 'process':
-            guard.reset()
-        try:
-            guard.step(t, verdict.values)
-        except SampleError:
-            continue
-        gate.commit(t)
-    res = summarize(ident, None)
-    trust = guard.trust(res['identifiable'], res['settled'])
+        stamp = int(t * 1e9) if math.isfinite(t) and abs(t) < 9e9 else 0
+        session.feed(stamp, vals)
+    res = summarize(ident, None, None, session.guard)
     values = dict(res['estimates'], **res['parameters'])
-    for name, ok in trust.trusted.items():
+    for name, ok in res['trusted'].items():
         if ok:
             assert values[name] is not None and np.isfinite(values[name])
         else:
-            assert trust.reasons[name]
+            assert res['reasons'][name]

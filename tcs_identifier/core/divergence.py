@@ -83,7 +83,9 @@ class DivergenceGuard:
         """
         if self.diverged:
             return 0
-        if len(t) == 1 and self._healthy_row(float(t[0]), theta[0], zhat[0], errors[0]):
+        if len(t) == 1 and self._healthy_row(float(t[0]), np.asarray(theta[0]).tolist(),
+                                             np.asarray(zhat[0]).tolist(),
+                                             np.asarray(errors[0]).tolist()):
             return None             # the live path: one row, checked without numpy
         t = np.asarray(t, dtype=float).reshape(-1)
         if not t.shape[0]:

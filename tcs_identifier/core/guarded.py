@@ -5,10 +5,10 @@ An identifier run with its safeguards: segments, divergence, loss, and the trust
 the sample session drives, per batch (``tcs-identify``, the bag player) or per sample
 (identifier_node):
 
-* stamps are cut into segments by :mod:`.segments`: at a boundary the identifier keeps
-  its estimates and restarts filters and model outputs from the new sample;
-* lost samples are counted (:mod:`.segments`), per second, so the share lost in the
-  assessment window is known;
+* at a gap (the gate's ``gap`` verdict, the rule of :mod:`.segments`) the identifier
+  keeps its estimates and restarts filters and model outputs from the new sample;
+* lost samples (steps of 1.5 ... ``gap_factor`` nominal periods) are counted, per
+  second, so the share lost in the assessment window is known;
 * :mod:`.divergence` watches the estimates and prediction errors; on divergence the
   adaptation stops and the last good estimates are restored;
 * every disturbance goes into a :class:`~.trust.Ledger`, and :meth:`Guard.trust`
@@ -30,8 +30,7 @@ import numpy as np
 from .divergence import DivergenceGuard
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
-from .segments import DEFAULT_GAP_FACTOR, find_segments, LOST_FACTOR, lost_in_step
-from .segments import StepClassifier
+from .segments import LOST_FACTOR, lost_in_step, observed_period
 from .trust import judge, Ledger, Trust
 
 __all__ = ['Guard', 'LOSS_LIMIT']
@@ -47,18 +46,15 @@ class Guard:
     """
     Segments, divergence and loss around one identifier; the trust rule over its results.
 
-    ``gap_factor``: a step over this many nominal periods is a segment boundary;
-    ``period``: the nominal sample period (s), None to take it from the stamps;
-    ``check_every``: live, check for divergence every this many samples (50: 0.05 s at
-    1 kHz).
+    The session (:mod:`.session`) drives it: its gate decides where the gaps are and
+    knows the nominal period.  ``check_every``: live, check for divergence every this
+    many samples (50: 0.05 s at 1 kHz).
     """
 
-    def __init__(self, ident: Identifier, gap_factor: float = DEFAULT_GAP_FACTOR,
-                 period: Optional[float] = None, check_every: int = 50):
+    def __init__(self, ident: Identifier, check_every: int = 50):
         self.ident = ident
-        self.gap_factor = float(gap_factor)
-        self.steps = StepClassifier(gap_factor, period)
         self.check_every = max(int(check_every), 1)
+        self.period: Optional[float] = None
         self.ledger = Ledger()
         self.guard = DivergenceGuard(ident.estimates, ident.parameter_names,
                                      ident.output_names)
@@ -84,7 +80,6 @@ class Guard:
         """
         self.ident.reset()
         self.ident.adaptation = True
-        self.steps.clear()
         if t is None:
             self.ledger.clear()
         else:
@@ -133,40 +128,35 @@ class Guard:
 
     # -- samples ----------------------------------------------------------------------------
 
-    def run(self, t: np.ndarray, values: np.ndarray,
-            progress: Optional[Callable[[int, int], None]] = None,
-            starts: Optional[Sequence[int]] = None, period: Optional[float] = None) -> History:
+    def run(self, t: np.ndarray, values: np.ndarray, starts: Sequence[int] = (),
+            period: Optional[float] = None,
+            progress: Optional[Callable[[int, int], None]] = None) -> History:
         """
         Process many samples (a file): segments, divergence checks per second of data.
 
-        ``starts``: indices of the samples after a gap (the session's gate decides them);
-        None applies :func:`.segments.find_segments` here.  ``period``: the nominal sample
-        period for counting lost samples (None: the gate's, or observed).  Returns the
-        History of every processed sample, like :meth:`Identifier.run`; a
+        ``starts``: indices of the samples after a gap (the gate's ``gap`` verdicts);
+        ``period``: the nominal sample period (None: the median step of ``t``).  Returns
+        the History of every processed sample, like :meth:`Identifier.run`; a
         :class:`SampleError` stops it the same way (its ``history`` holds the rows
         processed before).
         """
         t = np.asarray(t, dtype=float).reshape(-1)
         values = np.asarray(values, dtype=float)
-        if starts is None or period is None:
-            seg = find_segments(t, self.gap_factor, period or self.steps.given)
-            starts = seg.starts[1:] if starts is None else list(starts)
-            period = period or seg.period
-        if self.steps.period is None:
-            self.steps.period = period
+        period = period or self.period or observed_period(t)
+        self.period = period
         if t.shape[0] and self.ledger.since is None:
             self.ledger.record('start', t[0])
         parts = []
-        bounds = [int(i) for i in starts if 0 < i < t.shape[0]] + [t.shape[0]]
+        starts = sorted(int(i) for i in starts if 0 < i < t.shape[0])
         start = 0
-        for stop in bounds:
+        for stop in starts + [t.shape[0]]:
             if start > 0:
                 self.boundary(float(t[start]), float(t[start] - t[start - 1]))
             parts.append(self._run_segment(t[start:stop], values[start:stop], progress,
                                            start, t.shape[0]))
             start = stop
         if period:
-            self._count_lost(t, period)
+            self._count_lost(t, period, starts)
         if not parts:
             return self.ident.run(t, values)
         return _join(parts)
@@ -179,16 +169,16 @@ class Guard:
         del self.messages[:-20]
         self.restart()
 
-    def _count_lost(self, t: np.ndarray, period: float) -> None:
+    def _count_lost(self, t: np.ndarray, period: float, starts: Sequence[int]) -> None:
         dt = np.diff(t)
-        slow = (dt > LOST_FACTOR * period) & ~(dt > self.gap_factor * period)
+        slow = dt > LOST_FACTOR * period
+        slow[[i - 1 for i in starts]] = False       # a gap is counted as a gap
         for i in np.nonzero(slow)[0]:
-            self._lost(float(t[i + 1]), max(int(round(dt[i] / period)) - 1, 1))
+            self._lost(float(t[i + 1]), lost_in_step(float(dt[i]), period))
 
     def _run_segment(self, t, values, progress, offset, total) -> History:
         ident = self.ident
-        h = self.steps.period or 1.0
-        chunk = max(int(_CHUNK_SECONDS / h), 1)
+        chunk = max(int(_CHUNK_SECONDS / (self.period or 1.0)), 1)
         parts = []
         for a in range(0, t.shape[0], chunk):
             b = min(a + chunk, t.shape[0])
@@ -210,37 +200,31 @@ class Guard:
                 progress(offset + b, total)
         return _join(parts)
 
-    def step(self, t: float, values, boundary: Optional[bool] = None,
+    def step(self, t: float, values, boundary: bool = False,
              period: Optional[float] = None) -> None:
         """
-        Process one sample (live): segment rule, then the identifier, then the guard.
+        Process one sample (live): segment boundary, lost samples, identifier, guard.
 
-        ``boundary``: the session's gate found a gap before this sample (None: decide
-        here with :class:`.segments.StepClassifier`); ``period``: the nominal period for
-        counting lost samples (None: the classifier's).  The per-sample path of
-        identifier_node: a few float operations; the divergence check runs every
+        ``boundary``: the gate found a gap before this sample; ``period``: the gate's
+        nominal period (lost samples are counted once it is known).  The per-sample path
+        of identifier_node: a few float operations; the divergence check runs every
         ``check_every`` samples.
         """
         ident = self.ident
         last = ident.t
+        if period:
+            self.period = period
         if last is None:
             if self.ledger.since is None:
                 self.ledger.record('start', t)
-            if boundary is None:
-                self.steps.step(t)
             ident.step(t, values)
             self._snapshot([t], ident.estimates[None, :])
             return
         dt = t - last
-        if boundary is None:
-            s = self.steps.step(t)
-            boundary, lost = s.boundary, s.lost
-        else:
-            lost = lost_in_step(dt, period) if period and dt > LOST_FACTOR * period else 0
         if boundary:
             self.boundary(float(t), float(dt))
-        elif lost:
-            self._lost(float(t), lost)
+        elif period and dt > LOST_FACTOR * period:
+            self._lost(float(t), lost_in_step(dt, period))
         ident.step(t, values)
         self._since_check += 1
         if self._since_check >= self.check_every:
@@ -302,9 +286,9 @@ class Guard:
         window = float(ident.model.excitation['window'])
         res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
                     float(law.get('warmup', 0.0)), window)
-        if ident.t is not None and self.steps.period:
+        if ident.t is not None and self.period:
             lost = self.lost_in_window(ident.t)
-            expected = window / self.steps.period
+            expected = window / self.period
             if lost > LOSS_LIMIT * expected:
                 why = 'lost %d of %d samples in the last %g s' % (lost, int(expected), window)
                 for k in res.trusted:

@@ -110,7 +110,7 @@ class Session:
     @identifier.setter
     def identifier(self, ident: Identifier) -> None:
         self._identifier = ident
-        self.guard = Guard(ident, self.gate.gap_factor)
+        self.guard = Guard(ident)
 
     def reset(self, why: str = 'reset') -> None:
         """Start the identifier afresh (``~/reset``), recorded as a disturbance; counts kept."""
@@ -247,8 +247,8 @@ class Session:
         before = ident.samples
         failed = None
         try:
-            hist = self.guard.run(t[good], values[good], progress=report, starts=gaps,
-                                  period=self.gate.nominal_period)
+            hist = self.guard.run(t[good], values[good], gaps, self.gate.nominal_period,
+                                  progress=report)
         except SampleError as exc:
             hist = exc.history
             failed = int(good[ident.samples - before])
