@@ -48,6 +48,7 @@ import ast
 from collections.abc import Iterable, Mapping
 import math
 from typing import Optional
+import warnings
 
 import numpy as np
 
@@ -154,7 +155,9 @@ def parse_expression_tree(text: str) -> ast.Expression:
         raise ExpressionLimitError('expression too long (%d characters, at most %d)'
                                    % (len(text), EXPRESSION_CHARS))
     try:
-        tree = ast.parse(text, mode='eval')
+        with warnings.catch_warnings():     # '1x': a SyntaxWarning, then the SyntaxError
+            warnings.simplefilter('ignore', SyntaxWarning)
+            tree = ast.parse(text, mode='eval')
     except (RecursionError, MemoryError):
         raise ExpressionLimitError('expression nested too deeply (at most %d levels)'
                                    % EXPRESSION_DEPTH) from None
