@@ -22,9 +22,12 @@ counted under its reason and skipped, the next one goes on from the last good sa
 sample before it was identified.  A ``loop`` (the stamps jump back by more than the gate's
 ``loop_threshold``) resets the identifier under ``drop`` and stops under ``stop``.
 
-The batch path is where segment boundaries are decided (:meth:`Session.feed_batch` cuts
-the samples into runs of good ones); trust checks that split a stream (gaps, loss) belong
-there.  No rclpy.
+**Safeguards** (docs/trust.md): the session's :class:`~.guarded.Guard` sits between the
+gate and the identifier on both paths.  A ``gap`` verdict (a step over ``gap_factor``
+nominal periods) restarts the identifier's filters and model outputs with the estimates
+kept; steps of 1.5 ... ``gap_factor`` periods count lost samples; divergence stops the
+adaptation and restores the last good estimates; a loop or :meth:`reset` is recorded.
+``summarize(..., guard=session.guard)`` applies the trust rule.  No rclpy.
 """
 
 from dataclasses import dataclass, fields
