@@ -193,3 +193,18 @@ def test_demo_exit_status_when_unreliable(values, status, capsys):
     assert unreliable(values, 101) == status
     err = capsys.readouterr().err
     assert ('not reliable' in err) == (status == 3)
+
+
+def test_values_beyond_the_range_are_dropped_live(nodes, feeder, executor, spin, long_run):
+    stamps, values = long_run
+    node, stream = started(nodes, feeder, executor, spin)
+    stream.send(stamps[:300], values[:300])
+    before = node.ident.estimates.copy()
+    row = values[300].copy()
+    row[2] = 1e308
+    stream.send_msg(feeder.message(stamps[300], NAMES, row))
+    np.testing.assert_array_equal(node.ident.estimates, before)
+    level, message, kv = diagnostics(node)
+    assert kv['rejected non_finite'] == '1'
+    stream.send(stamps[301:400], values[301:400])
+    assert all(np.isfinite(node.ident.estimates))

@@ -16,7 +16,8 @@ reason                     action      meaning
                                        ``loop_threshold`` s (a bag replayed in a loop):
                                        the identifier starts afresh from this sample
 ``missing``                drop        a signal the model needs is not in the sample
-``non_finite``             drop        a value or the stamp is NaN or Inf
+``non_finite``             drop        a value or the stamp is NaN or Inf, or a value is
+                                       beyond the admissible range (core/limits.py)
 ``duplicate``              drop        the same stamp as the last accepted sample
 ``older``                  drop        older than the last accepted sample, by no more
                                        than ``loop_threshold`` s
@@ -39,6 +40,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from .limits import SIGNAL_MAX
 from .segments import DEFAULT_GAP_FACTOR
 
 __all__ = ['CODES', 'DROP', 'PROCESS', 'REASONS', 'REJECTED', 'RESET', 'SampleGate', 'Verdict']
@@ -178,6 +180,11 @@ class SampleGate:
             return Verdict('non_finite', DROP, None,
                            'sample at t=%s has NaN or Inf in %s'
                            % (_fmt(t), ', '.join(bad)))
+        if v and max(map(abs, v)) > SIGNAL_MAX:
+            bad = [n for n, x in zip(names, v) if abs(x) > SIGNAL_MAX]
+            return Verdict('non_finite', DROP, None,
+                           'sample at t=%s has %s beyond the admissible range |v| <= %g'
+                           % (_fmt(t), ', '.join(bad), SIGNAL_MAX))
         last = self.last_t
         if last is None or t > last:
             period = self._period

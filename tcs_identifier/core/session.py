@@ -37,6 +37,7 @@ import numpy as np
 
 from .guarded import Guard
 from .identifier import History, Identifier, SampleError
+from .limits import SIGNAL_MAX
 from .samples import CODES, DROP, REASONS, REJECTED, RESET, SampleGate, Verdict
 
 __all__ = ['NS_PER_S', 'POLICIES', 'Batch', 'Session', 'Stop', 'origin_of', 'seconds']
@@ -185,7 +186,8 @@ class Session:
         if not total:
             return Batch(self._join(parts), np.zeros(0, np.intp), None)
         t = self.seconds(stamps)
-        finite = np.isfinite(values).all(axis=1)
+        with np.errstate(invalid='ignore'):    # NaN: not within the range either
+            finite = (np.abs(values) <= SIGNAL_MAX).all(axis=1)
         gate = self.gate
         k = 0
         while k < total and stop is None:
@@ -277,6 +279,9 @@ class Session:
         if reason == 'non_finite' and values is not None:
             bad = [n for n, x in zip(self.identifier.signal_names, values[i])
                    if not np.isfinite(x)]
+            if not bad:
+                return '%s has a value beyond the admissible range |v| <= %g' % (
+                    where, SIGNAL_MAX)
             return '%s has NaN or Inf in %s' % (where, ', '.join(bad))
         last = self.gate.last_t
         return where + {
