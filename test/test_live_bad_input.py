@@ -182,15 +182,17 @@ def test_alias_bomb_model_stops_the_node_with_one_line(tmp_path):
 
 
 @pytest.mark.parametrize('values,status', [
-    ({'lost samples': '0', 'diverged': 'no', 'samples received': '101'}, 0),
-    ({'lost samples': '12', 'diverged': 'no', 'samples received': '89'}, 3),
-    ({'lost samples': '0', 'diverged': 'at t=5 s: runaway', 'samples received': '101'}, 3),
-    ({'lost samples': '0', 'diverged': 'no', 'samples received': '90'}, 3),
+    ({'lost samples': '0', 'diverged': 'no', 'reason k': 'warming up: 3 of 70 s'}, 0),
+    ({'lost samples': '3', 'diverged': 'no', 'trusted k': 'true'}, 0),
+    ({'lost samples': '900', 'diverged': 'no', 'reason k': 'lost 900 of 5000 samples'}, 3),
+    ({'lost samples': '0', 'gaps': '1', 'diverged': 'no',
+      'reason a_x': 'gap at t=30 s: filters restarted, not enough data since (3 of 70 s)'}, 3),
+    ({'lost samples': '0', 'diverged': 'at t=5 s: runaway'}, 3),
     ({}, 3),
 ])
 def test_demo_exit_status_when_unreliable(values, status, capsys):
     from tcs_identifier.cli.live import unreliable
-    assert unreliable(values, 101) == status
+    assert unreliable(values) == status
     err = capsys.readouterr().err
     assert ('not reliable' in err) == (status == 3)
 

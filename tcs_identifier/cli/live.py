@@ -198,26 +198,28 @@ def final_table(watcher):
     return '\n'.join(lines)
 
 
-def unreliable(values, expected: int) -> int:
+def unreliable(values) -> int:
     """
     Return 3 (and say why) when loss or divergence make the result unreliable, else 0.
 
-    Read from the identifier's last diagnostics (docs/trust.md): a divergence, samples
-    lost (stamp gaps at the nominal rate) or not received, or no diagnostics at all.
-    Estimates untrusted for other reasons (warming up, not excited) read ``n/a`` in the
-    table and keep status 0.
+    Read from the identifier's last diagnostics, with the trust rule's own verdicts
+    (docs/trust.md): the law diverged, or a parameter is untrusted because samples were
+    lost (more than 5 % in the last window, or a burst that made a gap too recently), or
+    there are no diagnostics at all.  Estimates untrusted for other reasons (warming up,
+    not excited) read ``n/a`` in the table and keep status 0.
     """
     if not values or 'lost samples' not in values:
         why = 'no diagnostics from identifier_node'
     elif values.get('diverged', 'no') != 'no':
         why = 'the law diverged %s' % values['diverged']
-    elif values.get('lost samples') not in ('0', None):
-        why = '%s samples lost (stamp gaps at the nominal rate)' % values['lost samples']
-    elif values.get('samples received') != str(expected):
-        why = 'identifier_node received %s of %d samples' % (
-            values.get('samples received'), expected)
     else:
-        return 0
+        lossy = [(k[len('reason '):], v) for k, v in values.items()
+                 if k.startswith('reason ') and v.startswith(('lost ', 'gap at t='))]
+        if not lossy:
+            return 0
+        why = '%s (%s); %s samples lost, %s gaps' % (
+            lossy[0][1], ', '.join(k for k, _ in lossy), values.get('lost samples'),
+            values.get('gaps', '?'))
     print('%s: error: the result is not reliable: %s' % (PROG, why), file=sys.stderr)
     return 3
 
@@ -308,7 +310,7 @@ def _run(args, env, log_dir):
             print('%s: warning: the identifier received %s of %d samples: it could not keep '
                   'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
-        return unreliable(values, expected)
+        return unreliable(values)
     finally:
         for proc in (plant, ident):
             if proc is not None and proc.poll() is None:
