@@ -62,17 +62,17 @@ def nodes(context, executor):
 
 
 def test_tracking_converges_within_one_percent(nodes, make_collector, executor, spin):
-    plant, ident = nodes('tracking', time_scale=10.0, duration=110.0, wait_for_subscribers=1)
+    plant, ident = nodes('tracking', time_scale=10.0, duration=80.0, wait_for_subscribers=1)
     col = make_collector({'parameters': (JointState, OUT),
                           'true_parameters': (JointState, qos.latched_qos())})
     est = col.messages['parameters']
     assert spin.until(executor, lambda: plant.finished.done(), 60.0)
-    assert spin.until(executor, lambda: len(est) == plant.published == 11001, 10.0), (
+    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0), (
         len(est), plant.published, ident.gate.counts)
-    assert ident.gate.processed == 11001 and ident.gate.rejected == 0
+    assert ident.gate.processed == 8001 and ident.gate.rejected == 0
     assert ident.gate.counts['gap'] == 0
     stamps = [m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for m in est]
-    assert stamps == [k * 10_000_000 for k in range(11001)]
+    assert stamps == [k * 10_000_000 for k in range(8001)]
     truth = dict(zip(col.messages['true_parameters'][-1].name,
                      col.messages['true_parameters'][-1].position))
     final = dict(zip(est[-1].name, est[-1].position))
@@ -80,11 +80,12 @@ def test_tracking_converges_within_one_percent(nodes, make_collector, executor, 
     errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in truth}
     assert max(errors.values()) < 0.01, errors
     status = ident.diagnostic_status()
-    # 110 s: past warm-up + window (70 s) and two windows (settling): trusted, OK.
-    assert status.level == DiagnosticStatus.OK, status.message
+    # 80 s: past warm-up + window (70 s), but settling needs two windows (100 s): WARN.
+    assert status.level == DiagnosticStatus.WARN, status.message
+    assert 'run too short to tell whether it settled' in status.message
     kv = status_values(status)
     assert all(kv['identifiable ' + k] == 'true' for k in truth)
-    assert all(kv['trusted ' + k] == 'true' for k in truth)
+    assert all(kv['trusted ' + k] == 'false' for k in truth)
 
 
 def test_corrector_config_runs(nodes, executor, spin):
