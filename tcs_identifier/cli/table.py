@@ -3,13 +3,37 @@
 from typing import List
 
 
+NOT_FINAL = (
+    ('moving', 'STILL MOVING: %s changed by more than 1 %% over the last %g s (or strayed '
+     'by more than 2 %% within them) although excited: the excitation is weak in their '
+     'direction, or noise makes them wander, so these estimates are not final; run longer, '
+     'use a richer input or a law with a standard deviation (--law rls).'),
+    ('uncertain', 'UNCERTAIN: %s have a standard deviation above 0.5 %% (window %g s): the '
+     'data leave them loose by more than +-1 %% at two standard deviations; not final.'),
+    ('noise_bias', 'NOISE-BIASED: %s move by more than 0.5 %% when noise of the level '
+     'measured in the data is added (the check of docs/laws.md; window %g s): measurement '
+     'noise biases them, so they are not final; reduce the noise or filter the signals.'),
+    ('sampling', 'SAMPLING-BIASED: %s carry a sampling error above 0.5 %% (estimated from '
+     'every second and fourth sample, docs/laws.md; window %g s): the sampling rate or the '
+     'interpolation of steps biases them, so they are not final; sample faster, or mark '
+     'stepped inputs interpolation: hold/auto in the model file.'),
+    ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
+     'measurement noise (over the last %g s), so the data cannot confirm these estimates '
+     'and this law gives no standard deviation; treat them as not final, or use --law rls.'),
+)
+
+
 def _fmt(x, spec='%.6g') -> str:
     return '-' if x is None else spec % x
 
 
-def _shown(name: str, value, trusted: dict) -> str:
-    """Return a value as the tables show it: the number if trusted, else ``n/a``."""
-    return _fmt(value, '%.6g') if trusted.get(name) else 'n/a'
+def _pm(value, std, ok) -> str:
+    """Return 'value +- std' (or the value alone without a std; 'n/a' if not trusted)."""
+    if not ok:
+        return 'n/a'
+    if std is None or value is None:
+        return _fmt(value, '%.6g')
+    return '%.6g \u00b1 %.2g' % (value, std)
 
 
 def _verdict(name: str, trusted: dict, reasons: dict) -> str:
@@ -22,47 +46,51 @@ def format_result(res: dict) -> str:
     Format a result object as the tables ``tcs-identify`` and ``tcs-demo`` print.
 
     Only trusted estimates (the rule of :mod:`tcs_identifier.core.trust`) are shown as
-    numbers; the others read ``n/a (reason)``: for example the law's value of a parameter
-    the data did not excite is the initial guess plus a projection (Theorem 4), not a
-    result.
+    numbers; the others read ``n/a`` and the column ``trusted`` says ``n/a (reason)``:
+    for example the law's value of a parameter the data did not excite is the initial
+    guess plus a projection (Theorem 4), not a result.
     """
     lines: List[str] = []
-    lines.append('%s model on %s data: %d samples, t_end = %s s'
-                 % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g')))
+    lines.append('%s model on %s data: %d samples, t_end = %s s, law %s'
+                 % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g'),
+                    res.get('law', '-')))
     ident = res['identifiable']
     settled = res.get('settled') or {}
     lines.append('')
-    trusted = res.get('trusted') or {}
-    reasons = res.get('reasons') or {}
     lines.append('Model parameters')
-    lines.append('  %-16s %14s  %-12s  %s' % ('name', 'estimate', 'identifiable', 'trusted'))
+    est_std = res.get('estimates_std') or {}
+    par_std = res.get('parameters_std') or {}
+    trusted = res.get('trusted') or {}
+    because = res.get('reasons') or {}
+    lines.append('  %-16s %22s  %-12s  %s' % ('name', 'estimate', 'identifiable', 'trusted'))
     for k, v in res['estimates'].items():
         ok = ident.get(k, False)
-        lines.append('  %-16s %14s  %-12s  %s' % (k, _shown(k, v, trusted), 'yes' if ok
-                                                  else 'NO', _verdict(k, trusted, reasons)))
+        lines.append('  %-16s %22s  %-12s  %s' % (
+            k, _pm(v, est_std.get(k), trusted.get(k)), 'yes' if ok else 'NO',
+            _verdict(k, trusted, because)))
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
     pid = res['parameters_identifiable']
     lines.append('')
     lines.append('Physical parameters')
     if truth:
-        lines.append('  %-10s %12s %12s %12s  %-12s  %s' % ('name', 'true', 'estimate', 'error',
+        lines.append('  %-10s %12s %22s %12s  %-12s  %s' % ('name', 'true', 'estimate', 'error',
                                                             'identifiable', 'trusted'))
     else:
-        lines.append('  %-10s %12s  %-12s  %s' % ('name', 'estimate', 'identifiable',
+        lines.append('  %-10s %22s  %-12s  %s' % ('name', 'estimate', 'identifiable',
                                                   'trusted'))
     for k, v in res['parameters'].items():
         ok = pid.get(k, False)
-        est = _shown(k, v, trusted)
+        est = _pm(v, par_std.get(k), trusted.get(k))
         flag = 'yes' if ok else 'NO'
-        why = _verdict(k, trusted, reasons)
+        why = _verdict(k, trusted, because)
         if truth:
             err = ('%+.3f %%' % (100 * rel[k]) if trusted.get(k) and rel.get(k) is not None
                    else '-')
-            lines.append('  %-10s %12s %12s %12s  %-12s  %s' % (k, _fmt(truth.get(k)), est, err,
-                                                                flag, why))
+            lines.append('  %-10s %12s %22s %12s  %-12s  %s' % (
+                k, _fmt(truth.get(k)), est, err, flag, why))
         else:
-            lines.append('  %-10s %12s  %-12s  %s' % (k, est, flag, why))
+            lines.append('  %-10s %22s  %-12s  %s' % (k, est, flag, why))
     lines.append('')
     lines.append('Prediction error RMS (last 10 %% of the run): %s' % ', '.join(
         '%s: %s' % (k, _fmt(v, '%.3g')) for k, v in res['prediction_error_rms'].items()))
@@ -71,13 +99,16 @@ def format_result(res: dict) -> str:
                  '(threshold %g)' % (exc['window'], _fmt(exc['min_eigenvalue'], '%.3g'),
                                      _fmt(exc['min_relative_eigenvalue'], '%.3g'),
                                      exc['threshold']))
-    moving = [k for k, ok in ident.items() if ok and settled.get(k) is False]
-    if moving:
-        lines.append('')
-        lines.append('STILL MOVING: %s changed by more than 1 %% over the last %g s although '
-                     'excited: the excitation is weak in their direction, so these estimates '
-                     'are not final; run longer or use a richer input.'
-                     % (', '.join(moving), exc['window']))
+    reasons = res.get('settled_reasons') or {}
+    why = {}
+    for k, ok in ident.items():
+        if ok and settled.get(k) is False:
+            for r in reasons.get(k) or ['moving']:
+                why.setdefault(r, []).append(k)
+    for reason, text in NOT_FINAL:
+        if why.get(reason):
+            lines.append('')
+            lines.append(text % (', '.join(why[reason]), exc['window']))
     dist = res.get('disturbances') or {}
     if dist.get('gaps') or dist.get('lost_samples') or dist.get('diverged'):
         lines.append('')
