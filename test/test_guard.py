@@ -48,7 +48,7 @@ def run_guarded(t, v, law=None, per_sample=False):
     else:
         hist = session.feed_batch(ns, v).history
     guard, ident = session.guard, session.identifier
-    res = summarize(ident, hist, TRUTH, guard)
+    res = summarize(ident, hist, TRUTH, guard=guard)
     trust = guard.trust(res['identifiable'], res['settled']) if hist is not None else None
     return guard, res, trust
 
@@ -132,16 +132,25 @@ def test_diverging_gains_are_refused_up_front(law):
     assert problem and 'can only diverge' in problem
 
 
-@pytest.mark.parametrize('law', [{'gamma': 300.0}, {'power_window': 0.1}])
-def test_divergence_stops_adaptation_and_restores(data, law):
+def test_divergence_stops_adaptation_and_restores(data):
+    """gain_scaling none has no up-front bound: --gamma 5000 diverges and is caught."""
     t, v = data
-    guard, res, trust = run_guarded(t, v, law)
+    guard, res, trust = run_guarded(t, v, {'gain_scaling': 'none', 'gamma': 5000.0})
     assert guard.ledger.diverged is not None
     assert not guard.ident.adaptation
     assert not any(trust.trusted.values())
     assert all(r.startswith('diverged at t=') for r in trust.reasons.values())
     assert all(np.isfinite(guard.ident.estimates))
     assert np.max(np.abs(guard.ident.estimates)) < 1e6     # restored, not 1e24
+
+
+@pytest.mark.parametrize('law', [{'gamma': 300.0}, {'gamma': 1000.0}, {'power_window': 0.1}])
+def test_gains_past_the_bound_are_never_trusted_wrong(data, law):
+    """Past the stated bound the robust defaults keep the law bounded but wrong: untrusted."""
+    t, v = data
+    guard, res, trust = run_guarded(t, v, law)
+    assert_never_wrong_and_trusted(res, trust)
+    assert not all(trust.trusted.values())
 
 
 def test_admissible_gain_is_not_refused_and_converges(data):
@@ -191,10 +200,10 @@ def test_lost_samples_in_the_window_make_results_untrusted(data):
 def test_live_settled_agrees_with_the_history(data):
     """Without a history (the node) the kept estimates give the same verdicts."""
     t, v = data
-    for n in (30001, 15001):
+    for n in (30001, 15001, 9001):
         guard, res, _ = run_guarded(t[:n], v[:n])
-        assert guard.settled() == res['settled']
-    guard, res, _ = run_guarded(t[:9001], v[:9001])
+        assert guard.settled() == res['settled'], n
+    guard, res, _ = run_guarded(t[:6001], v[:6001])
     assert set(guard.settled().values()) == {None} == set(res['settled'].values())
 
 
@@ -210,7 +219,7 @@ def test_health_levels(data):
     assert level == 'WARN' and message.startswith('not trusted: warming up: 20 of 70 s')
     assert message.endswith('(all)')
     assert dict(pairs)['reason a_x'].startswith('warming up')
-    guard, res, _ = run_guarded(t, v, {'gamma': 300.0})
+    guard, res, _ = run_guarded(t, v, {'gain_scaling': 'none', 'gamma': 5000.0})
     level, message, pairs = health(guard, res['identifiable'])
     assert level == 'ERROR' and message.startswith('diverged at t=')
     keep = np.ones(t.shape[0], dtype=bool)

@@ -80,7 +80,7 @@ def test_sample_stream_never_breaks_or_trusts_a_non_finite_value(samples):
         t = t + dt if math.isfinite(dt) else dt
         stamp = int(t * 1e9) if math.isfinite(t) and abs(t) < 9e9 else 0
         session.feed(stamp, vals)
-    res = summarize(ident, None, None, session.guard)
+    res = summarize(ident, None, None, guard=session.guard)
     values = dict(res['estimates'], **res['parameters'])
     for name, ok in res['trusted'].items():
         if ok:

@@ -238,9 +238,9 @@ class Guard:
                     self._diverged(bad, np.array([t]))
 
     def _snapshot(self, t, theta) -> None:
-        """Keep the newest estimates about window / 10 apart (:meth:`settled` without history)."""
+        """Keep the newest estimates about window / 50 apart (live :meth:`settled`)."""
         snaps = self._snaps
-        if snaps and t[-1] - snaps[-1][0] < self.window / 10.0:
+        if snaps and t[-1] - snaps[-1][0] < self.window / 50.0:
             return
         snaps.append((float(t[-1]), np.array(theta[-1], dtype=float)))
         while len(snaps) > 2 and snaps[1][0] <= t[-1] - 1.5 * self.window:
@@ -261,11 +261,12 @@ class Guard:
         ident = self.ident
         names = tuple(ident.parameter_names) + tuple(ident.physical_names)
         since = self.ledger.since
-        if ident.t is None or since is None or ident.t - since.t < 2 * self.window:
+        window = ident.window.span or self.window     # as summarize: the Gram window's span
+        if ident.t is None or since is None or ident.t - since.t < 2 * window:
             return dict.fromkeys(names)
         then = None
         for ts, theta in self._snaps:
-            if ts <= ident.t - self.window:
+            if ts <= ident.t - window:
                 then = theta
         if then is None:
             return dict.fromkeys(names)
