@@ -20,7 +20,8 @@ from typing import Any, Callable, Dict, Optional, Tuple
 from tcs_identifier.core.layered import (
     check_keys, finite, is_number, layered_config, LAYERED_DEFAULT, PlantConfigError)
 from tcs_identifier.core.plants import (
-    CORRECTOR_DEFAULTS, CorrectorPlant, LayeredPlant, Plant, TRACKING_DEFAULTS, TrackingPlant)
+    CORRECTOR_DEFAULTS, CorrectorPlant, LayeredPlant, Plant, TRACKING_CROSS, TRACKING_DEFAULTS,
+    TrackingPlant)
 from tcs_identifier.core.signals import make_signal, PAPER_EXAMPLE1_G, PAPER_EXAMPLE1_G1
 from tcs_identifier.core.signals import PAPER_EXAMPLE2_G, Signal, SignalSpecError
 
@@ -64,6 +65,7 @@ class System:
     duration: float = 300.0
     structure: Optional[Mapping] = None
     structure_help: str = ''
+    choices: Mapping = field(default_factory=dict)   # name: allowed strings (first: default)
 
     @property
     def structured(self) -> bool:
@@ -77,9 +79,15 @@ class System:
         out = dict(self.parameters)
         if given is None:
             return out
-        check_keys(given, tuple(self.parameters), '')
+        check_keys(given, tuple(self.parameters) + tuple(self.choices), '')
         for key, value in given.items():
-            out[key] = finite(value, key)
+            if key in self.choices:
+                if value not in self.choices[key]:
+                    raise PlantConfigError('parameter %r must be one of %s, got %r'
+                                           % (key, ', '.join(self.choices[key]), value))
+                out[key] = value
+            else:
+                out[key] = finite(value, key)
         return out
 
     def input_signals(self, given: Optional[Mapping]) -> Dict[str, Signal]:
@@ -126,7 +134,8 @@ SYSTEMS: Dict[str, System] = {s.name: s for s in (
         presets={'paper': None,    # g = g1 = 1.5 sin(0.1 pi t): (36.2) not identifiable
                  'rich': {'g': multisine((1.0, 0.2), (1.0, 0.9), (1.0, 5.0)),
                           'g1': multisine((1.0, 7.0), (1.0, 7.7))}},
-        model='tracking', duration=300.0),
+        model='tracking', duration=300.0,
+        choices={'cross': TRACKING_CROSS}),      # (34) as printed, or its symmetric variant
     System(
         'corrector', 'pseudo-linear two-channel corrector, eq (38)', CorrectorPlant,
         inputs=('g',), signals=('g', 'x1', 'x2', 'x6'),
