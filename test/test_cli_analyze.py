@@ -151,7 +151,8 @@ def test_diverging_symmetric_variant_still_gets_its_verdict(tmp_path, capsys):
     # Strong coupling: the symmetric variant is unstable and exceeds 1e60 within the record.
     strong = {'a_x': 2.3, 'b_x': 1.1, 'a_y': 4.6, 'b_y': 2.5, 'k': 2.9}
     csv = simulate(tmp_path / 'u.csv', *params(strong), '--param', 'cross=symmetric',
-                   '--input', 'g=%s' % MULTI, '--input', 'g1=%s' % MULTI, duration=150)
+                   '--input', 'g=%s' % MULTI, '--input', 'g1=%s' % MULTI, '--allow-unstable',
+                   duration=150)
     status, res, err = analyze(capsys, csv, '--model', 'tracking')
     assert status == 0, err
     assert 'the data diverge' in err and 'warning' in err

@@ -14,7 +14,7 @@ import sys
 
 from tcs_identifier import __version__
 from tcs_identifier.cli.common import CliError, Progress, run_main
-from tcs_identifier.core.limits import check_signals
+from tcs_identifier.core.limits import check_signals, SIGNAL_MAX
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.core.systems import NAMES as SYSTEMS, SYSTEMS as REGISTRY
@@ -94,6 +94,9 @@ def build_parser():
                    'signals)')
     p.add_argument('--storage', choices=('mcap', 'sqlite3'), default='mcap',
                    help='bag storage (default mcap)')
+    p.add_argument('--allow-unstable', action='store_true',
+                   help='write a diverging run (values beyond 1e12, e.g. to test analysis '
+                   'of unstable data) as long as it stays finite; default: refuse it')
     p.add_argument('--quiet', action='store_true', help='no progress messages on stderr')
     p.add_argument('--version', action='version', version='%(prog)s ' + __version__)
     return p
@@ -223,10 +226,13 @@ def _simulate(args, settings):
     t, values = simulate(plant, duration, settings['rate'], settings['noise_std'],
                          settings['seed'], progress=lambda f: report(f * duration, duration),
                          noise_relative=settings['noise_relative'])
-    blown = check_signals(t, values, plant.signal_names)
+    blown = check_signals(t, values, plant.signal_names,
+                          math.inf if args.allow_unstable else SIGNAL_MAX)
     if blown:
+        hint = '' if args.allow_unstable else ('; --allow-unstable writes a diverging '
+                                               'record while it stays finite')
         raise CliError('the simulated plant is unstable: %s; nothing written (check the '
-                       'parameters: %s)' % (blown, json.dumps(plant.parameters)))
+                       'parameters: %s%s)' % (blown, json.dumps(plant.parameters), hint))
     return plant, t, values
 
 

@@ -95,8 +95,14 @@ class Session:
     """
 
     def __init__(self, identifier: Union[Identifier, object], gate: Optional[SampleGate] = None,
-                 policy: str = 'drop') -> None:
-        """Create a session; ValueError for an unknown ``policy``."""
+                 policy: str = 'drop', limit: float = SIGNAL_MAX) -> None:
+        """
+        Create a session; ValueError for an unknown ``policy``.
+
+        ``limit``: batches reject a value beyond it like a NaN (default the admissible
+        range of :mod:`.limits`; the analysis of diverging records reads further).
+        """
+        self.limit = float(limit)
         ident = identifier if isinstance(identifier, Identifier) else Identifier(identifier)
         self.gate = gate or SampleGate(ident.signal_names)
         self.identifier = ident
@@ -187,7 +193,7 @@ class Session:
             return Batch(self._join(parts), np.zeros(0, np.intp), None)
         t = self.seconds(stamps)
         with np.errstate(invalid='ignore'):    # NaN: not within the range either
-            finite = (np.abs(values) <= SIGNAL_MAX).all(axis=1)
+            finite = (np.abs(values) <= self.limit).all(axis=1)
         gate = self.gate
         k = 0
         while k < total and stop is None:
@@ -281,7 +287,7 @@ class Session:
                    if not np.isfinite(x)]
             if not bad:
                 return '%s has a value beyond the admissible range |v| <= %g' % (
-                    where, SIGNAL_MAX)
+                    where, self.limit)
             return '%s has NaN or Inf in %s' % (where, ', '.join(bad))
         last = self.gate.last_t
         return where + {

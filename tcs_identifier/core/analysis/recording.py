@@ -18,6 +18,7 @@ time or the law:
 """
 
 from dataclasses import dataclass
+import math
 from typing import Optional
 
 import numpy as np
@@ -103,7 +104,8 @@ def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
     values = np.asarray(values, dtype=float)
     ns = (np.round(t * 1e9).astype(np.int64) if stamps_ns is None
           else np.asarray(stamps_ns, dtype=np.int64))
-    batch = Session(ident, policy='stop').feed_batch(ns, values)
+    # No range limit: the report cuts a diverging record at DIVERGED itself.
+    batch = Session(ident, policy='stop', limit=math.inf).feed_batch(ns, values)
     hist = batch.history
     stopped = batch.stop.message if batch.stop is not None else None
     k = hist.t.shape[0]
