@@ -18,7 +18,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Uni
 
 from . import expressions as ex
 from .limits import SIGNAL_MAX, WINDOW_MAX
-from .safeyaml import load_yaml_file, YamlError
+from .lookup import find_named, read_yaml
 from .structures import compile_structures, Structures
 from ..errors import TcsError
 
@@ -100,19 +100,7 @@ def model_search_path() -> List[Path]:
 
 def find_model(name_or_path: str) -> Path:
     """Resolve a shipped model name (``tracking``, ``corrector``) or a path to a file."""
-    p = Path(name_or_path)
-    if p.suffix in ('.yaml', '.yml') or os.sep in str(name_or_path) or p.exists():
-        if not p.is_file():
-            raise ModelError('%s: model file not found' % name_or_path)
-        return p
-    for d in model_search_path():
-        cand = d / ('%s.yaml' % name_or_path)
-        if cand.is_file():
-            return cand
-    names = sorted({f.stem for d in model_search_path() if d.is_dir()
-                    for f in d.glob('*.yaml')})
-    raise ModelError("unknown model '%s' (shipped models: %s; or give a path to a .yaml file)"
-                     % (name_or_path, ', '.join(names) or 'none found'))
+    return find_named(name_or_path, model_search_path(), 'model', ModelError)
 
 
 def load_model(name_or_path: Union[str, Path, Mapping[str, object]],
@@ -121,10 +109,7 @@ def load_model(name_or_path: Union[str, Path, Mapping[str, object]],
     if isinstance(name_or_path, Mapping):
         return compile_model(dict(name_or_path), '<dict>')
     path = find_model(str(name_or_path))
-    try:
-        data = load_yaml_file(path)
-    except YamlError as exc:
-        raise ModelError(str(exc)) from None
+    data = read_yaml(path, str(path), ModelError)
     if overrides:
         data = dict(data or {})
         data.update(overrides)

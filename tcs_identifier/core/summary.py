@@ -247,8 +247,10 @@ def summarize(ident: Identifier, history: Optional[History],
     ``noise_check``, ``trusted`` and ``reasons`` (per model and physical parameter: may
     the value be read as a result, and if not, why; :mod:`.trust`), ``disturbances``
     (gaps, lost samples, resets and divergence seen) and, when ``truth`` is given,
-    ``true_parameters`` and ``relative_errors``.  Non-finite numbers become None.
-    ``guard``: the run's :class:`~.guarded.Guard`, if it had one.
+    ``true_parameters``, ``relative_errors`` and ``not_in_model`` (true parameters the
+    model does not estimate, e.g. those a generated model cannot recover,
+    docs/systems.md).  Non-finite numbers become None.  ``guard``: the run's
+    :class:`~.guarded.Guard`, if it had one.
     """
     idf = ident.identifiability()
     rms = {}
@@ -303,6 +305,7 @@ def summarize(ident: Identifier, history: Optional[History],
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
         out['true_parameters'] = known
+        out['not_in_model'] = [k for k in truth if k not in phys]
         out['relative_errors'] = {
             k: (_num((phys[k] - v) / v) if v != 0 else _num(phys[k] - v))
             for k, v in known.items()}
