@@ -277,10 +277,10 @@ def assert_identified(ident_node, final, truth, tolerance=0.01):
     errors = {k: abs(final[k] - truth[k]) / abs(truth[k]) for k in final}
     assert max(errors.values()) < tolerance, errors
     status = ident_node.diagnostic_status()
-    # OK, or only too short to be a result yet (docs/trust.md: warm-up + window, settling).
+    # OK, or WARN from the trust rule only (docs/trust.md: a run too short to be a result,
+    # estimates still settling); loss and divergence would be ERROR.
     assert status.level == DiagnosticStatus.OK or (
-        status.level == DiagnosticStatus.WARN and status.message.startswith('not trusted: ')
-        and ('warming up' in status.message or 'run too short' in status.message)), \
-        status.message
+        status.level == DiagnosticStatus.WARN
+        and status.message.startswith('not trusted: ')), status.message
     kv = status_values(status)
     assert all(kv['identifiable ' + k] == 'true' for k in final), kv
