@@ -12,7 +12,6 @@ Fixtures follow rclpy's own tests (``test_time_source.py``): every test gets its
 :class:`rclpy.context.Context` and executor.
 """
 
-import fcntl
 import os
 from pathlib import Path
 import subprocess
@@ -29,16 +28,9 @@ _DOMAINS = range(120, 230)
 
 
 def _claim_domain():
-    for domain in _DOMAINS:
-        path = Path(tempfile.gettempdir()) / ('tcs_identifier_ros_domain_%d.lock' % domain)
-        handle = open(path, 'a')
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            handle.close()
-            continue
-        return domain, handle
-    return 120 + os.getpid() % 100, None
+    from tcs_identifier.nodes.processes import claim_domain     # imports no rclpy
+    domain, lock = claim_domain(_DOMAINS)
+    return (120 + os.getpid() % 100, None) if domain is None else (domain, lock)
 
 
 DOMAIN_ID, _DOMAIN_LOCK = _claim_domain()
