@@ -21,8 +21,10 @@ from ..core.identifier import Identifier
 from ..core.laws import LAWS
 from ..core.plants import make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs
+from ..core.session import Session
 from ..core.summary import summarize
 from ..core.systems import SYSTEMS
+from ..data.jointstate import seconds_to_ns
 from ..report.collect import from_arrays
 
 PROG = 'tcs-demo'
@@ -86,22 +88,28 @@ def run_offline(args) -> int:
           file=sys.stderr)
     t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1,
                     noise_relative=args.noise_relative or 0.0)
-    ident = Identifier(args.system, {'type': args.law} if args.law else None)
+    session = Session(Identifier(args.system, {'type': args.law} if args.law else None))
+    ident = session.identifier
     cols = dict(zip(plant.signal_names, v.T))
     values = np.column_stack([cols[s] for s in ident.signal_names])
-    if out is not None:
-        data = from_arrays(ident, t, values, plant.parameters, 'tcs-demo --offline (%s, %s '
-                           'input)' % (args.system, args.input or 'rich'),
-                           progress=Progress(PROG, 'identified'))
-        hist = data.history
-    else:
-        hist = ident.run(t, values, progress=Progress(PROG, 'identified'))
+    hist = session.feed_batch(seconds_to_ns(t), values,
+                              progress=Progress(PROG, 'identified')).history
     checkpoints = np.linspace(0, duration, 11)[1:]
     print(convergence_table(ident, hist, plant.parameters, checkpoints))
     print()
-    print(format_result(summarize(ident, hist, plant.parameters)))
+    res = summarize(ident, hist, plant.parameters, guard=session.guard)
+    print(format_result(res))
     if out is not None:
+        # The report's run records the excitation as it goes: a second identifier on the
+        # same samples (the same numbers on clean data; the guard's labels are printed above).
+        data = from_arrays(Identifier(args.system, {'type': args.law} if args.law else None),
+                           t, values, plant.parameters, 'tcs-demo --offline (%s, %s input)'
+                           % (args.system, args.input or 'rich'),
+                           progress=Progress(PROG, 'report'))
         print('%s: report: %s' % (PROG, write_report(data, out)), file=sys.stderr)
+    if res['disturbances']['diverged']:
+        raise CliError('the result is not reliable: the law diverged at t=%g s'
+                       % res['disturbances']['diverged']['t'])
     return 0
 
 

@@ -23,6 +23,7 @@ from typing import Optional
 import numpy as np
 
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
+from .preflight import add_options, check_data, check_truth, to_seconds
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
@@ -31,10 +32,11 @@ from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.persist import load as load_estimates, resume, save as save_estimates
-from ..core.samples import REJECTED
+from ..core.samples import REJECTED, SampleGate
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
+from ..data.atomic import check_outputs
 from ..data.bagwriter import topic_name
 from ..data.multisource import from_parameters, node_parameters, read_sources
 from ..data.outputs import write_results
@@ -69,6 +71,7 @@ def add_source_arguments(p: argparse.ArgumentParser) -> None:
                    help='a rejected sample (NaN or Inf, a stamp not after the last): stop '
                    'there (default) or drop it and go on, as identifier_node does')
     p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+    add_options(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -183,6 +186,8 @@ def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
 
 
 def _check_outputs(args) -> None:
+    inputs = [args.data] + ([args.model] if args.model and Path(args.model).exists() else [])
+    check_outputs({'--out-csv': args.out_csv, '--out-bag': args.out_bag}, inputs)
     if args.out_bag and (Path(args.out_bag).exists() or Path(args.out_bag).is_symlink()):
         raise CliError('--out-bag: %s already exists; not overwriting' % args.out_bag)
     results = [topic_name(o.topic) for o in OUTPUTS]
@@ -229,9 +234,9 @@ def prepare(args, prog: str = PROG) -> Prepared:
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    session = Session(Identifier(model, {'type': args.law} if args.law else None),
+    ident = Identifier(model, {'type': args.law} if args.law else None)
+    session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
-    ident = session.identifier
     if args.initial:
         for line in resume(session, load_estimates(args.initial), where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
@@ -241,7 +246,10 @@ def prepare(args, prog: str = PROG) -> Prepared:
     else:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
-    truth = key_values(args.truth, '--truth') or stream.meta.get('parameters') or None
+    truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
+                                                             str(args.data))
+    to_seconds(stream, args.time_unit)
+    check_data(session.guard, stream.t, values, ident.signal_names, args.gap_factor)
     return Prepared(stream, stopped, session, values, truth)
 
 
@@ -271,7 +279,7 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
             print('%s: checking noise and sampling bias (up to five more runs; '
                   '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
         noise = noise_check(ident, done.used.t, prep.values[done.index])
-    res = summarize(ident, done.history, prep.truth, noise)
+    res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
     if done.stopped:
         res['error'] = done.error or done.stopped
     return res

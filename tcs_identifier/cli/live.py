@@ -8,7 +8,8 @@ largest parameter error so far) and ends with a table of true value, estimate an
 relative error per physical parameter and the parameters the data did not identify.
 It reads everything from the topics, as any ROS user could: ``parameters``,
 ``true_parameters`` and ``/diagnostics``.  Exit status: 0, 1 if a node failed, 2 for bad
-usage or configuration, 130 when interrupted.
+usage or configuration, 3 when loss or divergence make the result unreliable
+(docs/trust.md), 130 when interrupted.
 """
 
 import argparse
@@ -20,10 +21,10 @@ import tempfile
 import time
 
 from tcs_identifier.cli.common import CliError, fail, run_main
+from tcs_identifier.core.safeyaml import load_yaml_file, YamlError
 from tcs_identifier.core.systems import SYSTEMS
 from tcs_identifier.nodes.processes import claim_domain, DEMO_DOMAINS, NodeProcess, ros_env
 from tcs_identifier.nodes.processes import share_file
-import yaml
 
 PROG = 'tcs-demo'
 QUIET_AFTER_PLANT = 3.0
@@ -73,11 +74,9 @@ def _section(data, node):
 def read_params_file(path: Path):
     """Return (plant parameters, identifier parameters) of a ROS parameter file."""
     try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise CliError('%s: cannot read: %s' % (path, exc.strerror)) from None
-    except yaml.YAMLError as exc:
-        raise CliError('%s: not valid YAML: %s' % (path, exc)) from None
+        data = load_yaml_file(path)
+    except YamlError as exc:
+        raise CliError(str(exc)) from None
     if not isinstance(data, dict):
         raise CliError('%s: not a ROS parameter file' % path)
     return _section(data, 'plant_node'), _section(data, 'identifier_node')
@@ -179,21 +178,23 @@ def final_table(watcher):
         est = dict(zip(watcher.estimate.name, watcher.estimate.position))
     truth = watcher.truth or {}
     names = list(est) or list(truth)
-    rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable')]
+    rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable', 'trusted')]
     for name in names:
         ident = values.get('identifiable ' + name, '?')
+        trusted = values.get('trusted ' + name) == 'true'
         true = truth.get(name)
         value = est.get(name)
         err = None
         if true is not None and value is not None:
             err = abs(value - true) / abs(true) if true else abs(value - true)
         std = values.get('std ' + name, 'n/a')
-        shown = '-' if value is None else '%.6g' % value + (
+        shown = 'n/a' if value is None or not trusted else '%.6g' % value + (
             '' if std == 'n/a' else ' \u00b1 %.2g' % float(std))
         rows.append((name, '%.6g' % true if true is not None else '-', shown,
-                     _pct(err) if ident == 'true' else 'n/a (%s)' % _pct(err),
-                     {'true': 'yes', 'false': 'NO'}.get(ident, ident)))
-    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+                     _pct(err) if trusted else '-',
+                     {'true': 'yes', 'false': 'NO'}.get(ident, ident),
+                     'yes' if trusted else 'n/a (%s)' % values.get('reason ' + name, '?')))
+    widths = [max(len(r[i]) for r in rows) for i in range(6)]
     lines = ['  '.join(c.ljust(w) if i == 0 else c.rjust(w)
                        for i, (c, w) in enumerate(zip(r, widths))) for r in rows]
     lines.insert(1, '  '.join('-' * w for w in widths))
@@ -209,6 +210,32 @@ def final_table(watcher):
     lines.append('diagnostics: %s' % (watcher.status.message if watcher.status else 'none'))
     lines.append('law: %s' % values.get('law', 'unknown'))
     return '\n'.join(lines)
+
+
+def unreliable(values) -> int:
+    """
+    Return 3 (and say why) when loss or divergence make the result unreliable, else 0.
+
+    Read from the identifier's last diagnostics, with the trust rule's own verdicts
+    (docs/trust.md): the law diverged, or a parameter is untrusted because samples were
+    lost (more than 5 % in the last window, or a burst that made a gap too recently), or
+    there are no diagnostics at all.  Estimates untrusted for other reasons (warming up,
+    not excited) read ``n/a`` in the table and keep status 0.
+    """
+    if not values or 'lost samples' not in values:
+        why = 'no diagnostics from identifier_node'
+    elif values.get('diverged', 'no') != 'no':
+        why = 'the law diverged %s' % values['diverged']
+    else:
+        lossy = [(k[len('reason '):], v) for k, v in values.items()
+                 if k.startswith('reason ') and v.startswith(('lost ', 'gap at t='))]
+        if not lossy:
+            return 0
+        why = '%s (%s); %s samples lost, %s gaps' % (
+            lossy[0][1], ', '.join(k for k, _ in lossy), values.get('lost samples'),
+            values.get('gaps', '?'))
+    print('%s: error: the result is not reliable: %s' % (PROG, why), file=sys.stderr)
+    return 3
 
 
 def _caught_up(watcher, expected):
@@ -305,10 +332,11 @@ def _run(args, env, log_dir):
             print('%s: warning: the identifier received %s of %d samples: it could not keep '
                   'up (a busy machine?); try a smaller --time-scale'
                   % (PROG, received, expected), file=sys.stderr)
+        status = unreliable(values)
         if recorder is not None:
             return live_report(args, recorder, params, system, watcher.truth, log_dir,
-                               expected)
-        return 0
+                               expected) or status
+        return status
     finally:
         for proc in (plant, ident, recorder):
             if proc is not None and proc.poll() is None:

@@ -28,7 +28,7 @@ def _fmt(x, spec='%.6g') -> str:
 
 
 def _pm(value, std, ok) -> str:
-    """Return 'value +- std' (or the value alone without a std; 'n/a' if not identifiable)."""
+    """Return 'value +- std' (or the value alone without a std; 'n/a' if not trusted)."""
     if not ok:
         return 'n/a'
     if std is None or value is None:
@@ -36,12 +36,19 @@ def _pm(value, std, ok) -> str:
     return '%.6g \u00b1 %.2g' % (value, std)
 
 
+def _verdict(name: str, trusted: dict, reasons: dict) -> str:
+    """Return the ``trusted`` column: ``yes`` or ``n/a (reason)``."""
+    return 'yes' if trusted.get(name) else 'n/a (%s)' % reasons.get(name, 'not trusted')
+
+
 def format_result(res: dict) -> str:
     """
     Format a result object as the tables ``tcs-identify`` and ``tcs-demo`` print.
 
-    Estimates of parameters that the data did not excite are not shown as numbers: the
-    law's value there is the initial guess plus a projection (Theorem 4), not a result.
+    Only trusted estimates (the rule of :mod:`tcs_identifier.core.trust`) are shown as
+    numbers; the others read ``n/a`` and the column ``trusted`` says ``n/a (reason)``:
+    for example the law's value of a parameter the data did not excite is the initial
+    guess plus a projection (Theorem 4), not a result.
     """
     lines: List[str] = []
     lines.append('%s model on %s data: %d samples, t_end = %s s, law %s'
@@ -53,30 +60,37 @@ def format_result(res: dict) -> str:
     lines.append('Model parameters')
     est_std = res.get('estimates_std') or {}
     par_std = res.get('parameters_std') or {}
-    lines.append('  %-16s %22s  %s' % ('name', 'estimate', 'identifiable'))
+    trusted = res.get('trusted') or {}
+    because = res.get('reasons') or {}
+    lines.append('  %-16s %22s  %-12s  %s' % ('name', 'estimate', 'identifiable', 'trusted'))
     for k, v in res['estimates'].items():
         ok = ident.get(k, False)
-        lines.append('  %-16s %22s  %s' % (k, _pm(v, est_std.get(k), ok), 'yes' if ok
-                                           else 'NO (not excited)'))
+        lines.append('  %-16s %22s  %-12s  %s' % (
+            k, _pm(v, est_std.get(k), trusted.get(k)), 'yes' if ok else 'NO',
+            _verdict(k, trusted, because)))
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
     pid = res['parameters_identifiable']
     lines.append('')
     lines.append('Physical parameters')
     if truth:
-        lines.append('  %-10s %12s %22s %12s  %s' % ('name', 'true', 'estimate', 'error',
-                                                     'identifiable'))
+        lines.append('  %-10s %12s %22s %12s  %-12s  %s' % ('name', 'true', 'estimate', 'error',
+                                                            'identifiable', 'trusted'))
     else:
-        lines.append('  %-10s %22s  %s' % ('name', 'estimate', 'identifiable'))
+        lines.append('  %-10s %22s  %-12s  %s' % ('name', 'estimate', 'identifiable',
+                                                  'trusted'))
     for k, v in res['parameters'].items():
         ok = pid.get(k, False)
-        est = _pm(v, par_std.get(k), ok)
+        est = _pm(v, par_std.get(k), trusted.get(k))
         flag = 'yes' if ok else 'NO'
+        why = _verdict(k, trusted, because)
         if truth:
-            err = ('%+.3f %%' % (100 * rel[k]) if ok and rel.get(k) is not None else '-')
-            lines.append('  %-10s %12s %22s %12s  %s' % (k, _fmt(truth.get(k)), est, err, flag))
+            err = ('%+.3f %%' % (100 * rel[k]) if trusted.get(k) and rel.get(k) is not None
+                   else '-')
+            lines.append('  %-10s %12s %22s %12s  %-12s  %s' % (
+                k, _fmt(truth.get(k)), est, err, flag, why))
         else:
-            lines.append('  %-10s %22s  %s' % (k, est, flag))
+            lines.append('  %-10s %22s  %-12s  %s' % (k, est, flag, why))
     lines.append('')
     lines.append('Prediction error RMS (last 10 %% of the run): %s' % ', '.join(
         '%s: %s' % (k, _fmt(v, '%.3g')) for k, v in res['prediction_error_rms'].items()))
@@ -95,6 +109,14 @@ def format_result(res: dict) -> str:
         if why.get(reason):
             lines.append('')
             lines.append(text % (', '.join(why[reason]), exc['window']))
+    dist = res.get('disturbances') or {}
+    if dist.get('gaps') or dist.get('lost_samples') or dist.get('diverged'):
+        lines.append('')
+        lines.append('Disturbances: %d gap(s) (filters restarted, estimates kept), %d lost '
+                     'sample(s)%s' % (dist.get('gaps', 0), dist.get('lost_samples', 0),
+                                      '; DIVERGED at t=%.6g s: %s' % (
+                                          dist['diverged']['t'], dist['diverged']['reason'])
+                                      if dist.get('diverged') else ''))
     absent = res.get('not_in_model') or []
     if absent:
         lines.append('')

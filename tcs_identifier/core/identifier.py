@@ -225,6 +225,7 @@ class Identifier:
         self.adaptation = adapt
         self.samples = 0
         self._started = False
+        self._fresh = True      # the next sample is taken as the first (reset, restart)
         m = len(self.output_names)
         self._theta0 = getattr(self, '_initial', None)
         if self._theta0 is None:
@@ -269,6 +270,27 @@ class Identifier:
         self._ls = law.copy()
         self._started = bool(state['started'])
         self.samples = int(state['samples'])
+
+    def restart(self) -> None:
+        """
+        Start a new segment after a gap (:mod:`.segments`): estimates kept, the rest afresh.
+
+        The next sample is taken like the first one: filters p = 0 (eq 35), zhat = z, a new
+        law state from the current estimates (so the law's warm-up holds them while the
+        filters' transient dies out); the excitation window starts empty.  The sample
+        count goes on.
+        """
+        if not self._started:
+            return
+        self._theta0 = self.estimates
+        for part in ('gram', 'durations', 'cursor'):
+            self._view(part)[:] = 0.0
+        self._fresh = True
+
+    def set_estimates(self, theta: np.ndarray) -> None:
+        """Replace the estimates (the divergence guard restores the last good ones)."""
+        n = len(self.parameter_names)
+        self._ls[:n] = np.asarray(theta, dtype=float).reshape(n)
 
     @property
     def adaptation(self) -> bool:
@@ -356,7 +378,7 @@ class Identifier:
         gate): a NaN/Inf, a stamp not after the last one, or a non-finite regressor is
         refused with a :class:`SampleError` and changes nothing.
         """
-        if not self._started:
+        if self._fresh:
             self._first(t, self.as_vector(values))
             return
         kind = type(values)
@@ -394,7 +416,7 @@ class Identifier:
         out = np.empty((total, n + 2 * m)) if record else self._nothing
         k = 0
         try:
-            if total and not self._started:
+            if total and self._fresh:
                 self._first(t[0], values[0])
                 if record:
                     out[0, :n], out[0, n:n + m], out[0, n + m:] = (self.estimates, self.zhat,
@@ -451,7 +473,8 @@ class Identifier:
         self._state[self._slot['t']] = t0
         self._ls = self.law.new_state(z, self._theta0)
         self._started = True
-        self.samples = 1
+        self._fresh = False
+        self.samples += 1       # 1 after reset(); a restart() keeps counting
 
     # -- identifiability -------------------------------------------------------------------
 

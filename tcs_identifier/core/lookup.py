@@ -32,15 +32,9 @@ def find_named(name_or_path: str, folders: Sequence[Path], kind: str,
 
 
 def read_yaml(path: Path, where: str, error: Type[Exception]) -> object:
-    """Parse a YAML file; ``error`` with a one-line message (``where``: line) otherwise."""
-    import yaml
+    """Parse a YAML file with the safe loader (core/safeyaml.py); ``error`` with one line."""
+    from .safeyaml import load_yaml_file, YamlError
     try:
-        with open(path, encoding='utf-8') as f:
-            return yaml.safe_load(f)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, 'problem_mark', None)
-        line = ' line %d' % (mark.line + 1) if mark is not None else ''
-        raise error('%s:%s: not valid YAML: %s'
-                    % (where, line, getattr(exc, 'problem', exc))) from None
-    except OSError as exc:
-        raise error('%s: cannot read: %s' % (where, exc.strerror)) from None
+        return load_yaml_file(path)
+    except YamlError as exc:
+        raise error('%s: %s' % (where, exc.problem)) from None

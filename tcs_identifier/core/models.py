@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import expressions as ex
+from .limits import SIGNAL_MAX, WINDOW_MAX
 from .lookup import find_named, read_yaml
 from .structures import compile_structures, Structures
 from ..errors import TcsError
@@ -121,6 +122,9 @@ def _number(value: object, where: str, positive: bool = False, nonneg: bool = Fa
     v = float(value)
     if not math.isfinite(v):
         raise ModelError('%s: must be finite, got %r' % (where, value))
+    if abs(v) > SIGNAL_MAX:
+        raise ModelError('%s: %r is outside the admissible range |v| <= %g (core/limits.py)'
+                         % (where, value, SIGNAL_MAX))
     if positive and v <= 0:
         raise ModelError('%s: must be > 0, got %r' % (where, value))
     if nonneg and v < 0:
@@ -192,6 +196,9 @@ def compile_model(data: object, source: str) -> Model:
     exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
     _check_keys(exc, set(EXCITATION_DEFAULTS), where0 + ': excitation')
     exc['window'] = _number(exc['window'], where0 + ': excitation: window', positive=True)
+    if exc['window'] > WINDOW_MAX:
+        raise ModelError('%s: excitation: window: %r s is outside the admissible range '
+                         '(at most %g s)' % (where0, exc['window'], WINDOW_MAX))
     exc['threshold'] = _number(exc['threshold'], where0 + ': excitation: threshold',
                                positive=True)
     exc['direction_tolerance'] = _number(exc['direction_tolerance'],

@@ -10,17 +10,21 @@ reason                     action      meaning
 =========================  ==========  ================================================
 ``ok``                     process     newer than the last accepted sample
 ``gap``                    process     newer, but more than ``gap_factor`` nominal
-                                       periods after the last one (counted, processed)
+                                       periods after the last one: a segment boundary
+                                       (core/segments.py; filters restarted, counted)
 ``loop``                   reset       the stamp jumped back by more than
                                        ``loop_threshold`` s (a bag replayed in a loop):
                                        the identifier starts afresh from this sample
 ``missing``                drop        a signal the model needs is not in the sample
-``non_finite``             drop        a value or the stamp is NaN or Inf
+``non_finite``             drop        a value or the stamp is NaN or Inf, or a value is
+                                       beyond the admissible range (core/limits.py)
 ``duplicate``              drop        the same stamp as the last accepted sample
 ``older``                  drop        older than the last accepted sample, by no more
                                        than ``loop_threshold`` s
 ``non_finite_regressor``   drop        accepted here, rejected by the identifier (the
                                        model divides by zero on this sample)
+``bad_names``              drop        the message names a signal twice (live; the bag
+                                       readers refuse such a message)
 =========================  ==========  ================================================
 
 The nominal sample period is the median of the last stamp differences (or given).
@@ -36,6 +40,9 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from .limits import SIGNAL_MAX
+from .segments import DEFAULT_GAP_FACTOR
+
 __all__ = ['CODES', 'DROP', 'PROCESS', 'REASONS', 'REJECTED', 'RESET', 'SampleGate', 'Verdict']
 
 PROCESS = 'process'
@@ -43,8 +50,9 @@ DROP = 'drop'
 RESET = 'reset'
 
 REASONS = ('ok', 'gap', 'loop', 'missing', 'non_finite', 'duplicate', 'older',
-           'non_finite_regressor')
-REJECTED = ('missing', 'non_finite', 'duplicate', 'older', 'non_finite_regressor')
+           'non_finite_regressor', 'bad_names')
+REJECTED = ('missing', 'non_finite', 'duplicate', 'older', 'non_finite_regressor',
+            'bad_names')
 #: The index of each reason in :data:`REASONS` (the codes of :meth:`SampleGate.check_batch`).
 CODES = {r: i for i, r in enumerate(REASONS)}
 _PROCESSED = (CODES['ok'], CODES['gap'], CODES['loop'])
@@ -88,12 +96,12 @@ class SampleGate:
 
     ``signal_names`` are the names a sample must provide (``Identifier.signal_names``).
     ``loop_threshold`` (s): a stamp further back than this resets instead of being dropped.
-    ``gap_factor``: a step longer than this many nominal periods is counted as a gap.
+    ``gap_factor``: a step longer than this many nominal periods is a gap (default 10).
     ``nominal_period`` (s): the expected sample period; None estimates it from the stamps.
     """
 
     def __init__(self, signal_names: Sequence[str], loop_threshold: float = 1.0,
-                 gap_factor: float = 3.0, nominal_period: Optional[float] = None):
+                 gap_factor: float = DEFAULT_GAP_FACTOR, nominal_period: Optional[float] = None):
         self.signal_names = tuple(signal_names)
         self.loop_threshold = _positive(loop_threshold, 'loop_threshold')
         self.gap_factor = _positive(gap_factor, 'gap_factor')
@@ -172,14 +180,19 @@ class SampleGate:
             return Verdict('non_finite', DROP, None,
                            'sample at t=%s has NaN or Inf in %s'
                            % (_fmt(t), ', '.join(bad)))
+        if v and max(map(abs, v)) > SIGNAL_MAX:
+            bad = [n for n, x in zip(names, v) if abs(x) > SIGNAL_MAX]
+            return Verdict('non_finite', DROP, None,
+                           'sample at t=%s has %s beyond the admissible range |v| <= %g'
+                           % (_fmt(t), ', '.join(bad), SIGNAL_MAX))
         last = self.last_t
         if last is None or t > last:
             period = self._period
             if last is not None and period is not None and t - last > self.gap_factor * period:
                 return Verdict('gap', PROCESS, v,
-                               'gap of %s s (%.1f nominal periods of %s s) before t=%s; '
-                               'processed' % (_fmt(t - last), (t - last) / period,
-                                              _fmt(period), _fmt(t)))
+                               'gap of %s s (%.1f nominal periods of %s s) before t=%s: '
+                               'filters restarted, estimates kept'
+                               % (_fmt(t - last), (t - last) / period, _fmt(period), _fmt(t)))
             return Verdict('ok', PROCESS, v)
         if t == last:
             return Verdict('duplicate', DROP, None,

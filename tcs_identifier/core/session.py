@@ -22,9 +22,12 @@ counted under its reason and skipped, the next one goes on from the last good sa
 sample before it was identified.  A ``loop`` (the stamps jump back by more than the gate's
 ``loop_threshold``) resets the identifier under ``drop`` and stops under ``stop``.
 
-The batch path is where segment boundaries are decided (:meth:`Session.feed_batch` cuts
-the samples into runs of good ones); trust checks that split a stream (gaps, loss) belong
-there.  No rclpy.
+**Safeguards** (docs/trust.md): the session's :class:`~.guarded.Guard` sits between the
+gate and the identifier on both paths.  A ``gap`` verdict (a step over ``gap_factor``
+nominal periods) restarts the identifier's filters and model outputs with the estimates
+kept; steps of 1.5 ... ``gap_factor`` periods count lost samples; divergence stops the
+adaptation and restores the last good estimates; a loop or :meth:`reset` is recorded.
+``summarize(..., guard=session.guard)`` applies the trust rule.  No rclpy.
 """
 
 from dataclasses import dataclass, fields
@@ -32,7 +35,9 @@ from typing import Callable, List, Optional, Sequence, Union
 
 import numpy as np
 
+from .guarded import Guard
 from .identifier import History, Identifier, SampleError
+from .limits import SIGNAL_MAX
 from .samples import CODES, DROP, REASONS, REJECTED, RESET, SampleGate, Verdict
 
 __all__ = ['NS_PER_S', 'POLICIES', 'Batch', 'Session', 'Stop', 'origin_of', 'seconds']
@@ -90,20 +95,41 @@ class Session:
     """
 
     def __init__(self, identifier: Union[Identifier, object], gate: Optional[SampleGate] = None,
-                 policy: str = 'drop') -> None:
-        """Create a session; ValueError for an unknown ``policy``."""
-        self.identifier = (identifier if isinstance(identifier, Identifier)
-                           else Identifier(identifier))
-        self.gate = gate or SampleGate(self.identifier.signal_names)
+                 policy: str = 'drop', limit: float = SIGNAL_MAX) -> None:
+        """
+        Create a session; ValueError for an unknown ``policy``.
+
+        ``limit``: batches reject a value beyond it like a NaN (default the admissible
+        range of :mod:`.limits`; the analysis of diverging records reads further).
+        """
+        self.limit = float(limit)
+        ident = identifier if isinstance(identifier, Identifier) else Identifier(identifier)
+        self.gate = gate or SampleGate(ident.signal_names)
+        self.identifier = ident
         if policy not in POLICIES:
             raise ValueError('bad-sample policy must be one of %s, got %r'
                              % (', '.join(POLICIES), policy))
         self.policy = policy
         self.origin_ns: Optional[int] = None
 
+    @property
+    def identifier(self) -> Identifier:
+        """Return the identifier; setting a new one starts its safeguards afresh."""
+        return self._identifier
+
+    @identifier.setter
+    def identifier(self, ident: Identifier) -> None:
+        self._identifier = ident
+        self.guard = Guard(ident)
+
+    def reset(self, why: str = 'reset') -> None:
+        """Start the identifier afresh (``~/reset``), recorded as a disturbance; counts kept."""
+        last = self.gate.last_t
+        self.guard.reset(last if last is not None else 0.0, why)
+
     def clear(self) -> None:
         """Start afresh: the identifier reset, the gate's counts and the origin forgotten."""
-        self.identifier.reset()
+        self.guard.reset()
         self.gate.clear()
         self.origin_ns = None
 
@@ -132,9 +158,9 @@ class Session:
         if verdict.action == DROP:
             return gate.record(verdict)
         if verdict.action == RESET:
-            self.identifier.reset()
+            self.guard.reset(t, 'the stamps jumped back')
         try:
-            self.identifier.step(t, verdict.values)
+            self.guard.step(t, verdict.values, verdict.reason == 'gap', gate.nominal_period)
         except SampleError as exc:
             reason = exc.reason if exc.reason in REJECTED else 'non_finite'
             return gate.record(Verdict(reason, DROP, None, '%s; dropped' % exc))
@@ -166,7 +192,8 @@ class Session:
         if not total:
             return Batch(self._join(parts), np.zeros(0, np.intp), None)
         t = self.seconds(stamps)
-        finite = np.isfinite(values).all(axis=1)
+        with np.errstate(invalid='ignore'):    # NaN: not within the range either
+            finite = (np.abs(values) <= self.limit).all(axis=1)
         gate = self.gate
         k = 0
         while k < total and stop is None:
@@ -179,7 +206,8 @@ class Session:
                 loops = np.flatnonzero(codes == CODES['loop'])
                 end = k + int(loops[0]) if loops.size else total
             good = k + np.flatnonzero(np.isin(codes[:end - k], _OK))
-            failed = self._run(t, values, good, parts, index, progress, total)
+            gaps = np.flatnonzero(codes[good - k] == CODES['gap'])
+            failed = self._run(t, values, good, parts, index, progress, total, gaps)
             if failed is not None:
                 # The identifier refused sample ``failed`` and changed nothing.
                 gate.commit_batch(t[k:failed], codes[:failed - k])
@@ -197,7 +225,7 @@ class Session:
                 stop = Stop(end, reason, self._describe(end, t, reason, values))
                 break
             # A loop under drop: the stream restarted; reset and go on from this sample.
-            self.identifier.reset()
+            self.guard.reset(float(t[end]), 'the stamps jumped back')
             gate.last_t = None
             gate.counts['loop'] += 1
             if self._run(t, values, np.array([end]), parts, index, progress, total) is None:
@@ -211,8 +239,13 @@ class Session:
 
     def _run(self, t: np.ndarray, values: np.ndarray, good: np.ndarray,
              parts: List[History], index: List[np.ndarray],
-             progress: Optional[Callable[[int, int], None]], total: int) -> Optional[int]:
-        """Identify the samples ``good`` (finite, stamps increasing); return a refused index."""
+             progress: Optional[Callable[[int, int], None]], total: int,
+             gaps: Sequence[int] = ()) -> Optional[int]:
+        """
+        Identify the samples ``good`` (finite, stamps increasing); return a refused index.
+
+        ``gaps``: positions in ``good`` of the samples after a gap (segment boundaries).
+        """
         if not good.size:
             return None
         ident = self.identifier
@@ -222,10 +255,11 @@ class Session:
             if progress is not None:
                 progress(offset + done, total)
 
-        before = ident.samples if ident.t is not None else 0
+        before = ident.samples
         failed = None
         try:
-            hist = ident.run(t[good], values[good], progress=report)
+            hist = self.guard.run(t[good], values[good], gaps, self.gate.nominal_period,
+                                  progress=report)
         except SampleError as exc:
             hist = exc.history
             failed = int(good[ident.samples - before])
@@ -251,6 +285,9 @@ class Session:
         if reason == 'non_finite' and values is not None:
             bad = [n for n, x in zip(self.identifier.signal_names, values[i])
                    if not np.isfinite(x)]
+            if not bad:
+                return '%s has a value beyond the admissible range |v| <= %g' % (
+                    where, self.limit)
             return '%s has NaN or Inf in %s' % (where, ', '.join(bad))
         last = self.gate.last_t
         return where + {

@@ -12,6 +12,7 @@ from typing import Dict, Mapping, Optional
 import numpy as np
 
 from .identifier import History, Identifier
+from .trust import judge, Ledger
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
 SETTLED = 0.01   # an estimate has settled when it moved less than 1 % over the last window
@@ -163,6 +164,64 @@ def settled(ident: Identifier, history: Optional[History], window: float,
             for k, r in settled_reasons(ident, history, window, std).items()}
 
 
+def settled_between(ident: Identifier, theta_now: np.ndarray,
+                    theta_then: np.ndarray) -> Dict[str, Optional[bool]]:
+    """
+    Return the ``moving`` test of :func:`settled_reasons` from two estimates (live).
+
+    identifier_node keeps no history: it compares the estimates now with those one
+    window before (kept by :class:`~.guarded.Guard`).  A physical parameter has settled
+    when it moved by less than 1 % of its magnitude; a model parameter when every
+    physical parameter computed from it has (or by the same test on itself).
+    """
+    names = tuple(ident.parameter_names) + tuple(ident.physical_names)
+    with np.errstate(all='ignore'):
+        now = np.concatenate([theta_now, ident.physical(theta_now)])
+        then = np.concatenate([theta_then, ident.physical(theta_then)])
+        moved = np.abs(now - then) / np.abs(now)
+    own = {n: bool(m < SETTLED) for n, m in zip(names, moved.tolist())}
+    users: Dict[str, list] = {p: [] for p in ident.parameter_names}
+    for phys, deps in ident.model.physical_dependencies().items():
+        for p in deps:
+            users[p].append(phys)
+    out = {p: (all(own[q] for q in users[p]) if users[p] else own[p])
+           for p in ident.parameter_names}
+    out.update({q: own[q] for q in ident.physical_names})
+    return out
+
+
+def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=None):
+    """
+    Return the :class:`~.trust.Trust` of a run (the rule of :mod:`.trust`).
+
+    ``guard`` is the run's :class:`~.guarded.Guard` (its disturbances, divergence and
+    loss); without one the run counts as one undisturbed segment from its first sample.
+    """
+    if guard is not None:
+        return guard.trust(res['identifiable'], res['settled'])
+    ledger = Ledger()
+    if history is not None and history.t.shape[0]:
+        ledger.record('start', float(history.t[0]))
+    elif ident.t is not None:
+        ledger.record('start', float(ident.t))
+    values = dict(res['estimates'], **res['parameters'])
+    law = ident.law_options
+    return judge(values, ident.model.physical_dependencies(), res['identifiable'],
+                 res['settled'], ident.t, ledger, float(law.get('warmup', 0.0)),
+                 float(ident.model.excitation['window']))
+
+
+def disturbances(guard=None) -> dict:
+    """Return what disturbed a run: counts of gaps and resets, lost samples, divergence."""
+    if guard is None:
+        return {'gaps': 0, 'resets': 0, 'lost_samples': 0, 'diverged': None}
+    led = guard.ledger
+    div = led.diverged
+    return {'gaps': led.counts.get('gap', 0), 'resets': led.counts.get('reset', 0),
+            'lost_samples': led.lost,
+            'diverged': None if div is None else {'t': div.t, 'reason': div.detail}}
+
+
 def _std_dict(names, values) -> Dict[str, Optional[float]]:
     if values is None:
         return dict.fromkeys(names)
@@ -171,7 +230,7 @@ def _std_dict(names, values) -> Dict[str, Optional[float]]:
 
 def summarize(ident: Identifier, history: Optional[History],
               truth: Optional[Mapping[str, float]] = None,
-              noise: Optional[Mapping[str, object]] = None) -> dict:
+              noise: Optional[Mapping[str, object]] = None, guard=None) -> dict:
     """
     Build the result object of a run.
 
@@ -185,10 +244,13 @@ def summarize(ident: Identifier, history: Optional[History],
     :func:`noise_fractions`), ``excitation`` (windowed Gram figures), with ``noise``
     (:mod:`.noisecheck` results: ``levels`` per signal, ``bias`` and ``sampling`` per
     physical parameter)
-    ``noise_check``, and, when ``truth`` is
-    given, ``true_parameters``, ``relative_errors`` and ``not_in_model`` (true parameters
-    the model does not estimate, e.g. those a generated model cannot recover,
-    docs/systems.md).  Non-finite numbers become None.
+    ``noise_check``, ``trusted`` and ``reasons`` (per model and physical parameter: may
+    the value be read as a result, and if not, why; :mod:`.trust`), ``disturbances``
+    (gaps, lost samples, resets and divergence seen) and, when ``truth`` is given,
+    ``true_parameters``, ``relative_errors`` and ``not_in_model`` (true parameters the
+    model does not estimate, e.g. those a generated model cannot recover,
+    docs/systems.md).  Non-finite numbers become None.  ``guard``: the run's
+    :class:`~.guarded.Guard`, if it had one.
     """
     std_est, std_phys = ident.standard_deviations()
     t_end = ident.t if ident.t is not None else None
@@ -271,6 +333,10 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
             'parameters_noise_bias': _std_dict(ident.physical_names, bias),
             'parameters_sampling_change': _std_dict(ident.physical_names, sampling),
         }
+    trust = trust_of(ident, history, out, guard)
+    out['trusted'] = trust.trusted
+    out['reasons'] = trust.reasons
+    out['disturbances'] = disturbances(guard)
     if truth:
         known = {k: float(v) for k, v in truth.items() if k in phys}
         out['true_parameters'] = known

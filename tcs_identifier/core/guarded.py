@@ -1,0 +1,361 @@
+"""
+An identifier run with its safeguards: segments, divergence, loss, and the trust rule.
+
+:class:`Guard` wraps an :class:`~tcs_identifier.core.identifier.Identifier` and is what
+the sample session drives, per batch (``tcs-identify``, the bag player) or per sample
+(identifier_node):
+
+* at a gap (the gate's ``gap`` verdict, the rule of :mod:`.segments`) the identifier
+  keeps its estimates and restarts filters and model outputs from the new sample;
+* lost samples (steps of 1.5 ... ``gap_factor`` nominal periods) are counted, per
+  second, so the share lost in the assessment window is known;
+* :mod:`.divergence` watches the estimates and prediction errors; on divergence the
+  adaptation stops and the last good estimates are restored;
+* every disturbance goes into a :class:`~.trust.Ledger`, and :meth:`Guard.trust`
+  applies the trust rule of :mod:`.trust`.
+
+Before the first sample :meth:`Guard.check_period` refuses a sample period the model
+cannot resolve (ms or ns stamps) and gains that can only diverge (:mod:`.limits`).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Sequence
+import math
+from typing import Callable, Optional
+
+import numpy as np
+
+from .divergence import DivergenceGuard
+from .identifier import History, Identifier
+from .limits import check_gains, check_period, fastest_rate
+from .segments import LOST_FACTOR, lost_in_step, observed_period
+from .trust import judge, Ledger, Trust
+
+__all__ = ['Guard', 'LOSS_LIMIT']
+
+LOSS_LIMIT = 0.05
+"""Share of the expected samples lost within the assessment window above which no
+estimate is trusted (the interpolation over lost samples is then no longer the data)."""
+
+_CHUNK_SECONDS = 1.0
+
+
+class Guard:
+    """
+    Segments, divergence and loss around one identifier; the trust rule over its results.
+
+    The session (:mod:`.session`) drives it: its gate decides where the gaps are and
+    knows the nominal period.  ``check_every``: live, check for divergence every this
+    many samples (50: 0.05 s at 1 kHz).
+    """
+
+    def __init__(self, ident: Identifier, check_every: int = 50):
+        self.ident = ident
+        self.check_every = max(int(check_every), 1)
+        self.period: Optional[float] = None
+        self.ledger = Ledger()
+        self.guard = DivergenceGuard(ident.estimates, ident.parameter_names,
+                                     ident.output_names)
+        self._lost_marks: deque[tuple[float, int]] = deque()
+        self._snaps: deque[tuple[float, np.ndarray]] = deque()
+        self._since_check = 0
+        self.messages: list[str] = []
+
+    # -- facts of the model ------------------------------------------------------------------
+
+    def check_period(self, period: Optional[float]) -> Optional[str]:
+        """Return the problem with this sample period for this model and its gains, or None."""
+        return admissible(self.ident, period)
+
+    # -- state changes -----------------------------------------------------------------------
+
+    def reset(self, t: Optional[float] = None, why: str = '') -> None:
+        """
+        Start afresh: initial estimates, adaptation on, no divergence.
+
+        ``t`` None forgets every disturbance too (a new run); with ``t`` the reset is
+        recorded (a loop of a bag, a ``~/reset`` call) and the counts are kept.
+        """
+        self.ident.reset()
+        self.ident.adaptation = True
+        if t is None:
+            self.ledger.clear()
+        else:
+            self.ledger.diverged = None
+            self.ledger.record('reset', t, why)
+        self.guard = DivergenceGuard(self.ident.estimates, self.ident.parameter_names,
+                                     self.ident.output_names)
+        self._lost_marks.clear()
+        self._snaps.clear()
+        self.ledger.lost = 0 if t is None else self.ledger.lost
+
+    def restart(self) -> None:
+        """Segment boundary: keep the estimates, restart filters and model outputs."""
+        self.ident.restart()
+
+    def _diverged(self, at: int, t: np.ndarray) -> None:
+        """Stop adaptation, restore the last good estimates, restart the segment."""
+        ident = self.ident
+        ident.set_estimates(self.guard.last_good())
+        ident.adaptation = False
+        self.ledger.record('divergence', self.guard.t_bad, self.guard.reason)
+        self.messages.append('diverged at t=%.6g s: %s; adaptation stopped, estimates of '
+                             't=%.6g s restored' % (self.guard.t_bad, self.guard.reason,
+                                                    self.guard.t_bad - self.guard.lag))
+        self.restart()
+
+    def _lost(self, t: float, lost: int) -> None:
+        self.ledger.lost += lost
+        marks = self._lost_marks
+        if not marks or t - marks[-1][0] >= 1.0:
+            marks.append((t, self.ledger.lost))
+        else:
+            marks[-1] = (marks[-1][0], self.ledger.lost)
+        horizon = 2.0 * (self.ident.model.excitation['window'] + 1.0)
+        while len(marks) > 2 and marks[1][0] < t - horizon:
+            marks.popleft()
+
+    def lost_in_window(self, t_end: float) -> int:
+        """Return the samples lost in the assessment window ending at ``t_end``."""
+        start = t_end - self.ident.model.excitation['window']
+        before = 0
+        for t, total in self._lost_marks:
+            if t < start:
+                before = total
+        return self.ledger.lost - before
+
+    # -- samples ----------------------------------------------------------------------------
+
+    def run(self, t: np.ndarray, values: np.ndarray, starts: Sequence[int] = (),
+            period: Optional[float] = None,
+            progress: Optional[Callable[[int, int], None]] = None) -> History:
+        """
+        Process many samples (a file): segments, divergence checks per second of data.
+
+        ``starts``: indices of the samples after a gap (the gate's ``gap`` verdicts);
+        ``period``: the nominal sample period (None: the median step of ``t``).  Returns
+        the History of every processed sample, like :meth:`Identifier.run`; a
+        :class:`SampleError` stops it the same way (its ``history`` holds the rows
+        processed before).
+        """
+        t = np.asarray(t, dtype=float).reshape(-1)
+        values = np.asarray(values, dtype=float)
+        period = period or self.period or observed_period(t)
+        self.period = period
+        if t.shape[0] and self.ledger.since is None:
+            self.ledger.record('start', t[0])
+        parts = []
+        starts = sorted(int(i) for i in starts if 0 < i < t.shape[0])
+        start = 0
+        for stop in starts + [t.shape[0]]:
+            if start > 0:
+                self.boundary(float(t[start]), float(t[start] - t[start - 1]))
+            parts.append(self._run_segment(t[start:stop], values[start:stop], progress,
+                                           start, t.shape[0]))
+            start = stop
+        if period:
+            self._count_lost(t, period, starts)
+        if not parts:
+            return self.ident.run(t, values)
+        return _join(parts)
+
+    def boundary(self, t: float, dt: float) -> None:
+        """Record a gap of ``dt`` s before the sample at ``t`` and restart the segment."""
+        self.ledger.record('gap', t, 'a step of %.6g s' % dt)
+        self.messages.append('gap of %.6g s before t=%.6g s: filters restarted, estimates '
+                             'kept' % (dt, t))
+        del self.messages[:-20]
+        self.restart()
+
+    def _count_lost(self, t: np.ndarray, period: float, starts: Sequence[int]) -> None:
+        dt = np.diff(t)
+        slow = dt > LOST_FACTOR * period
+        slow[[i - 1 for i in starts]] = False       # a gap is counted as a gap
+        for i in np.nonzero(slow)[0]:
+            self._lost(float(t[i + 1]), lost_in_step(float(dt[i]), period))
+
+    def _run_segment(self, t, values, progress, offset, total) -> History:
+        ident = self.ident
+        chunk = max(int(_CHUNK_SECONDS / (self.period or 1.0)), 1)
+        parts = []
+        for a in range(0, t.shape[0], chunk):
+            b = min(a + chunk, t.shape[0])
+            try:
+                hist = ident.run(t[a:b], values[a:b])
+            except Exception as exc:      # SampleError: keep the rows processed so far
+                done = getattr(exc, 'history', None)
+                if done is not None:
+                    parts.append(done)
+                    exc.history = _join(parts)
+                raise
+            parts.append(hist)
+            self._snapshot(hist.t, hist.theta)
+            if ident.adaptation:
+                bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
+                if bad is not None:
+                    self._diverged(bad, hist.t)
+            if progress is not None:
+                progress(offset + b, total)
+        return _join(parts)
+
+    def step(self, t: float, values, boundary: bool = False,
+             period: Optional[float] = None) -> None:
+        """
+        Process one sample (live): segment boundary, lost samples, identifier, guard.
+
+        ``boundary``: the gate found a gap before this sample; ``period``: the gate's
+        nominal period (lost samples are counted once it is known).  The per-sample path
+        of identifier_node: a few float operations; the divergence check runs every
+        ``check_every`` samples.
+        """
+        ident = self.ident
+        last = ident.t
+        if period:
+            self.period = period
+        if last is None:
+            if self.ledger.since is None:
+                self.ledger.record('start', t)
+            ident.step(t, values)
+            self._snapshot([t], ident.estimates[None, :])
+            return
+        dt = t - last
+        if boundary:
+            self.boundary(float(t), float(dt))
+        elif period and dt > LOST_FACTOR * period:
+            self._lost(float(t), lost_in_step(dt, period))
+        ident.step(t, values)
+        self._since_check += 1
+        if self._since_check >= self.check_every:
+            self._since_check = 0
+            theta = ident.estimates[None, :]
+            self._snapshot([t], theta)
+            if ident.adaptation:
+                bad = self.guard.observe([t], theta, ident.zhat[None, :],
+                                         ident.errors[None, :])
+                if bad is not None:
+                    self._diverged(bad, np.array([t]))
+
+    def _snapshot(self, t, theta) -> None:
+        """Keep the newest estimates about window / 50 apart (live :meth:`settled`)."""
+        snaps = self._snaps
+        if snaps and t[-1] - snaps[-1][0] < self.window / 50.0:
+            return
+        snaps.append((float(t[-1]), np.array(theta[-1], dtype=float)))
+        while len(snaps) > 2 and snaps[1][0] <= t[-1] - 1.5 * self.window:
+            snaps.popleft()
+
+    @property
+    def window(self) -> float:
+        """Return the assessment window in s (the model's ``excitation.window``)."""
+        return float(self.ident.model.excitation['window'])
+
+    def settled(self) -> dict:
+        """
+        Return :func:`.summary.settled` from the kept estimates (live: no history).
+
+        None per parameter while less than two windows have run since the segment began.
+        """
+        from .summary import settled_between
+        ident = self.ident
+        names = tuple(ident.parameter_names) + tuple(ident.physical_names)
+        since = self.ledger.since
+        window = ident.window.span or self.window     # as summarize: the Gram window's span
+        if ident.t is None or since is None or ident.t - since.t < 2 * window:
+            return dict.fromkeys(names)
+        then = None
+        for ts, theta in self._snaps:
+            if ts <= ident.t - window:
+                then = theta
+        if then is None:
+            return dict.fromkeys(names)
+        return settled_between(ident, ident.estimates, then)
+
+    # -- the rule -------------------------------------------------------------------------
+
+    def trust(self, identifiable: dict, settled: dict) -> Trust:
+        """Apply the trust rule to the identifier's current estimates."""
+        ident = self.ident
+        values = {}
+        with np.errstate(all='ignore'):
+            for k, v in list(ident.estimates_dict().items()) + list(
+                    ident.physical_dict().items()):
+                values[k] = float(v) if math.isfinite(v) else None
+        deps = ident.model.physical_dependencies()
+        law = ident.law_options
+        window = float(ident.model.excitation['window'])
+        res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
+                    float(law.get('warmup', 0.0)), window)
+        if ident.t is not None and self.period:
+            lost = self.lost_in_window(ident.t)
+            expected = window / self.period
+            if lost > LOSS_LIMIT * expected:
+                why = 'lost %d of %d samples in the last %g s' % (lost, int(expected), window)
+                for k in res.trusted:
+                    if res.trusted[k]:
+                        res.trusted[k] = False
+                        res.reasons[k] = why
+        return res
+
+
+def _join(parts: Sequence[History]) -> History:
+    """Return consecutive histories as one."""
+    if len(parts) == 1:
+        return parts[0]
+    return History(*[np.concatenate([getattr(p, f) for p in parts])
+                     for f in ('t', 'theta', 'errors', 'zhat')])
+
+
+def admissible(ident: Identifier, period: Optional[float]) -> Optional[str]:
+    """
+    Return None if ``ident``'s model and gains suit the sample ``period``, else the problem.
+
+    The checks of :mod:`.limits`: the period resolves the model's fastest rate (else the
+    stamps are likely in ms or ns), and the law's gains and power window cannot only
+    diverge at this period.  None period: not known yet, nothing to check.
+    """
+    if period is None:
+        return None
+    rate = fastest_rate(ident.chi, [f.mu for f in ident.model.filters])
+    problem = check_period(period, rate)
+    if problem:
+        return problem
+    opts = ident.law_options
+    chi_p = dict(zip(ident.parameter_names, ident.law.chi_p.tolist()))
+    gamma = dict(zip(ident.parameter_names, ident.gamma.tolist()))
+    return check_gains(period, gamma, chi_p, str(opts.get('gain_scaling')),
+                       float(opts.get('power_window', math.inf)), rate)
+
+
+def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, object]]]:
+    """
+    Return (level, message, key-values) of the trust rule for a live report.
+
+    ``level`` is ``'ERROR'`` on divergence or when lost samples make the results
+    unreliable (rule 7), ``'WARN'`` while any parameter is untrusted, else ``'OK'``;
+    ``message`` says why in one line (empty when OK).  Key-values: ``lost samples``,
+    ``diverged``, and per model and physical parameter ``trusted <name>`` and, if
+    untrusted, ``reason <name>``.
+    """
+    trust = guard.trust(identifiable, guard.settled())
+    led = guard.ledger
+    pairs: list[tuple[str, object]] = [
+        ('lost samples', led.lost),
+        ('diverged', 'no' if led.diverged is None else 'at t=%.6g s: %s'
+         % (led.diverged.t, led.diverged.detail))]
+    pairs += [('trusted ' + k, v) for k, v in trust.trusted.items()]
+    pairs += [('reason ' + k, r) for k, r in trust.reasons.items()]
+    untrusted = [k for k, ok in trust.trusted.items() if not ok]
+    if led.diverged is not None:
+        return 'ERROR', 'diverged at t=%.6g s (%s): adaptation stopped, last good estimates ' \
+            'restored; ~/reset to start again' % (led.diverged.t, led.diverged.detail), pairs
+    lossy = [k for k in untrusted if trust.reasons[k].startswith('lost ')]
+    if lossy:
+        return 'ERROR', trust.reasons[lossy[0]] + ': results unreliable', pairs
+    if untrusted:
+        first = trust.reasons[untrusted[0]]
+        same = [k for k in untrusted if trust.reasons[k] == first]
+        return 'WARN', 'not trusted: %s (%s)' % (
+            first, ', '.join(same) if len(same) < len(trust.trusted) else 'all'), pairs
+    return 'OK', '', pairs
