@@ -255,7 +255,7 @@ def summarize(ident: Identifier, history: Optional[History],
     std_est, std_phys = ident.standard_deviations()
     t_end = ident.t if ident.t is not None else None
     return _result(ident, history, ident.estimates, int(ident.samples), t_end,
-                   ident.identifiability(), truth, noise, std_est, std_phys)
+                   ident.identifiability(), truth, noise, std_est, std_phys, guard)
 
 
 def summarize_history(ident: Identifier, history: History,
@@ -278,7 +278,7 @@ def summarize_history(ident: Identifier, history: History,
 
 def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, samples: int,
             t_end: Optional[float], idf, truth: Optional[Mapping[str, float]],
-            noise: Optional[Mapping[str, object]], std_est, std_phys) -> dict:
+            noise: Optional[Mapping[str, object]], std_est, std_phys, guard=None) -> dict:
     rms = {}
     if history is not None and history.t.shape[0]:
         t = history.t
