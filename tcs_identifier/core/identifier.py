@@ -253,8 +253,9 @@ class Identifier:
 
     def export_state(self) -> Dict[str, object]:
         """Return the whole per-sample state (sample loop, law, counts) as plain lists."""
-        return {'law_type': self.law_name, 'started': self._started, 'samples': self.samples,
-                'loop': self._state.tolist(), 'law': self._ls.tolist()}
+        return {'law_type': self.law_name, 'started': self._started, 'fresh': self._fresh,
+                'samples': self.samples, 'loop': self._state.tolist(),
+                'law': self._ls.tolist()}
 
     def restore_state(self, state: Mapping[str, object]) -> None:
         """Take a state from :meth:`export_state`; ValueError if it does not fit."""
@@ -269,6 +270,9 @@ class Identifier:
         self._state[:] = loop
         self._ls = law.copy()
         self._started = bool(state['started'])
+        # A restored run goes on from its last sample (unless it was saved right after a
+        # reset or a gap's restart, when the next sample starts a segment anyway).
+        self._fresh = bool(state.get('fresh', not self._started))
         self.samples = int(state['samples'])
 
     def restart(self) -> None:
