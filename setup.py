@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """ament_python package setup for tcs_identifier (builds with colcon or pip)."""
 
 from glob import glob

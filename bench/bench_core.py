@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Benchmark of the identification core (not a test): this checkout against a git reference.
 

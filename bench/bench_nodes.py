@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Benchmark of plant_node and identifier_node as separate processes (not a test).
 

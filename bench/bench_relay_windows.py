@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Measurement (not a test): the (41) relay bias under noise, and a regression that removes it.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Benchmark of offline replay from a bag (not a test): tcs-identify against plain rosbags.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The package's error base class: one-line messages and declared fields.
 

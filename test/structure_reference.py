@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Continuous-time reference for generated models: plant, filters (35) and z' - theta^T phi.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """tcs-model: generate and show, as a user runs them (exit status, files, one-line errors)."""
 
 import json

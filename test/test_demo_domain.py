@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """tcs-demo runs on a private ROS domain: two demos at once on one machine do not mix."""
 
 import re

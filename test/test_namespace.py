@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Both nodes under a namespace with the shipped parameter files; names, frames, tcs/meta.
 

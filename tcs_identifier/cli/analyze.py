@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 tcs-analyze: the paper's analysis of recorded data (CSV or rosbag2), offline.
 

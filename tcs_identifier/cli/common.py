@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Shared pieces of the command-line tools: one-line errors, KEY=VALUE options, progress.
 

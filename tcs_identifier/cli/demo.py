@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 tcs-demo: the main job, simulate a system and identify it while it runs.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The main job over ROS 2: plant_node and identifier_node as two processes.
 

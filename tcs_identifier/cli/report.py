@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 tcs-report: the paper's figures and the result tables of a run, as files and ``index.html``.
 

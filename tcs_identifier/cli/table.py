@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """Human-readable tables of identification results (from :func:`core.summary.summarize`)."""
 
 from typing import List

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Samples from several topics aligned on one time base: the stamps of a master topic.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 An identifier run with its safeguards: segments, divergence, loss, and the trust rule.
 

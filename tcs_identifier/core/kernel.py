@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Compile a model's expressions into numba functions, joined with the sample loop and a law.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The layered two-channel system's structure, eqs (1)-(2): parsed, checked, made matrices.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """Find a named YAML file (a shipped model or system description) or take a path as given."""
 
 import os

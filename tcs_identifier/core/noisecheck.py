@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 How much measurement noise biases the estimates: noise level per signal and a SIMEX check.
 

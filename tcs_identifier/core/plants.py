@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Simulated plants: the paper's two examples and the general layered two-channel system.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Named input presets for the paper's systems: the paper's own inputs and rich ones.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 One YAML loader for every file and string a user gives (models, inputs, parameters).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Classify stamped samples before they reach the identifier (the sample gate of a session).
 

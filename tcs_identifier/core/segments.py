@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Segments of a sample stream: gaps, stamp jumps and lost samples, one rule offline and live.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 One sample path: a session turns stamped samples into identifier steps, live or offline.
 

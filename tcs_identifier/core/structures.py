@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The optional ``structures`` block of a model file: what the analysis needs of the system.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The result of an identification run as plain data (what ``tcs-identify --json`` prints).
 

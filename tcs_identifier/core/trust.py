@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The trust rule: when an estimate may be read as a result.  The one place it is decided.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Data files: CSV and rosbag2 readers and writers, signal-name mapping.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Outputs that never destroy a file: checked against the inputs, written aside, renamed.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 rosbag2 sample bags: sensor_msgs/msg/JointState messages, read and written with rosbags.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Open rosbag2 bags for reading, or the readable part of damaged ones.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """Read a sample stream from a CSV file or a rosbag2 bag, chosen by the path."""
 
 from __future__ import annotations

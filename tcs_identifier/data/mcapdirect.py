@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Direct read of intact MCAP sample bags: one pass over the file, messages as arrays.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Where each model signal comes from: (topic, message type, field), checked and read.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """Sample streams: stamped multi-signal data, as read from any source."""
 
 from __future__ import annotations

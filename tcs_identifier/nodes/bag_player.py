@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 bag_player: publish a bag's JointState samples with their recorded stamps.
 

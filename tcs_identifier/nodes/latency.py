@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Latency from a sample's stamp to the publication of the outputs computed from it.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 managed_identifier_node: identifier_node as a ROS 2 managed (lifecycle) node.
 

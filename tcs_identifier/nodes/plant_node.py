@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 plant_node: a simulated plant of the core, published sample by sample.
 

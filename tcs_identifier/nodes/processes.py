@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Start the nodes as separate processes, the way ``ros2 run`` would, with DDS kept local.
 

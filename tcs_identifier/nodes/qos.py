@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Quality-of-service profiles of the nodes' topics, in one place.
 

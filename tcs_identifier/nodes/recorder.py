@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 recorder: record the samples (and optionally the identifier outputs) to a rosbag2 bag.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Start-up and shut-down of the node executables (the Jazzy ``main()`` pattern's edges).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The plant node's sample stream, without ROS: step counter, stamps, pacing.
 

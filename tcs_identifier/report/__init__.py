@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Pictures of an identification run: the paper's figures for any run (``tcs-report``).
 

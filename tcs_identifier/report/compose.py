@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Which figures a run gets, drawn from its :class:`~.collect.RunData` and written to files.
 

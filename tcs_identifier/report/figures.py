@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Plotting functions for the paper's figures: plain numpy arrays in, a matplotlib Figure out.
 

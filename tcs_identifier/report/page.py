@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 ``index.html`` of a report: the run's summary in tables and its figures with captions.
 

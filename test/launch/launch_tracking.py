@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Launch test: launch/tracking.launch.py under the namespace /robot1 converges.
 

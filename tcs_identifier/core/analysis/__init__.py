@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The paper's analysis of a record: excitation constancy, directions, secants, Theorems 1-5.
 

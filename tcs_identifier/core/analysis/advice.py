@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Excitation advice: an input that would excite the directions the data leave unexcited.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Excited and unexcited directions of each equation's parameters (the Gram matrix of P).
 

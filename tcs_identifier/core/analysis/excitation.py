@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Excitation constancy, condition (8), for scalar signals and generalised inputs P.
 

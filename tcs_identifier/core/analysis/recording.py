@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The identifier's run with its regressors recorded: the raw material of the analysis.
 

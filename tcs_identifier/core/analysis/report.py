@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The whole analysis of one record: :func:`analyze` returns what ``tcs-analyze --json`` prints.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The secant test of the cross-connection type, eq (18) and section 1.2.
 

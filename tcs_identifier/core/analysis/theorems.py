@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Theorems 4 and 5 (conditions (24), (27) and their comparison systems), and Theorems 1-3.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Time windows of the analysis: the analysed span and sliding windows of length T.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Adaptation laws, one class per law, found by name in :data:`LAWS`.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 What an adaptation law is: its options, its state, its step; and the registry of laws.
 

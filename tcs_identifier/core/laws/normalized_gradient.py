@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 The normalised gradient law: the paper's law (21), (22) with its gain divided by m^2.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
 """
 Described systems as entries of the system registry (:mod:`tcs_identifier.core.systems`).
 
