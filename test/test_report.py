@@ -22,7 +22,8 @@ from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
 from tcs_identifier.report import figures as F
-from tcs_identifier.report.collect import collect, SlicedRun, stamp_gaps
+from tcs_identifier.core.session import Session
+from tcs_identifier.report.collect import collect, ExcitationTrace, stamp_gaps
 from tcs_identifier.report.compose import clock
 from tcs_identifier.report.page import page
 
@@ -123,15 +124,20 @@ def check_numbers(page, res, out_dir):
     for name, cells in rows.items():
         est = cells[1] if truth else cells[0]
         assert json.loads(est[0]) == res['parameters'][name]
-        if res['parameters_identifiable'][name]:
+        if res['trusted'][name]:
             assert est[1] == '%.6g' % res['parameters'][name]
+            assert cells[-1][1].strip() == 'yes'
         else:
             assert est[1] == 'n/a'           # not a result: not shown as a number
+            assert cells[-1][1].strip() == 'n/a (%s)' % res['reasons'][name]
         if truth:
             assert json.loads(cells[0][0]) == truth[name]
             assert json.loads(cells[2][0]) == res['relative_errors'][name]
-    model = {r[0][1]: r[1] for r in page.tables['model'][1:]}
-    assert {k: json.loads(v[0]) for k, v in model.items()} == res['estimates']
+    model = {r[0][1]: r[1:] for r in page.tables['model'][1:]}
+    assert {k: json.loads(v[0][0]) for k, v in model.items()} == res['estimates']
+    for name, cells in model.items():
+        assert cells[-1][1].strip() == ('yes' if res['trusted'][name]
+                                else 'n/a (%s)' % res['reasons'][name])
     errs = {r[0][1].strip('()'): json.loads(r[1][0]) for r in page.tables['errors'][1:]}
     assert errs == res['prediction_error_rms']
     if res['excitation']:
@@ -197,18 +203,20 @@ def test_report_on_csv_from_tcs_simulate(simulated, key, fmt, tmp_path, capsys):
                                       '--no-noise-check'), out)
 
 
-def test_sliced_run_gives_the_same_history_as_one_run(simulated):
+def test_excitation_trace_leaves_the_one_run_as_it_is(simulated):
     stream = read_csv(simulated[('tracking', 'rich')])
-    one, sliced = Identifier('tracking'), Identifier('tracking')
-    values = stream.columns(one.signal_names)
-    h1 = one.run(stream.t, values)
-    runner = SlicedRun(sliced, checks=37)
-    h2 = runner(stream.t, values)
+    plain, traced = Session(Identifier('tracking')), Session(Identifier('tracking'))
+    values = stream.columns(plain.identifier.signal_names)
+    h1 = plain.feed_batch(stream.ns, values).history
+    trace = ExcitationTrace.attach(traced, len(stream), checks=37)
+    h2 = traced.feed_batch(stream.ns, values).history
     for a, b in ((h1.t, h2.t), (h1.theta, h2.theta), (h1.errors, h2.errors)):
         assert np.array_equal(a, b)
-    exc = runner.result()
-    assert exc.t.shape == (37,) and exc.t[-1] == stream.t[-1]
-    assert exc.relative.shape == (37, 6) and np.all(exc.relative[:, -1] == 1.0)
+    exc = trace.result()
+    # Readings about every total/37 samples, at the guard's chunk ends, and one at the end.
+    assert 30 <= exc.t.shape[0] <= 40 and exc.t[-1] == h2.t[-1]
+    assert np.all(np.diff(exc.t) > 0)
+    assert exc.relative.shape == (exc.t.shape[0], 6) and np.all(exc.relative[:, -1] == 1.0)
     assert not exc.unidentifiable[-1].any()        # the rich input excites every parameter
 
 

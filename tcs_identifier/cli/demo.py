@@ -27,7 +27,7 @@ from ..core.session import Session
 from ..core.summary import summarize
 from ..core.systems import SYSTEMS
 from ..data.jointstate import seconds_to_ns
-from ..report.collect import from_arrays
+from ..report.collect import check_length, ExcitationTrace, from_session
 
 PROG = 'tcs-demo'
 
@@ -94,20 +94,22 @@ def run_offline(args) -> int:
     ident = session.identifier
     cols = dict(zip(plant.signal_names, v.T))
     values = np.column_stack([cols[s] for s in ident.signal_names])
-    hist = session.feed_batch(seconds_to_ns(t), values,
-                              progress=Progress(PROG, 'identified')).history
+    trace = None
+    if out is not None:             # the report reads the excitation during the one run
+        check_length(t, ident, 'tcs-demo --offline --report')
+        trace = ExcitationTrace.attach(session, t.shape[0])
+    batch = session.feed_batch(seconds_to_ns(t), values, progress=Progress(PROG, 'identified'))
+    hist = batch.history
     checkpoints = np.linspace(0, duration, 11)[1:]
     print(convergence_table(ident, hist, plant.parameters, checkpoints))
     print()
     res = summarize(ident, hist, plant.parameters, guard=session.guard)
     print(format_result(res))
     if out is not None:
-        # The report's run records the excitation as it goes: a second identifier on the
-        # same samples (the same numbers on clean data; the guard's labels are printed above).
-        data = from_arrays(Identifier(args.system, {'type': args.law} if args.law else None),
-                           t, values, plant.parameters, 'tcs-demo --offline (%s, %s input)'
-                           % (args.system, args.input or 'rich'),
-                           progress=Progress(PROG, 'report'))
+        # The report shows this run: the same summary, trust labels and estimates.
+        data = from_session(session, batch, values, res, trace, plant.parameters,
+                            'tcs-demo --offline (%s, %s input)'
+                            % (args.system, args.input or 'rich'))
         print('%s: report: %s' % (PROG, write_report(data, out)), file=sys.stderr)
     if res['disturbances']['diverged']:
         raise CliError('the result is not reliable: the law diverged at t=%g s'

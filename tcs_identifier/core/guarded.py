@@ -18,6 +18,8 @@ the sample session drives, per batch (``tcs-identify``, the bag player) or per s
 
 Before the first sample :meth:`Guard.check_period` refuses a sample period the model
 cannot resolve (ms or ns stamps) and gains that can only diverge (:mod:`.limits`).
+``Guard.observer``, if set, is called with the identifier after each chunk (about a second
+of data) of a batch: ``tcs-report`` reads the excitation over time there, on the one run.
 """
 
 from __future__ import annotations
@@ -64,6 +66,8 @@ class Guard:
         self._snaps: deque[tuple[float, np.ndarray]] = deque()
         self._since_check = 0
         self.messages: list[str] = []
+        #: Called with the identifier after each chunk of :meth:`run` (module docstring).
+        self.observer: Optional[Callable[[Identifier], None]] = None
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -198,6 +202,8 @@ class Guard:
                 bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
                 if bad is not None:
                     self._diverged(bad, hist.t)
+            if self.observer is not None:
+                self.observer(ident)
             if progress is not None:
                 progress(offset + b, total)
         return _join(parts)

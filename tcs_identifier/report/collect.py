@@ -7,12 +7,14 @@ Two sources, one result shape:
 
 - **samples** (a CSV or a bag of measured signals): read and identified exactly as
   ``tcs-identify`` does (:func:`tcs_identifier.cli.identify.prepare` and ``identify``:
-  the same session, gate and time origin), with the identifier's batch run split into
-  consecutive slices (:class:`SlicedRun`, the same estimates) so that after each slice
-  its own sliding-window Gram matrix
-  (:mod:`tcs_identifier.core.identifiability`) is read: the excitation over time.  The
-  summary is :func:`tcs_identifier.core.summary.summarize`, the object
-  ``tcs-identify --json`` prints.
+  the same session, with its gate, guard and time origin), in one run; an
+  :class:`ExcitationTrace` observing the session's guard reads the identifier's own
+  sliding-window Gram matrix (:mod:`tcs_identifier.core.identifiability`) as it goes:
+  the excitation over time.  The summary is
+  :func:`tcs_identifier.core.summary.summarize` with the session's guard, the object
+  ``tcs-identify --json`` prints (``trusted``, ``reasons`` and ``disturbances``
+  included).  ``tcs-demo --offline --report`` hands over its own run
+  (:func:`from_session`): the samples are identified once.
 - **a result history** (a ``tcs-identify --out-bag`` result bag, or an ``--out-csv``
   file): the recorded estimates and prediction errors are shown as they are, nothing
   is recomputed; the summary is :func:`~tcs_identifier.core.summary.summarize_history`
@@ -23,18 +25,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-import re
 from typing import Dict, List, Optional
 
 import numpy as np
 
 from ..cli.common import CliError, key_values
 from ..cli.identify import identify, prepare, result
-from ..core.identifier import History, Identifier, SampleError
+from ..core.identifier import History, Identifier
 from ..core.models import load_model
 from ..core.outputs import by_topic
+from ..core.segments import LOST_FACTOR
 from ..core.session import NS_PER_S, origin_of, seconds
-from ..core.summary import summarize, summarize_history
+from ..core.summary import summarize_history
 from ..data import bag_topics, DataError, read_bag
 from ..data.bagwriter import topic_name
 from ..data.csvfile import read_csv
@@ -79,51 +81,82 @@ class RunData:
 
     @property
     def warnings(self) -> List[str]:
-        """Problems of the data a reader of the figures must know (sample gaps)."""
+        """
+        Problems of the data a reader of the figures must know: gaps and lost samples.
+
+        Of samples identified here, what the session's guard found (the summary's
+        ``disturbances``, as ``tcs-identify --json`` has them); of a recorded history, the
+        steps of its stamps (:func:`stamp_gaps`).
+        """
+        if self.kind == 'samples':
+            dist = self.summary.get('disturbances') or {}
+            if not (dist.get('gaps') or dist.get('lost_samples')):
+                return []
+            return ['%d gap(s) in the sample stamps (the filters restarted after each, the '
+                    'estimates kept) and %d lost sample(s): estimates are results only where '
+                    '"trusted" says so (docs/trust.md)'
+                    % (dist.get('gaps', 0), dist.get('lost_samples', 0))]
         gaps = stamp_gaps(self.history.t)
         return [gaps] if gaps else []
 
 
-GAP = 3.0      # a step longer than GAP times the median step is a gap (samples lost)
-
-
 def stamp_gaps(t: np.ndarray) -> Optional[str]:
-    """Describe the gaps in the sample stamps (steps > GAP x the median step), or None."""
+    """
+    Describe the gaps in the sample stamps of a recorded history, or None.
+
+    A gap is a step longer than :data:`~tcs_identifier.core.segments.LOST_FACTOR` times
+    the median step (the segment rule's lost samples and boundaries).
+    """
     if t.shape[0] < 3:
         return None
     dt = np.diff(t)
     typical = float(np.median(dt))
-    big = np.flatnonzero(dt > GAP * typical)
+    big = np.flatnonzero(dt > LOST_FACTOR * typical)
     if not big.size:
         return None
     worst = int(big[np.argmax(dt[big])])
     return ('%d gaps in the sample stamps (steps longer than %g times the usual %.4g s; the '
-            'longest %.4g s after t=%.6g s): samples were lost, and the identifier '
-            'interpolates the signals across each gap, so estimates after a gap are not '
-            'trustworthy' % (big.size, GAP, typical, dt[worst], t[worst]))
+            'longest %.4g s after t=%.6g s): samples were lost or the recording paused, so '
+            'estimates after a gap are not trustworthy until the run had warm-up plus one '
+            'window of data again (docs/trust.md)'
+            % (big.size, LOST_FACTOR, typical, dt[worst], t[worst]))
 
 
-class SlicedRun:
+class ExcitationTrace:
     """
-    ``Identifier.run`` over consecutive slices, reading the Gram test after each.
+    The identifier's windowed Gram test, read as the session's guard runs: the one run.
 
-    Calling it is a drop-in for ``ident.run(t, values, progress=...)``: ``run`` is
-    ``step`` applied to many samples, so slices give the same estimates as one call.
-    :meth:`install` puts it in place of the identifier's own ``run`` (an attribute of
-    that one object), so a :class:`~tcs_identifier.core.session.Session` feeding the
-    identifier goes through it unchanged; slices are ``every`` samples long.
+    :meth:`attach` makes it the :attr:`~tcs_identifier.core.guarded.Guard.observer` of a
+    :class:`~tcs_identifier.core.session.Session`, which calls it after each chunk (about
+    a second of data) of every batch; it reads the Gram test about every ``total /
+    checks`` samples, so a run of ``total`` samples gets about ``checks`` readings and
+    the estimates, gaps, divergence and trust stay exactly those of the session's run
+    (``tcs-identify --json``).  :meth:`result` adds a last reading at the final sample.
     """
 
-    def __init__(self, ident: Identifier, checks: int = CHECKS, every: Optional[int] = None):
+    def __init__(self, ident: Identifier, total: int, checks: int = CHECKS):
         self.ident = ident
-        self.checks = checks
-        self.every = every
-        self._run = type(ident).run.__get__(ident)     # the class's own run, bound
+        self.every = max(1, -(-int(total) // max(int(checks), 1)))
+        self._base = int(ident.samples)
+        self._next = self.every
         self.t: List[float] = []
         self.rel: List[np.ndarray] = []
         self.unid: List[np.ndarray] = []
         self.span: List[float] = []
         self.std: List[np.ndarray] = []
+
+    @classmethod
+    def attach(cls, session, total: int, checks: int = CHECKS) -> 'ExcitationTrace':
+        """Return a trace observing ``session``'s guard, for a run of about ``total`` samples."""
+        trace = cls(session.identifier, total, checks)
+        session.guard.observer = trace
+        return trace
+
+    def __call__(self, ident: Identifier) -> None:
+        """Read the Gram test if ``every`` samples passed since the last reading."""
+        if ident.t is not None and int(ident.samples) - self._base >= self._next:
+            self._check()
+            self._next = int(ident.samples) - self._base + self.every
 
     def _check(self) -> None:
         idf = self.ident.identifiability()
@@ -140,41 +173,10 @@ class SlicedRun:
         self.std.append(np.full(len(self.ident.physical_names), np.nan) if phys is None
                         else np.asarray(phys, dtype=float))
 
-    def install(self, total: int) -> 'SlicedRun':
-        """Replace the identifier's ``run``, slicing about ``total`` samples ``checks`` ways."""
-        self.every = max(1, -(-total // self.checks))
-        self.ident.run = self
-        return self
-
-    def __call__(self, t: np.ndarray, values: np.ndarray, record: bool = True,
-                 progress=None) -> History:
-        """Run the identifier over all samples; raise SampleError as ``Identifier.run`` does."""
-        total = t.shape[0]
-        if self.every:
-            edges = np.unique(np.append(np.arange(0, total, self.every), total))
-        else:
-            edges = np.unique(np.linspace(0, total, self.checks + 1).astype(np.int64))
-        parts: List[History] = []
-        for a, b in zip(edges[:-1].tolist(), edges[1:].tolist()):
-            try:
-                parts.append(self._run(t[a:b], values[a:b]))
-            except SampleError as exc:
-                part = getattr(exc, 'history', None)
-                if part is not None:
-                    parts.append(part)
-                err = SampleError(exc.reason, _renumber(str(exc), a))
-                err.history = _concat(parts, len(self.ident.parameter_names),
-                                      len(self.ident.output_names))
-                if self.ident.t is not None:
-                    self._check()
-                raise err from None
-            self._check()
-            if progress is not None:
-                progress(b, total)
-        return _concat(parts, len(self.ident.parameter_names), len(self.ident.output_names))
-
     def result(self) -> Optional[Excitation]:
-        """Return the checks made so far (None before the first)."""
+        """Return the readings, the last at the final sample (None before any sample)."""
+        if self.ident.t is not None and (not self.t or self.t[-1] != float(self.ident.t)):
+            self._check()
         if not self.t:
             return None
         exc = self.ident.model.excitation
@@ -182,21 +184,6 @@ class SlicedRun:
         return Excitation(np.array(self.t), np.array(self.rel), np.array(self.unid),
                           np.array(self.span), float(exc['threshold']), float(exc['window']),
                           std if np.isfinite(std).any() else None)
-
-
-def _renumber(message: str, offset: int) -> str:
-    """Sample indices in Identifier.run's messages count from the slice: make them absolute."""
-    return re.sub(r'^sample (\d+) ', lambda m: 'sample %d ' % (int(m.group(1)) + offset),
-                  message, count=1)
-
-
-def _concat(parts: List[History], n: int, m: int) -> History:
-    if not parts:
-        return History(np.zeros(0), np.zeros((0, n)), np.zeros((0, m)), np.zeros((0, m)))
-    return History(np.concatenate([p.t for p in parts]),
-                   np.concatenate([p.theta for p in parts]),
-                   np.concatenate([p.errors for p in parts]),
-                   np.concatenate([p.zhat for p in parts]))
 
 
 def is_result_bag(path: str) -> bool:
@@ -213,7 +200,7 @@ def from_samples(args) -> RunData:
     prep = prepare(args, PROG)
     ident = prep.session.identifier
     check_length(prep.stream.t, ident, str(args.data))
-    runner = SlicedRun(ident).install(len(prep.stream))
+    trace = ExcitationTrace.attach(prep.session, len(prep.stream))
     done = identify(args, prep, PROG)
     hist, used = done.history, done.used
     if not hist.t.shape[0]:
@@ -224,8 +211,8 @@ def from_samples(args) -> RunData:
     signals = {s: cols[:, i] for i, s in enumerate(ident.signal_names)}
     res = result(args, prep, done, PROG)
     analysis, why = analysis_of(ident, used.t, lambda n: used.columns([n], mapping)[:, 0],
-                                prep.truth)
-    return RunData(ident, hist, res, signals, runner.result(), prep.truth, str(args.data),
+                                prep.truth, hist)
+    return RunData(ident, hist, res, signals, trace.result(), prep.truth, str(args.data),
                    'samples', done.stopped, analysis, why,
                    origin=prep.session.origin_ns / NS_PER_S)
 
@@ -233,12 +220,15 @@ def from_samples(args) -> RunData:
 NO_ANALYSIS = 'not available: needs tcs-analyze (issue 11)'
 
 
-def analysis_of(ident: Identifier, t: np.ndarray, column, truth: Optional[dict]):
+def analysis_of(ident: Identifier, t: np.ndarray, column, truth: Optional[dict],
+                history: Optional[History] = None):
     """
     Run tcs-analyze's analysis (secants (18), Theorems 4/5) on the record; (analysis, reason).
 
-    ``column(name)`` returns the samples of a signal (KeyError or DataError if missing).
-    Where the analysis is not installed or cannot run, the reason says why.
+    ``column(name)`` returns the samples of a signal (KeyError or DataError if missing);
+    ``history``: the run's estimates and errors, one row per sample, so the analysis
+    only traces the regressors and does not identify the samples again.  Where the
+    analysis is not installed or cannot run, the reason says why.
     """
     try:
         from ..core.analysis import analyze, AnalysisError, needed_signals
@@ -247,7 +237,7 @@ def analysis_of(ident: Identifier, t: np.ndarray, column, truth: Optional[dict])
     try:
         names = needed_signals(ident.model)
         signals = {n: column(n) for n in names}
-        return analyze(ident.model, t, signals, truth), None
+        return analyze(ident.model, t, signals, truth, history=history), None
     except (AnalysisError, DataError, KeyError) as exc:
         return None, 'tcs-analyze: %s' % ' '.join(str(exc).split())
 
@@ -262,16 +252,22 @@ def check_length(t: np.ndarray, ident: Identifier, where: str) -> None:
                        'least %g s' % (where, span, ident.model.name, window, 2 * window))
 
 
-def from_arrays(ident: Identifier, t: np.ndarray, values: np.ndarray,
-                truth: Optional[dict], source: str, progress=None) -> RunData:
-    """Identify samples already in memory (``tcs-demo --offline``), recording the excitation."""
-    check_length(t, ident, source)
-    runner = SlicedRun(ident)
-    hist = runner(t, values, progress=progress)
-    signals = {s: values[:, i] for i, s in enumerate(ident.signal_names)}
-    analysis, why = analysis_of(ident, t, lambda n: signals[n], truth)
-    return RunData(ident, hist, summarize(ident, hist, truth), signals, runner.result(),
-                   truth, source, 'samples', None, analysis, why)
+def from_session(session, batch, values: np.ndarray, summary: dict, trace: ExcitationTrace,
+                 truth: Optional[dict], source: str) -> RunData:
+    """
+    Take a run already made in memory (``tcs-demo --offline``): nothing is identified again.
+
+    ``session`` ran ``batch`` (:meth:`~tcs_identifier.core.session.Session.feed_batch`)
+    on ``values`` (all the samples, the identifier's signal order) with ``trace``
+    attached before the run; ``summary`` is its ``summarize(..., guard=session.guard)``.
+    """
+    ident = session.identifier
+    hist = batch.history
+    used = np.asarray(values)[batch.index]
+    signals = {s: used[:, i] for i, s in enumerate(ident.signal_names)}
+    analysis, why = analysis_of(ident, hist.t, lambda n: signals[n], truth, hist)
+    return RunData(ident, hist, summary, signals, trace.result(), truth, source, 'samples',
+                   None, analysis, why, origin=(session.origin_ns or 0) / NS_PER_S)
 
 
 def _model_for(args, meta: dict, where: str):

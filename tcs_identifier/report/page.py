@@ -7,8 +7,10 @@ The tables are built from the summary object (``tcs-identify --json``'s, see
 :func:`tcs_identifier.core.summary.summarize`) and nothing else: every number cell
 carries the exact JSON value in ``data-value`` (the text shows it to 6 significant
 digits), and the whole object is embedded as ``<script type="application/json"
-id="summary">``.  Estimates the data did not identify are shown as ``n/a`` with the
-reason, as ``tcs-identify`` prints them: the law's value there is not a result.
+id="summary">``.  Only values the trust rule (:mod:`tcs_identifier.core.trust`, the
+summary's ``trusted`` and ``reasons``) lets be read as results are shown as numbers; the
+others read ``n/a`` and the column ``trusted`` says ``n/a (reason)``, exactly as
+``tcs-identify`` prints them: the law's value there is not a result.
 """
 
 from __future__ import annotations
@@ -67,47 +69,83 @@ def _table(table_id: str, header: Sequence[str], rows: List[str]) -> str:
             % (table_id, ''.join('<th>%s</th>' % escape(h) for h in header), '\n'.join(rows)))
 
 
-def _trusted(ok: Optional[bool]) -> bool:
-    return ok is True
+def _verdict(res: dict, name: str) -> str:
+    """Return the ``trusted`` cell: ``yes``, or ``n/a (reason)`` as ``tcs-identify`` prints it."""
+    if (res.get('trusted') or {}).get(name):
+        return '<td>yes</td>'
+    why = (res.get('reasons') or {}).get(name, 'not trusted')
+    return '<td class="bad" style="text-align: left">n/a (%s)</td>' % escape(why)
+
+
+def _why(res: dict, name: str) -> Optional[str]:
+    """Return None if ``name``'s value is a result (trusted), else the reason."""
+    if (res.get('trusted') or {}).get(name):
+        return None
+    return (res.get('reasons') or {}).get(name, 'not trusted')
 
 
 def physical_table(res: dict) -> str:
-    """Physical parameters: true value, estimate, relative error, identifiable, settled."""
+    """Physical parameters: true value, estimate, relative error, identifiable, settled, trusted."""
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
     pid = res['parameters_identifiable']
     settled = res.get('settled') or {}
-    why = 'not identifiable: the data did not excite a parameter this value depends on'
     rows = []
     for k, v in res['parameters'].items():
-        ok = pid.get(k)
+        why = _why(res, k)
         cells = ['<td class="name">%s</td>' % escape(k)]
         if truth:
             cells.append(_num(truth.get(k)))
-        cells.append(_num(v) if _trusted(ok) else _hidden(v, why))
+        cells.append(_num(v) if why is None else _hidden(v, why))
         if truth:
-            cells.append(_pct(rel.get(k)) if _trusted(ok) else _hidden(rel.get(k), why))
-        cells.append(_flag(ok, 'yes', 'NO (not excited)', 'not judged'))
+            cells.append(_pct(rel.get(k)) if why is None else _hidden(rel.get(k), why))
+        cells.append(_flag(pid.get(k), 'yes', 'NO (not excited)', 'not judged'))
         cells.append(_flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown'))
+        cells.append(_verdict(res, k))
         rows.append(_row(cells))
     header = (['parameter'] + (['true'] if truth else []) + ['estimate']
-              + (['relative error [%]'] if truth else []) + ['identifiable', 'settled'])
+              + (['relative error [%]'] if truth else [])
+              + ['identifiable', 'settled', 'trusted'])
     return _table('physical', header, rows)
 
 
 def model_table(res: dict) -> str:
-    """Model parameters (the law's estimates): estimate, identifiable, settled."""
+    """Model parameters (the law's estimates): estimate, identifiable, settled, trusted."""
     ident = res['identifiable']
     settled = res.get('settled') or {}
     rows = []
     for k, v in res['estimates'].items():
-        ok = ident.get(k)
+        why = _why(res, k)
         cells = ['<td class="name">%s</td>' % escape(k),
-                 _num(v) if _trusted(ok) else _hidden(v, 'not identifiable: not excited'),
-                 _flag(ok, 'yes', 'NO (not excited)', 'not judged'),
-                 _flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown')]
+                 _num(v) if why is None else _hidden(v, why),
+                 _flag(ident.get(k), 'yes', 'NO (not excited)', 'not judged'),
+                 _flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown'),
+                 _verdict(res, k)]
         rows.append(_row(cells))
-    return _table('model', ['parameter', 'estimate', 'identifiable', 'settled'], rows)
+    return _table('model', ['parameter', 'estimate', 'identifiable', 'settled', 'trusted'],
+                  rows)
+
+
+def disturbances_note(res: dict) -> List[str]:
+    """Return the page's lines on the run's disturbances (gaps, lost samples, divergence)."""
+    dist = res.get('disturbances') or {}
+    out = []
+    if dist.get('diverged'):
+        d = dist['diverged']
+        out.append('<p class="error">The law DIVERGED at t=%s s (%s): adaptation stopped and '
+                   'the last good estimates were restored; none of them is a result.</p>'
+                   % (escape('%.6g' % d['t']), escape(str(d['reason']))))
+    if dist.get('resets'):
+        out.append('<p class="note">%d reset(s) of the identifier (docs/trust.md).</p>'
+                   % dist['resets'])
+    why: dict = {}
+    for k, ok in (res.get('trusted') or {}).items():
+        if not ok and k in res['parameters']:
+            why.setdefault((res.get('reasons') or {}).get(k, 'not trusted'), []).append(k)
+    if why:
+        out.append('<p class="error">Not results (shown as n/a): %s.</p>' % escape('; '.join(
+            '%s: %s' % (', '.join(names), reason) for reason, names in why.items())))
+    return out
 
 
 def error_table(res: dict) -> str:
@@ -166,6 +204,7 @@ def _warnings(res: dict, kind: str, stopped: Optional[str],
     if stopped:
         out.append('<p class="error">The run stopped early: %s. The figures and tables cover '
                    'the samples before it.</p>' % escape(stopped))
+    out += disturbances_note(res)
     bad = [k for k, v in res['parameters_identifiable'].items() if v is False]
     if bad:
         out.append('<p class="error">Not identifiable from these data (shown as n/a): %s. '

@@ -25,7 +25,7 @@ from typing import Optional
 
 import numpy as np
 
-from ..identifier import Identifier
+from ..identifier import History, Identifier
 from ..models import load_model, Model
 from ..session import Session
 
@@ -93,23 +93,29 @@ class Probe:
 
 
 def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
-           stamps_ns: Optional[np.ndarray] = None) -> Trace:
+           stamps_ns: Optional[np.ndarray] = None, history: Optional[History] = None) -> Trace:
     """
     Run ``ident`` (fresh) over the samples; record estimates, errors and regressors.
 
     ``t`` are the data's times [s] (reported); ``stamps_ns`` the recorded integer stamps
     the session integrates on (default: ``t`` in ns).  The record ends at the first
-    sample the session refuses (``stopped`` says which and why).
+    sample the session refuses (``stopped`` says which and why).  ``history``: a run of
+    the session already made on these samples (one row per sample, ``tcs-report``):
+    its estimates and errors are taken as they are, only the regressors are traced.
     """
-    ident.reset()
     t = np.asarray(t, dtype=float)
     values = np.asarray(values, dtype=float)
-    ns = (np.round(t * 1e9).astype(np.int64) if stamps_ns is None
-          else np.asarray(stamps_ns, dtype=np.int64))
-    # No range limit: the report cuts a diverging record at DIVERGED itself.
-    batch = Session(ident, policy='stop', limit=math.inf).feed_batch(ns, values)
-    hist = batch.history
-    stopped = batch.stop.message if batch.stop is not None else None
+    stopped = None
+    if history is not None:
+        hist = history
+    else:
+        ident.reset()
+        ns = (np.round(t * 1e9).astype(np.int64) if stamps_ns is None
+              else np.asarray(stamps_ns, dtype=np.int64))
+        # No range limit: the report cuts a diverging record at DIVERGED itself.
+        batch = Session(ident, policy='stop', limit=math.inf).feed_batch(ns, values)
+        hist = batch.history
+        stopped = batch.stop.message if batch.stop is not None else None
     k = hist.t.shape[0]
     phi, z = Probe(ident.model).feed(hist.t, values[:k])   # the session's times
     if progress is not None:

@@ -23,7 +23,7 @@ from .secants import secant_test
 from .theorems import effective_gains, IMPLEMENTS_45, theorem45, theorems13
 from .windows import AnalysisError, choose_span, mean_over
 from .. import expressions as ex
-from ..identifier import Identifier
+from ..identifier import History, Identifier
 from ..models import Model
 
 
@@ -75,17 +75,20 @@ def true_thetas(model: Model, truth: Optional[Mapping[str, float]]) -> Optional[
 def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
             truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
             t0: Optional[float] = None, delta: Optional[float] = None,
-            progress=None, stamps_ns: Optional[np.ndarray] = None) -> Analysis:
+            progress=None, stamps_ns: Optional[np.ndarray] = None,
+            history: Optional[History] = None) -> Analysis:
     """
     Analyse one record (see module docstring).
 
     ``signals`` maps each name of :func:`needed_signals` to its samples, ``t`` their
-    times [s] (``stamps_ns``: the recorded integer stamps, if any).  Raises
-    :class:`AnalysisError` (one line) when the data cannot be analysed as asked.
+    times [s] (``stamps_ns``: the recorded integer stamps, if any).  ``history``: the
+    session's run on these samples, if one was made (``tcs-report``): it is not run
+    again (:func:`.recording.record`).  Raises :class:`AnalysisError` (one line) when
+    the data cannot be analysed as asked.
     """
     ident = Identifier(model)
     values = np.column_stack([np.asarray(signals[s], dtype=float) for s in ident.signal_names])
-    tr = record(ident, t, values, progress, stamps_ns)
+    tr = record(ident, t, values, progress, stamps_ns, history)
     warnings = []
     tr = _until_divergence(tr, signals, warnings)
     if tr.t.shape[0] < 2:
