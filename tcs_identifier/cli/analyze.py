@@ -7,7 +7,10 @@ Reads the data exactly as ``tcs-identify`` does, runs the same identifier, and r
 the excitation-constancy condition (8), the excited and unexcited directions of each
 equation, excitation advice, the secant test (18) of the cross-connection type and
 Theorems 1-5 (:mod:`tcs_identifier.core.analysis`; ``docs/analysis.md``).  Tables by
-default, one JSON object with ``--json``.  Bad input: one error line, exit status 2.
+default, one JSON object with ``--json``.  Before anything is traced it makes the
+preflight checks of ``tcs-identify`` (:mod:`.preflight`, the same code): ``--time-unit``,
+a sample period the model cannot resolve (stamps in ms or ns), gains and windows that
+can only diverge, ``--gap-factor``.  Bad input: one error line, exit status 2.
 """
 
 import argparse
@@ -16,7 +19,10 @@ import sys
 
 from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
+from .preflight import add_options, check_stream
 from ..core.analysis import AnalysisError, analyze_stream
+from ..core.guarded import Guard
+from ..core.identifier import Identifier
 from ..core.expressions import ExpressionError
 from ..core.models import load_model, ModelError
 from ..data import DataError
@@ -38,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--delta', type=float, metavar='D', help='slope threshold of the secant '
                    "test (default: the model's structures.delta, 0.2)")
     p.add_argument('--quiet', '-q', action='store_true', help='no progress messages')
+    add_options(p)
     return p
 
 
@@ -121,10 +128,12 @@ def run(args) -> int:
               file=sys.stderr, flush=True)
     mapping = key_values(args.map, '--map', numeric=False)
     truth = key_values(args.truth, '--truth') or None
+    # The analysis reads a diverging record up to where it diverges: no range on values.
+    check_stream(args, stream, Guard(Identifier(model)), limit=None)
     progress = Progress(PROG, 'traced', enabled=not args.quiet)
     try:
         a = analyze_stream(model, stream, mapping, truth, args.window, args.t0, args.delta,
-                           progress)
+                           progress, args.gap_factor)
     except (AnalysisError, DataError, ModelError):
         raise
     except Exception as exc:   # never a traceback: name what failed on one line

@@ -25,7 +25,7 @@ from typing import Optional
 import numpy as np
 
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
-from .preflight import add_options, check_data, check_truth, to_seconds
+from .preflight import add_options, check_stream, check_truth
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
@@ -250,8 +250,7 @@ def prepare(args, prog: str = PROG) -> Prepared:
                                                                numeric=False))
     truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
                                                              str(args.data))
-    to_seconds(stream, args.time_unit)
-    check_data(session.guard, stream.t, values, ident.signal_names, args.gap_factor)
+    check_stream(args, stream, session.guard, values, ident.signal_names)
     return Prepared(stream, stopped, session, values, truth)
 
 

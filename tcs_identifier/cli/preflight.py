@@ -26,11 +26,10 @@ from typing import Optional
 import numpy as np
 
 from .common import CliError
-from ..core.limits import check_signals, TIME_UNITS
+from ..core.limits import check_signals, SIGNAL_MAX, TIME_UNITS
 from ..core.segments import DEFAULT_GAP_FACTOR, LOST_FACTOR, observed_period
-from ..data.jointstate import seconds_to_ns
 
-__all__ = ['add_options', 'check_data', 'check_truth', 'to_seconds']
+__all__ = ['add_options', 'check_data', 'check_stream', 'check_truth', 'to_seconds']
 
 
 def add_options(parser: argparse.ArgumentParser) -> None:
@@ -44,24 +43,50 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 
 def to_seconds(stream, unit: str) -> None:
-    """Convert a stream's stamps given in ``unit`` to seconds, in place (``s``: nothing)."""
+    """
+    Convert a stream's stamps given in ``unit`` to seconds, in place (``s``: nothing).
+
+    Through integer nanoseconds, whole units and fraction apart (wall-clock stamps in ms
+    keep their precision): a column in ms gives the same stamps, to the nanosecond, and
+    the same seconds as the column written in seconds.
+    """
     factor = TIME_UNITS[unit]
     if factor == 1.0:
         return
-    stream.t = np.asarray(stream.t, dtype=float) * factor
-    stream.stamps_ns = seconds_to_ns(stream.t)
+    per_unit = int(round(factor * 1e9))           # ns per unit: 10**6 for ms
+    v = np.asarray(stream.t, dtype=float)
+    whole = np.floor(v)
+    ns = whole.astype(np.int64) * per_unit + np.round((v - whole) * per_unit).astype(np.int64)
+    stream.stamps_ns = ns
+    stream.t = ns / 1e9
 
 
-def check_data(guard, t: np.ndarray, values: np.ndarray, names, gap_factor: float) -> None:
+def check_stream(args, stream, guard, values: Optional[np.ndarray] = None, names=(),
+                 limit: Optional[float] = SIGNAL_MAX) -> None:
+    """
+    Convert the stamps to seconds (``--time-unit``) and run :func:`check_data` on them.
+
+    The preflight of every command that identifies samples (``tcs-identify``,
+    ``tcs-report``, ``tcs-analyze``): ``args`` carries the options of
+    :func:`add_options`.
+    """
+    to_seconds(stream, args.time_unit)
+    check_data(guard, stream.t, values, names, args.gap_factor, limit)
+
+
+def check_data(guard, t: np.ndarray, values: Optional[np.ndarray], names, gap_factor: float,
+               limit: Optional[float] = SIGNAL_MAX) -> None:
     """
     Refuse data this identifier cannot give a result from (module docstring).
 
     ``guard`` is the run's :class:`~..core.guarded.Guard`; ``t`` in seconds; ``values``
-    (N, len(names)) in the identifier's signal order.
+    (N, len(names)) in the identifier's signal order, checked against ``limit`` (None:
+    not checked; ``tcs-analyze`` reads a diverging record up to where it diverges).
     """
     if not (math.isfinite(gap_factor) and gap_factor > LOST_FACTOR):
         raise CliError('--gap-factor must be a number > %g, got %r' % (LOST_FACTOR, gap_factor))
-    problem = check_signals(t, values, tuple(names), finite_only=True)
+    problem = (check_signals(t, values, tuple(names), limit, finite_only=True)
+               if values is not None and limit is not None else None)
     if problem:
         raise CliError('%s; rescale the data (signals beyond this overflow the regressor '
                        'products)' % problem)

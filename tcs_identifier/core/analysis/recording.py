@@ -27,6 +27,8 @@ import numpy as np
 
 from ..identifier import History, Identifier
 from ..models import load_model, Model
+from ..samples import SampleGate
+from ..segments import DEFAULT_GAP_FACTOR
 from ..session import Session
 
 _UNUSED = 'probe_unused'
@@ -93,7 +95,8 @@ class Probe:
 
 
 def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
-           stamps_ns: Optional[np.ndarray] = None, history: Optional[History] = None) -> Trace:
+           stamps_ns: Optional[np.ndarray] = None, history: Optional[History] = None,
+           gap_factor: float = DEFAULT_GAP_FACTOR) -> Trace:
     """
     Run ``ident`` (fresh) over the samples; record estimates, errors and regressors.
 
@@ -102,6 +105,7 @@ def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
     sample the session refuses (``stopped`` says which and why).  ``history``: a run of
     the session already made on these samples (one row per sample, ``tcs-report``):
     its estimates and errors are taken as they are, only the regressors are traced.
+    ``gap_factor``: the sample gate's (:mod:`..segments`).
     """
     t = np.asarray(t, dtype=float)
     values = np.asarray(values, dtype=float)
@@ -113,7 +117,8 @@ def record(ident: Identifier, t: np.ndarray, values: np.ndarray, progress=None,
         ns = (np.round(t * 1e9).astype(np.int64) if stamps_ns is None
               else np.asarray(stamps_ns, dtype=np.int64))
         # No range limit: the report cuts a diverging record at DIVERGED itself.
-        batch = Session(ident, policy='stop', limit=math.inf).feed_batch(ns, values)
+        gate = SampleGate(ident.signal_names, gap_factor=gap_factor)
+        batch = Session(ident, gate, policy='stop', limit=math.inf).feed_batch(ns, values)
         hist = batch.history
         stopped = batch.stop.message if batch.stop is not None else None
     k = hist.t.shape[0]

@@ -25,6 +25,7 @@ from .windows import AnalysisError, choose_span, mean_over
 from .. import expressions as ex
 from ..identifier import History, Identifier
 from ..models import Model
+from ..segments import DEFAULT_GAP_FACTOR
 
 
 DIVERGED = 1e60   # beyond this a record is taken as diverging (squares stay finite)
@@ -76,19 +77,21 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
             truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
             t0: Optional[float] = None, delta: Optional[float] = None,
             progress=None, stamps_ns: Optional[np.ndarray] = None,
-            history: Optional[History] = None) -> Analysis:
+            history: Optional[History] = None,
+            gap_factor: float = DEFAULT_GAP_FACTOR) -> Analysis:
     """
     Analyse one record (see module docstring).
 
     ``signals`` maps each name of :func:`needed_signals` to its samples, ``t`` their
     times [s] (``stamps_ns``: the recorded integer stamps, if any).  ``history``: the
     session's run on these samples, if one was made (``tcs-report``): it is not run
-    again (:func:`.recording.record`).  Raises :class:`AnalysisError` (one line) when
+    again (:func:`.recording.record`); ``gap_factor``: the sample gate's (a longer step
+    restarts the filters, docs/trust.md).  Raises :class:`AnalysisError` (one line) when
     the data cannot be analysed as asked.
     """
     ident = Identifier(model)
     values = np.column_stack([np.asarray(signals[s], dtype=float) for s in ident.signal_names])
-    tr = record(ident, t, values, progress, stamps_ns, history)
+    tr = record(ident, t, values, progress, stamps_ns, history, gap_factor)
     warnings = []
     tr = _until_divergence(tr, signals, warnings)
     if tr.t.shape[0] < 2:
@@ -211,7 +214,7 @@ def _until_divergence(tr: Trace, signals: Mapping[str, np.ndarray], warnings: li
 def analyze_stream(model: Model, stream, mapping: Optional[Mapping[str, str]] = None,
                    truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
                    t0: Optional[float] = None, delta: Optional[float] = None,
-                   progress=None) -> Analysis:
+                   progress=None, gap_factor: float = DEFAULT_GAP_FACTOR) -> Analysis:
     """
     Analyse a :class:`~tcs_identifier.data.SampleStream` (what ``tcs-analyze`` does).
 
@@ -223,7 +226,7 @@ def analyze_stream(model: Model, stream, mapping: Optional[Mapping[str, str]] = 
     if truth is None:
         truth = stream.meta.get('parameters') or None
     return analyze(model, stream.t, {n: cols[:, i] for i, n in enumerate(names)}, truth,
-                   window, t0, delta, progress, stream.ns)
+                   window, t0, delta, progress, stream.ns, gap_factor=gap_factor)
 
 
 def summary(result: dict) -> Dict[str, dict]:
