@@ -129,7 +129,7 @@ def test_constant_input_gives_null_secants_with_reason(tmp_path, capsys):
     (['--window', '0'], 'must be > 0'),
 ])
 def test_bad_windows_are_one_line_errors(tmp_path, capsys, args, message):
-    csv = simulate(tmp_path / 'short.csv', duration=100, rate=10)
+    csv = simulate(tmp_path / 'short.csv', duration=100, rate=20)
     status, res, err = analyze(capsys, csv, '--model', 'tracking', *args)
     assert status == 2 and res is None
     assert err.count('\n') == 1 and err.startswith('tcs-analyze: error: ') and message in err

@@ -188,8 +188,9 @@ def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
 
 
 def _check_outputs(args) -> None:
-    inputs = [args.data] + ([args.model] if args.model and Path(args.model).exists() else [])
-    check_outputs({'--out-csv': args.out_csv, '--out-bag': args.out_bag}, inputs)
+    from .report import inputs_of
+    check_outputs({'--out-csv': args.out_csv, '--out-bag': args.out_bag, '--save': args.save},
+                  inputs_of(args))
     if args.out_bag and (Path(args.out_bag).exists() or Path(args.out_bag).is_symlink()):
         raise CliError('--out-bag: %s already exists; not overwriting' % args.out_bag)
     results = [topic_name(o.topic) for o in OUTPUTS]

@@ -20,6 +20,7 @@ from ..core.models import load_model
 from ..core.structure.description import load_system
 from ..core.structure.representation import build
 from ..core.structure.writer import model_dict, model_text, summary_lines
+from ..data.atomic import atomic_path, check_outputs
 from ..errors import TcsError
 
 PROG = 'tcs-model'
@@ -56,10 +57,13 @@ def run(args) -> int:
         sys.stdout.write(text)
         return 0
     out = Path(args.output)
+    if Path(args.system).exists():
+        check_outputs({'--output': out}, [args.system])
     if out.exists() and not args.force:
         raise CliError('%s exists; not overwriting (use --force)' % out)
     try:
-        out.write_text(text, encoding='utf-8')
+        with atomic_path(out) as tmp:            # written aside, renamed when complete
+            tmp.write_text(text, encoding='utf-8')
     except OSError as exc:
         raise CliError('%s: cannot write: %s' % (out, exc.strerror)) from None
     print('%s: wrote %s (%d equations, %d model parameters)'

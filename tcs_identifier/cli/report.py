@@ -23,6 +23,7 @@ import time
 
 from .common import CliError, fail, run_main
 from .identify import add_source_arguments, INPUT_ERRORS
+from ..data.atomic import atomic_files, check_outputs
 
 PROG = 'tcs-report'
 ABOUT = ("Write the paper's figures and the result tables of an identification run (samples, "
@@ -41,16 +42,19 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def check_out(path: str) -> Path:
+def check_out(path: str, inputs=()) -> Path:
     """
     Refuse an output folder that cannot be created or written, before any work is done.
 
-    Nothing is created yet (a bad input then leaves no empty folder behind):
-    :func:`make_out` creates it once there is something to write.
+    Also refused: a folder that is an input or lies inside an input bag (``inputs``,
+    :func:`~tcs_identifier.data.atomic.check_outputs`).  Nothing is created yet (a bad
+    input then leaves no empty folder behind): :func:`write_report` writes the report
+    aside and moves it in once it is complete.
     """
     out = Path(path)
     if out.exists() and not out.is_dir():
         raise CliError('--out: %s exists and is not a folder' % path)
+    check_outputs({'--out': out}, inputs)
     parent = out
     while not parent.exists():
         parent = parent.parent
@@ -59,45 +63,47 @@ def check_out(path: str) -> Path:
     return out
 
 
-def make_out(out: Path) -> None:
-    """Create the output folder and make sure a file can be written there."""
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / '.tcs-report-probe'
-        probe.write_text('')
-        probe.unlink()
-    except OSError as exc:
-        raise CliError('--out: %s: cannot write there: %s'
-                       % (out, exc.strerror or exc)) from None
+def write_report(data, out: Path, fmt: str = 'png', on_figure=None, inputs=()) -> Path:
+    """
+    Write the figures, ``summary.json`` and ``index.html`` of ``data``; return the page.
 
-
-def write_report(data, out: Path, fmt: str = 'png', on_figure=None) -> Path:
-    """Write the figures, ``summary.json`` and ``index.html`` of ``data``; return the page."""
+    Everything is written to a temporary folder beside ``out`` and moved in when complete
+    (:func:`~tcs_identifier.data.atomic.atomic_files`): a failing report leaves an earlier
+    one in ``out`` as it was; a file of the report that is one of ``inputs`` is refused.
+    """
     from ..report.compose import write_figures
     from ..report.page import page
-    make_out(out)
-    entries = write_figures(data, str(out), fmt, on_figure)
     try:
-        (out / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
-                                          encoding='utf-8')
-        index = out / 'index.html'
-        if data.analysis is not None:
-            (out / 'analysis.json').write_text(json.dumps(data.analysis.result, indent=2)
-                                               + '\n', encoding='utf-8')
-        index.write_text(page(data.summary, entries, data.source, data.kind, data.stopped,
-                              data.warnings, data.analysis), encoding='utf-8')
+        with atomic_files(out, inputs) as tmp:
+            entries = write_figures(data, str(tmp), fmt, on_figure)
+            (tmp / 'summary.json').write_text(json.dumps(data.summary, indent=2) + '\n',
+                                              encoding='utf-8')
+            if data.analysis is not None:
+                (tmp / 'analysis.json').write_text(json.dumps(data.analysis.result, indent=2)
+                                                   + '\n', encoding='utf-8')
+            (tmp / 'index.html').write_text(page(data.summary, entries, data.source, data.kind,
+                                                 data.stopped, data.warnings, data.analysis),
+                                            encoding='utf-8')
     except OSError as exc:
-        raise CliError('--out: %s: cannot write: %s' % (out, exc.strerror)) from None
-    return index
+        raise CliError('--out: %s: cannot write: %s' % (out, exc.strerror or exc)) from None
+    return out / 'index.html'
+
+
+def inputs_of(args) -> list:
+    """Return the files the command reads (the data, a model file): never an output."""
+    return [args.data] + [x for x in (getattr(args, 'model', None),
+                                      getattr(args, 'initial', None),
+                                      getattr(args, 'sources', None))
+                          if x and Path(x).exists()]
 
 
 def run(args) -> int:
     """Collect the run, draw it, write the page."""
     from ..report.collect import collect
     start = time.monotonic()
-    out = check_out(args.out)
+    out = check_out(args.out, inputs_of(args))
     data = collect(args)
-    index = write_report(data, out, args.format)
+    index = write_report(data, out, args.format, inputs=inputs_of(args))
     for warning in data.warnings:
         print('%s: warning: %s' % (PROG, warning), file=sys.stderr)
     if not args.quiet:

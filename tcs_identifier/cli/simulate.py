@@ -21,6 +21,7 @@ from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.core.systems import NAMES as SYSTEMS, SYSTEMS as REGISTRY
 from tcs_identifier.data import DataError, SampleStream, write_bag, write_csv
+from tcs_identifier.data.atomic import check_outputs
 
 PROG = 'tcs-simulate'
 CONFIG_KEYS = ('system', 'parameters', 'inputs', 'rate', 'duration', 'noise_std', 'seed',
@@ -242,6 +243,9 @@ def _simulate(args, settings):
 
 def _run(argv):
     args = build_parser().parse_args(argv)
+    if args.output != '-':
+        inputs = [x for x in (args.config, args.system) if x and os.path.exists(x)]
+        check_outputs({'--output': args.output}, inputs)
     settings = resolve_settings(args)
     if args.bag and (args.output == '-' or os.path.exists(args.output)):
         raise CliError('--bag: %s: give a new directory for the bag' % args.output)

@@ -7,11 +7,14 @@ A command that writes a file (``tcs-identify --out-csv``, ``tcs-simulate -o``) m
 lose data when it fails or when the user names an input as the output:
 
 * :func:`check_outputs` refuses an output path that is one of the inputs (the same file
-  through another spelling, a symlink or a hard link included);
+  through another spelling, a symlink or a hard link included), or lies inside an input
+  bag (a bag is a folder: given by its folder or by one of its storage files);
 * :func:`atomic_path` yields a temporary path in the output's own folder; when the block
   ends normally the temporary file (or folder: a bag) is renamed onto the output, so an
-  existing file is replaced in one step; when it raises, the temporary file is removed
-  and an existing output is left exactly as it was.
+  existing file is replaced in one step; when it raises (an error, Ctrl-C), the
+  temporary file or folder is removed and an existing output is left exactly as it was.
+  A bag is written as ``.NAME.XXXX.tmp/NAME`` and renamed to ``NAME``, so its storage
+  files carry the bag's own name, as ``ros2 bag record`` names them.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ import tempfile
 
 from .errors import DataError
 
-__all__ = ['atomic_path', 'check_outputs', 'OutputPathError', 'same_file']
+__all__ = ['atomic_files', 'atomic_path', 'check_outputs', 'OutputPathError', 'same_file']
 
 
 class OutputPathError(DataError):
@@ -51,6 +54,13 @@ def _contains(folder: Path, path: Path) -> bool:
     return folder.is_dir()
 
 
+def _bag_folder(path: Path) -> Path:
+    """Return the bag folder of a bag's storage file (metadata.yaml beside it), else path."""
+    if path.is_file() and (path.parent / 'metadata.yaml').is_file():
+        return path.parent
+    return path
+
+
 def check_outputs(outputs: Mapping[str, str | os.PathLike[str] | None],
                   inputs: Sequence[str | os.PathLike[str]]) -> None:
     """
@@ -64,7 +74,7 @@ def check_outputs(outputs: Mapping[str, str | os.PathLike[str] | None],
     for name, out in given:
         for src in inputs:
             src = Path(src)
-            if same_file(out, src) or _contains(src, out):
+            if same_file(out, src) or _contains(_bag_folder(src), out):
                 raise OutputPathError('%s: %s is also an input of this command; choose '
                                       'another output path (nothing was written)'
                                       % (name, out))
@@ -79,38 +89,94 @@ def atomic_path(path: str | os.PathLike[str], folder: bool = False) -> Iterator[
     """
     Yield a temporary path beside ``path``; rename it onto ``path`` if the block succeeds.
 
-    With ``folder`` the temporary path does not exist yet (a bag writer creates it); a
-    folder output is only renamed onto a path that does not exist (bags are never
-    replaced).  On an exception the temporary path is removed and ``path`` is untouched.
+    With ``folder`` the temporary path does not exist yet (a bag writer creates it), and
+    has the name of ``path`` inside a hidden temporary folder beside it; a folder output
+    is only renamed onto a path that does not exist (bags are never replaced).  On an
+    exception the temporary path is removed and ``path`` is untouched.  Messages of a
+    :class:`DataError` raised in the block name ``path``, not the temporary path.
     """
     target = Path(path)
     parent = target.parent if str(target.parent) else Path('.')
+    if folder and not parent.exists():     # as a bag writer does: missing folders made
+        try:
+            parent.mkdir(parents=True)
+        except OSError as exc:
+            raise OutputPathError('%s: cannot create folder %s: %s'
+                                  % (target, parent, exc.strerror or exc)) from None
     if not parent.is_dir():
         raise OutputPathError('%s: folder %s does not exist' % (target, parent))
-    fd, tmp_name = tempfile.mkstemp(prefix='.%s.' % target.name, suffix='.tmp', dir=parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
     if folder:
-        tmp.unlink()
+        if target.exists() or target.is_symlink():
+            raise OutputPathError('%s already exists; not overwriting' % target)
+        box = Path(tempfile.mkdtemp(prefix='.%s.' % target.name, suffix='.tmp', dir=parent))
+        tmp = box / target.name
+    else:
+        fd, tmp_name = tempfile.mkstemp(prefix='.%s.' % target.name, suffix='.tmp',
+                                        dir=parent)
+        os.close(fd)
+        tmp = Path(tmp_name)
     try:
         yield tmp
         if folder:
             if target.exists() or target.is_symlink():
                 raise OutputPathError('%s already exists; not overwriting' % target)
             os.rename(tmp, target)
+            box.rmdir()
         else:
             if target.exists() and not target.is_file():
                 raise OutputPathError('%s exists and is not a file; not overwriting' % target)
             mode = target.stat().st_mode & 0o777 if target.exists() else _default_mode()
             os.chmod(tmp, mode)
             os.replace(tmp, target)
-    except BaseException:
-        if tmp.is_dir() and not tmp.is_symlink():
-            shutil.rmtree(tmp, ignore_errors=True)
-        else:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
+    except DataError as exc:
+        _remove(box if folder else tmp)
+        if type(exc) is DataError and str(tmp) in str(exc):
+            raise DataError(str(exc).replace(str(tmp), str(target))) from None
         raise
+    except BaseException:
+        _remove(box if folder else tmp)
+        raise
+
+
+@contextlib.contextmanager
+def atomic_files(folder: str | os.PathLike[str],
+                 inputs: Sequence[str | os.PathLike[str]] = ()) -> Iterator[Path]:
+    """
+    Yield a temporary folder to fill; move its files into ``folder`` if the block succeeds.
+
+    The output of ``tcs-report`` (figures, ``summary.json``, ``index.html``): a new
+    ``folder`` is the temporary folder renamed whole; into an existing one (an earlier
+    report) each file is renamed over its namesake, after checking that none of them is
+    one of ``inputs``.  When the block raises, nothing in ``folder`` has changed.
+    """
+    target = Path(folder)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    if not target.exists():
+        with atomic_path(target, folder=True) as tmp:
+            tmp.mkdir()
+            yield tmp
+        return
+    box = Path(tempfile.mkdtemp(prefix='.%s.' % target.name, suffix='.tmp', dir=target.parent))
+    try:
+        yield box
+        names = sorted(p.name for p in box.iterdir())
+        check_outputs({'--out (%s)' % n: target / n for n in names}, inputs)
+        for n in names:
+            if (target / n).is_dir() and not (target / n).is_symlink():
+                raise OutputPathError('%s exists and is a folder; not overwriting' % (target / n))
+        for n in names:
+            os.replace(box / n, target / n)
+    finally:
+        _remove(box)
+
+
+def _remove(tmp: Path) -> None:
+    """Remove a temporary file or folder, whatever it holds."""
+    if tmp.is_dir() and not tmp.is_symlink():
+        shutil.rmtree(tmp, ignore_errors=True)
+    else:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
 
 
 def _default_mode() -> int:

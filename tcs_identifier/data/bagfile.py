@@ -18,13 +18,13 @@ from itertools import islice
 import json
 import os
 from pathlib import Path
-import shutil
 import struct
 from typing import Any, TYPE_CHECKING
 import warnings
 
 import numpy as np
 
+from .atomic import atomic_path
 from .bagsource import Bag, guarded, one_line, open_bag, ScanBag
 from .bagwriter import BagWriter, META_TOPIC, STORAGES, topic_name
 from .errors import DataError, PartialDataError
@@ -281,7 +281,8 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
     (header.stamp from t rounded to the nanosecond, frame_id '', name,
     position; velocity and effort empty), recorded at its stamp.  ``storage``
     is 'mcap' or 'sqlite3'.  Each stream's meta, updated with ``meta``, is
-    written to /tcs/meta.  An existing path is never overwritten.
+    written to /tcs/meta.  An existing path is never overwritten; the bag is written
+    aside and renamed onto ``path`` when complete (:func:`~.atomic.atomic_path`).
     """
     path = Path(path)
     if isinstance(streams, SampleStream):
@@ -316,11 +317,11 @@ def write_bag(path: str | os.PathLike[str], streams: Mapping[str, SampleStream] 
         if merged:
             metas[key] = merged
     try:
-        _write(path, storage, prepared, metas)
-    except Exception as err:  # noqa: B902 - leave no half-written bag behind
-        shutil.rmtree(path, ignore_errors=True)
-        if isinstance(err, DataError):
-            raise
+        with atomic_path(path, folder=True) as tmp:     # leave no half-written bag behind
+            _write(tmp, storage, prepared, metas)
+    except DataError:
+        raise
+    except Exception as err:  # noqa: B902 - rosbags and the OS raise several kinds
         raise DataError(f'{path}: cannot write bag ({one_line(err)})') from None
 
 

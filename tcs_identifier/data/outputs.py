@@ -17,6 +17,7 @@ from typing import Any, TYPE_CHECKING
 import numpy as np
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
 
+from .atomic import atomic_path
 from .bagwriter import BagWriter, INFINITE, META_TOPIC, topic_name
 from .errors import DataError
 
@@ -46,7 +47,9 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     len(stream)).  The first K input samples are copied to ``topic`` and
     sample k of every topic is stamped ``stamps_ns[k]`` (default: the
     stream's stamps, ``stream.ns``) and recorded at that time.
-    ``meta`` maps topics to their metadata for /tcs/meta.  Returns K.
+    ``meta`` maps topics to their metadata for /tcs/meta.  The bag is written aside and
+    renamed onto ``path`` when complete (:func:`~.atomic.atomic_path`): a failing or
+    interrupted write leaves no bag.  Returns K.
     """
     rows = {len(values) for _, values in outputs.values()}
     if len(rows) > 1:
@@ -63,8 +66,9 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
             raise DataError(f'{path}: topic {key!r} would be written twice')
         topics[key] = (tuple(names), np.asarray(values, dtype=np.float64))
         qos[key] = OUTPUT_QOS
-    with BagWriter(path, storage, compress) as writer:
-        first = int(stamps[0]) if len(stamps) else 0
-        writer.write_meta(meta, first)
-        writer.write_samples(topics, stamps[:count], qos, progress)
+    with atomic_path(path, folder=True) as tmp:      # a failed write leaves nothing
+        with BagWriter(tmp, storage, compress) as writer:
+            first = int(stamps[0]) if len(stamps) else 0
+            writer.write_meta(meta, first)
+            writer.write_samples(topics, stamps[:count], qos, progress)
     return count
