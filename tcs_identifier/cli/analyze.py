@@ -19,7 +19,7 @@ import sys
 
 from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
-from .preflight import add_options, check_stream
+from .preflight import add_options, check_gap_factor, check_stream
 from ..core.analysis import AnalysisError, analyze_stream
 from ..core.guarded import Guard
 from ..core.identifier import Identifier
@@ -128,6 +128,7 @@ def run(args) -> int:
               file=sys.stderr, flush=True)
     mapping = key_values(args.map, '--map', numeric=False)
     truth = key_values(args.truth, '--truth') or None
+    check_gap_factor(args.gap_factor)
     # The analysis reads a diverging record up to where it diverges: no range on values.
     check_stream(args, stream, Guard(Identifier(model)), limit=None)
     progress = Progress(PROG, 'traced', enabled=not args.quiet)

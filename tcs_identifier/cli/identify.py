@@ -25,7 +25,7 @@ from typing import Optional
 import numpy as np
 
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
-from .preflight import add_options, check_stream, check_truth
+from .preflight import add_options, check_gap_factor, check_stream, check_truth
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
@@ -238,6 +238,7 @@ def prepare(args, prog: str = PROG) -> Prepared:
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
     ident = Identifier(model, {'type': args.law} if args.law else None)
+    check_gap_factor(args.gap_factor)
     session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
     if args.initial:

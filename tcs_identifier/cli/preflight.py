@@ -29,7 +29,8 @@ from .common import CliError
 from ..core.limits import check_signals, SIGNAL_MAX, TIME_UNITS
 from ..core.segments import DEFAULT_GAP_FACTOR, LOST_FACTOR, observed_period
 
-__all__ = ['add_options', 'check_data', 'check_stream', 'check_truth', 'to_seconds']
+__all__ = ['add_options', 'check_data', 'check_gap_factor', 'check_stream', 'check_truth',
+           'to_seconds']
 
 
 def add_options(parser: argparse.ArgumentParser) -> None:
@@ -83,8 +84,7 @@ def check_data(guard, t: np.ndarray, values: Optional[np.ndarray], names, gap_fa
     (N, len(names)) in the identifier's signal order, checked against ``limit`` (None:
     not checked; ``tcs-analyze`` reads a diverging record up to where it diverges).
     """
-    if not (math.isfinite(gap_factor) and gap_factor > LOST_FACTOR):
-        raise CliError('--gap-factor must be a number > %g, got %r' % (LOST_FACTOR, gap_factor))
+    check_gap_factor(gap_factor)
     problem = (check_signals(t, values, tuple(names), limit, finite_only=True)
                if values is not None and limit is not None else None)
     if problem:
@@ -93,6 +93,12 @@ def check_data(guard, t: np.ndarray, values: Optional[np.ndarray], names, gap_fa
     problem = guard.check_period(observed_period(t))
     if problem:
         raise CliError(problem)
+
+
+def check_gap_factor(gap_factor: float) -> None:
+    """Refuse a ``--gap-factor`` that is not a number above the lost-sample factor (1.5)."""
+    if not (math.isfinite(gap_factor) and gap_factor > LOST_FACTOR):
+        raise CliError('--gap-factor must be a number > %g, got %r' % (LOST_FACTOR, gap_factor))
 
 
 def check_truth(value: object, where: str) -> Optional[dict]:

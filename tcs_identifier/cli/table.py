@@ -19,6 +19,10 @@ NOT_FINAL = (
      'every second and fourth sample, docs/laws.md; window %g s): the sampling rate or the '
      'interpolation of steps biases them, so they are not final; sample faster, or mark '
      'stepped inputs interpolation: hold/auto in the model file.'),
+    ('misfit', 'NOT FITTING: the prediction error of the equations of %s is a smooth misfit '
+     'above 5 %% of their outputs (over the last %g s): these estimates do not describe the '
+     'data, however still they stand; the law has not converged (a gain too small?) or the '
+     'model does not fit the plant.'),
     ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
      'measurement noise (over the last %g s), so the data cannot confirm these estimates '
      'and this law gives no standard deviation; treat them as not final, or use --law rls.'),

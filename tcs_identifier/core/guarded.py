@@ -282,8 +282,9 @@ class Guard:
 
     # -- the rule -------------------------------------------------------------------------
 
-    def trust(self, identifiable: dict, settled: dict) -> Trust:
-        """Apply the trust rule to the identifier's current estimates."""
+    def trust(self, identifiable: dict, settled: dict,
+              unsettled: Optional[dict] = None) -> Trust:
+        """Apply the trust rule to the identifier's current estimates (``unsettled``: judge)."""
         ident = self.ident
         values = {}
         with np.errstate(all='ignore'):
@@ -294,7 +295,7 @@ class Guard:
         law = ident.law_options
         window = float(ident.model.excitation['window'])
         res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
-                    float(law.get('warmup', 0.0)), window)
+                    float(law.get('warmup', 0.0)), window, unsettled)
         if ident.t is not None and self.period:
             lost = self.lost_in_window(ident.t)
             expected = window / self.period

@@ -20,6 +20,7 @@ RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
 SETTLED = 0.01   # an estimate has settled when it moved less than 1 % over the last window
 WANDER = 0.02   # ... and strayed less than 2 % from its final value within that window
 NOISY = 0.5      # a prediction error more than half sample-to-sample noise is noise-dominated
+MISFIT = 0.05    # a smooth prediction error above 5 % of the output's RMS: the model does not fit
 
 
 def _num(x) -> Optional[float]:
@@ -59,6 +60,31 @@ def noise_fractions(ident: Identifier, history: Optional[History],
     return out
 
 
+def misfits(ident: Identifier, history: Optional[History],
+            window: float) -> Dict[str, Optional[float]]:
+    """
+    Return, per output, RMS(e) / RMS(z) over the last ``window`` seconds: how badly it fits.
+
+    ``z = zhat - e`` is the equation's output.  About 1e-4 ... 5e-3 for a converged
+    noise-free run; 0.5 for estimates stuck far from the truth (a gain of 1e-4); None
+    without three samples in the window or where z is zero there.
+    """
+    out: Dict[str, Optional[float]] = dict.fromkeys(ident.output_names)
+    if history is None or history.t.shape[0] < 3:
+        return out
+    k = int(np.searchsorted(history.t, history.t[-1] - window))
+    e = history.errors[k:]
+    if e.shape[0] < 3:
+        return out
+    with np.errstate(all='ignore'):
+        ez = np.sqrt(np.mean(e ** 2, axis=0))
+        zz = np.sqrt(np.mean((history.zhat[k:] - e) ** 2, axis=0))
+    for o, name in enumerate(ident.output_names):
+        if zz[o] > 0 and math.isfinite(ez[o] / zz[o]):
+            out[name] = float(ez[o] / zz[o])
+    return out
+
+
 def settled_reasons(ident: Identifier, history: Optional[History], window: float,
                     std: Optional[np.ndarray] = None, bias: Optional[np.ndarray] = None,
                     sampling: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
@@ -81,7 +107,12 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
       :mod:`.noisecheck`, when given) is more than 0.5 % of its magnitude;
     - ``sampling``: the sampling error ``sampling`` (:func:`.noisecheck.sampling_bias`,
       from the estimates on every second and fourth sample) is more than 0.5 % of its
-      magnitude, and more than 3 standard deviations where there is one.
+      magnitude, and more than 3 standard deviations where there is one;
+    - ``misfit``: the prediction error of an equation it depends on is more than
+      :data:`MISFIT` of that equation's output (:func:`misfits`) and not noise
+      (:func:`noise_fractions` at most :data:`NOISY`): the estimates do not describe
+      the data, however still they stand (a law too slow to converge in the run, or a
+      model that does not fit the plant).
 
     A model parameter gets the reasons of every physical parameter computed from it (or,
     if none is, its own by the same tests).  None when the run is shorter than two
@@ -140,11 +171,20 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
         for q, r, big in zip(ident.physical_names, rs.tolist(), loose.tolist()):
             if not r <= 0.5 * SETTLED and big:
                 own[q].append('sampling')
+    fractions = noise_fractions(ident, history, window)
+    fits = misfits(ident, history, window)
+    for e in ident.model.equations:
+        bad = fits.get(e.name)
+        if bad is not None and bad > MISFIT and not (fractions.get(e.name) or 0.0) > NOISY:
+            for p in e.params:
+                if 'misfit' not in own[p]:
+                    own[p].append('misfit')
     deps = ident.model.physical_dependencies()
     for q in ident.physical_names:
         for p in deps[q]:
-            if 'noise' in own[p] and 'noise' not in own[q]:
-                own[q].append('noise')
+            for r in ('noise', 'misfit'):
+                if r in own[p] and r not in own[q]:
+                    own[q].append(r)
     users: Dict[str, list] = {p: [] for p in ident.parameter_names}
     for phys, used in deps.items():
         for p in used:
@@ -199,8 +239,9 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     ``guard`` is the run's :class:`~.guarded.Guard` (its disturbances, divergence and
     loss); without one the run counts as one undisturbed segment from its first sample.
     """
+    why = unsettled_texts(ident, res)
     if guard is not None:
-        return guard.trust(res['identifiable'], res['settled'])
+        return guard.trust(res['identifiable'], res['settled'], why)
     ledger = Ledger()
     if history is not None and history.t.shape[0]:
         ledger.record('start', float(history.t[0]))
@@ -210,7 +251,35 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     law = ident.law_options
     return judge(values, ident.model.physical_dependencies(), res['identifiable'],
                  res['settled'], ident.t, ledger, float(law.get('warmup', 0.0)),
-                 float(ident.model.excitation['window']))
+                 float(ident.model.excitation['window']), why)
+
+
+def unsettled_texts(ident: Identifier, res: Mapping) -> Dict[str, str]:
+    """
+    Return the trust reason of parameters not final because the model does not fit.
+
+    Per parameter whose ``settled_reasons`` hold ``misfit`` but not ``moving``: one line
+    naming the worst equation it depends on, e.g. ``does not fit the data: the
+    prediction error of (36.2) is 49 % of its output over the last 50 s ...``.
+    """
+    reasons = res.get('settled_reasons') or {}
+    fit = res.get('prediction_error_misfit') or {}
+    deps = ident.model.physical_dependencies()
+    eqs = {p: [e.name for e in ident.model.equations if p in e.params]
+           for p in ident.parameter_names}
+    window = (res.get('excitation') or {}).get('window') or ident.model.excitation['window']
+    out = {}
+    for name, why in reasons.items():
+        if not why or 'misfit' not in why or 'moving' in why:
+            continue
+        names = [o for p in deps.get(name, (name,)) for o in eqs.get(p, ())]
+        worst = max(names, key=lambda o: fit.get(o) or 0.0, default=None)
+        if worst is None or fit.get(worst) is None:
+            continue
+        out[name] = ('does not fit the data: the prediction error of (%s) is %.2g %% of its '
+                     'output over the last %g s (the law has not converged, or the model does '
+                     'not describe the data)' % (worst, 100 * fit[worst], window))
+    return out
 
 
 def disturbances(guard=None) -> dict:
@@ -326,6 +395,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'settled': {k: (None if r is None else not r) for k, r in reasons.items()},
         'settled_reasons': reasons,
         'prediction_error_noise_fraction': noise_fractions(ident, history, window),
+        'prediction_error_misfit': misfits(ident, history, window),
         'excitation': excitation,
     }
     if noise:

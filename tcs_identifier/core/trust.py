@@ -16,7 +16,10 @@ a result only if all of these hold for it:
    (``law.warmup``) plus one assessment window (``excitation.window``), so the
    excitation and the settling below were judged on data the disturbance did not touch;
 4. its direction was excited over that window (:mod:`.identifiability`);
-5. it settled: it moved by less than 1 % over the last window (:func:`.summary.settled`);
+5. it settled: it moved by less than 1 % over the last window (:func:`.summary.settled`),
+   and the prediction errors of its equations are not a smooth misfit larger than 5 % of
+   their outputs (offline, where the history is known: an estimate stuck far off by a
+   tiny gain stands still, but does not fit);
 6. for a physical parameter: every model parameter it is computed from is excited and
    finite (its own settling is judged on the physical value, the scale a user reads).
 
@@ -119,7 +122,8 @@ def needed(warmup: float, window: float) -> float:
 
 def judge(values: Mapping[str, Optional[float]], physical: Mapping[str, Sequence[str]],
           identifiable: Mapping[str, bool], settled: Mapping[str, Optional[bool]],
-          t_end: Optional[float], ledger: Ledger, warmup: float, window: float) -> Trust:
+          t_end: Optional[float], ledger: Ledger, warmup: float, window: float,
+          unsettled: Optional[Mapping[str, str]] = None) -> Trust:
     """
     Apply the trust rule (module docstring) to every model and physical parameter.
 
@@ -127,19 +131,22 @@ def judge(values: Mapping[str, Optional[float]], physical: Mapping[str, Sequence
     ``physical`` maps each physical parameter to the model parameters it is computed
     from; ``identifiable`` is per model parameter (rule 4), ``settled`` per model and
     physical parameter (rule 5, None when the run was too short to tell); ``t_end`` is
-    the stamp of the last processed sample (None: none was).
+    the stamp of the last processed sample (None: none was).  ``unsettled``: per
+    parameter, the reason to give instead of "still moving" when rule 5 fails for
+    another cause (the model does not fit the data, :func:`.summary.unsettled_texts`).
     """
     trusted: dict[str, bool] = {}
     reasons: dict[str, str] = {}
     common = _common_reason(t_end, ledger, warmup, window)
     model_names = [k for k in values if k not in physical]
+    texts = unsettled or {}
     for name in model_names:
         reason = common or _own_reason(values.get(name), identifiable.get(name, False),
-                                       settled.get(name), window)
+                                       settled.get(name), window, texts.get(name))
         _put(trusted, reasons, name, reason)
     for name, deps in physical.items():
         reason = common or _physical_reason(name, deps, values, identifiable, settled,
-                                            window)
+                                            window, texts.get(name))
         _put(trusted, reasons, name, reason)
     return Trust(trusted, reasons)
 
@@ -173,7 +180,7 @@ def _common_reason(t_end: Optional[float], ledger: Ledger, warmup: float,
 
 
 def _own_reason(value: Optional[float], identifiable: bool, settled: Optional[bool],
-                window: float) -> Optional[str]:
+                window: float, unsettled: Optional[str] = None) -> Optional[str]:
     """Rules 1 (finite), 4 and 5 for one value."""
     if value is None or not math.isfinite(value):
         return 'not a finite number'
@@ -182,13 +189,14 @@ def _own_reason(value: Optional[float], identifiable: bool, settled: Optional[bo
     if settled is None:
         return 'run too short to tell whether it settled (needs 2 x %s s)' % _fmt(window)
     if not settled:
-        return 'still moving (more than 1 %% over the last %s s)' % _fmt(window)
+        return unsettled or 'still moving (more than 1 %% over the last %s s)' % _fmt(window)
     return None
 
 
 def _physical_reason(name: str, deps: Sequence[str], values: Mapping[str, Optional[float]],
                      identifiable: Mapping[str, bool],
-                     settled: Mapping[str, Optional[bool]], window: float) -> Optional[str]:
+                     settled: Mapping[str, Optional[bool]], window: float,
+                     unsettled: Optional[str] = None) -> Optional[str]:
     """Rules 1, 4, 5 and 6 for a physical parameter."""
     val = values.get(name)
     if val is None or not math.isfinite(val):
@@ -199,7 +207,7 @@ def _physical_reason(name: str, deps: Sequence[str], values: Mapping[str, Option
     bad = [d for d in deps if values.get(d) is None or not math.isfinite(values[d])]
     if bad:
         return 'uses %s, not a finite number' % ', '.join(bad)
-    return _own_reason(val, True, settled.get(name), window)
+    return _own_reason(val, True, settled.get(name), window, unsettled)
 
 
 def _fmt(x: float) -> str:
