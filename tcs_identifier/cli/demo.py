@@ -21,7 +21,7 @@ from .report import check_out, write_report
 from .table import format_result
 from ..core.identifier import Identifier
 from ..core.laws import LAWS
-from ..core.plants import make_plant, PlantConfigError, simulate
+from ..core.plants import check_run, make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs
 from ..core.session import Session
 from ..core.summary import summarize
@@ -78,20 +78,26 @@ def convergence_table(ident, hist, truth, checkpoints) -> str:
 def run_offline(args) -> int:
     """Simulate, identify and print the convergence table, all in this process."""
     inputs = preset_inputs(args.system, args.input or 'rich')
-    duration = args.duration or SYSTEMS[args.system].duration
-    args.rate = args.rate or 100.0
+    duration = SYSTEMS[args.system].duration if args.duration is None else args.duration
+    args.rate = 100.0 if args.rate is None else args.rate
     args.noise = args.noise or 0.0
-    if not (duration > 0 and args.rate > 0):
-        raise CliError('--duration and --rate must be > 0')
+    if not duration > 0:
+        raise CliError('--duration must be > 0, got %r' % duration)
+    if not args.rate > 0:
+        raise CliError('--rate must be > 0, got %r' % args.rate)
+    check_run(duration, args.rate, args.noise, args.noise_relative or 0.0)
     out = check_out(args.report) if args.report else None
     plant = make_plant(args.system, None, inputs)
+    session = Session(Identifier(args.system, {'type': args.law} if args.law else None))
+    ident = session.identifier
+    problem = session.guard.check_period(1.0 / args.rate, hint=False)   # the preflight
+    if problem:
+        raise CliError('--rate %g: %s' % (args.rate, problem))
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
           file=sys.stderr)
     t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1,
                     noise_relative=args.noise_relative or 0.0)
-    session = Session(Identifier(args.system, {'type': args.law} if args.law else None))
-    ident = session.identifier
     cols = dict(zip(plant.signal_names, v.T))
     values = np.column_stack([cols[s] for s in ident.signal_names])
     trace = None

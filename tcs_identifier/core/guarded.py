@@ -71,9 +71,9 @@ class Guard:
 
     # -- facts of the model ------------------------------------------------------------------
 
-    def check_period(self, period: Optional[float]) -> Optional[str]:
+    def check_period(self, period: Optional[float], hint: bool = True) -> Optional[str]:
         """Return the problem with this sample period for this model and its gains, or None."""
-        return admissible(self.ident, period)
+        return admissible(self.ident, period, hint)
 
     # -- state changes -----------------------------------------------------------------------
 
@@ -316,18 +316,20 @@ def _join(parts: Sequence[History]) -> History:
                      for f in ('t', 'theta', 'errors', 'zhat')])
 
 
-def admissible(ident: Identifier, period: Optional[float]) -> Optional[str]:
+def admissible(ident: Identifier, period: Optional[float],
+               hint: bool = True) -> Optional[str]:
     """
     Return None if ``ident``'s model and gains suit the sample ``period``, else the problem.
 
     The checks of :mod:`.limits`: the period resolves the model's fastest rate (else the
     stamps are likely in ms or ns), and the law's gains and power window cannot only
-    diverge at this period.  None period: not known yet, nothing to check.
+    diverge at this period.  None period: not known yet, nothing to check.  ``hint``:
+    suggest a time unit when the period is too long (stamps in ms or ns).
     """
     if period is None:
         return None
     rate = fastest_rate(ident.chi, [f.mu for f in ident.model.filters])
-    problem = check_period(period, rate)
+    problem = check_period(period, rate, hint)
     if problem:
         return problem
     opts = ident.law_options

@@ -56,10 +56,12 @@ import numpy as np
 
 __all__ = ['check_gains', 'check_period', 'check_signals', 'check_value', 'EXPRESSION_CHARS',
            'EXPRESSION_DEPTH', 'ExpressionLimitError', 'parse_expression_tree',
-           'SIGNAL_MAX', 'time_unit_hint', 'TIME_UNITS', 'WINDOW_MAX']
+           'SAMPLES_MAX', 'SIGNAL_MAX', 'time_unit_hint', 'TIME_UNITS', 'WINDOW_MAX']
 
 SIGNAL_MAX = 1e12
 WINDOW_MAX = 1e9
+SAMPLES_MAX = 100_000_000
+"""Samples of one simulated run (``tcs-simulate``, ``tcs-demo --offline``): about 6 GB."""
 MAX_STEP_RATE = 0.5
 MAX_STEP = 0.6
 EXPRESSION_CHARS = 2000
@@ -88,20 +90,21 @@ def fastest_rate(chi: Iterable[float], poles: Iterable[float]) -> float:
     return max([float(c) for c in chi] + [float(m) for m in poles] + [0.0])
 
 
-def check_period(period: float, rate: float) -> Optional[str]:
+def check_period(period: float, rate: float, hint: bool = True) -> Optional[str]:
     """
     Return None if the sample period resolves the model's fastest rate, else the problem.
 
     A period that does not (``period * rate > MAX_STEP_RATE``) is most often a time column
-    in milliseconds or nanoseconds, and the message says which unit would fit.
+    in milliseconds or nanoseconds, and the message says which unit would fit (``hint``
+    False: not for a rate the user chose, ``tcs-demo --rate``).
     """
     if not (period > 0 and math.isfinite(period)):
         return 'sample period %r s is not a positive number' % period
     if rate <= 0 or period * rate <= MAX_STEP_RATE:
         return None
-    hint = time_unit_hint(period, rate)
     return ('sample period %.3g s is too long for this model (its fastest rate is %.3g/s: '
-            'at most %.3g s)%s' % (period, rate, MAX_STEP_RATE / rate, hint))
+            'at most %.3g s)%s' % (period, rate, MAX_STEP_RATE / rate,
+                                   time_unit_hint(period, rate) if hint else ''))
 
 
 def time_unit_hint(period: float, rate: float) -> str:

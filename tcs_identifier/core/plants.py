@@ -27,9 +27,10 @@ import numpy as np
 
 from tcs_identifier.core.layered import (
     is_number, layered_config_json, layered_matrices, layered_parameters, PlantConfigError)
+from tcs_identifier.core.limits import SAMPLES_MAX
 
-__all__ = ['CorrectorPlant', 'LayeredPlant', 'MeasurementNoise', 'Plant', 'PlantConfigError',
-           'TrackingPlant', 'make_plant', 'simulate']
+__all__ = ['check_run', 'CorrectorPlant', 'LayeredPlant', 'MeasurementNoise', 'Plant',
+           'PlantConfigError', 'TrackingPlant', 'make_plant', 'simulate']
 
 _STAGE_POINTS_PER_CHUNK = 200000
 
@@ -400,7 +401,7 @@ def make_plant(system, parameters=None, inputs=None, max_step=None):
 
 def _positive_or_zero(x, where):
     if not is_number(x) or not math.isfinite(x) or x < 0:
-        raise ValueError('%s must be a finite number >= 0, got %r' % (where, x))
+        raise PlantConfigError('%s must be a finite number >= 0, got %r' % (where, x))
     return float(x)
 
 
@@ -446,6 +447,26 @@ def signal_noise_std(values, absolute=0.0, relative=0.0):
     return np.sqrt(absolute ** 2 + (relative * rms) ** 2)
 
 
+def check_run(duration, rate, noise_std=0.0, noise_relative=0.0):
+    """
+    Return (duration, rate) of a simulated run as floats; PlantConfigError if not possible.
+
+    Both finite, the rate positive, the noise levels finite and >= 0, and at most
+    :data:`~tcs_identifier.core.limits.SAMPLES_MAX` samples (``tcs-demo --offline``
+    checks before it starts, :func:`simulate` again).
+    """
+    duration = _positive_or_zero(duration, 'duration')
+    if not is_number(rate) or not math.isfinite(rate) or not rate > 0:
+        raise PlantConfigError('rate must be a positive number, got %r' % (rate,))
+    _positive_or_zero(noise_std if np.ndim(noise_std) == 0 else 0.0, 'noise std')
+    _positive_or_zero(noise_relative, 'relative noise')
+    if duration * rate + 1 > SAMPLES_MAX:
+        raise PlantConfigError('duration x rate = %.3g samples: more than a run can hold in '
+                               'memory (at most %.3g); shorten the run or lower the rate'
+                               % (duration * rate + 1, SAMPLES_MAX))
+    return duration, float(rate)
+
+
 def simulate(plant, duration, rate, noise_std=0.0, seed=None, progress=None,
              noise_relative=0.0):
     """
@@ -457,9 +478,7 @@ def simulate(plant, duration, rate, noise_std=0.0, seed=None, progress=None,
     the run as well (:func:`signal_noise_std`). ``progress(fraction)`` is called as the
     integration proceeds, if given.
     """
-    duration = _positive_or_zero(duration, 'duration')
-    if not is_number(rate) or not math.isfinite(rate) or not rate > 0:
-        raise ValueError('rate must be a positive number, got %r' % (rate,))
+    duration, rate = check_run(duration, rate, noise_std, noise_relative)
     plant.reset()
     t = np.arange(int(round(duration * rate)) + 1) / float(rate)
     values = plant.run(t, progress)
