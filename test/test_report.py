@@ -288,15 +288,27 @@ def test_lost_samples_are_reported_as_gaps():
     assert text in page(res, [], 'x.csv', 'samples', problems=[text])
 
 
-def test_demo_offline_report(tmp_path, capsys):
+def test_demo_offline_report(tmp_path, capsys, monkeypatch):
+    calls = []
+    feed = Session.feed_batch
+
+    def counted(self, *a, **k):
+        calls.append(1)
+        return feed(self, *a, **k)
+    monkeypatch.setattr(Session, 'feed_batch', counted)
     rc = demo.main(['--offline', '--system', 'tracking', '--duration', '120', '--rate', '50',
                     '--report', str(tmp_path / 'demo')])
     io = capsys.readouterr()
     assert rc == 0, io.err
+    assert len(calls) == 1            # one identification, shared by the table and the report
     page = check_page(tmp_path / 'demo')
     assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
     res = json.loads((tmp_path / 'demo' / 'summary.json').read_text())
     assert res['true_parameters']['k'] == 5.0 and res['samples'] == 6001
+    for name in res['parameters']:   # the printed table's trusted column, per parameter
+        label = 'yes' if res['trusted'][name] else 'n/a (%s)' % res['reasons'][name]
+        assert any(line.split()[:1] == [name] and line.rstrip().endswith(label)
+                   for line in io.out.splitlines()), (name, label)
 
 
 def test_figures_from_plain_arrays(tmp_path):
