@@ -20,9 +20,9 @@ import pytest
 from tcs_identifier.cli import analyze, demo, identify, report, simulate
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.presets import inputs
+from tcs_identifier.core.session import Session
 from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
 from tcs_identifier.report import figures as F
-from tcs_identifier.core.session import Session
 from tcs_identifier.report.collect import collect, ExcitationTrace, stamp_gaps
 from tcs_identifier.report.compose import clock
 from tcs_identifier.report.page import page
@@ -136,8 +136,8 @@ def check_numbers(page, res, out_dir):
     model = {r[0][1]: r[1:] for r in page.tables['model'][1:]}
     assert {k: json.loads(v[0][0]) for k, v in model.items()} == res['estimates']
     for name, cells in model.items():
-        assert cells[-1][1].strip() == ('yes' if res['trusted'][name]
-                                else 'n/a (%s)' % res['reasons'][name])
+        want = 'yes' if res['trusted'][name] else 'n/a (%s)' % res['reasons'][name]
+        assert cells[-1][1].strip() == want
     errs = {r[0][1].strip('()'): json.loads(r[1][0]) for r in page.tables['errors'][1:]}
     assert errs == res['prediction_error_rms']
     if res['excitation']:

@@ -25,11 +25,11 @@ from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
 from .preflight import add_options, check_gap_factor, check_stream
 from ..core.analysis import AnalysisError, analyze_stream
+from ..core.expressions import ExpressionError
 from ..core.guarded import Guard
 from ..core.identifier import Identifier
-from ..core.samples import CODES, SampleGate
-from ..core.expressions import ExpressionError
 from ..core.models import load_model, ModelError
+from ..core.samples import CODES, SampleGate
 from ..data import DataError
 
 PROG = 'tcs-analyze'

@@ -85,7 +85,7 @@ def _why(res: dict, name: str) -> Optional[str]:
 
 
 def physical_table(res: dict) -> str:
-    """Physical parameters: true value, estimate, relative error, identifiable, settled, trusted."""
+    """Physical parameters: true value, estimate, relative error, identifiable, settled, trust."""
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
     pid = res['parameters_identifiable']
