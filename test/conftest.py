@@ -102,6 +102,17 @@ def spin():
     return Spin
 
 
+@pytest.fixture(scope='module')
+def run300():
+    """Return (t, signal names, values): the tracking plant, rich input, 300 s at 100 Hz."""
+    from tcs_identifier.core.plants import make_plant, simulate
+    from tcs_identifier.core.presets import inputs
+
+    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
+    t, v = simulate(plant, 300.0, 100.0)
+    return t, plant.signal_names, v
+
+
 def rich_tracking(duration, start_ns=0):
     """Return (stamps in ns from ``start_ns``, values in the model's order): tracking, rich."""
     import numpy as np

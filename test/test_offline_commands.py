@@ -21,20 +21,11 @@ import pytest
 
 from tcs_identifier.cli import analyze, demo, identify, model as model_cli, report
 from tcs_identifier.cli import simulate as simulate_cli
-from tcs_identifier.core.plants import make_plant, simulate
-from tcs_identifier.core.presets import inputs
 from tcs_identifier.data import DataError, SampleStream, write_bag, write_csv
 
 TRUTH = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / 'config' / 'models' / 'tracking.yaml'
-
-
-@pytest.fixture(scope='module')
-def run300():
-    plant = make_plant('tracking', None, inputs('tracking', 'rich'))
-    t, v = simulate(plant, 300.0, 100.0)
-    return t, plant.signal_names, v
 
 
 def write(path, t, names, v, meta=True):

@@ -34,6 +34,23 @@ def physical_identifiable(ident: Identifier, identifiable: Mapping[str, bool]) -
     return {k: all(identifiable.get(p, False) for p in deps[k]) for k in ident.physical_names}
 
 
+def _tail(ident: Identifier, history: Optional[History], window: float):
+    """
+    Return (None per output, e, z) over the last ``window`` seconds of ``history``.
+
+    ``e`` the prediction errors, ``z = zhat - e`` the outputs there; both None without
+    three rows in the window.
+    """
+    out: Dict[str, Optional[float]] = dict.fromkeys(ident.output_names)
+    if history is None or history.t.shape[0] < 3:
+        return out, None, None
+    k = int(np.searchsorted(history.t, history.t[-1] - window))
+    if history.t.shape[0] - k < 3:
+        return out, None, None
+    e = history.errors[k:]
+    return out, e, history.zhat[k:] - e
+
+
 def noise_fractions(ident: Identifier, history: Optional[History],
                     window: float) -> Dict[str, Optional[float]]:
     """
@@ -45,12 +62,8 @@ def noise_fractions(ident: Identifier, history: Optional[History],
     :data:`NOISY` the prediction error is dominated by noise: it no longer shows whether
     the estimates are right.  None without two samples in the window.
     """
-    out: Dict[str, Optional[float]] = dict.fromkeys(ident.output_names)
-    if history is None or history.t.shape[0] < 3:
-        return out
-    k = int(np.searchsorted(history.t, history.t[-1] - window))
-    e = history.errors[k:]
-    if e.shape[0] < 3:
+    out, e, _ = _tail(ident, history, window)
+    if e is None:
         return out
     with np.errstate(all='ignore'):
         ms = np.mean(e ** 2, axis=0)
@@ -69,16 +82,12 @@ def misfits(ident: Identifier, history: Optional[History],
     noise-free run; 0.5 for estimates stuck far from the truth (a gain of 1e-4); None
     without three samples in the window or where z is zero there.
     """
-    out: Dict[str, Optional[float]] = dict.fromkeys(ident.output_names)
-    if history is None or history.t.shape[0] < 3:
-        return out
-    k = int(np.searchsorted(history.t, history.t[-1] - window))
-    e = history.errors[k:]
-    if e.shape[0] < 3:
+    out, e, z = _tail(ident, history, window)
+    if e is None:
         return out
     with np.errstate(all='ignore'):
         ez = np.sqrt(np.mean(e ** 2, axis=0))
-        zz = np.sqrt(np.mean((history.zhat[k:] - e) ** 2, axis=0))
+        zz = np.sqrt(np.mean(z ** 2, axis=0))
     for o, name in enumerate(ident.output_names):
         if zz[o] > 0 and math.isfinite(ez[o] / zz[o]):
             out[name] = float(ez[o] / zz[o])
