@@ -355,3 +355,18 @@ def test_outputs_over_inputs_are_refused(tmp_path, capsys, run300):
         status, _, err = command(capsys, main, *argv)
         one_line(status, err, prog, option, 'is also an input of this command')
     assert [digest(f) for f in files] == before
+
+
+def test_report_of_a_result_history_says_not_judged(tmp_path, capsys, run300):
+    t, names, v = run300
+    data = write(tmp_path / 'd.csv', t[:12001], names, v[:12001])    # past warm-up + window
+    hist = tmp_path / 'hist.csv'
+    assert command(capsys, identify.main, data, '--out-csv', hist, '--quiet',
+                   '--no-noise-check')[0] == 0
+    status, out, err = command(capsys, report.main, hist, '--model', 'tracking', '--out',
+                               tmp_path / 'r', '--json', '--quiet')
+    assert status == 0, err
+    res = json.loads(out)
+    assert not any(res['trusted'].values())
+    assert set(res['reasons'].values()) == {'excitation not judged (a recorded history '
+                                            'holds no regressors)'}

@@ -179,11 +179,18 @@ def _common_reason(t_end: Optional[float], ledger: Ledger, warmup: float,
     return None
 
 
-def _own_reason(value: Optional[float], identifiable: bool, settled: Optional[bool],
-                window: float, unsettled: Optional[str] = None) -> Optional[str]:
+NOT_JUDGED = 'excitation not judged (a recorded history holds no regressors)'
+"""Rule 4 where identifiability is None: a result bag or an ``--out-csv`` history."""
+
+
+def _own_reason(value: Optional[float], identifiable: Optional[bool],
+                settled: Optional[bool], window: float,
+                unsettled: Optional[str] = None) -> Optional[str]:
     """Rules 1 (finite), 4 and 5 for one value."""
     if value is None or not math.isfinite(value):
         return 'not a finite number'
+    if identifiable is None:
+        return NOT_JUDGED
     if not identifiable:
         return 'not excited'
     if settled is None:
@@ -201,6 +208,8 @@ def _physical_reason(name: str, deps: Sequence[str], values: Mapping[str, Option
     val = values.get(name)
     if val is None or not math.isfinite(val):
         return 'not a finite number'
+    if deps and all(identifiable.get(d, False) is None for d in deps):
+        return NOT_JUDGED
     bad = [d for d in deps if not identifiable.get(d, False)]
     if bad:
         return 'not excited (%s)' % ', '.join(bad)
