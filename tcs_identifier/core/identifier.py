@@ -33,6 +33,7 @@ from .identifiability import assess, BLOCKS, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
 from .models import load_model, Model
+from .relays import relays
 from .sampleloop import layout, REASONS
 from .uncertainty import standard_deviations
 from ..errors import TcsError
@@ -146,11 +147,13 @@ class Identifier:
         bounds = [m.bounds.get(p, (-math.inf, math.inf)) for p in m.params]
         self.law.bind(np.array([m.initial[p] for p in m.params]),
                       np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))
+        self.law.bind_relays(relays(m, self.chi))
         self._lp = self.law.params()
         step = type(self.law).step      # the class's function (an instance would bind it)
         self._kernel = self._kernels.get(step)
         if self._kernel is None:
-            self._kernel = self._kernels[step] = compile_kernel(m, step)
+            self._kernel = self._kernels[step] = compile_kernel(m, step,
+                                                                type(self.law).switching)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,

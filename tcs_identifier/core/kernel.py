@@ -226,8 +226,12 @@ def model_functions(model: Model) -> List[str]:
     return lines
 
 
-def source(model: Model, law_step: Callable) -> str:
-    """Python source of the kernel module of ``model`` with the law step ``law_step``."""
+def source(model: Model, law_step: Callable, switching: bool = False) -> str:
+    """
+    Python source of the kernel module of ``model`` with the law step ``law_step``.
+
+    ``switching``: the step takes the switching arguments too (``Law.switching``).
+    """
     fn = getattr(law_step, 'py_func', law_step)
     try:
         law_text = inspect.getsource(fn)
@@ -249,6 +253,10 @@ def source(model: Model, law_step: Callable) -> str:
         '',
     ]
     lines += model_functions(model)
+    extra = 'xa, xb, last, ' if switching else ''
+    lines += _function('law_call', 'h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt',
+                       ['law_step(h, pa, pb, za, zb, %sls, lp, adapt)  # the law\'s step'
+                        % extra])
     lines += ['', '', "@numba.njit(cache=True, error_model='numpy')"]
     return '\n'.join(lines) + '\n' + loop
 
@@ -262,9 +270,9 @@ def cache_dir() -> Path:
     return Path(base) / 'tcs_identifier' / 'kernels'
 
 
-def compile_kernel(model: Model, law_step: Callable) -> ModuleType:
+def compile_kernel(model: Model, law_step: Callable, switching: bool = False) -> ModuleType:
     """Return the kernel module (``advance``, ``initialize``, ``physical``, ...) of a model."""
-    return load_generated(source(model, law_step), 'tcs_kernel')
+    return load_generated(source(model, law_step, switching), 'tcs_kernel')
 
 
 def load_generated(src: str, prefix: str) -> ModuleType:

@@ -13,8 +13,9 @@ For each new sample (t_j, v_j) after the last one (t_i, v_i) the loop
 3. per piece interpolates the signals (``linear``, ``hold`` or ``auto``, docs/models.md),
    steps the filters (35) exactly for that input (:mod:`.filters`) and evaluates the
    regressors phi and outputs z at both ends (the model's generated ``pieces``);
-4. takes the law's step over each piece (:mod:`.laws`) and adds the piece to the
-   sliding Gram window (:mod:`.identifiability`).
+4. takes the law's step over each piece (:mod:`.laws`; a law that declares
+   ``switching`` also gets the switching arguments at the piece's ends) and adds the
+   piece to the sliding Gram window (:mod:`.identifiability`).
 
 Only the model's expressions are generated code (:mod:`.kernel`).  numba caches a
 compiled function per source file, and a function that receives the model's functions
@@ -54,10 +55,17 @@ def pieces(sa: np.ndarray, sb: np.ndarray, h: float, pn: np.ndarray, pa: np.ndar
     raise NotImplementedError('defined by the generated kernel module')
 
 
-def law_step(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb: np.ndarray,
-             state: np.ndarray, params: np.ndarray, adapt: bool) -> None:
-    """Advance the law over a piece (the contract: :mod:`.laws.base`)."""
-    raise NotImplementedError('the generated kernel module imports the law step')
+def law_call(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb: np.ndarray,
+             xa: np.ndarray, xb: np.ndarray, last: bool, state: np.ndarray,
+             params: np.ndarray, adapt: bool) -> None:
+    """
+    Advance the law over a piece (the contract: :mod:`.laws.base`).
+
+    ``xa``/``xb`` are the switching arguments at the piece's ends and ``last`` says that
+    the piece ends at the sample; the generated adapter passes them on only to a law
+    that declares ``switching = True``.
+    """
+    raise NotImplementedError('the generated kernel module defines the law call')
 
 
 # -- the state array ---------------------------------------------------------------------------
@@ -115,6 +123,8 @@ def advance(t: np.ndarray, v: np.ndarray, state: np.ndarray, ls: np.ndarray, lp:
     sb = np.empty(NSIG)
     xa = np.empty(max(NSW, 1))
     xb = np.empty(max(NSW, 1))
+    xpa = np.zeros((NPIECES, max(NSW, 1)))
+    xpb = np.zeros((NPIECES, max(NSW, 1)))
     hold = np.zeros(NSIG, dtype=np.bool_)
     last = state[O_LAST:O_LAST + NSIG]
     prev = state[O_PREV:O_PREV + NSIG]
@@ -196,6 +206,9 @@ def advance(t: np.ndarray, v: np.ndarray, state: np.ndarray, ls: np.ndarray, lp:
                 else:
                     sb[c] = last[c] + fb * (vj[c] - last[c])
             pieces(sa, sb, h, pn, pa[q], pb[q], za[q], zb[q])
+            if NSW > 0:
+                switch_values(sa, xpa[q])
+                switch_values(sb, xpb[q])
         bad = False
         for q in range(cnt):
             for o in range(M):
@@ -206,7 +219,8 @@ def advance(t: np.ndarray, v: np.ndarray, state: np.ndarray, ls: np.ndarray, lp:
             state[O_REASON] = 3.0
             return i
         for q in range(cnt):
-            law_step(hs[q], pa[q], pb[q], za[q], zb[q], ls, lp, adapt)
+            law_call(hs[q], pa[q], pb[q], za[q], zb[q], xpa[q], xpb[q], q == cnt - 1, ls, lp,
+                     adapt)
             gram_piece(hs[q], pa[q], pb[q], blocks, durations, cursor, block_length)
         # Commit the sample.
         for k in range(NF):

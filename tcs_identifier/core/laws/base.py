@@ -23,6 +23,11 @@ A law is one class in one file, registered with :func:`register`.  The class dec
   a law owns the continuous-time integration of its own equations over the piece.  It
   is a module-level ``numba.njit(cache=True)`` function: the generated kernel imports
   it by module and name;
+- ``switching`` (optional, default False): True for a step that also takes the model's
+  switching arguments, ``step(h, pa, pb, za, zb, xa, xb, last, state, params, adapt)``
+  with ``xa``/``xb`` their values at the piece's ends and ``last`` True for the piece
+  that ends at the sample; such a law gets the model's relay information
+  (:func:`tcs_identifier.core.relays.relays`) through :meth:`Law.bind_relays`;
 - ``state_layout``: the parts of ``state``.  The first n entries are the estimates
   thetahat and the next m the model outputs zhat (the identifier reads them there, and
   keeps them when the law is switched at run time); what follows is the law's own.
@@ -123,6 +128,7 @@ class Law:
     name: ClassVar[str] = ''
     options: ClassVar[Tuple[Option, ...]] = (GAMMA,)
     step: ClassVar[Callable]
+    switching: ClassVar[bool] = False
 
     def __init__(self, n_params: int, n_outputs: int, chi: np.ndarray, gamma: np.ndarray,
                  chi_per_param: np.ndarray, options: Mapping[str, object]) -> None:
@@ -143,6 +149,9 @@ class Law:
         self.theta_ref = np.asarray(theta_ref, dtype=float)
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
+
+    def bind_relays(self, relays: object) -> None:
+        """Give the law the model's relays (:class:`..relays.Relays`); the base ignores them."""
 
     def covariance(self, state: np.ndarray) -> Optional[np.ndarray]:
         """Return Cov(thetahat) from the state, or None if the law cannot tell (the default)."""

@@ -48,7 +48,9 @@ from typing import Optional, Tuple
 import numba
 import numpy as np
 
-from .base import Law, number, Option, POSITIVE, register
+from .base import boolean, Law, number, Option, POSITIVE, register
+from .relaywindows import eliminate, gather, NOISE_SIZE, noise_update, nuisance, scatter
+from .relaywindows import threshold
 from .robust import column_power, dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 from ..filters import foh_coefficients
 
@@ -86,13 +88,15 @@ def _cholesky_solve(a: np.ndarray, b: np.ndarray, n: int) -> bool:
 
 
 @numba.njit(cache=True)
-def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
+def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
     """
     Advance the RLS law over one piece (see module docstring).
 
     State ``ls``: :meth:`RLSLaw.state_layout`.  Parameters ``lp`` = [chi (m), lambda, 1/P0,
     power_window, warmup, std_block, sigma_mode, sigma, dead_zone, theta_ref (n),
-    box_lo (n), box_hi (n), proj_lo (n), proj_hi (n)] (:func:`.robust.robust_params`).
+    box_lo (n), box_hi (n), proj_lo (n), proj_hi (n)] (:func:`.robust.robust_params`),
+    then the relay windows' part (:meth:`RLSLaw.params`).  ``xa``/``xb``: the switching
+    arguments at the piece's ends; ``last``: the piece ends at the sample.
     """
     m = pa.shape[0]
     n = pa.shape[1]
@@ -123,6 +127,25 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
     bhi = blo + n
     plo = bhi + n
     phi_ = plo + n
+    # Relay windows (module relaywindows): parameters and state offsets.
+    wp = phi_ + n
+    won = lp[wp] > 0.5
+    nsw = int(lp[wp + 4])
+    nk = int(lp[wp + 5])
+    sgn = wp + 7
+    koff = sgn + m * nsw
+    kcnt = koff + m
+    poles = lp[kcnt + m:kcnt + m + nk]
+    powers = lp[kcnt + m + nk:kcnt + m + 2 * nk]
+    nz = co + 1
+    wopen = nz + nsw * NOISE_SIZE
+    wtau = wopen + m
+    wcount = wtau + m
+    wlate = wcount + m
+    cc = wlate + m
+    rtc = cc + nk
+    rcc = rtc + n * nk
+    snon = rcc + nk * nk
     live = adapt and ls[co] >= warm
     # Filters of z and phi at chi_o, exact for inputs linear over the piece.
     psa = np.empty((m, n))
@@ -153,37 +176,78 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
     for o in range(m):
         ls[sz + o] = lw * ls[sz + o] + 0.5 * h * (lw * za[o] * za[o] + zb[o] * zb[o])
     ls[co] += h
+    # Window weights ww (1: the equation's piece counts) and the nuisance dimension.
+    ww = np.ones(m)
+    dn = 0
+    if won and nk > 0:
+        windows(xa, xb, ls, lp, n, m, nsw, nk, sgn, koff, kcnt, wp, nz, wopen, wtau, wcount,
+                wlate, cc, rr, rtc, rcc, snon, r0, live, ww)
+        for o in range(m):
+            if ww[o] == 0.0 or ls[wopen + o] > 0.5:
+                dn = nk
+        if last:
+            noise_update(xb, ls, nz, nsw)
     th = ls[:n]
     if live:
+        d = n + dn
         ee = np.exp(-lam * h)
-        a = np.empty((n, n))
-        g = np.zeros(n)
-        for i in range(n):
-            for k in range(n):
-                a[i, k] = ee * ls[rr + i * n + k]
+        if dn > 0:
+            a = gather(ls, rr, rtc, rcc, n, nk)
+            for i in range(d):
+                for k in range(d):
+                    a[i, k] = ee * a[i, k]
+        else:
+            a = np.empty((n, n))
+            for i in range(n):
+                for k in range(n):
+                    a[i, k] = ee * ls[rr + i * n + k]
+        for i in range(d):
             a[i, i] += (1.0 - ee) * r0
+        g = np.zeros(d)
+        va = np.zeros(d)
+        vb = np.zeros(d)
+        xs = np.empty(d)
+        for i in range(n):
+            xs[i] = th[i]
+        for j in range(dn):
+            xs[n + j] = ls[cc + j]
         for o in range(m):
-            d = dz * np.sqrt(ls[sz + o] / ls[wo]) if dz > 0.0 else 0.0
+            if ww[o] == 0.0:
+                continue
+            for i in range(n):
+                va[i] = psa[o, i]
+                vb[i] = psb[o, i]
+            if dn > 0:
+                for j in range(nk):
+                    va[n + j] = 0.0
+                    vb[n + j] = 0.0
+                if ls[wopen + o] > 0.5:
+                    t0 = ls[wtau + o]
+                    j0 = int(lp[koff + o])
+                    kn = int(lp[kcnt + o])
+                    nuisance(t0, poles, powers, j0, kn, va, n + j0)
+                    nuisance(t0 + h, poles, powers, j0, kn, vb, n + j0)
+            d_ = dz * np.sqrt(ls[sz + o] / ls[wo]) if dz > 0.0 else 0.0
             ra = ya[o]
             rb = yb[o]
-            for i in range(n):
-                ra -= psa[o, i] * th[i]
-                rb -= psb[o, i] * th[i]
+            for i in range(d):
+                ra -= va[i] * xs[i]
+                rb -= vb[i] * xs[i]
             wa = 1.0
             wb = 1.0
-            if d > 0.0:
-                da = dead_zone(ra, d)
-                db = dead_zone(rb, d)
+            if d_ > 0.0:
+                da = dead_zone(ra, d_)
+                db = dead_zone(rb, d_)
                 wa = da / ra if ra != 0.0 else 0.0
                 wb = db / rb if rb != 0.0 else 0.0
                 ra = da
                 rb = db
             fa = 0.5 * h * ee * wa
             fb = 0.5 * h * wb
-            for i in range(n):
-                g[i] += 0.5 * h * (ee * psa[o, i] * ra + psb[o, i] * rb)
-                for k in range(n):
-                    a[i, k] += fa * psa[o, i] * psa[o, k] + fb * psb[o, i] * psb[o, k]
+            for i in range(d):
+                g[i] += 0.5 * h * (ee * va[i] * ra + vb[i] * rb)
+                for k in range(d):
+                    a[i, k] += fa * va[i] * va[k] + fb * vb[i] * vb[k]
         if smode > 0:
             for i in range(n):
                 s = leakage(th[i], lp[blo + i], lp[bhi + i], smode, sigma)
@@ -191,21 +255,40 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
                     w = s * ls[sp + i] / ls[wo] * h
                     a[i, i] += w
                     g[i] -= w * (th[i] - lp[ref + i])
-        for i in range(n):
-            for k in range(n):
-                ls[rr + i * n + k] = a[i, k]
-        if _cholesky_solve(a, g, n):
+        if dn > 0:
+            scatter(a, ls, rr, rtc, rcc, n, nk)
+        else:
+            for i in range(n):
+                for k in range(n):
+                    ls[rr + i * n + k] = a[i, k]
+        if _cholesky_solve(a, g, d):
             for i in range(n):
                 ls[i] = th[i] + g[i]
+            for j in range(dn):
+                ls[cc + j] += g[n + j]
         project(ls, n, lp[plo:plo + n], lp[phi_:phi_ + n])
-        # Batch means for the covariance: block integrals of psi psi^T and psi y.
+        # Batch means for the covariance: block integrals of psi psi^T and psi y (y less
+        # the nuisance response of an open window; pieces outside windows left out).
         e2 = ee * ee
         for i in range(n * n):
             ls[mm + i] *= e2
         ls[nb] *= e2
         for o in range(m):
+            if ww[o] == 0.0:
+                continue
+            ca = 0.0
+            cb = 0.0
+            if dn > 0 and ls[wopen + o] > 0.5:
+                t0 = ls[wtau + o]
+                j0 = int(lp[koff + o])
+                kn = int(lp[kcnt + o])
+                nuisance(t0, poles, powers, j0, kn, va, n + j0)
+                nuisance(t0 + h, poles, powers, j0, kn, vb, n + j0)
+                for j in range(kn):
+                    ca += va[n + j0 + j] * ls[cc + j0 + j]
+                    cb += vb[n + j0 + j] * ls[cc + j0 + j]
             for i in range(n):
-                ls[bv + i] += 0.5 * h * (psa[o, i] * ya[o] + psb[o, i] * yb[o])
+                ls[bv + i] += 0.5 * h * (psa[o, i] * (ya[o] - ca) + psb[o, i] * (yb[o] - cb))
                 for k in range(n):
                     ls[br + i * n + k] += 0.5 * h * (psa[o, i] * psa[o, k]
                                                      + psb[o, i] * psb[o, k])
@@ -224,11 +307,111 @@ def rls_piece(h, pa, pb, za, zb, ls, lp, adapt):
                 ls[bv + i] = 0.0
             ls[nb] += 1.0
             ls[bt] = 0.0
+    if won and nk > 0:
+        for o in range(m):
+            if ls[wopen + o] > 0.5:
+                ls[wtau + o] += h
+                ls[wcount + o] += 1.0
     for o in range(m):
         acc = lp[o] * ls[pz + o]
         for i in range(n):
             acc += ls[i] * psb[o, i]
         ls[zh + o] = acc
+
+
+@numba.njit(cache=True)
+def windows(xa, xb, ls, lp, n, m, nsw, nk, sgn, koff, kcnt, wp, nz, wopen, wtau, wcount,
+            wlate, cc, rr, rtc, rcc, snon, r0, live, ww):
+    """
+    Open and close the clean windows of this piece; set ww[o] = 0 outside a window.
+
+    A relay equation whose switching arguments are all noise-free (or whose noise level
+    is not known yet) keeps weight 1 and no window.  Closing a window eliminates its
+    nuisance terms (Schur complement); a window of fewer than ``relay_min_pieces`` pieces
+    is dropped instead: the state at its opening is restored (snapshot).
+    """
+    band = lp[wp + 1]
+    floor = lp[wp + 2]
+    minp = lp[wp + 3]
+    snap = snon + 2
+    for o in range(m):
+        kn = int(lp[kcnt + o])
+        if kn == 0:
+            continue
+        active = False
+        inside = True
+        for k in range(nsw):
+            if lp[sgn + o * nsw + k] < 0.5:
+                continue
+            thr = threshold(ls, nz, k, band, floor)
+            if thr < 0.0:
+                active = False
+                inside = False
+                break
+            if thr > 0.0:
+                active = True
+                if not (abs(xa[k]) >= thr and abs(xb[k]) >= thr and xa[k] * xb[k] > 0.0):
+                    inside = False
+        inside = inside and active and live
+        if ls[wopen + o] > 0.5 and not inside:
+            close(o, ls, lp, n, m, nk, koff, kcnt, wopen, wcount, wlate, cc, rr, rtc, rcc,
+                  snon, r0, minp)
+        if inside and ls[wopen + o] < 0.5:
+            ls[wopen + o] = 1.0
+            ls[wtau + o] = 0.0
+            ls[wcount + o] = 0.0
+            if ls[snon] < 0.5:
+                ls[snon] = 1.0
+                ls[snon + 1] = float(o)
+                size = n + n * n + n * nk + nk * nk + nk
+                for i in range(n):
+                    ls[snap + i] = ls[i]
+                for i in range(n * n):
+                    ls[snap + n + i] = ls[rr + i]
+                for i in range(n * nk + nk * nk):
+                    ls[snap + n + n * n + i] = ls[rtc + i]
+                for i in range(nk):
+                    ls[snap + size - nk + i] = ls[cc + i]
+            else:
+                ls[wlate + o] = 1.0
+        if active and live and ls[wopen + o] < 0.5:
+            ww[o] = 0.0
+
+
+@numba.njit(cache=True)
+def close(o, ls, lp, n, m, nk, koff, kcnt, wopen, wcount, wlate, cc, rr, rtc, rcc, snon, r0,
+          minp):
+    """Close the window of equation o: drop it if short (snapshot), else eliminate it."""
+    snap = snon + 2
+    own = ls[snon] > 0.5 and int(ls[snon + 1]) == o
+    ls[wopen + o] = 0.0
+    if own and ls[wcount + o] < minp:
+        size = n + n * n + n * nk + nk * nk + nk
+        for i in range(n):
+            ls[i] = ls[snap + i]
+        for i in range(n * n):
+            ls[rr + i] = ls[snap + n + i]
+        for i in range(n * nk + nk * nk):
+            ls[rtc + i] = ls[snap + n + n * n + i]
+        for i in range(nk):
+            ls[cc + i] = ls[snap + size - nk + i]
+        for o2 in range(m):
+            if ls[wlate + o2] > 0.5:
+                ls[wopen + o2] = 0.0    # opened after the snapshot: its block is reset too
+            ls[wlate + o2] = 0.0
+        ls[snon] = 0.0
+        return
+    if own:
+        ls[snon] = 0.0
+        for o2 in range(m):
+            ls[wlate + o2] = 0.0
+    j0 = int(lp[koff + o])
+    kn = int(lp[kcnt + o])
+    f = gather(ls, rr, rtc, rcc, n, nk)
+    eliminate(f, n, j0, kn, r0)
+    scatter(f, ls, rr, rtc, rcc, n, nk)
+    for j in range(kn):
+        ls[cc + j0 + j] = 0.0
 
 
 @register
@@ -237,6 +420,7 @@ class RLSLaw(Law):
 
     name = 'rls'
     step = rls_piece
+    switching = True
     options = (
         Option('forgetting', 0.0, number(0.0),
                'Forgetting rate lambda [1/s] (>= 0; memory about 1/lambda seconds; 0: '
@@ -254,14 +438,58 @@ class RLSLaw(Law):
         Option('std_block', 5.0, number(0.0, strict=True),
                'Block length of the batch means behind the standard deviations [s] (> 0; '
                'longer than the residual correlation time).', float, POSITIVE),
+        Option('relay_windows', True, boolean,
+               'Under measurement noise use only clean windows of a relay sign(arg), with '
+               'nuisance terms per window (docs/laws.md); no effect on noise-free data.',
+               bool),
+        Option('relay_band', 3.0, number(0.0, strict=True),
+               'A clean window needs |arg| >= relay_band x the noise level of arg (> 0).',
+               float, POSITIVE),
+        Option('relay_floor', 1e-3, number(0.0),
+               'A noise level at most relay_floor x the RMS of arg counts as noise-free '
+               '(>= 0).', float, (0.0, 1e12)),
+        Option('relay_min_pieces', 4.0, number(1.0),
+               'A clean window of fewer pieces than this is dropped (>= 1).', float,
+               (1.0, 1e12)),
     ) + ROBUST_OPTIONS
+
+    _relays = None
+
+    def bind_relays(self, relays: object) -> None:
+        """Take the model's relays (:func:`..relays.relays`): the equations with windows."""
+        self._relays = relays
+
+    def _relay_sizes(self) -> Tuple[int, int]:
+        """Return (switching arguments with an estimator, nuisance terms); (0, 0): none."""
+        r = self._relays
+        if r is None or r.count == 0:
+            return 0, 0
+        return int(r.signs.shape[1]), int(r.count)
 
     def state_layout(self) -> Tuple[Tuple[str, int], ...]:
         """Return the parts of the state (module docstring of :func:`rls_piece`)."""
         n, m = self.n, self.m
         return (('theta', n), ('zhat', m), ('p_z', m), ('psi', m * n), ('R', n * n),
                 ('R_blk', n * n), ('r_blk', n), ('M', n * n), ('t_blk', 1), ('blocks', 1),
-                ('S_psi', n), ('S_z', m), ('W', 1), ('clock', 1))
+                ('S_psi', n), ('S_z', m), ('W', 1), ('clock', 1)) + self._window_layout()
+
+    def _window_layout(self) -> Tuple[Tuple[str, int], ...]:
+        """Return the relay windows' parts of the state (:mod:`.relaywindows`)."""
+        n, m = self.n, self.m
+        s, k = self._relay_sizes()
+        return (('noise', s * NOISE_SIZE), ('window_open', m), ('window_tau', m),
+                ('window_pieces', m), ('window_late', m), ('c', k), ('R_tc', n * k),
+                ('R_cc', k * k), ('snapshot_on', 1), ('snapshot_owner', 1),
+                ('snapshot', n + n * n + n * k + k * k + k))
+
+    def _offset(self, part: str) -> int:
+        """Return the offset of a part of the state."""
+        off = 0
+        for name, size in self.state_layout():
+            if name == part:
+                return off
+            off += size
+        raise KeyError(part)
 
     def new_state(self, zhat0: np.ndarray, theta0: np.ndarray) -> np.ndarray:
         """Return a fresh state: p_z = zhat0 / chi (no transient), psi = 0, R = I / P0."""
@@ -270,6 +498,9 @@ class RLSLaw(Law):
         s[n + m:n + 2 * m] = np.asarray(zhat0, dtype=float) / self.chi
         rr = n + 2 * m + m * n
         s[rr:rr + n * n] = (np.eye(n) / self.opts['initial_covariance']).reshape(-1)
+        _, k = self._relay_sizes()
+        rcc = self._offset('R_cc')
+        s[rcc:rcc + k * k] = (np.eye(k) / self.opts['initial_covariance']).reshape(-1)
         return s
 
     def params(self) -> np.ndarray:
@@ -278,7 +509,30 @@ class RLSLaw(Law):
         head = [float(o['forgetting']), 1.0 / float(o['initial_covariance']),
                 float(o['power_window']), float(o['warmup']), float(o['std_block'])]
         return np.concatenate([self.chi, head,
-                               robust_params(o, self.theta_ref, self.lower, self.upper)])
+                               robust_params(o, self.theta_ref, self.lower, self.upper),
+                               self._window_params()])
+
+    def _window_params(self) -> np.ndarray:
+        """
+        Return the relay windows' parameters.
+
+        [on, band, floor, min pieces, switching arguments S, nuisance terms K, block,
+        signs (m, S), term offset (m), term count (m), poles (K), powers (K)].
+        """
+        o = self.opts
+        s, k = self._relay_sizes()
+        head = [float(o['relay_windows']) if k else 0.0, float(o['relay_band']),
+                float(o['relay_floor']), float(o['relay_min_pieces']), float(s), float(k),
+                0.0]
+        if not k:
+            return np.array(head + [0.0] * (2 * self.m))
+        r = self._relays
+        counts = np.array([len(t) for t in r.terms], dtype=float)
+        offsets = np.concatenate([[0.0], np.cumsum(counts)[:-1]])
+        poles = [p for t in r.terms for p, _ in t]
+        powers = [float(j) for t in r.terms for _, j in t]
+        return np.concatenate([head, r.signs.astype(float).reshape(-1), offsets, counts,
+                               poles, powers])
 
     def covariance(self, state: np.ndarray) -> Optional[np.ndarray]:
         """Return R^-1 M R^-1 (module docstring), None before MIN_BLOCKS blocks."""
@@ -288,7 +542,14 @@ class RLSLaw(Law):
         if state[mm + n * n + 1] < MIN_BLOCKS:
             return None
         r = state[rr:rr + n * n].reshape(n, n)
+        _, k = self._relay_sizes()
         try:
+            if k:
+                # An open window: the information on theta is the Schur complement.
+                rtc = self._offset('R_tc')
+                rcc = self._offset('R_cc')
+                tc = state[rtc:rtc + n * k].reshape(n, k)
+                r = r - tc @ np.linalg.solve(state[rcc:rcc + k * k].reshape(k, k), tc.T)
             ri = np.linalg.inv(r)
         except np.linalg.LinAlgError:
             return None
