@@ -10,12 +10,16 @@ bias on noise-free data.  ``--law`` picks the law; the table prints value +- std
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from tcs_identifier.cli import identify, simulate
 from tcs_identifier.core.noisecheck import noise_bias, noise_levels
+
+ROOT = Path(__file__).resolve().parents[1]
 
 RICH = ['--input', 'g={type: multisine, components: [{omega: 0.2}, {omega: 0.9}, {omega: 5.0}]}',
         '--input', 'g1={type: multisine, components: [{omega: 7.0}, {omega: 7.7}]}']
@@ -100,7 +104,20 @@ def test_sampling_check_flags_a_first_order_error(tmp_path, capsys):
                  'alpha01=2.0', 'alpha02=3.0', 'beta0=2.0'):
         argv += ['--param', pair]
     assert simulate.run(argv) == 0
+    # With the relay windows (default) (41) is right, and settled; (40) stays loose.
     assert identify.main([str(path), '--model', 'corrector', '--law', 'rls', '--json',
+                          '--quiet']) == 0
+    res = json.loads(capsys.readouterr().out)
+    for k in ('alpha01', 'alpha02', 'beta0'):
+        assert abs(res['relative_errors'][k]) < 1e-3, k
+    for k, e in res['relative_errors'].items():
+        assert abs(e) <= 0.01 or res['settled'][k] is False, k
+    # Without them the sampled relay leaves a first-order error, which the check finds.
+    raw = yaml.safe_load((ROOT / 'config' / 'models' / 'corrector.yaml').read_text())
+    raw['law'] = {'type': 'rls', 'relay_windows': False, 'power_window': 20.0}
+    model = tmp_path / 'corrector_plain.yaml'
+    model.write_text(yaml.safe_dump(raw))
+    assert identify.main([str(path), '--model', str(model), '--law', 'rls', '--json',
                           '--quiet']) == 0
     res = json.loads(capsys.readouterr().out)
     off = [k for k, e in res['relative_errors'].items() if abs(e) > 0.01]

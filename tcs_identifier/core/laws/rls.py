@@ -445,9 +445,9 @@ class RLSLaw(Law):
         Option('relay_band', 3.0, number(0.0, strict=True),
                'A clean window needs |arg| >= relay_band x the noise level of arg (> 0).',
                float, POSITIVE),
-        Option('relay_floor', 1e-3, number(0.0),
-               'A noise level at most relay_floor x the RMS of arg counts as noise-free '
-               '(>= 0).', float, (0.0, 1e12)),
+        Option('relay_floor', 0.0, number(0.0),
+               'A noise level at most relay_floor x the RMS of arg counts as noise-free: no '
+               'windows (>= 0; 0: windows on any measured level).', float, (0.0, 1e12)),
         Option('relay_min_pieces', 4.0, number(1.0),
                'A clean window of fewer pieces than this is dropped (>= 1).', float,
                (1.0, 1e12)),
