@@ -24,6 +24,15 @@ average out (docs/laws.md, "What holds").  Two batch fits on the same samples:
   parameters per window, which are projected out window by window.  Noise-free, the
   band is 0 and the one window is the whole record.
 
+With ``--identify`` it runs instead the real path on the same cases: ``tcs-simulate``
+writes a CSV (``--noise-relative``, ``--seed``), and ``tcs-identify CSV --model corrector
+--law rls --json`` identifies it (the rls law with its relay windows, docs/laws.md).
+Printed per case: the worst relative error [%] of the eight physical parameters, the
+parameter, and how many parameters more than 1 % and 5 % off were reported settled or
+trusted (both should be 0)::
+
+    python bench/bench_relay_windows.py --identify --duration 300
+
 The filters are the first-order-hold steps of :mod:`tcs_identifier.core.filters`, but
 without the identifier's splitting at zero crossings, so the noise-free ``all`` figures
 are somewhat worse than the identifier's.  Printed: the relative error [%] of alpha01,
@@ -31,11 +40,18 @@ alpha02, beta0 for each fit, and the share of samples the windows keep.
 """
 
 import argparse
+import contextlib
+import io
+import json
+import os
+import tempfile
 from typing import Dict, List, Optional, Tuple
 
 import numba
 import numpy as np
 
+from tcs_identifier.cli import identify
+from tcs_identifier.cli import simulate as simulate_cli
 from tcs_identifier.core.filters import foh_coefficients
 from tcs_identifier.core.noisecheck import noise_levels
 from tcs_identifier.core.plants import make_plant, simulate
@@ -129,6 +145,35 @@ def case(pset: str, inp: str, noise: float, seed: int, band: float,
     return rows
 
 
+def identify_case(pset: str, inp: str, noise: float, seed: int, duration: float,
+                  folder: str) -> str:
+    """Return one printed row: ``tcs-simulate`` then ``tcs-identify --law rls --json``."""
+    path = os.path.join(folder, 'run.csv')
+    argv = ['corrector', '--duration', str(duration), '--quiet', '-o', path, '--seed',
+            str(seed), '--noise-relative', str(noise)]
+    for name, spec in INPUTS[inp].items():
+        argv += ['--input', '%s=%s' % (name, json.dumps(spec))]
+    for name, value in (SETS[pset] or {}).items():
+        argv += ['--param', '%s=%r' % (name, value)]
+    if os.path.exists(path):
+        os.remove(path)
+    assert simulate_cli.run(argv) == 0
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert identify.main([path, '--model', 'corrector', '--law', 'rls', '--json',
+                              '--quiet']) == 0
+    res = json.loads(out.getvalue())
+    err = {k: 100.0 * v for k, v in res['relative_errors'].items()}
+    worst = max(err, key=lambda k: abs(err[k]))
+    bad = []
+    for limit in (1.0, 5.0):
+        off = [k for k, e in err.items() if abs(e) > limit]
+        bad.append(sum(bool(res['settled'][k]) for k in off))
+        bad.append(sum(bool(res['trusted'][k]) for k in off))
+    return '%-6s %-5s %4.0f %% %4d  %7.3f %-8s %3d %3d %3d %3d' % (
+        (pset, inp, 100 * noise, seed, abs(err[worst]), worst) + tuple(bad))
+
+
 def main() -> None:
     """Print the table (module docstring)."""
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -138,7 +183,19 @@ def main() -> None:
     p.add_argument('--band', type=float, default=3.0,
                    help='clean window: |x2| >= band x noise level of x2 (default 3)')
     p.add_argument('--duration', type=float, default=1000.0, help='seconds (default 1000)')
+    p.add_argument('--identify', action='store_true',
+                   help='run tcs-simulate and tcs-identify --law rls instead of the batch fits')
     a = p.parse_args()
+    if a.identify:
+        print('set    input noise seed  worst[%] of      settled/trusted >1 %  >5 %')
+        with tempfile.TemporaryDirectory() as folder:
+            for noise in a.noise or [0.0, 0.01, 0.05]:
+                for pset in SETS:
+                    for inp in INPUTS:
+                        for seed in range(1, (a.seeds if noise > 0 else 1) + 1):
+                            print(identify_case(pset, inp, noise, seed, a.duration, folder),
+                                  flush=True)
+        return
     print('set    input noise seed  fit       alpha01  alpha02    beta0   kept')
     for noise in a.noise or [0.0, 0.01, 0.05]:
         for pset in SETS:
