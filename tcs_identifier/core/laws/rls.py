@@ -176,14 +176,15 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
     for o in range(m):
         ls[sz + o] = lw * ls[sz + o] + 0.5 * h * (lw * za[o] * za[o] + zb[o] * zb[o])
     ls[co] += h
-    # Window weights ww (1: the equation's piece counts) and the nuisance dimension.
+    # Window weights ww (1: the equation's piece counts) and the nuisance dimension (all
+    # nuisance terms while a window is open; none otherwise: closed blocks are inert).
     ww = np.ones(m)
     dn = 0
     if won and nk > 0:
         windows(xa, xb, ls, lp, n, m, nsw, nk, sgn, koff, kcnt, wp, nz, wopen, wtau, wcount,
                 wlate, cc, rr, rtc, rcc, snon, r0, live, ww)
         for o in range(m):
-            if ww[o] == 0.0 or ls[wopen + o] > 0.5:
+            if ls[wopen + o] > 0.5:
                 dn = nk
         if last:
             noise_update(xb, ls, nz, nsw)
