@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from tcs_identifier.cli import identify, simulate
 from tcs_identifier.core.noisecheck import noise_bias, noise_levels
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 

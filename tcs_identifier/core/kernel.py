@@ -255,7 +255,7 @@ def source(model: Model, law_step: Callable, switching: bool = False) -> str:
     lines += model_functions(model)
     extra = 'xa, xb, last, ' if switching else ''
     lines += _function('law_call', 'h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt',
-                       ['law_step(h, pa, pb, za, zb, %sls, lp, adapt)  # the law\'s step'
+                       ['law_step(h, pa, pb, za, zb, %sls, lp, adapt)  # the step of the law'
                         % extra])
     lines += ['', '', "@numba.njit(cache=True, error_model='numpy')"]
     return '\n'.join(lines) + '\n' + loop

@@ -37,6 +37,15 @@ The model output is zhat_o = chi_o p_z,o + thetahat^T psi_o (the series-parallel
 (15) with the current estimate), so the prediction error zhat_o - z_o is minus the
 regression residual.
 
+Relay windows (``relay_windows``, :mod:`.relaywindows`): for an equation whose regression
+contains ``sign(arg)`` (:mod:`..relays`) only pieces inside clean windows (|arg| >=
+``relay_band`` x the live noise level of arg at both ends) count; each open window adds
+nuisance terms for the free response the filters carry into it (appended to R when it
+opens, eliminated by a Schur complement when it closes; thetahat keeps its value), and a
+window of fewer than ``relay_min_pieces`` pieces is dropped (the state at its opening
+restored).  Without a relay, or with no measurable noise level, the step is the plain one
+above, bit for bit.
+
 Uncertainty: Cov(thetahat) = R^-1 M R^-1 with M the forgetting-weighted sum of g_k g_k^T,
 g_k = int_block psi (y - psi^T thetahat) over consecutive blocks of ``std_block``
 seconds (batch means: valid for residuals correlated over less than a block, and for
