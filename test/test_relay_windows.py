@@ -139,3 +139,21 @@ def test_schur_elimination_of_a_nuisance_block():
     eliminate(g, 4, 0, 2, 1e-8)
     np.testing.assert_allclose(g[np.ix_(keep, keep)], want, rtol=1e-12, atol=1e-12)
     assert np.array_equal(g[4:6, 4:6], 1e-8 * np.eye(2)) and not g[4:6, keep].any()
+
+
+def test_run_time_changes_keep_the_windows_consistent(third_ms2_noisy):
+    """chi = mu6 of (41) at run time (a double pole: tau e^{-3 tau}), then windows off."""
+    plant, t, v = third_ms2_noisy
+    ident = Identifier('corrector', {'type': 'rls'})
+    ident.run(t[:2000], v[:2000], record=False)
+    theta = ident.estimates
+    ident.set_gains(chi={'41': 3.0})
+    assert np.array_equal(ident.estimates, theta)
+    ident.run(t[2000:6000], v[2000:6000], record=False)
+    ident.set_gains(law_options={'relay_windows': False})
+    ident.run(t[6000:8000], v[6000:8000], record=False)
+    law = ident.law
+    assert not ident._ls[law._offset('window_open'):law._offset('window_tau')].any()
+    assert np.all(np.isfinite(ident.estimates))
+    std, _ = ident.standard_deviations()
+    assert std is not None and np.all(np.isfinite(std))

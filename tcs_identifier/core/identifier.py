@@ -184,7 +184,8 @@ class Identifier:
         self.chi, self.gamma, self.law_name, self._options = new_chi, new_gamma, name, opts
         theta, zhat = self.estimates, self.zhat
         self._make_law()
-        if switched:
+        if switched or self._ls.shape[0] != self.law.state_size:
+            # A new law, or a chi that changes the relay windows' nuisance terms (rls).
             self._ls = self.law.new_state(zhat, theta)
 
     def set_law(self, name: str, options: Optional[Mapping[str, object]] = None) -> None:

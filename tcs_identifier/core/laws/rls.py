@@ -197,6 +197,11 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
                 dn = nk
         if last:
             noise_update(xb, ls, nz, nsw)
+    elif nk > 0:
+        for o in range(m):      # windows switched off at run time: close what is open
+            if ls[wopen + o] > 0.5:
+                close(o, ls, lp, n, m, nk, koff, kcnt, wopen, wcount, wlate, cc, rr, rtc,
+                      rcc, snon, r0, 0.0)
     th = ls[:n]
     if live:
         d = n + dn
