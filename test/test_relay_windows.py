@@ -142,7 +142,7 @@ def test_schur_elimination_of_a_nuisance_block():
 
 
 def test_run_time_changes_keep_the_windows_consistent(third_ms2_noisy):
-    """chi = mu6 of (41) at run time (a double pole: tau e^{-3 tau}), then windows off."""
+    """Set chi of (41) to mu6 at run time (a double pole: tau e^{-3 tau}), then windows off."""
     plant, t, v = third_ms2_noisy
     ident = Identifier('corrector', {'type': 'rls'})
     ident.run(t[:2000], v[:2000], record=False)
