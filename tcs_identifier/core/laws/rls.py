@@ -260,6 +260,8 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
             fa = 0.5 * h * ee * wa
             fb = 0.5 * h * wb
             for i in range(d):
+                if va[i] == 0.0 and vb[i] == 0.0:
+                    continue            # a regressor the equation does not have: adds 0
                 g[i] += 0.5 * h * (ee * va[i] * ra + vb[i] * rb)
                 for k in range(d):
                     a[i, k] += fa * va[i] * va[k] + fb * vb[i] * vb[k]
