@@ -183,7 +183,8 @@ def test_alias_bomb_model_stops_the_node_with_one_line(tmp_path):
 
 @pytest.mark.parametrize('values,status', [
     ({'lost samples': '0', 'diverged': 'no', 'reason k': 'warming up: 3 of 70 s'}, 0),
-    ({'lost samples': '3', 'diverged': 'no', 'trusted k': 'true'}, 0),
+    ({'lost samples': '0', 'diverged': 'no', 'trusted k': 'true'}, 0),
+    ({'lost samples': '3', 'diverged': 'no', 'trusted k': 'true'}, 3),   # any loss: 3
     ({'lost samples': '900', 'diverged': 'no', 'reason k': 'lost 900 of 5000 samples'}, 3),
     ({'lost samples': '0', 'gaps': '1', 'diverged': 'no',
       'reason a_x': 'gap at t=30 s: filters restarted, not enough data since (3 of 70 s)'}, 3),

@@ -186,7 +186,7 @@ def test_live_main_job(tmp_path, subprocess_env):
 
 def test_live_reports_a_failing_node(tmp_path, subprocess_env):
     bad = tmp_path / 'bad.yaml'
-    bad.write_text('plant_node:\n  ros__parameters:\n    rate: 5000.0\n')
+    bad.write_text('plant_node:\n  ros__parameters:\n    rate: 0.01\n')
     run = subprocess.run(['timeout', '-k', '5', '60', sys.executable, '-m',
                           'tcs_identifier.cli.live', '--params-file', str(bad), '--duration',
                           '5', '--log-dir', str(tmp_path)],

@@ -17,6 +17,7 @@ import sys
 import numpy as np
 
 from .common import CliError, Progress, run_main
+from .live import add_live_options, LIVE_OPTIONS
 from .report import check_out, write_report
 from .table import format_result
 from ..core.identifier import Identifier
@@ -55,6 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="adaptation law (default: the model file's; docs/laws.md)")
     p.add_argument('--report', metavar='DIR', help="also write the run's figures and "
                    'index.html to DIR (tcs-report, docs/report.md)')
+    add_live_options(p, suppress=True)
     return p
 
 
@@ -118,6 +120,10 @@ def run_offline(args) -> int:
 def run(args) -> int:
     """Run the job the options ask for."""
     if args.offline:
+        given = [n for n in LIVE_OPTIONS if hasattr(args, n)]
+        if given:
+            raise CliError('--%s is an option of the live job (without --offline)'
+                           % given[0].replace('_', '-'))
         return run_offline(args)
     for name in ('input', 'noise', 'noise_relative'):
         if getattr(args, name) is not None:
@@ -125,11 +131,11 @@ def run(args) -> int:
                            'config/%s.yaml)' % (name.replace('_', '-'), args.system))
     from .live import main as live_main
     argv = ['--system', args.system]
-    for name in ('duration', 'rate', 'time_scale', 'law', 'report'):
-        if getattr(args, name) is not None:
+    for name in ('duration', 'rate', 'time_scale', 'law', 'report') + LIVE_OPTIONS:
+        if getattr(args, name, None) is not None:
             value = getattr(args, name)
             argv += ['--' + name.replace('_', '-'),
-                     value if isinstance(value, str) else repr(value)]
+                     value if isinstance(value, str) else str(value)]
     return live_main(argv)
 
 

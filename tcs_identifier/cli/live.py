@@ -10,7 +10,8 @@ largest parameter error so far) and ends with a table of true value, estimate an
 relative error per physical parameter and the parameters the data did not identify.
 It reads everything from the topics, as any ROS user could: ``parameters``,
 ``true_parameters`` and ``/diagnostics``.  Exit status: 0, 1 if a node failed, 2 for bad
-usage or configuration, 3 when loss or divergence make the result unreliable
+usage or configuration (also a rate x time_scale above ``--max-throughput``, refused up
+front), 3 when samples were lost or the law diverged, which makes the result unreliable
 (docs/trust.md), 130 when interrupted.
 """
 
@@ -21,6 +22,7 @@ from pathlib import Path
 import sys
 import tempfile
 import time
+from typing import Optional
 
 from tcs_identifier.cli.common import CliError, fail, run_main
 from tcs_identifier.core.safeyaml import load_yaml_file, YamlError
@@ -29,8 +31,16 @@ from tcs_identifier.nodes.processes import claim_domain, DEMO_DOMAINS, NodeProce
 from tcs_identifier.nodes.processes import share_file
 
 PROG = 'tcs-demo'
+#: Trust reasons that mean samples were lost (docs/trust.md, rules 3 and 7).
+LOSS_REASONS = ('lost ', 'gap at t=', 'samples lost at t=')
 QUIET_AFTER_PLANT = 3.0
 OUTPUTS_PER_S = 200.0
+MAX_THROUGHPUT = 3000.0
+"""Samples/s (rate x time_scale) tcs-demo asks of the two nodes at most, unless
+``--max-throughput`` says otherwise: about a third of the 9300/s identifier_node sustained
+without loss on a quiet 2-core machine (docs/nodes.md, Benchmark), leaving room for
+plant_node, this viewer and other work on the same cores (measured at a load average of
+5-6: 2500/s lost nothing, 5000/s lost 1.8 % of the samples)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -42,27 +52,51 @@ def build_parser() -> argparse.ArgumentParser:
                    default='tracking',
                    help='which shipped parameter file config/SYSTEM.yaml to use '
                    '(default tracking)')
-    p.add_argument('--params-file', type=Path,
-                   help='a parameter file with plant_node and identifier_node sections '
-                   '(instead of --system)')
     p.add_argument('--duration', type=float,
                    help='simulated seconds (default 300 tracking, 1000 corrector)')
     p.add_argument('--time-scale', type=float, default=20.0,
                    help='simulated seconds per wall-clock second (default 20)')
     p.add_argument('--rate', type=float, help="sample rate in Hz (default: the file's)")
     p.add_argument('--law', help="identifier_node's adaptation law (default: the file's)")
-    p.add_argument('--progress-every', type=float, default=3.0,
-                   help='seconds between progress lines (default 3)')
+    p.add_argument('--report', metavar='DIR', help='also record the samples (recorder) and '
+                   "write the run's figures and index.html to DIR (tcs-report)")
+    add_live_options(p)
+    return p
+
+
+#: The options only the live job has (tcs-demo passes them on; ``add_live_options``).
+LIVE_OPTIONS = ('params_file', 'progress_every', 'domain_id', 'max_throughput', 'log_dir')
+
+
+def add_live_options(p: argparse.ArgumentParser, suppress: bool = False) -> None:
+    """
+    Add the options of :data:`LIVE_OPTIONS` to ``p``.
+
+    ``suppress``: leave an option out of the parsed namespace unless it is given (tcs-demo
+    forwards only those given, and refuses them with ``--offline``).
+    """
+    def default(value):
+        return argparse.SUPPRESS if suppress else value
+
+    p.add_argument('--params-file', type=Path, default=default(None),
+                   help='live: a parameter file with plant_node and identifier_node sections '
+                   '(instead of --system)')
+    p.add_argument('--progress-every', type=float, default=default(3.0),
+                   help='live: seconds between progress lines (default 3)')
     p.add_argument('--domain-id', '--ros-domain', type=int, dest='domain_id',
-                   help='ROS_DOMAIN_ID for the nodes and this command (default: a free '
+                   default=default(None),
+                   help='live: ROS_DOMAIN_ID for the nodes and this command (default: a free '
                    'private one of %d-%d, so two demos on one machine do not hear each '
                    'other; the nodes and the topics of the run are on it only)'
                    % (DEMO_DOMAINS[0], DEMO_DOMAINS[-1]))
-    p.add_argument('--log-dir', type=Path,
-                   help="folder for the nodes' output (default: a temporary folder)")
-    p.add_argument('--report', metavar='DIR', help='also record the samples (recorder) and '
-                   "write the run's figures and index.html to DIR (tcs-report)")
-    return p
+    p.add_argument('--max-throughput', type=float, default=default(MAX_THROUGHPUT),
+                   metavar='SAMPLES_PER_S',
+                   help='live: refuse a --rate x --time-scale above this many samples/s '
+                   '(default %g: what identifier_node keeps up with on a 2-core machine; '
+                   'raise it on a faster one: lost samples still end with exit status 3)'
+                   % MAX_THROUGHPUT)
+    p.add_argument('--log-dir', type=Path, default=default(None),
+                   help="live: folder for the nodes' output (default: a temporary folder)")
 
 
 def _section(data, node):
@@ -171,8 +205,13 @@ def progress_line(watcher, wall0):
                worst))
 
 
-def final_table(watcher):
-    """Return the result table as text."""
+def final_table(watcher, untrusted=None):
+    """
+    Return the result table as text.
+
+    ``untrusted``: a reason that holds for every parameter (samples were lost in this run),
+    printed as ``n/a (reason)`` whatever the node's last diagnostics say.
+    """
     values = watcher.values()
     est = {k[len('estimate '):]: float(v) for k, v in values.items()
            if k.startswith('estimate ')}
@@ -183,7 +222,8 @@ def final_table(watcher):
     rows = [('parameter', 'true value', 'estimate', 'rel. error', 'identifiable', 'trusted')]
     for name in names:
         ident = values.get('identifiable ' + name, '?')
-        trusted = values.get('trusted ' + name) == 'true'
+        trusted = values.get('trusted ' + name) == 'true' and untrusted is None
+        reason = untrusted or values.get('reason ' + name, '?')
         true = truth.get(name)
         value = est.get(name)
         err = None
@@ -195,7 +235,7 @@ def final_table(watcher):
         rows.append((name, '%.6g' % true if true is not None else '-', shown,
                      _pct(err) if trusted else '-',
                      {'true': 'yes', 'false': 'NO'}.get(ident, ident),
-                     'yes' if trusted else 'n/a (%s)' % values.get('reason ' + name, '?')))
+                     'yes' if trusted else 'n/a (%s)' % reason))
     widths = [max(len(r[i]) for r in rows) for i in range(6)]
     lines = ['  '.join(c.ljust(w) if i == 0 else c.rjust(w)
                        for i, (c, w) in enumerate(zip(r, widths))) for r in rows]
@@ -214,28 +254,85 @@ def final_table(watcher):
     return '\n'.join(lines)
 
 
-def unreliable(values) -> int:
+def feasible(rate: float, time_scale: float, ceiling: float) -> None:
+    """
+    Refuse (CliError, exit 2) a stream of ``rate x time_scale`` samples/s above ``ceiling``.
+
+    Asked for more than the nodes carry, DDS drops samples from the identifier's queue:
+    the README's ``--rate 1000 --time-scale 50`` once received 206k of 600k samples and
+    ended with a_y = -3.5e20.  Refusing before any node starts is better than a run whose
+    result cannot be trusted; the message names the option that lowers the load.
+    """
+    load = rate * time_scale
+    if load <= ceiling:
+        return
+    scale = math.floor(ceiling / rate * 100.0) / 100.0
+    raise CliError(
+        '--rate %g x --time-scale %g asks for %.6g samples/s, more than the %.6g/s '
+        '(--max-throughput) identifier_node keeps up with on this kind of machine '
+        '(docs/nodes.md): samples would be lost and no estimate could be trusted; use '
+        '--time-scale %s or less at %g Hz (or a lower --rate; --max-throughput N on a '
+        'faster machine)' % (rate, time_scale, load, ceiling,
+                             '%g' % scale if scale > 0 else 'a smaller value', rate))
+
+
+def _count(values, key) -> int:
+    try:
+        return int(values.get(key, 0))
+    except (TypeError, ValueError):
+        return 0
+
+
+def lost_reason(values, sent: Optional[int] = None) -> Optional[str]:
+    """
+    Return how samples were lost in this run, in one line, or None if none were.
+
+    From the identifier's last diagnostics: samples it never received (``sent`` minus
+    ``samples received``), lost samples counted from the stamp steps and the messages the
+    middleware reported lost (``lost samples``), gaps (a burst lost, ``gaps``).  A demo's
+    plant sends every sample, so any of these means the nodes did not keep up.
+    """
+    received = _count(values, 'samples received') if 'samples received' in values else None
+    missing = sent - received if sent is not None and received is not None else 0
+    lost, gaps = _count(values, 'lost samples'), _count(values, 'gaps')
+    reported = _count(values, 'lost messages (middleware)')
+    parts = []
+    if missing > 0:
+        parts.append('the identifier received %d of %d samples' % (received, sent))
+    if lost:
+        parts.append('%d lost samples counted (%d reported by the middleware)'
+                     % (lost, reported) if reported else '%d lost samples counted' % lost)
+    if gaps:
+        parts.append('%d gaps' % gaps)
+    return '; '.join(parts) or None
+
+
+def unreliable(values, sent: Optional[int] = None) -> int:
     """
     Return 3 (and say why) when loss or divergence make the result unreliable, else 0.
 
     Read from the identifier's last diagnostics, with the trust rule's own verdicts
-    (docs/trust.md): the law diverged, or a parameter is untrusted because samples were
-    lost (more than 5 % in the last window, or a burst that made a gap too recently), or
-    there are no diagnostics at all.  Estimates untrusted for other reasons (warming up,
-    not excited) read ``n/a`` in the table and keep status 0.
+    (docs/trust.md): the law diverged; any sample was lost (:func:`lost_reason`, with the
+    ``sent`` count when known: the demo's plant sends every one), or a parameter is
+    untrusted because samples were lost; or there are no diagnostics at all.  Estimates
+    untrusted for other reasons (warming up, not excited) read ``n/a`` in the table and
+    keep status 0.
     """
+    lost = lost_reason(values, sent) if values else None
     if not values or 'lost samples' not in values:
         why = 'no diagnostics from identifier_node'
     elif values.get('diverged', 'no') != 'no':
         why = 'the law diverged %s' % values['diverged']
     else:
         lossy = [(k[len('reason '):], v) for k, v in values.items()
-                 if k.startswith('reason ') and v.startswith(('lost ', 'gap at t='))]
-        if not lossy:
+                 if k.startswith('reason ') and v.startswith(LOSS_REASONS)]
+        if not lossy and lost is None:
             return 0
-        why = '%s (%s); %s samples lost, %s gaps' % (
-            lossy[0][1], ', '.join(k for k, _ in lossy), values.get('lost samples'),
-            values.get('gaps', '?'))
+        why = 'samples were lost: %s' % (lost or lossy[0][1])
+        if lossy:
+            why += ' (%s: %s)' % (', '.join(k for k, _ in lossy), lossy[0][1])
+        why += ('; the nodes did not keep up with --rate x --time-scale (a busy machine?): '
+                'try a smaller --time-scale')
     print('%s: error: the result is not reliable: %s' % (PROG, why), file=sys.stderr)
     return 3
 
@@ -270,6 +367,9 @@ def _run(args, env, log_dir):
     rate = args.rate or float(plant_cfg.get('rate', 100.0))
     if not (duration > 0 and rate > 0 and args.time_scale > 0):
         raise CliError('--duration, --rate and --time-scale must be > 0')
+    if not args.max_throughput > 0:
+        raise CliError('--max-throughput must be > 0, got %g' % args.max_throughput)
+    feasible(rate, args.time_scale, args.max_throughput)
     expected = int(round(duration * rate)) + 1
     limit = duration / args.time_scale * 3.0 + 60.0
     plant_args = ['--params-file', str(params), '-p', 'duration:=%r' % float(duration),
@@ -324,17 +424,15 @@ def _run(args, env, log_dir):
                   % (PROG, failed.name, rc, failed.tail()), file=sys.stderr)
             return 2 if rc == 2 else 1
         print()
-        print(final_table(watcher))
         values = watcher.values()
-        received = values.get('samples received', '?')
-        print('samples: sent %d, received %s, rejected %s, estimates received here %d'
-              % (expected, received, values.get('rejected samples', '?'),
-                 watcher.estimates_received))
-        if received != str(expected):
-            print('%s: warning: the identifier received %s of %d samples: it could not keep '
-                  'up (a busy machine?); try a smaller --time-scale'
-                  % (PROG, received, expected), file=sys.stderr)
-        status = unreliable(values)
+        lost = lost_reason(values, expected)
+        print(final_table(watcher, 'samples lost in this run' if lost else None))
+        print('samples: sent %d, received %s, rejected %s, lost %s, gaps %s, estimates '
+              'received here %d' % (expected, values.get('samples received', '?'),
+                                    values.get('rejected samples', '?'),
+                                    values.get('lost samples', '?'), values.get('gaps', '?'),
+                                    watcher.estimates_received))
+        status = unreliable(values, expected)
         if recorder is not None:
             return live_report(args, recorder, params, system, watcher.truth, log_dir,
                                expected) or status

@@ -78,6 +78,11 @@ COMMON = (
               'a YAML mapping topic -> {signals: [...], type: JointState | PointStamped, '
               "every, phase} (docs/nodes.md); '' = one JointState on signals.",
               read_only=True),
+    ParamSpec('drop_every', 0,
+              'Fault injection: leave out every Nth sample (N >= 2; the stamps of the others '
+              'are unchanged), as a lossy link or an overflowing queue would, to see the '
+              "identifier's loss rules at work (docs/trust.md); 0 = publish every sample.",
+              (0, 1000000000), read_only=True),
     ParamSpec('wait_for_subscribers', 0,
               'Start the simulation once this many subscriptions are matched on signals '
               '(0 = start at once).', (0, 1000), read_only=True),
@@ -193,6 +198,11 @@ class PlantNode(Node):
                                      _seed(values['seed']),
                                      PlantSampler.last_index(values['duration'], self.rate))
         self._start_time = values['start_time']
+        self._drop_every = values['drop_every']
+        if self._drop_every == 1:
+            raise ConfigError("parameter 'drop_every' must be 0 (publish every sample) or "
+                              '>= 2, got 1 (nothing would be published)')
+        self.dropped = 0
         self._wait_for = values['wait_for_subscribers']
         self._writer = JointStateWriter(plant.signal_names)
         self._schedule = None
@@ -301,13 +311,19 @@ class PlantNode(Node):
         k_end = min(self._pacer.due(wall), sampler.next_k + self._max_batch() - 1)
         k0, values = sampler.take(k_end)
         stamp_ns = self._schedule.stamp_ns
-        if self._split.specs:
-            for i in range(values.shape[0]):
-                self._split.publish(k0 + i, stamp_ns(k0 + i), values[i])
-        else:
-            for i in range(values.shape[0]):
-                self._pub.publish(self._writer.fill_ns(stamp_ns(k0 + i), values[i]))
-        self.published += values.shape[0]
+        drop = self._drop_every
+        sent = 0
+        for i in range(values.shape[0]):
+            k = k0 + i
+            if drop and k % drop == drop - 1:
+                continue
+            if self._split.specs:
+                self._split.publish(k, stamp_ns(k), values[i])
+            else:
+                self._pub.publish(self._writer.fill_ns(stamp_ns(k), values[i]))
+            sent += 1
+        self.published += sent
+        self.dropped += values.shape[0] - sent
         if self._clock_pub is not None and values.shape[0]:
             self._clock_pub.publish(Clock(clock=stamp_from_ns(stamp_ns(k0 + values.shape[0]
                                                                        - 1))))
@@ -330,8 +346,10 @@ class PlantNode(Node):
         if self.failure is not None:
             self.finished.set_result(None)
             return
-        self.get_logger().info('done: published %d samples, last stamp %.9g s'
-                               % (self.published, self.stamp(self._sampler.next_k - 1)))
+        self.get_logger().info('done: published %d samples, last stamp %.9g s%s'
+                               % (self.published, self.stamp(self._sampler.next_k - 1),
+                                  ' (%d left out: drop_every %d)'
+                                  % (self.dropped, self._drop_every) if self.dropped else ''))
         self.finished.set_result(self.published)
 
     def flush(self, timeout=2.0):
