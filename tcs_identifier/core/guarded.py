@@ -11,6 +11,10 @@ the sample session drives, per batch (``tcs-identify``, the bag player) or per s
   keeps its estimates and restarts filters and model outputs from the new sample;
 * lost samples (steps of 1.5 ... ``gap_factor`` nominal periods) are counted, per
   second, so the share lost in the assessment window is known;
+* messages the middleware reports lost (:meth:`Guard.report_lost`, rclpy's
+  ``message_lost`` event live) are counted with them, and the next sample is a segment
+  boundary (``loss``), as after a gap: the stamps alone may not show such a loss (a
+  topic other than the master, an arrival-time topic, the end of a stream);
 * :mod:`.divergence` watches the estimates and prediction errors; on divergence the
   adaptation stops and the last good estimates are restored;
 * every disturbance goes into a :class:`~.trust.Ledger`, and :meth:`Guard.trust`
@@ -64,6 +68,9 @@ class Guard:
         self._snaps: deque[tuple[float, np.ndarray]] = deque()
         self._since_check = 0
         self.messages: list[str] = []
+        self.reported = 0                       # messages the middleware reported lost
+        self._pending_loss: Optional[str] = None
+        self._stamp_losses: deque[tuple[float, int]] = deque()
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -91,7 +98,10 @@ class Guard:
                                      self.ident.output_names)
         self._lost_marks.clear()
         self._snaps.clear()
+        self._stamp_losses.clear()
+        self._pending_loss = None
         self.ledger.lost = 0 if t is None else self.ledger.lost
+        self.reported = 0 if t is None else self.reported
 
     def restart(self) -> None:
         """Segment boundary: keep the estimates, restart filters and model outputs."""
@@ -118,6 +128,40 @@ class Guard:
         horizon = 2.0 * (self.ident.model.excitation['window'] + 1.0)
         while len(marks) > 2 and marks[1][0] < t - horizon:
             marks.popleft()
+
+    def report_lost(self, count: int, detail: str = '') -> int:
+        """
+        Take a loss the middleware reported (``count`` messages); return those newly counted.
+
+        The count joins the lost samples, less the ones the stamp steps of the last second
+        already counted (the event usually comes just after the sample that follows the
+        hole, whose step showed the same loss): so no sample is counted twice, and a loss
+        the stamps cannot show is counted once.  The next sample restarts the segment
+        (disturbance ``loss``, trust rule 3), as after a gap; ``detail`` says what was lost.
+        """
+        count = max(int(count), 0)
+        if not count:
+            return 0
+        self.reported += count
+        t = self.ident.t
+        recent = self._stamp_losses
+        seen = sum(n for ts, n in recent if t is not None and ts >= t - 1.0)
+        recent.clear()
+        new = max(count - seen, 0)
+        if new:
+            self._lost(float(t) if t is not None else 0.0, new)
+        if t is not None:
+            self._pending_loss = detail or '%d message(s) reported lost' % count
+        return new
+
+    def _loss_boundary(self, t: float) -> None:
+        """Restart the segment at ``t`` after a reported loss (:meth:`report_lost`)."""
+        detail, self._pending_loss = self._pending_loss, None
+        self.ledger.record('loss', t, detail)
+        self.messages.append('%s before t=%.6g s: filters restarted, estimates kept'
+                             % (detail, t))
+        del self.messages[:-20]
+        self.restart()
 
     def lost_in_window(self, t_end: float) -> int:
         """Return the samples lost in the assessment window ending at ``t_end``."""
@@ -224,9 +268,16 @@ class Guard:
             return
         dt = t - last
         if boundary:
+            self._pending_loss = None
             self.boundary(float(t), float(dt))
+        elif self._pending_loss is not None:
+            self._loss_boundary(float(t))   # the reported loss holds the step's samples
         elif period and dt > LOST_FACTOR * period:
-            self._lost(float(t), lost_in_step(dt, period))
+            lost = lost_in_step(dt, period)
+            self._lost(float(t), lost)
+            self._stamp_losses.append((float(t), lost))
+            if len(self._stamp_losses) > 64:
+                self._stamp_losses.popleft()
         ident.step(t, values)
         self._since_check += 1
         if self._since_check >= self.check_every:
@@ -336,14 +387,17 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
 
     ``level`` is ``'ERROR'`` on divergence or when lost samples make the results
     unreliable (rule 7), ``'WARN'`` while any parameter is untrusted, else ``'OK'``;
-    ``message`` says why in one line (empty when OK).  Key-values: ``lost samples``,
-    ``diverged``, and per model and physical parameter ``trusted <name>`` and, if
+    ``message`` says why in one line (empty when OK); a loss the middleware reported
+    is an ERROR too until warm-up and one window have passed.  Key-values: ``lost
+    samples`` (stamp steps and reported losses, each sample once), ``lost messages
+    (middleware)`` (as reported), ``diverged``, and per model and physical parameter ``trusted <name>`` and, if
     untrusted, ``reason <name>``.
     """
     trust = guard.trust(identifiable, guard.settled())
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
         ('lost samples', led.lost),
+        ('lost messages (middleware)', guard.reported),
         ('diverged', 'no' if led.diverged is None else 'at t=%.6g s: %s'
          % (led.diverged.t, led.diverged.detail))]
     pairs += [('trusted ' + k, v) for k, v in trust.trusted.items()]
@@ -352,7 +406,7 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     if led.diverged is not None:
         return 'ERROR', 'diverged at t=%.6g s (%s): adaptation stopped, last good estimates ' \
             'restored; ~/reset to start again' % (led.diverged.t, led.diverged.detail), pairs
-    lossy = [k for k in untrusted if trust.reasons[k].startswith('lost ')]
+    lossy = [k for k in untrusted if trust.reasons[k].startswith(('lost ', 'samples lost '))]
     if lossy:
         return 'ERROR', trust.reasons[lossy[0]] + ': results unreliable', pairs
     if untrusted:

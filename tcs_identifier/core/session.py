@@ -27,7 +27,8 @@ sample before it was identified.  A ``loop`` (the stamps jump back by more than 
 **Safeguards** (docs/trust.md): the session's :class:`~.guarded.Guard` sits between the
 gate and the identifier on both paths.  A ``gap`` verdict (a step over ``gap_factor``
 nominal periods) restarts the identifier's filters and model outputs with the estimates
-kept; steps of 1.5 ... ``gap_factor`` periods count lost samples; divergence stops the
+kept; steps of 1.5 ... ``gap_factor`` periods count lost samples, and so do messages the
+middleware reports lost (:meth:`Session.report_lost`); divergence stops the
 adaptation and restores the last good estimates; a loop or :meth:`reset` is recorded.
 ``summarize(..., guard=session.guard)`` applies the trust rule.  No rclpy.
 """
@@ -128,6 +129,15 @@ class Session:
         """Start the identifier afresh (``~/reset``), recorded as a disturbance; counts kept."""
         last = self.gate.last_t
         self.guard.reset(last if last is not None else 0.0, why)
+
+    def report_lost(self, count: int, detail: str = '') -> int:
+        """
+        Take ``count`` messages the middleware reported lost (live); return those counted.
+
+        :meth:`.guarded.Guard.report_lost`: counted with the lost samples (each once), and
+        the next sample fed restarts the segment, as after a gap.
+        """
+        return self.guard.report_lost(count, detail)
 
     def clear(self) -> None:
         """Start afresh: the identifier reset, the gate's counts and the origin forgotten."""

@@ -276,6 +276,7 @@ class IdentifierNode(Node):
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
         self._since_publish = 0
         self.last_stamp = None
+        self._lost_logged = set()
         return values
 
     def _open(self, values):
@@ -300,7 +301,7 @@ class IdentifierNode(Node):
             self._sub = self.create_subscription(
                 JointState, 'signals', self._on_sample, sample_qos, raw=True,
                 event_callbacks=self._qos_watch.callbacks(lambda: self._sub.topic_name,
-                                                          sample_qos))
+                                                          sample_qos, self.on_message_lost))
             self._input_subs = (self._sub,)
         else:
             self._subscribe_sources(sample_qos)
@@ -386,7 +387,8 @@ class IdentifierNode(Node):
                 message_class(reader.msgtype), topic,
                 lambda msg, t=topic: self._on_source(t, msg), sample_qos,
                 event_callbacks=self._qos_watch.callbacks(
-                    lambda t=topic: self._source_subs[t].topic_name, sample_qos))
+                    lambda t=topic: self._source_subs[t].topic_name, sample_qos,
+                    self.on_message_lost))
             self._source_subs[topic] = sub
         self._sub = self._source_subs[self._multi.master]
         self._stale_logged = False
@@ -403,6 +405,25 @@ class IdentifierNode(Node):
                 self._report(verdict, None, None)
             if verdict.processed:
                 self._processed(verdict, *split_ns(stamp))
+
+    def on_message_lost(self, topic, info):
+        """
+        The middleware reported messages of ``topic`` lost (rclpy's message_lost event).
+
+        Counted with the lost samples, and the next sample restarts the segment, as after a
+        gap (:meth:`.session.Session.report_lost`, docs/trust.md); logged once per topic.
+        """
+        count = int(info.total_count_change)
+        if count <= 0:
+            return
+        self.session.report_lost(count, '%d message(s) on %s reported lost by the middleware'
+                                 % (count, topic))
+        if topic not in self._lost_logged:
+            self._lost_logged.add(topic)
+            self.get_logger().warning(
+                'the middleware reports %d message(s) on %s lost (total %d): the next sample '
+                'restarts the filters [logged once; counted in /diagnostics]'
+                % (count, topic, int(info.total_count)))
 
     def _make_writers(self, frame_id):
         """Build the output messages (the inputs' ``frame_id`` goes on every output)."""

@@ -115,10 +115,19 @@ class QosWatch:
         self.parameter = parameter
         self.problems: Dict[str, str] = {}
 
-    def callbacks(self, topic: Callable[[], str], requested) -> SubscriptionEventCallbacks:
-        """Return event callbacks for a subscription (``topic()``: its resolved name)."""
+    def callbacks(self, topic: Callable[[], str], requested,
+                  message_lost: Optional[Callable[[str, object], None]] = None
+                  ) -> SubscriptionEventCallbacks:
+        """
+        Return event callbacks for a subscription (``topic()``: its resolved name).
+
+        ``message_lost(topic, info)``: called with rclpy's message-lost event
+        (``info.total_count_change`` messages lost since the last one; docs/trust.md).
+        """
         return SubscriptionEventCallbacks(
-            incompatible_qos=lambda info: self._incompatible(topic(), requested, info))
+            incompatible_qos=lambda info: self._incompatible(topic(), requested, info),
+            message_lost=None if message_lost is None else (
+                lambda info: message_lost(topic(), info)))
 
     def _incompatible(self, topic: str, requested, info) -> None:
         kind = _POLICY_NAMES.get(info.last_policy_kind, str(info.last_policy_kind))
