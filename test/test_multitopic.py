@@ -202,3 +202,58 @@ def test_float64_source_is_stamped_by_arrival_and_says_so(context):
         assert 'x <- internal_x std_msgs/msg/Float64 data' in kv['signal sources']
     finally:
         ident.destroy_node()
+
+
+def test_outputs_carry_the_master_topics_frame_id(context, executor, spin, make_collector):
+    """Several topics: the outputs' frame_id is the master's (docs/nodes.md), following it."""
+    import rclpy
+    from geometry_msgs.msg import PointStamped
+    from tcs_identifier.core.plants import make_plant, simulate
+    from test_identifier_node import NAMES as PLANT, RICH
+
+    sources = dict(SOURCES, x1=('internal', 'sensor_msgs/JointState', 'x1'))
+    ident = IdentifierNode(context=context, cli_args=ARGS,
+                           parameter_overrides=source_overrides(sources))
+    feeder = rclpy.create_node('frame_feeder', context=context)
+    out = qos.output_qos(1000)
+    col = make_collector({'parameters': (JointState, out), 'estimates': (JointState, out)})
+    pubs = {t: feeder.create_publisher(kind, t, qos.sample_qos())
+            for t, kind in (('cmd', JointState), ('meas', PointStamped),
+                            ('internal', JointState))}
+    _, v = simulate(make_plant('tracking', None, RICH), 1.0, 100.0)
+    col_of = {s: PLANT.index(s) for s in PLANT}
+    try:
+        for node in (ident, feeder):
+            executor.add_node(node)
+        assert spin.until(executor, lambda: all(p.get_subscription_count() for p in
+                                                pubs.values()), 10.0)
+        for k in range(v.shape[0]):
+            stamp = k * 10_000_000
+            master = 'base' if k < 50 else 'gimbal'
+            for topic, frame, names in (('cmd', master, ('g', 'g1')),
+                                        ('internal', 'body', ('x', 'x1'))):
+                msg = JointState(name=list(names), position=[v[k, col_of[n]] for n in names])
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10 ** 9)
+                msg.header.frame_id = frame
+                pubs[topic].publish(msg)
+            point = PointStamped()
+            point.header.stamp.sec, point.header.stamp.nanosec = divmod(stamp, 10 ** 9)
+            point.header.frame_id = 'camera'
+            point.point.x, point.point.y = v[k, col_of['y']], v[k, col_of['y1']]
+            pubs['meas'].publish(point)
+            if k % 10 == 9:
+                spin.for_(executor, 0.02)
+        assert spin.until(executor, lambda: len(col.messages['parameters']) >= 95, 10.0), (
+            ident._multi.aligner.counts, ident.gate.counts)
+        for topic in ('parameters', 'estimates'):
+            frames = [m.header.frame_id for m in col.messages[topic]]
+            assert set(frames) == {'base', 'gimbal'}, frames
+            first = frames.index('gimbal')
+            assert frames[:first] == ['base'] * first and set(frames[first:]) == {'gimbal'}
+            # The change shows by the sample after the master's frame changed.
+            stamps = [m.header.stamp.nanosec + m.header.stamp.sec * 10 ** 9
+                      for m in col.messages[topic]]
+            assert 48 * 10_000_000 <= stamps[first] <= 50 * 10_000_000, stamps[first]
+    finally:
+        feeder.destroy_node()
+        ident.destroy_node()

@@ -38,7 +38,9 @@ class MultiSource:
 
     ``master`` defaults to the topic of the first signal (in ``signals`` order).
     ``missing`` counts messages lacking a mapped joint (the first reason kept in
-    ``first_missing``).
+    ``first_missing``).  ``frame_id`` is the ``header.frame_id`` of the newest master
+    message ('' before one, or for a type without a header): the aligned samples are on
+    the master's stamps, so their outputs carry the master's frame.
     """
 
     def __init__(self, sources: Sequence[Source], signals: Sequence[str],
@@ -58,6 +60,7 @@ class MultiSource:
                                int(round(max_wait_s * 1e9)))
         self.missing = 0
         self.first_missing = ''
+        self.frame_id = ''
 
     @property
     def master(self) -> str:
@@ -71,6 +74,8 @@ class MultiSource:
     def take(self, topic: str, msg: Any, arrival_ns: int) -> Aligned:
         """Take one message of ``topic``; return the samples it completed."""
         stamp, values = self.readers[topic].read(msg)
+        if topic == self.aligner.master:
+            self.frame_id = str(getattr(getattr(msg, 'header', None), 'frame_id', '') or '')
         if isinstance(values, str):
             self.missing += 1
             self.first_missing = self.first_missing or '%s: %s' % (topic, values)

@@ -433,8 +433,10 @@ class IdentifierNode(Node):
                               for o in OUTPUTS if o.topic in self.output_publishers)
 
     def _publish_outputs(self, sec, nanosec):
-        if self._reader.frame_id != self._frame_id:
-            self._make_writers(self._reader.frame_id)
+        # One JointState: its frame_id; several topics: the master's (docs/nodes.md).
+        frame = self._reader.frame_id if self._multi is None else self._multi.frame_id
+        if frame != self._frame_id:
+            self._make_writers(frame)
         ident = self.ident
         for now, pub, writer in self._outputs:
             pub.publish(writer.fill_sec(sec, nanosec, now(ident)))
