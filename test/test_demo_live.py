@@ -14,9 +14,8 @@ import subprocess
 import sys
 import time
 
-import pytest
-
 from conftest import CONFIG, ros_env
+import pytest
 
 NAMES = ('a_x', 'b_x', 'a_y', 'b_y', 'k')
 

@@ -3,8 +3,9 @@
 """
 The launch files: launch tests run from the installed files, and their arguments.
 
-``launch/tracking.launch.py`` is started by ``launch_test`` (test/launch/launch_tracking.py)
-in a process of its own, so the launch_testing pytest plugins stay out of the main suite.
+Each launch file is started by ``launch_test`` (test/launch/launch_*.py) in a process of its
+own, so the launch_testing pytest plugins stay out of the main suite, and must identify its
+plant within 1 %.
 Without launch, launch_ros and launch_testing (neither the vendored wheels that
 ``scripts/setup.sh --test`` installs nor a ROS 2 install) these tests skip with that reason.
 """
@@ -118,20 +119,50 @@ def test_bad_extra_params_file_is_one_clear_error(tmp_path):
         description.entities[-1].execute(context)
 
 
-def test_tracking_launch_converges_under_a_namespace(tmp_path):
+PLANT_FAST = ('/**/plant_node:\n  ros__parameters:\n    time_scale: %s\n'
+              '    wait_for_subscribers: 1\n')
+RLS = '/**/identifier_node:\n  ros__parameters:\n    law: rls\n'
+#: The robot of launch_identify_robot.py: commands and joint states on two topics, and the
+#: identifier's mapping onto them ('y' quoted: unquoted it is a bool in a parameter file).
+_MAPPING = (('g', 'cmd'), ('g1', 'cmd'), ('x', 'joint_states'), ('y', 'joint_states'),
+            ('y1', 'joint_states'))
+ROBOT = """/**/plant_node:
+  ros__parameters:
+    time_scale: 10.0
+    wait_for_subscribers: 1
+    topics: "{cmd: {signals: [g, g1]}, joint_states: {signals: [x, 'y', y1]}}"
+/**/identifier_node:
+  ros__parameters:
+    law: rls
+    align:
+      master: joint_states
+    source:
+""" + ''.join("      %s: {topic: %s, type: sensor_msgs/msg/JointState, field: '%s'}\n"
+              % (s, t, s) for s, t in _MAPPING)
+
+
+@pytest.mark.parametrize('test_file, extra, expected', [
+    # The shipped gradient law; 80 s simulated at 4x.
+    ('launch_tracking.py', PLANT_FAST % '4.0', 'launch test: t=80 s, relative errors'),
+    # The corrector's gradient law needs hundreds of simulated seconds: rls, 60 s at 10x.
+    ('launch_corrector.py', PLANT_FAST % '10.0' + RLS, 'launch test: t=60 s, relative errors'),
+    # identifier_node alone on a robot's two topics: rls, 30 s at 10x.
+    ('launch_identify_robot.py', ROBOT, 'launch test: t=30 s, relative errors'),
+])
+def test_launch_file_converges(test_file, extra, expected, tmp_path):
+    """Each launch file, started by launch_test, identifies within 1 % (see each test file)."""
     _share()
-    extra = tmp_path / 'fast.yaml'
-    extra.write_text('/**/plant_node:\n  ros__parameters:\n    time_scale: 4.0\n'
-                     '    wait_for_subscribers: 1\n')
+    path = tmp_path / 'extra.yaml'
+    path.write_text(extra)
     launch_test = shutil.which('launch_test') or str(Path(sys.executable).with_name(
         'launch_test'))
     env = ros_env()
-    env['TCS_LAUNCH_EXTRA'] = str(extra)
+    env['TCS_LAUNCH_EXTRA'] = str(path)
     proc = subprocess.run(['timeout', '-k', '10', '150', launch_test,
-                           str(HERE / 'launch' / 'launch_tracking.py')],
+                           str(HERE / 'launch' / test_file)],
                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                           timeout=170)
     out = proc.stdout.decode(errors='replace')
     assert proc.returncode == 0, out[-4000:]
-    assert 'launch test: t=80 s, relative errors' in out
+    assert expected in out, out[-4000:]
     assert out.count('process has finished cleanly') == 2, out[-4000:]

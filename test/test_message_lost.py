@@ -54,7 +54,7 @@ def test_loss_reported_before_the_next_sample(run40):
     assert led.lost == 5 and session.guard.reported == 5
     assert led.counts.get('loss') == 1 and led.since.kind == 'loss'
     assert led.since.t == pytest.approx(30.06)
-    trust = session.guard.trust({p: True for p in session.identifier.parameter_names}, {})
+    trust = session.guard.trust(dict.fromkeys(session.identifier.parameter_names, True), {})
     assert set(trust.reasons.values()) == {
         'samples lost at t=30.06 s: filters restarted, not enough data since (1.93 of 70 s)'}
 

@@ -211,9 +211,8 @@ def test_outputs_carry_the_master_topics_frame_id(context, executor, spin, make_
     from tcs_identifier.core.plants import make_plant, simulate
     from test_identifier_node import NAMES as PLANT, RICH
 
-    sources = dict(SOURCES, x1=('internal', 'sensor_msgs/JointState', 'x1'))
     ident = IdentifierNode(context=context, cli_args=ARGS,
-                           parameter_overrides=source_overrides(sources))
+                           parameter_overrides=source_overrides())
     feeder = rclpy.create_node('frame_feeder', context=context)
     out = qos.output_qos(1000)
     col = make_collector({'parameters': (JointState, out), 'estimates': (JointState, out)})
@@ -231,7 +230,7 @@ def test_outputs_carry_the_master_topics_frame_id(context, executor, spin, make_
             stamp = k * 10_000_000
             master = 'base' if k < 50 else 'gimbal'
             for topic, frame, names in (('cmd', master, ('g', 'g1')),
-                                        ('internal', 'body', ('x', 'x1'))):
+                                        ('internal', 'body', ('x',))):
                 msg = JointState(name=list(names), position=[v[k, col_of[n]] for n in names])
                 msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 10 ** 9)
                 msg.header.frame_id = frame

@@ -390,8 +390,8 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     ``message`` says why in one line (empty when OK); a loss the middleware reported
     is an ERROR too until warm-up and one window have passed.  Key-values: ``lost
     samples`` (stamp steps and reported losses, each sample once), ``lost messages
-    (middleware)`` (as reported), ``diverged``, and per model and physical parameter ``trusted <name>`` and, if
-    untrusted, ``reason <name>``.
+    (middleware)`` (as reported), ``diverged``, and per model and physical parameter
+    ``trusted <name>`` and, if untrusted, ``reason <name>``.
     """
     trust = guard.trust(identifiable, guard.settled())
     led = guard.ledger

@@ -408,7 +408,7 @@ class IdentifierNode(Node):
 
     def on_message_lost(self, topic, info):
         """
-        The middleware reported messages of ``topic`` lost (rclpy's message_lost event).
+        Take a message-lost event of ``topic`` (rclpy's; the middleware lost messages).
 
         Counted with the lost samples, and the next sample restarts the segment, as after a
         gap (:meth:`.session.Session.report_lost`, docs/trust.md); logged once per topic.

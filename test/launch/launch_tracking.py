@@ -12,7 +12,7 @@ test_launch.py, path in TCS_LAUNCH_EXTRA) speeds the plant up 4x.  The test list
 """
 
 import os
-import time
+import sys
 import unittest
 
 from ament_index_python.packages import get_package_share_directory
@@ -23,9 +23,9 @@ import launch_testing
 import launch_testing.actions
 import launch_testing.asserts
 import pytest
-import rclpy
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from listen import converged  # noqa: E402, I100 - this folder, not a package
 
 NS = '/robot1'
 SIM_SECONDS = 80.0
@@ -46,35 +46,7 @@ class TestConvergence(unittest.TestCase):
 
     def test_converges_within_one_percent(self, proc_output):
         """Every physical parameter within 1 % after 80 simulated seconds."""
-        rclpy.init()
-        node = rclpy.create_node('launch_test_listener')
-        got = {'est': None, 'truth': None}
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        node.create_subscription(JointState, NS + '/parameters',
-                                 lambda m: got.__setitem__('est', m), 1000)
-        node.create_subscription(JointState, NS + '/true_parameters',
-                                 lambda m: got.__setitem__('truth', m), latched)
-        try:
-            end = time.monotonic() + 90.0
-            while time.monotonic() < end:
-                rclpy.spin_once(node, timeout_sec=0.1)
-                est = got['est']
-                if est is not None and est.header.stamp.sec >= SIM_SECONDS:
-                    break
-            est, truth = got['est'], got['truth']
-            self.assertIsNotNone(truth, 'no message on %s/true_parameters' % NS)
-            self.assertIsNotNone(est, 'no message on %s/parameters' % NS)
-            self.assertGreaterEqual(est.header.stamp.sec, SIM_SECONDS)
-            final = dict(zip(est.name, est.position))
-            true = dict(zip(truth.name, truth.position))
-            self.assertEqual(set(final), {'a_x', 'b_x', 'a_y', 'b_y', 'k'})
-            errors = {k: abs(final[k] - true[k]) / abs(true[k]) for k in true}
-            self.assertLess(max(errors.values()), 0.01, errors)
-            print('launch test: t=%d s, relative errors %s' % (est.header.stamp.sec, errors))
-        finally:
-            node.destroy_node()
-            rclpy.shutdown()
+        converged(self, NS, SIM_SECONDS, ('a_x', 'b_x', 'a_y', 'b_y', 'k'), 0.01)
 
 
 @launch_testing.post_shutdown_test()
