@@ -132,15 +132,17 @@ def test_loop_jumps_back_and_the_identifier_resets(short_bags, nodes, make_colle
 
 
 def test_rate_clock_and_meta(short_bags, nodes, make_collector, executor, spin):
-    col = make_collector({'signals': (JointState, qos.sample_qos()),
-                          '/clock': (Clock, 1000), '/tcs/meta': (String, qos.latched_qos())})
+    # Deep queues: under load this executor may lag the player by more than 1000 samples.
+    col = make_collector({'signals': (JointState, qos.sample_qos('reliable', 100000)),
+                          '/clock': (Clock, 100000), '/tcs/meta': (String, qos.latched_qos())})
     player = nodes(BagPlayer, bag=str(short_bags['20s']), rate=10.0, publish_clock=True,
                    wait_for_subscribers=1)
     start = time.monotonic()
     assert spin.until(executor, lambda: player.finished.done(), 30.0)
     took = time.monotonic() - start
     n = len(player.stamps)
-    assert spin.until(executor, lambda: len(col.messages['signals']) >= n, 5.0)
+    assert spin.until(executor, lambda: len(col.messages['signals']) >= n, 30.0), (
+        len(col.messages['signals']), n)
     assert 1.9 < took < 10.0                              # 20 s of samples at rate 10
     assert np.array_equal(stamps_ns(col.messages['signals']), player.stamps)
 

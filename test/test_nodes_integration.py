@@ -46,10 +46,11 @@ def nodes(context, executor):
     """Return a factory (system, plant overrides) -> (plant node, identifier node)."""
     made = []
 
-    def make(system, **plant_overrides):
+    def make(system, ident_overrides=None, **plant_overrides):
         plant = PlantNode(context=context, cli_args=config_args(system),
                           parameter_overrides=overrides(**plant_overrides))
-        ident = IdentifierNode(context=context, cli_args=config_args(system))
+        ident = IdentifierNode(context=context, cli_args=config_args(system),
+                               parameter_overrides=overrides(**(ident_overrides or {})))
         for node in (plant, ident):
             executor.add_node(node)
             made.append(node)
@@ -61,13 +62,18 @@ def nodes(context, executor):
 
 
 def test_tracking_converges_within_one_percent(nodes, make_collector, executor, spin):
-    plant, ident = nodes('tracking', time_scale=10.0, duration=80.0, wait_for_subscribers=1)
+    # One executor thread serves the identifier and the collector: a queue deeper than the
+    # whole run (8001 samples) on both, so a loaded machine delays the run but loses nothing.
+    plant, ident = nodes('tracking', {'qos.depth': 20000}, time_scale=10.0, duration=80.0,
+                         wait_for_subscribers=1)
     col = make_collector({'parameters': (JointState, OUT),
                           'true_parameters': (JointState, qos.latched_qos())})
     est = col.messages['parameters']
     assert spin.until(executor, lambda: plant.finished.done(), 60.0)
-    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0), (
-        len(est), plant.published, ident.gate.counts)
+    # Wait on the node's own count first, then on what arrived here.
+    assert spin.until(executor, lambda: ident.gate.received == plant.published == 8001,
+                      60.0), (plant.published, ident.gate.counts)
+    assert spin.until(executor, lambda: len(est) == 8001, 30.0), (len(est), ident.gate.counts)
     assert ident.gate.processed == 8001 and ident.gate.rejected == 0
     assert ident.gate.counts['gap'] == 0
     stamps = [m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for m in est]
