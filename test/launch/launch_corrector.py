@@ -15,17 +15,12 @@ import os
 import sys
 import unittest
 
-from ament_index_python.packages import get_package_share_directory
 import launch
-from launch.actions import IncludeLaunchDescription
-from launch.launch_description_sources import PythonLaunchDescriptionSource
-import launch_testing
 import launch_testing.actions
-import launch_testing.asserts
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from listen import converged  # noqa: E402, I100 - this folder, not a package
+from listen import converged, shipped_launch, shutdown_test  # noqa: E402, I100 - this folder
 
 NS = '/robot3'
 SIM_SECONDS = 60.0
@@ -35,11 +30,7 @@ NAMES = ('alpha1', 'beta1', 'alpha2', 'mu2', 'beta2', 'alpha01', 'alpha02', 'bet
 @pytest.mark.launch_test
 def generate_test_description():
     """Include the shipped corrector launch file with a namespace and the speed-up file."""
-    share = get_package_share_directory('tcs_identifier')
-    source = PythonLaunchDescriptionSource(os.path.join(share, 'launch',
-                                                        'corrector.launch.py'))
-    include = IncludeLaunchDescription(source, launch_arguments={
-        'namespace': NS, 'extra_params_file': os.environ['TCS_LAUNCH_EXTRA']}.items())
+    include = shipped_launch('corrector.launch.py', NS)
     return launch.LaunchDescription([include, launch_testing.actions.ReadyToTest()]), {}
 
 
@@ -51,10 +42,4 @@ class TestIdentification(unittest.TestCase):
         converged(self, NS, SIM_SECONDS, NAMES, 0.01)
 
 
-@launch_testing.post_shutdown_test()
-class TestShutdown(unittest.TestCase):
-    """Both nodes end cleanly when the launch ends."""
-
-    def test_exit_codes(self, proc_info):
-        """Exit status 0 (SIGINT from launch) or -2 for both processes."""
-        launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2])
+TestShutdown = shutdown_test('Both nodes')

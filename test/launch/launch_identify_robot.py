@@ -19,16 +19,12 @@ import unittest
 
 from ament_index_python.packages import get_package_share_directory
 import launch
-from launch.actions import IncludeLaunchDescription
-from launch.launch_description_sources import PythonLaunchDescriptionSource
 from launch_ros.actions import Node
-import launch_testing
 import launch_testing.actions
-import launch_testing.asserts
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from listen import converged  # noqa: E402, I100 - this folder, not a package
+from listen import converged, shipped_launch, shutdown_test  # noqa: E402, I100 - this folder
 
 NS = '/robot2'
 SIM_SECONDS = 30.0
@@ -42,10 +38,7 @@ def generate_test_description():
     robot = Node(package='tcs_identifier', executable='plant_node', name='plant_node',
                  namespace=NS, output='screen',
                  parameters=[os.path.join(share, 'config', 'tracking.yaml'), extra])
-    source = PythonLaunchDescriptionSource(os.path.join(share, 'launch',
-                                                        'identify_robot.launch.py'))
-    include = IncludeLaunchDescription(source, launch_arguments={
-        'namespace': NS, 'extra_params_file': extra}.items())
+    include = shipped_launch('identify_robot.launch.py', NS)
     return launch.LaunchDescription([robot, include, launch_testing.actions.ReadyToTest()]), {}
 
 
@@ -57,10 +50,4 @@ class TestIdentification(unittest.TestCase):
         converged(self, NS, SIM_SECONDS, ('a_x', 'b_x', 'a_y', 'b_y', 'k'), 0.01)
 
 
-@launch_testing.post_shutdown_test()
-class TestShutdown(unittest.TestCase):
-    """The robot and identifier_node end cleanly when the launch ends."""
-
-    def test_exit_codes(self, proc_info):
-        """Exit status 0 (SIGINT from launch) or -2 for both processes."""
-        launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2])
+TestShutdown = shutdown_test('The robot and identifier_node')

@@ -53,3 +53,35 @@ def converged(case, ns, sim_seconds, names, tolerance, wall_timeout=90.0):
     finally:
         node.destroy_node()
         rclpy.shutdown()
+
+
+def shutdown_test(what='Both nodes'):
+    """Return the post-shutdown test class: every process ends with status 0 or -2."""
+    import unittest
+
+    import launch_testing
+    import launch_testing.asserts
+
+    @launch_testing.post_shutdown_test()
+    class TestShutdown(unittest.TestCase):
+        __doc__ = '%s end cleanly when the launch ends.' % what
+
+        def test_exit_codes(self, proc_info):
+            """Exit status 0 (SIGINT from launch) or -2 for every process."""
+            launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2])
+
+    return TestShutdown
+
+
+def shipped_launch(name, ns):
+    """Return the shipped ``launch/<name>`` under ``ns``, extra_params_file TCS_LAUNCH_EXTRA."""
+    import os
+
+    from ament_index_python.packages import get_package_share_directory
+    from launch.actions import IncludeLaunchDescription
+    from launch.launch_description_sources import PythonLaunchDescriptionSource
+
+    share = get_package_share_directory('tcs_identifier')
+    source = PythonLaunchDescriptionSource(os.path.join(share, 'launch', name))
+    return IncludeLaunchDescription(source, launch_arguments={
+        'namespace': ns, 'extra_params_file': os.environ['TCS_LAUNCH_EXTRA']}.items())
