@@ -6,7 +6,8 @@ tcs-demo end to end, live (plant_node and identifier_node as processes), through
 A rate x time_scale above ``--max-throughput`` is refused before any node starts; samples
 lost during a run (forced: plant_node leaves out every 50th sample, ``drop_every``, so the
 loss does not depend on how busy the machine is) are reported and end with exit status 3
-and every estimate ``n/a``; a feasible run ends with status 0 and trusted estimates.
+and every estimate ``n/a``; a feasible run ends with status 0 and trusted estimates (the
+main job's table, sample counts, progress lines and node logs).
 """
 
 import re
@@ -23,7 +24,7 @@ NAMES = ('a_x', 'b_x', 'a_y', 'b_y', 'k')
 def demo(tmp_path, *args, timeout=90):
     """Run ``tcs-demo ARGS`` (its main, live mode) under ``timeout -k``; return the run."""
     cmd = ['timeout', '-k', '5', str(timeout), sys.executable, '-m', 'tcs_identifier.cli.demo',
-           '--log-dir', str(tmp_path / 'logs'), '--progress-every', '100'] + list(args)
+           '--log-dir', str(tmp_path / 'logs')] + list(args)
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout + 20,
                           env=ros_env())
 
@@ -41,7 +42,8 @@ def rows(out):
 def test_infeasible_rate_is_refused_up_front(tmp_path):
     """The README's old example asks for 50000 samples/s: one line, exit 2, no node ran."""
     start = time.monotonic()
-    run = demo(tmp_path, '--duration', '600', '--time-scale', '50', '--rate', '1000')
+    run = demo(tmp_path, '--duration', '600', '--time-scale', '50', '--rate', '1000',
+               '--progress-every', '100')
     assert run.returncode == 2, run.stdout + run.stderr
     last = run.stderr.strip().splitlines()[-1]
     assert last.startswith('tcs-demo: error: --rate 1000 x --time-scale 50 asks for 50000 '
@@ -60,7 +62,7 @@ def test_lost_samples_are_reported_and_exit_3(tmp_path):
     params.write_text(text[:seed.end()] + '\n%sdrop_every: 50' % seed.group(1)
                       + text[seed.end():])
     run = demo(tmp_path, '--params-file', str(params), '--duration', '30', '--time-scale',
-               '20')
+               '20', '--progress-every', '100')
     out = run.stdout + run.stderr
     assert run.returncode == 3, out
     assert 'Traceback' not in out
@@ -84,18 +86,25 @@ def test_lost_samples_are_reported_and_exit_3(tmp_path):
 
 
 def test_feasible_run_exits_0_with_trusted_estimates(tmp_path):
-    """110 s at 100 Hz x 20 (rls: settled well before the two windows the rule needs)."""
-    run = demo(tmp_path, '--duration', '110', '--time-scale', '20', '--law', 'rls')
+    """110 s at 100 Hz x 25 (rls: settled well before the two windows the rule needs)."""
+    start = time.monotonic()
+    run = demo(tmp_path, '--duration', '110', '--time-scale', '25', '--law', 'rls',
+               '--progress-every', '1')
     out = run.stdout + run.stderr
     assert run.returncode == 0, out
     assert 'samples: sent 11001, received 11001, rejected 0, lost 0, gaps 0' in run.stdout
+    assert 'parameter' in out and 'true value' in out and 'estimate' in out
     table = rows(run.stdout)
     assert set(table) == set(NAMES), run.stdout
     for name, cells in table.items():
         assert cells[5] == 'yes', cells
         error = float(cells[3].rstrip(' %'))
         assert error < 1.0, cells
+    assert 'not identifiable (model parameters): none' in run.stdout
+    assert 'simulated t =' in run.stdout                  # progress lines
     assert 'not reliable' not in run.stderr
+    assert (tmp_path / 'logs' / 'plant_node.log').exists()
+    assert time.monotonic() - start < 60
 
 
 @pytest.mark.parametrize('rate, scale, ok', [(100, 30, True), (1000, 3, True),

@@ -8,13 +8,11 @@ bad-sample case once, the live main job.
 """
 
 import math
-import os
 from pathlib import Path
 import signal
 import subprocess
 import sys
 import tempfile
-import time
 
 from conftest import assert_identified
 import numpy as np
@@ -169,25 +167,6 @@ def test_process_logs_each_case_once_and_stops_on_ctrl_c(feeder, executor, spin,
     assert 'Traceback' not in out
     assert out.count('[non_finite: logged once') == 1, out
     assert out.count('[duplicate: logged once') == 1, out
-
-
-def test_live_main_job(tmp_path, subprocess_env):
-    env = subprocess_env
-    cmd = ['timeout', '-k', '5', '90', sys.executable, '-m', 'tcs_identifier.cli.live',
-           '--duration', '40', '--time-scale', '20', '--progress-every', '1',
-           '--log-dir', str(tmp_path)]
-    start = time.monotonic()
-    run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stdout + run.stderr
-    out = run.stdout
-    assert 'parameter' in out and 'true value' in out and 'estimate' in out
-    for name in ('a_x', 'b_x', 'a_y', 'b_y', 'k'):
-        assert any(line.startswith(name + ' ') for line in out.splitlines()), out
-    assert 'samples: sent 4001, received 4001' in out, out
-    assert 'not identifiable (model parameters):' in out
-    assert 'simulated t =' in out
-    assert time.monotonic() - start < 60
-    assert os.path.exists(tmp_path / 'plant_node.log')
 
 
 def test_live_reports_a_failing_node(tmp_path, subprocess_env):
