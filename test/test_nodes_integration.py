@@ -4,7 +4,8 @@
 plant_node and identifier_node together.
 
 In one executor with the shipped config files, and as processes: Ctrl-C, logging each
-bad-sample case once, the live main job.
+bad-sample case once, a failing node in the live main job (the main job itself:
+test_demo_live.py).
 """
 
 import math
