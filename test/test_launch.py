@@ -142,8 +142,8 @@ ROBOT = """/**/plant_node:
 
 
 @pytest.mark.parametrize('test_file, extra, expected', [
-    # The shipped gradient law; 80 s simulated at 4x.
-    ('launch_tracking.py', PLANT_FAST % '4.0', 'launch test: t=80 s, relative errors'),
+    # The shipped gradient law; 80 s simulated at 8x.
+    ('launch_tracking.py', PLANT_FAST % '8.0', 'launch test: t=80 s, relative errors'),
     # The corrector's gradient law needs hundreds of simulated seconds: rls, 60 s at 10x.
     ('launch_corrector.py', PLANT_FAST % '10.0' + RLS, 'launch test: t=60 s, relative errors'),
     # identifier_node alone on a robot's two topics: rls, 30 s at 10x.

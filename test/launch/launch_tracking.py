@@ -6,7 +6,7 @@ Launch test: launch/tracking.launch.py under the namespace /robot1 converges.
 Run by test/test_launch.py with ``launch_test`` (its own process, so the launch_testing
 pytest plugin stays out of the main suite).  The shipped launch file starts plant_node and
 identifier_node with the shipped config/tracking.yaml; ``extra_params_file`` (written by
-test_launch.py, path in TCS_LAUNCH_EXTRA) speeds the plant up 4x.  The test listens on
+test_launch.py, path in TCS_LAUNCH_EXTRA) speeds the plant up 8x.  The test listens on
 /robot1/parameters and /robot1/true_parameters and requires every physical parameter within
 1 % of the truth once 80 simulated seconds have been identified.
 """
