@@ -95,6 +95,8 @@ def run_offline(args) -> int:
     problem = session.guard.check_period(1.0 / args.rate, hint=False)   # the preflight
     if problem:
         raise CliError('--rate %g: %s' % (args.rate, problem))
+    if out is not None:             # before simulating: a report needs one window at least
+        check_length(np.array([0.0, duration]), ident, 'tcs-demo --offline --report')
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
           file=sys.stderr)
@@ -104,7 +106,6 @@ def run_offline(args) -> int:
     values = np.column_stack([cols[s] for s in ident.signal_names])
     trace = None
     if out is not None:             # the report reads the excitation during the one run
-        check_length(t, ident, 'tcs-demo --offline --report')
         trace = ExcitationTrace.attach(session, t.shape[0])
     batch = session.feed_batch(seconds_to_ns(t), values, progress=Progress(PROG, 'identified'))
     hist = batch.history
