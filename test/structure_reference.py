@@ -37,7 +37,8 @@ def residuals(model, truth, rhs, signals, n_state, t_eval):
     Max |z' - theta^T phi| per equation over t_eval (plant at rest at t = 0).
 
     ``rhs(t, x)`` is the plant's state derivative, ``signals(t, x, dx)`` returns the
-    measured signals and their exact derivatives as two dicts.
+    measured signals and their exact derivatives as two dicts.  ``truth`` maps the model
+    parameters to values; a list of such maps gives a list of results from one integration.
     """
     nf = len(model.filters)
 
@@ -55,22 +56,19 @@ def residuals(model, truth, rhs, signals, n_state, t_eval):
             w0[n_state + f.index] = _value(f.arg, sig0, w0[n_state:]) / f.mu
     sol = solve_ivp(full, (0.0, t_eval[-1]), w0, method='DOP853', rtol=1e-12, atol=1e-13,
                     t_eval=t_eval)
-    out = {}
-    for eq in model.equations:
-        worst = 0.0
-        for k, t in enumerate(sol.t):
-            w = sol.y[:, k]
-            x, p = w[:n_state], w[n_state:]
-            dx = rhs(t, x)
-            sig, dsig = signals(t, x, dx)
-            dp = full(t, w)[n_state:]
+    truths = truth if isinstance(truth, list) else [truth]
+    outs = [dict.fromkeys((eq.name for eq in model.equations), 0.0) for _ in truths]
+    for k, t in enumerate(sol.t):
+        w = sol.y[:, k]
+        x, p = w[:n_state], w[n_state:]
+        dx = rhs(t, x)
+        sig, dsig = signals(t, x, dx)
+        dp = full(t, w)[n_state:]
+        for eq in model.equations:
             z = eq.output
-            if isinstance(z, ex.Var):
-                dz = dsig[z.name]
-            else:
-                dz = dp[z.index]
-            pred = sum(truth[name] * _value(r, sig, p)
-                       for name, r in zip(eq.params, eq.regressors))
-            worst = max(worst, abs(dz - pred))
-        out[eq.name] = worst
-    return out
+            dz = dsig[z.name] if isinstance(z, ex.Var) else dp[z.index]
+            phi = [_value(r, sig, p) for r in eq.regressors]
+            for values, out in zip(truths, outs):
+                pred = sum(values[name] * r for name, r in zip(eq.params, phi))
+                out[eq.name] = max(out[eq.name], abs(dz - pred))
+    return outs if isinstance(truth, list) else outs[0]

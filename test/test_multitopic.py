@@ -27,7 +27,7 @@ from tcs_identifier.nodes.plant_node import build_plant, PlantNode
 from tcs_identifier.nodes.sampler import PlantSampler
 
 RATE = 200.0
-DURATION = 80.0
+DURATION = 50.0
 TIME_SCALE = 2.0
 TOPICS = ('{cmd: {signals: [g, g1], every: 2}, '
           'meas: {signals: [y, y1], type: PointStamped}, '

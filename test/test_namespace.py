@@ -31,7 +31,8 @@ NS_ARGS = ['--ros-args', '-r', '__ns:=/robot1', '--params-file', str(CONFIG / 't
 
 def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
         nodes, make_collector, executor, spin):
-    plant = nodes(PlantNode, cli_args=NS_ARGS, time_scale=4.0, duration=80.0,
+    # 60 s: the shipped (gradient) law is within 0.4 % by then (1 % asserted)
+    plant = nodes(PlantNode, cli_args=NS_ARGS, time_scale=4.0, duration=60.0,
                   wait_for_subscribers=1)
     ident = nodes(IdentifierNode, cli_args=NS_ARGS)
     assert plant.get_fully_qualified_name() == '/robot1/plant_node'
@@ -44,7 +45,7 @@ def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
                          namespace='/robot1')
     est = col.messages['parameters']
     assert spin.until(executor, lambda: plant.finished.done(), 60.0)
-    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0), (
+    assert spin.until(executor, lambda: len(est) == plant.published == 6001, 10.0), (
         len(est), plant.published, ident.gate.received, ident.gate.counts)
     truth = col.messages['true_parameters'][-1]
     true = dict(zip(truth.name, truth.position))
@@ -52,7 +53,7 @@ def test_both_nodes_under_a_namespace_with_the_shipped_file_converge(
     errors = {k: abs(final[k] - true[k]) / abs(true[k]) for k in true}
     assert set(errors) == {'a_x', 'b_x', 'a_y', 'b_y', 'k'}
     assert max(errors.values()) < 0.01, errors
-    # The trust verdict of an 80 s run is docs/trust.md's business (test_nodes_integration);
+    # The trust verdict of a run is docs/trust.md's business (test_nodes_integration);
     # here: the status names the namespaced node and the topic it reads.
     status = ident.diagnostic_status()
     assert status.name.startswith('/robot1/identifier_node: tracking')

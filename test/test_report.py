@@ -27,7 +27,6 @@ from tcs_identifier.report.compose import clock
 from tcs_identifier.report.page import page
 
 ROOT = Path(__file__).resolve().parents[1]
-BAGS = ['tracking_rich', 'tracking_paper', 'corrector_rich', 'corrector_paper']
 ALWAYS = {'adaptation', 'errors', 'excitation', 'loops'}
 
 
@@ -145,15 +144,42 @@ def figure_keys(page):
     return shown, drawn
 
 
-@pytest.mark.parametrize('bag', BAGS)
-def test_report_on_every_shipped_bag(bag, tmp_path, capsys):
+@pytest.fixture(scope='module')
+def paper_report(tmp_path_factory):
+    """
+    Return (status, stdout, stderr, out dir) of tcs-report on bags/tracking_paper, run once.
+
+    With the noise and sampling checks (the default); the bag test and the analysis test
+    both read this report.
+    """
+    import contextlib
+    import io
+    out = tmp_path_factory.mktemp('paper') / 'report'
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        rc = report.main([str(ROOT / 'bags' / 'tracking_paper'), '--model', 'tracking',
+                          '--out', str(out), '--quiet'])
+    return rc, stdout.getvalue(), stderr.getvalue(), out
+
+
+# One bag per system through the report's bag path: the paper's input on tracking (what is
+# not identifiable, the noise checks) and the rich input on the corrector; the other two
+# (system, input) pairs go through the same report on CSVs (test_report_on_csv_...), and
+# every shipped bag's identification is test_bags.py's.
+@pytest.mark.parametrize('bag', ['tracking_paper', 'corrector_rich'])
+def test_report_on_shipped_bags(bag, tmp_path, capsys, paper_report):
     system = bag.split('_')[0]
-    out = tmp_path / 'report'
     # The noise and sampling checks (five more runs) on the smallest bag only: time.
     quick = [] if bag == 'tracking_paper' else ['--no-noise-check']
-    rc, io = make_report(capsys, ROOT / 'bags' / bag, '--model', system, '--out', out, *quick)
-    assert rc == 0, io.err
-    assert io.out.strip() == str(out / 'index.html')
+    if bag == 'tracking_paper':
+        rc, stdout, stderr, out = paper_report
+    else:
+        out = tmp_path / 'report'
+        rc, io = make_report(capsys, ROOT / 'bags' / bag, '--model', system, '--out', out,
+                             *quick)
+        stdout, stderr = io.out, io.err
+    assert rc == 0, stderr
+    assert stdout.strip() == str(out / 'index.html')
     page = check_page(out)
     shown, drawn = figure_keys(page)
     # Secants (18): Example 1's model declares the structure pairs, the corrector's none.
@@ -325,11 +351,10 @@ def test_figures_from_plain_arrays(tmp_path):
         assert png_size(path) == size and size[0] == 1000
 
 
-def test_analysis_figures_and_table_from_tcs_analyze(tmp_path, capsys):
+def test_analysis_figures_and_table_from_tcs_analyze(capsys, paper_report):
     bag = ROOT / 'bags' / 'tracking_paper'
-    out = tmp_path / 'r'
-    rc, io = make_report(capsys, bag, '--model', 'tracking', '--out', out)
-    assert rc == 0, io.err
+    rc, _, stderr, out = paper_report
+    assert rc == 0, stderr
     page = check_page(out)
     assert {'secants', 'lyapunov'} <= figure_keys(page)[1]
     assert analyze.main([str(bag), '--model', 'tracking', '--json', '--quiet']) == 0

@@ -60,23 +60,30 @@ def _reference_functions(plant):
     asm = plant._assembly
     m, n, terms = asm.matrices()
     names = plant.description.signal_names
+    rows = {s: asm.output(s) for s in names}
+    rows.update({s: asm.output(s) for _, node in terms for s in node.names()})
+    last = {}
 
     def g_of(t):
-        return np.array([plant.inputs[k].value(t) for k in plant.input_names])
+        # rhs and signals ask for the same t in turn: the inputs once per time
+        if last.get('t') != t:
+            last['t'] = t
+            last['g'] = np.array([plant.inputs[k].value(t) for k in plant.input_names])
+        return last['g']
 
     def rhs(t, x):
         g = g_of(t)
         dx = m @ x + n @ g
         xs = np.concatenate([x, g])
         for col, node in terms:
-            dx = dx + col * _value(node, {s: asm.output(s) @ xs for s in node.names()}, None)
+            dx = dx + col * _value(node, {s: rows[s] @ xs for s in node.names()}, None)
         return dx
 
     def signals(t, x, dx):
         g = g_of(t)
         dg = np.array([plant.inputs[k].derivative(t) for k in plant.input_names])
         xs, dxs = np.concatenate([x, g]), np.concatenate([dx, dg])
-        return ({s: asm.output(s) @ xs for s in names}, {s: asm.output(s) @ dxs for s in names})
+        return ({s: rows[s] @ xs for s in names}, {s: rows[s] @ dxs for s in names})
 
     return rhs, signals, asm.nx
 
@@ -88,14 +95,15 @@ def test_representation_residual_is_rounding_error(which):
     model = load_model(model_dict(rep))
     plant = make_system_plant(system)
     rhs, signals, nx = _reference_functions(plant)
-    res = residuals(model, rep.truth, rhs, signals, nx, np.linspace(0.0, 40.0, 201))
-    assert set(res) == {e.name for e in system.elements}
-    assert max(res.values()) < 1e-11, res
     # the check could fail: a wrong coefficient leaves a visible residual
     wrong = dict(rep.truth)
     key = sorted(wrong)[-1]
     wrong[key] += 0.01
-    assert max(residuals(model, wrong, rhs, signals, nx, np.linspace(0, 40, 201)).values()) > 1e-4
+    res, res_wrong = residuals(model, [rep.truth, wrong], rhs, signals, nx,
+                               np.linspace(0.0, 40.0, 201))
+    assert set(res) == {e.name for e in system.elements}
+    assert max(res.values()) < 1e-11, res
+    assert max(res_wrong.values()) > 1e-4
 
 
 def test_other_system_structure():

@@ -30,16 +30,21 @@ def _args(system):
     return ['--ros-args', '--params-file', str(CONFIG / ('%s.yaml' % system))]
 
 
-@pytest.mark.parametrize('system, duration', [('two_layer', 180.0), ('three_channel', 60.0)])
+# The generated models' own (gradient) law converges offline in 300 s
+# (test_structure.py::test_shipped_examples_...); here the live path is under test, and on
+# two_layer the gradient law needs 180 s simulated (23 s of wall clock) where rls needs 10 s.
+@pytest.mark.parametrize('system, duration, law', [('two_layer', 60.0, 'rls'),
+                                                   ('three_channel', 60.0, None)])
 def test_described_system_identified_live_within_one_percent(nodes, make_collector, executor,
-                                                             spin, system, duration):
+                                                             spin, system, duration, law):
     # 50 Hz at 8 times real time: 400 messages/s, which one process keeps up with even on a
     # loaded machine (at 800/s and a load of 7 on 2 cores the plant's writer dropped samples)
     plant = nodes(PlantNode, _args(system), rate=50.0, time_scale=8.0, duration=duration,
                   wait_for_subscribers=1)
     # a deep queue: on a loaded machine the in-process identifier may lag behind the plant
     # for a while; it must still see every sample (this is not a timing test)
-    ident = nodes(IdentifierNode, _args(system), qos__depth=20000)
+    ident = nodes(IdentifierNode, _args(system), qos__depth=20000,
+                  **({'law': law} if law else {}))
     n = int(duration * 50) + 1
     col = make_collector({'parameters': (JointState, OUT),
                           'true_parameters': (JointState, qos.latched_qos())})
