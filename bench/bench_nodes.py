@@ -44,7 +44,9 @@ import tempfile
 import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from benchargs import parser  # noqa: E402, I100
 from tcs_identifier.nodes.processes import NodeProcess, ros_env  # noqa: E402
 from tcs_identifier.nodes.runtime import freeze_heap, spin_with  # noqa: E402
 
@@ -457,15 +459,15 @@ def saturation(args, env, log_dir, context):
 
 def main(argv=None):
     """Run the benchmark and print the figures."""
-    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    p = parser(__doc__, (
+        ('--duration', 10.0, 'simulated s per real-time run'),
+        ('--start-rate', 1000.0, 'first rate of the sustained-rate search (samples/s)'),
+        ('--max-rate', 40000.0, 'highest rate of the sustained-rate search (samples/s)'),
+        ('--window', 5.0, 'wall-clock seconds of each flood trial'),
+        ('--bisections', 2, 'geometric bisection steps between the last lossless and the '
+                            'first lossy rate'),
+        ('--domain-id', int(os.environ.get('ROS_DOMAIN_ID', 91)), 'ROS_DOMAIN_ID of the run')))
     p.add_argument('--rates', type=float, nargs='+', default=[100.0, 1000.0])
-    p.add_argument('--duration', type=float, default=10.0, help='simulated s per real-time run')
-    p.add_argument('--start-rate', type=float, default=1000.0,
-                   help='first rate of the sustained-rate search (samples/s)')
-    p.add_argument('--max-rate', type=float, default=40000.0,
-                   help='highest rate of the sustained-rate search (samples/s)')
-    p.add_argument('--window', type=float, default=5.0,
-                   help='wall-clock seconds of each flood trial')
     p.add_argument('--skip-saturation', action='store_true')
     p.add_argument('--skip-realtime', action='store_true')
     p.add_argument('--executor', choices=('events', 'single'), default='events',
@@ -474,10 +476,6 @@ def main(argv=None):
                    default=['single', 'events'],
                    help="the empty subscribers' executors (default both: rclpy.spin's "
                         'SingleThreadedExecutor and the EventsExecutor)')
-    p.add_argument('--bisections', type=int, default=2,
-                   help='geometric bisection steps between the last lossless and the first '
-                        'lossy rate (default 2)')
-    p.add_argument('--domain-id', type=int, default=int(os.environ.get('ROS_DOMAIN_ID', 91)))
     p.add_argument('--empty-subscriber', action='store_true', help=argparse.SUPPRESS)
     p.add_argument('--flood', type=float, nargs=2, help=argparse.SUPPRESS)
     p.add_argument('--wall-stamps', action='store_true', help=argparse.SUPPRESS)

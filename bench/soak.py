@@ -33,6 +33,9 @@ import time
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from benchargs import parser  # noqa: E402, I100
 
 
 def rss_mib(pid: int) -> float:
@@ -48,18 +51,14 @@ def rss_mib(pid: int) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser."""
-    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    p.add_argument('--duration', type=float, default=3600.0, help='simulated seconds')
-    p.add_argument('--rate', type=float, default=1000.0, help='sample rate [Hz]')
-    p.add_argument('--time-scale', type=float, default=6.0,
-                   help='simulated seconds per wall-clock second')
-    p.add_argument('--checkpoint', type=float, default=300.0,
-                   help='simulated seconds between estimate checkpoints')
-    p.add_argument('--max-growth', type=float, default=20.0,
-                   help='largest accepted memory growth after the warm-up [MiB]')
-    p.add_argument('--max-drift', type=float, default=1e-3,
-                   help='largest accepted relative change of an estimate after convergence')
-    return p
+    return parser(__doc__, (
+        ('--duration', 3600.0, 'simulated seconds'),
+        ('--rate', 1000.0, 'sample rate [Hz]'),
+        ('--time-scale', 6.0, 'simulated seconds per wall-clock second'),
+        ('--checkpoint', 300.0, 'simulated seconds between estimate checkpoints'),
+        ('--max-growth', 20.0, 'largest accepted memory growth after the warm-up [MiB]'),
+        ('--max-drift', 1e-3, 'largest accepted relative change of an estimate after '
+                              'convergence')))
 
 
 def main(argv=None) -> int:

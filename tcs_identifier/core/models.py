@@ -30,7 +30,11 @@ MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'e
 INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
 DEFAULT_LAW = 'gradient'
-EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1e-4, 'direction_tolerance': 0.01}
+EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1.0e-4, 'direction_tolerance': 1.0e-6}
+"""The identifiability test's defaults (core/identifiability.py).  direction_tolerance: any
+real share of an unexcited direction leaves that much of the estimate undetermined, and the
+law does not move it there, so it looks settled; 0.01 let b_y pass 75 % off (tracking,
+g = g1 = 1.5 sin 0.03t) and two_layer's th2_l1_d1 48 % off (docs/models.md)."""
 
 
 class ModelError(TcsError, ValueError):

@@ -9,7 +9,7 @@ main job and the tests report the same figures.
 """
 
 import math
-from typing import Dict, Mapping, Optional
+from typing import Dict, Mapping, Optional, Set
 
 import numpy as np
 
@@ -59,6 +59,32 @@ def noise_fractions(ident: Identifier, history: Optional[History],
     return out
 
 
+def joint_movers(ident: Identifier, moving: Set[str]) -> Set[str]:
+    """
+    Return ``moving`` widened to whole equations: what is not final because its equation moves.
+
+    The law solves an equation's estimates together, and its slowest mode is a combination
+    of them: while one still moves, the others have not converged either, even when they
+    change by less than 1 % per window (a weakly excited direction: on the corrector with
+    g = sin 2t, mu2 moved 0.5 % per 50 s while 6.5 % off, alpha2 and beta2 of the same (40)
+    still moving).  An equation moves when a physical parameter computed from it moves, or
+    a model parameter of it that no physical parameter uses; then every model parameter of
+    it and every physical parameter computed from them is moving.  ``moving`` holds model
+    and physical parameter names.
+    """
+    deps = ident.model.physical_dependencies()
+    users: Dict[str, list] = {p: [q for q, used in deps.items() if p in used]
+                              for p in ident.parameter_names}
+    out = set(moving)
+    for e in ident.model.equations:
+        if any(q in moving for p in e.params for q in users[p]) or \
+                any(p in moving and not users[p] for p in e.params):
+            for p in e.params:
+                out.add(p)
+                out.update(users[p])
+    return out
+
+
 def settled_reasons(ident: Identifier, history: Optional[History], window: float,
                     std: Optional[np.ndarray] = None, bias: Optional[np.ndarray] = None,
                     sampling: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
@@ -102,6 +128,8 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
         strayed = np.max(np.abs(tail - now), axis=0) / np.abs(now)
     own = {n: (['moving'] if not (moved[i] < SETTLED and strayed[i] < WANDER) else [])
            for i, n in enumerate(names)}
+    for n in joint_movers(ident, {n for n, r in own.items() if r}) - {n for n in own if own[n]}:
+        own[n].append('moving')
     if std is not None:
         with np.errstate(all='ignore'):
             rel = np.asarray(std, dtype=float) / np.abs(now[len(ident.parameter_names):])
@@ -182,6 +210,8 @@ def settled_between(ident: Identifier, theta_now: np.ndarray,
         then = np.concatenate([theta_then, ident.physical(theta_then)])
         moved = np.abs(now - then) / np.abs(now)
     own = {n: bool(m < SETTLED) for n, m in zip(names, moved.tolist())}
+    for n in joint_movers(ident, {n for n, ok in own.items() if not ok}):
+        own[n] = False
     users: Dict[str, list] = {p: [] for p in ident.parameter_names}
     for phys, deps in ident.model.physical_dependencies().items():
         for p in deps:

@@ -35,7 +35,7 @@ from tcs_identifier.data.jointstate import deserialize
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
-from tcs_identifier.nodes.runtime import init_rclpy, set_up_or_destroy, shutdown
+from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 
 NODE_NAME = 'recorder'
 
@@ -205,27 +205,19 @@ class Recorder(Node):
         return super().destroy_node()
 
 
+def _spin(node):
+    """Record until ``max_samples`` (or Ctrl-C, shutdown); close the bag; return the status."""
+    try:
+        rclpy.spin_until_future_complete(node, node.finished)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass                  # Ctrl-C or shutdown: the recording ends here, closed below
+    node.close()
+    return 0 if node.finished.result() else 1
+
+
 def main(args=None):
     """Record until Ctrl-C, shutdown or ``max_samples``; return the exit status."""
-    if not init_rclpy(args, NODE_NAME):
-        return 2
-    node = None
-    status = 0
-    try:
-        node = Recorder()
-        rclpy.spin_until_future_complete(node, node.finished)
-        status = 0 if node.finished.result() else 1
-    except ConfigError as exc:
-        rclpy.logging.get_logger(NODE_NAME).error(str(exc))
-        status = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()
-            status = status or (0 if node.finished.result() else 1)
-        shutdown(node)
-    return status
+    return run_node(args, NODE_NAME, Recorder, _spin)
 
 
 if __name__ == '__main__':

@@ -12,13 +12,13 @@ entry-point group ``tcs_identifier.laws``), plus its test and docs.
 from importlib.metadata import entry_points
 from typing import List
 
-from .base import choice, Law, LAWS, number, Option, parameter_options, register
+from .base import choice, Law, LAWS, number, Option, parameter_options, real, register
 from .gradient import GradientLaw
 from .normalized_gradient import NormalizedGradientLaw
 from .rls import RLSLaw
 
 __all__ = ['choice', 'GradientLaw', 'Law', 'LAWS', 'load_plugins', 'NormalizedGradientLaw',
-           'number', 'Option', 'parameter_options', 'register', 'RLSLaw']
+           'number', 'Option', 'parameter_options', 'real', 'register', 'RLSLaw']
 
 _PLUGINS_LOADED: List[str] = []
 

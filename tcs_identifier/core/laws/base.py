@@ -105,6 +105,16 @@ def boolean(value: object) -> bool:
 POSITIVE = (0.0, 1e12)
 """ROS range of a positive option (rclpy ranges are closed; the check refuses 0)."""
 
+
+def real(name: str, default: Optional[float], description: str, low: float = 0.0,
+         strict: bool = False) -> Option:
+    """
+    Return a float option checked by ``number(low, strict)``, ROS range [low, 1e12].
+
+    The common case of a law option: a real number >= ``low`` (> ``low`` if ``strict``).
+    """
+    return Option(name, default, number(low, strict), description, float, (low, POSITIVE[1]))
+
 GAMMA = Option('gamma', 1.0, number(0.0, strict=True),
                'Default adaptation gain gamma of every parameter (> 0); the model '
                "file's gamma block overrides it per parameter.", float, POSITIVE,

@@ -38,7 +38,7 @@ from typing import Dict, Tuple
 import numba
 import numpy as np
 
-from .base import choice, GAMMA, Law, number, Option, POSITIVE, register
+from .base import choice, GAMMA, Law, Option, real, register
 from .robust import column_power, dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 
 
@@ -199,12 +199,10 @@ class GradientLaw(Law):
         Option('gain_scaling', 'power', choice('power', 'none'),
                "'power': gains normalised by the regressor power; 'none': fixed gains.",
                str, choices=('power', 'none')),
-        Option('power_window', 20.0, number(0.0, strict=True),
-               'Window of the regressor power used by gain_scaling power [s] (> 0).',
-               float, POSITIVE),
-        Option('warmup', None, number(0.0),
-               'Estimates are held for this long after the first sample [s] (>= 0; '
-               'default: power_window with gain_scaling power, else 0).', float, POSITIVE),
+        real('power_window', 20.0,
+             'Window of the regressor power used by gain_scaling power [s] (> 0).', strict=True),
+        real('warmup', None, 'Estimates are held for this long after the first sample [s] '
+             '(>= 0; default: power_window with gain_scaling power, else 0).'),
     ) + ROBUST_OPTIONS
     normalisation = 0
     """0: the paper's law; the normalised gradient law (:mod:`.normalized_gradient`) sets it."""

@@ -30,7 +30,7 @@ These helpers are numba functions the laws' piece functions call.
 import numba
 import numpy as np
 
-from .base import boolean, choice, number, Option, POSITIVE
+from .base import boolean, choice, Option, real
 
 SIGMA_OFF = 0
 SIGMA_FIXED = 1
@@ -86,15 +86,12 @@ ROBUST_OPTIONS = (
            "Leakage (sigma-modification): 'off', 'fixed' (always on; biases noise-free "
            "estimates by about sigma) or 'switching' (only outside the parameter box).",
            str, choices=tuple(SIGMA_MODES)),
-    Option('sigma', 0.1, number(0.0),
-           'Leakage sigma (>= 0), relative to the regressor power (scale-free).',
-           float, (0.0, 1e12)),
-    Option('sigma_bound', 100.0, number(0.0, strict=True),
-           'Half-width of the box theta_ref +- sigma_bound outside which switching '
-           'leakage acts, for parameters without model-file bounds (> 0).', float, POSITIVE),
-    Option('dead_zone', 0.0, number(0.0),
-           'Dead zone on the prediction error, as a fraction of the running RMS of the '
-           'output (>= 0; 0: off).', float, (0.0, 1e12)),
+    real('sigma', 0.1, 'Leakage sigma (>= 0), relative to the regressor power (scale-free).'),
+    real('sigma_bound', 100.0, 'Half-width of the box theta_ref +- sigma_bound outside which '
+         'switching leakage acts, for parameters without model-file bounds (> 0).',
+         strict=True),
+    real('dead_zone', 0.0, 'Dead zone on the prediction error, as a fraction of the running '
+         'RMS of the output (>= 0; 0: off).'),
     Option('projection', True, boolean,
            'Clip the estimates into the bounds of the model file (no effect without bounds).',
            bool),

@@ -38,14 +38,11 @@ import numpy as np
 
 from .description import DescriptionError, Element, System
 from .poly import Poly, PolyError
+from ..models import EXCITATION_DEFAULTS     # written out in full into the generated file
 
 MU = 'mu'
 DEFAULTS = {'mu': 1.5, 'chi': 2.0}
 LAW_DEFAULTS = {'type': 'gradient', 'gamma': 10.0, 'gain_scaling': 'power', 'power_window': 20.0}
-# direction_tolerance 1e-6, not the format's 0.01: with a single sinusoid on two_layer, the
-# differentiating-link parameter had 0.04 % of its squared length in the unexcited
-# direction and was 48 % off; any real share of an exact null direction is a wrong estimate.
-EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1.0e-4, 'direction_tolerance': 1.0e-6}
 
 
 @dataclass
