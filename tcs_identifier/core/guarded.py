@@ -276,8 +276,8 @@ class Guard:
 
     # -- the rule -------------------------------------------------------------------------
 
-    def trust(self, identifiable: dict, settled: dict) -> Trust:
-        """Apply the trust rule to the identifier's current estimates."""
+    def trust(self, identifiable: dict, settled: dict, why: Optional[dict] = None) -> Trust:
+        """Apply the trust rule to the identifier's current estimates (``why``: see judge)."""
         ident = self.ident
         values = {}
         with np.errstate(all='ignore'):
@@ -288,7 +288,7 @@ class Guard:
         law = ident.law_options
         window = float(ident.model.excitation['window'])
         res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
-                    float(law.get('warmup', 0.0)), window)
+                    float(law.get('warmup', 0.0)), window, why)
         if ident.t is not None and self.period:
             lost = self.lost_in_window(ident.t)
             expected = window / self.period

@@ -230,7 +230,7 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     loss); without one the run counts as one undisturbed segment from its first sample.
     """
     if guard is not None:
-        return guard.trust(res['identifiable'], res['settled'])
+        return guard.trust(res['identifiable'], res['settled'], res.get('settled_reasons'))
     ledger = Ledger()
     if history is not None and history.t.shape[0]:
         ledger.record('start', float(history.t[0]))
@@ -240,7 +240,7 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     law = ident.law_options
     return judge(values, ident.model.physical_dependencies(), res['identifiable'],
                  res['settled'], ident.t, ledger, float(law.get('warmup', 0.0)),
-                 float(ident.model.excitation['window']))
+                 float(ident.model.excitation['window']), res.get('settled_reasons'))
 
 
 def disturbances(guard=None) -> dict:

@@ -16,7 +16,9 @@ a result only if all of these hold for it:
    (``law.warmup``) plus one assessment window (``excitation.window``), so the
    excitation and the settling below were judged on data the disturbance did not touch;
 4. its direction was excited over that window (:mod:`.identifiability`);
-5. it settled: it moved by less than 1 % over the last window (:func:`.summary.settled`);
+5. it settled (:func:`.summary.settled_reasons`): it moved by less than 1 % over the last
+   window, and so did its equation's other estimates; not loose, noise-dominated, biased by
+   the noise or changed by the sampling rate (the reason names which);
 6. for a physical parameter: every model parameter it is computed from is excited and
    finite (its own settling is judged on the physical value, the scale a user reads).
 
@@ -117,9 +119,20 @@ def needed(warmup: float, window: float) -> float:
     return float(warmup) + float(window)
 
 
+UNSETTLED = {
+    'moving': 'still moving (more than 1 % over the last {window} s)',
+    'uncertain': 'uncertain (standard deviation over 0.5 %)',
+    'noise': 'prediction error dominated by noise: the data cannot confirm it',
+    'noise_bias': 'biased by the noise (over 0.5 %)',
+    'sampling': 'changes with the sampling rate (over 0.5 %)',
+}
+"""Rule 5's reason per reason of :func:`.summary.settled_reasons`."""
+
+
 def judge(values: Mapping[str, Optional[float]], physical: Mapping[str, Sequence[str]],
           identifiable: Mapping[str, bool], settled: Mapping[str, Optional[bool]],
-          t_end: Optional[float], ledger: Ledger, warmup: float, window: float) -> Trust:
+          t_end: Optional[float], ledger: Ledger, warmup: float, window: float,
+          why: Optional[Mapping[str, Optional[Sequence[str]]]] = None) -> Trust:
     """
     Apply the trust rule (module docstring) to every model and physical parameter.
 
@@ -127,19 +140,22 @@ def judge(values: Mapping[str, Optional[float]], physical: Mapping[str, Sequence
     ``physical`` maps each physical parameter to the model parameters it is computed
     from; ``identifiable`` is per model parameter (rule 4), ``settled`` per model and
     physical parameter (rule 5, None when the run was too short to tell); ``t_end`` is
-    the stamp of the last processed sample (None: none was).
+    the stamp of the last processed sample (None: none was); ``why`` gives, per
+    parameter, the reasons it has not settled (:func:`.summary.settled_reasons`; without
+    it an unsettled value is ``still moving``).
     """
+    why = why or {}
     trusted: dict[str, bool] = {}
     reasons: dict[str, str] = {}
     common = _common_reason(t_end, ledger, warmup, window)
     model_names = [k for k in values if k not in physical]
     for name in model_names:
         reason = common or _own_reason(values.get(name), identifiable.get(name, False),
-                                       settled.get(name), window)
+                                       settled.get(name), window, why.get(name))
         _put(trusted, reasons, name, reason)
     for name, deps in physical.items():
         reason = common or _physical_reason(name, deps, values, identifiable, settled,
-                                            window)
+                                            window, why.get(name))
         _put(trusted, reasons, name, reason)
     return Trust(trusted, reasons)
 
@@ -173,7 +189,7 @@ def _common_reason(t_end: Optional[float], ledger: Ledger, warmup: float,
 
 
 def _own_reason(value: Optional[float], identifiable: bool, settled: Optional[bool],
-                window: float) -> Optional[str]:
+                window: float, why: Optional[Sequence[str]] = None) -> Optional[str]:
     """Rules 1 (finite), 4 and 5 for one value."""
     if value is None or not math.isfinite(value):
         return 'not a finite number'
@@ -182,13 +198,15 @@ def _own_reason(value: Optional[float], identifiable: bool, settled: Optional[bo
     if settled is None:
         return 'run too short to tell whether it settled (needs 2 x %s s)' % _fmt(window)
     if not settled:
-        return 'still moving (more than 1 %% over the last %s s)' % _fmt(window)
+        known = [r for r in (why or ()) if r in UNSETTLED] or ['moving']
+        return '; '.join(UNSETTLED[r].format(window=_fmt(window)) for r in known)
     return None
 
 
 def _physical_reason(name: str, deps: Sequence[str], values: Mapping[str, Optional[float]],
                      identifiable: Mapping[str, bool],
-                     settled: Mapping[str, Optional[bool]], window: float) -> Optional[str]:
+                     settled: Mapping[str, Optional[bool]], window: float,
+                     why: Optional[Sequence[str]] = None) -> Optional[str]:
     """Rules 1, 4, 5 and 6 for a physical parameter."""
     val = values.get(name)
     if val is None or not math.isfinite(val):
@@ -199,7 +217,7 @@ def _physical_reason(name: str, deps: Sequence[str], values: Mapping[str, Option
     bad = [d for d in deps if values.get(d) is None or not math.isfinite(values[d])]
     if bad:
         return 'uses %s, not a finite number' % ', '.join(bad)
-    return _own_reason(val, True, settled.get(name), window)
+    return _own_reason(val, True, settled.get(name), window, why)
 
 
 def _fmt(x: float) -> str:
