@@ -115,6 +115,7 @@ def real(name: str, default: Optional[float], description: str, low: float = 0.0
     """
     return Option(name, default, number(low, strict), description, float, (low, POSITIVE[1]))
 
+
 GAMMA = Option('gamma', 1.0, number(0.0, strict=True),
                'Default adaptation gain gamma of every parameter (> 0); the model '
                "file's gamma block overrides it per parameter.", float, POSITIVE,
