@@ -221,36 +221,31 @@ def nodes(context, executor):
         node.destroy_node()
 
 
-@pytest.fixture
-def make_collector(context, executor):
-    """Return a factory of Collectors added to the test's executor."""
+def _helper_nodes(context, executor, cls):
+    """Yield a factory of ``cls(context, ...)`` helpers (``.node`` added to the executor)."""
     made = []
 
-    def make(topics, **kwargs):
-        c = Collector(context, topics, **kwargs)
-        executor.add_node(c.node)
-        made.append(c)
-        return c
+    def make(*args, **kwargs):
+        helper = cls(context, *args, **kwargs)
+        executor.add_node(helper.node)
+        made.append(helper)
+        return helper
 
     yield make
-    for c in made:
-        c.node.destroy_node()
+    for helper in made:
+        helper.node.destroy_node()
+
+
+@pytest.fixture
+def make_collector(context, executor):
+    """Return a factory of Collectors (``topics``, ...) added to the test's executor."""
+    yield from _helper_nodes(context, executor, Collector)
 
 
 @pytest.fixture
 def make_feeder(context, executor):
     """Return a factory of Feeders (``topic``, ``name``) added to the test's executor."""
-    made = []
-
-    def make(**kwargs):
-        f = Feeder(context, **kwargs)
-        executor.add_node(f.node)
-        made.append(f)
-        return f
-
-    yield make
-    for f in made:
-        f.node.destroy_node()
+    yield from _helper_nodes(context, executor, Feeder)
 
 
 @pytest.fixture

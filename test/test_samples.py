@@ -44,11 +44,16 @@ def offline(t, rows, ident=None):
     return ident
 
 
+def new_session(**gate_options):
+    """Return (identifier, gate, session) of the tracking model, the gate with these options."""
+    ident = Identifier('tracking')
+    gate = SampleGate(ident.signal_names, **gate_options)
+    return ident, gate, Session(ident, gate)
+
+
 def test_clean_stream_matches_offline(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names)
-    session = Session(ident, gate)
+    ident, gate, session = new_session()
     for tk, row in zip(t, rows):
         verdict = session.feed(ns(tk), row)
         assert verdict.reason == 'ok' and verdict.action == PROCESS
@@ -61,9 +66,7 @@ def test_clean_stream_matches_offline(stream):
 
 def test_sequence_in_signal_order(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names)
-    session = Session(ident, gate)
+    ident, gate, session = new_session()
     for tk, row in zip(t[:50], rows[:50]):
         assert session.feed(ns(tk), [row[s] for s in ident.signal_names]).reason == 'ok'
     bad = session.feed(ns(t[50]), [1.0, 2.0])
@@ -72,9 +75,7 @@ def test_sequence_in_signal_order(stream):
 
 def test_every_bad_case_is_counted_and_changes_nothing(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names, loop_threshold=1.0)
-    session = Session(ident, gate)
+    ident, gate, session = new_session(loop_threshold=1.0)
     for tk, row in zip(t[:1000], rows[:1000]):
         session.feed(ns(tk), row)
     before = ident.estimates.copy()
@@ -112,9 +113,7 @@ def test_every_bad_case_is_counted_and_changes_nothing(stream):
 
 def test_first_flag_once_per_reason(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names)
-    session = Session(ident, gate)
+    ident, gate, session = new_session()
     session.feed(ns(t[0]), rows[0])
     flags = [session.feed(ns(t[0]), rows[0]).first for _ in range(3)]
     assert flags == [True, False, False]
@@ -122,9 +121,7 @@ def test_first_flag_once_per_reason(stream):
 
 def test_gap_is_processed_and_counted(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names, gap_factor=3.0)
-    session = Session(ident, gate)
+    ident, gate, session = new_session(gap_factor=3.0)
     kept = list(range(0, 500)) + list(range(510, 1000))
     reasons = [session.feed(ns(t[k]), rows[k]).reason for k in kept]
     assert reasons.count('gap') == 1 and reasons[500] == 'gap'
@@ -135,9 +132,7 @@ def test_gap_is_processed_and_counted(stream):
 
 def test_backwards_jump_resets(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names, loop_threshold=1.0)
-    session = Session(ident, gate)
+    ident, gate, session = new_session(loop_threshold=1.0)
     for tk, row in zip(t[:1500], rows[:1500]):
         session.feed(ns(tk), row)
     verdict = session.feed(ns(t[0]), rows[0])
@@ -173,9 +168,7 @@ def test_non_finite_regressor_from_the_identifier():
 
 def test_given_nominal_period_and_clear(stream):
     t, rows = stream
-    ident = Identifier('tracking')
-    gate = SampleGate(ident.signal_names, nominal_period=0.001, gap_factor=5.0)
-    session = Session(ident, gate)
+    ident, gate, session = new_session(nominal_period=0.001, gap_factor=5.0)
     session.feed(ns(t[0]), rows[0])
     assert session.feed(ns(t[1]), rows[1]).reason == 'gap'
     gate.clear()

@@ -366,18 +366,18 @@ def _build_square(f, where):
     return _Square(dict(type='square', **f))
 
 
-def _as_list(x):
-    if isinstance(x, (list, tuple)):
-        return list(x)
-    return None
+def _items(f, key, what, where):
+    """Return ``f[key]`` as a non-empty list, else raise naming the field (``what``: items)."""
+    items = f[key]
+    if not isinstance(items, (list, tuple)) or not items:
+        raise SignalSpecError("%s'%s' must be a non-empty list%s, got %r"
+                              % (where, key, what, items))
+    return list(items)
 
 
 def _build_multisine(f, where):
     _number(f, 'offset', where)
-    comps = _as_list(f['components'])
-    if not comps:
-        raise SignalSpecError("%s'components' must be a non-empty list, got %r"
-                              % (where, f['components']))
+    comps = _items(f, 'components', '', where)
     normal = []
     for i, comp in enumerate(comps, start=1):
         cwhere = '%smultisine component %d: ' % (where, i)
@@ -424,10 +424,7 @@ def _build_prbs(f, where):
 
 def _build_sum(f, where):
     _number(f, 'offset', where)
-    terms = _as_list(f['terms'])
-    if not terms:
-        raise SignalSpecError("%s'terms' must be a non-empty list of signal specs, got %r"
-                              % (where, f['terms']))
+    terms = _items(f, 'terms', ' of signal specs', where)
     built = [_build(term, '%ssum term %d: ' % (where, i))
              for i, term in enumerate(terms, start=1)]
     spec = {'type': 'sum', 'terms': [b.spec for b in built], 'offset': f['offset']}

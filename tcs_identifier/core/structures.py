@@ -69,12 +69,7 @@ def compile_structures(raw, where: str, signals: Sequence[str], constants: Mappi
     if raw is None:
         return None
     w = where + ': structures'
-    if not isinstance(raw, Mapping):
-        raise error('%s: must be a mapping, got %r' % (w, raw))
-    extra = sorted(set(raw) - STRUCTURE_KEYS)
-    if extra:
-        raise error("%s: unknown key '%s' (allowed: %s)"
-                    % (w, extra[0], ', '.join(sorted(STRUCTURE_KEYS))))
+    _check_keys(raw, STRUCTURE_KEYS, w, 'a mapping', error)
     out = Structures()
     inputs = raw.get('inputs') or []
     if not isinstance(inputs, list) or not all(isinstance(s, str) for s in inputs):
@@ -119,6 +114,16 @@ def compile_structures(raw, where: str, signals: Sequence[str], constants: Mappi
     return out
 
 
+def _check_keys(raw, allowed, where: str, what: str, error: Callable[[str], Exception]) -> None:
+    """Raise ``error`` unless ``raw`` is a mapping (``what``) whose keys are all ``allowed``."""
+    if not isinstance(raw, Mapping):
+        raise error('%s: must be %s, got %r' % (where, what, raw))
+    extra = sorted(set(raw) - allowed)
+    if extra:
+        raise error("%s: unknown key '%s' (allowed: %s)"
+                    % (where, extra[0], ', '.join(sorted(allowed))))
+
+
 def _pairs(raw, w, signals, constants, error) -> Tuple[Pair, ...]:
     if raw is None:
         return ()
@@ -128,12 +133,7 @@ def _pairs(raw, w, signals, constants, error) -> Tuple[Pair, ...]:
     out = []
     for i, p in enumerate(raw):
         wp = '%s: pairs[%d]' % (w, i)
-        if not isinstance(p, Mapping):
-            raise error('%s: must be a mapping with u and y, got %r' % (wp, p))
-        extra = sorted(set(p) - PAIR_KEYS)
-        if extra:
-            raise error("%s: unknown key '%s' (allowed: %s)"
-                        % (wp, extra[0], ', '.join(sorted(PAIR_KEYS))))
+        _check_keys(p, PAIR_KEYS, wp, 'a mapping with u and y', error)
         nodes = []
         for key in ('u', 'y'):
             if key not in p:
