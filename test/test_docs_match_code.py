@@ -78,6 +78,16 @@ def matches(name, documented):
     return False
 
 
+def foreign_law_options():
+    """Return the ``law.<option>`` parameters only laws of other modules declare (plug-ins)."""
+    from tcs_identifier.core.laws import LAWS
+
+    def options(shipped):
+        return {'law.' + o.name for cls in LAWS.values()
+                if cls.__module__.startswith('tcs_identifier.') == shipped for o in cls.options}
+    return options(False) - options(True)
+
+
 def build(node, context, overrides, tmp):
     """Return the node built in ``context`` with ``overrides`` (None: a fresh path)."""
     from tcs_identifier.nodes.bag_player import BagPlayer
@@ -135,6 +145,7 @@ def test_node_parameters_topics_and_services_are_documented(node, context, tmp_p
             names |= {s.srv_name for s in made.services if s.srv_name.startswith('~/')}
         finally:
             made.destroy_node()
+    declared -= foreign_law_options()
     undocumented = sorted(p for p in declared if not matches(p, listed))
     assert not undocumented, '%s declares but docs/%s does not list: %s' % (
         node, doc, undocumented)
