@@ -212,8 +212,8 @@ def test_gain_too_small_to_converge_is_not_trusted(tmp_path, capsys, run300, gam
     res = json.loads(out)
     assert_rule(res)
     assert not any(res['trusted'].values())
-    assert res['reasons']['a_y'].startswith('does not fit the data: the prediction error of '
-                                            '(36.2) is ')
+    assert ('does not fit the data: the prediction error of its equations is a smooth misfit '
+            'over 5 % of their outputs') in res['reasons']['a_y']
     assert res['prediction_error_misfit']['36.2'] > 0.05
 
 

@@ -9,7 +9,7 @@ main job and the tests report the same figures.
 """
 
 import math
-from typing import Dict, Mapping, Optional
+from typing import Dict, Mapping, Optional, Set
 
 import numpy as np
 
@@ -94,6 +94,32 @@ def misfits(ident: Identifier, history: Optional[History],
     return out
 
 
+def joint_movers(ident: Identifier, moving: Set[str]) -> Set[str]:
+    """
+    Return ``moving`` widened to whole equations: what is not final because its equation moves.
+
+    The law solves an equation's estimates together, and its slowest mode is a combination
+    of them: while one still moves, the others have not converged either, even when they
+    change by less than 1 % per window (a weakly excited direction: on the corrector with
+    g = sin 2t, mu2 moved 0.5 % per 50 s while 6.5 % off, alpha2 and beta2 of the same (40)
+    still moving).  An equation moves when a physical parameter computed from it moves, or
+    a model parameter of it that no physical parameter uses; then every model parameter of
+    it and every physical parameter computed from them is moving.  ``moving`` holds model
+    and physical parameter names.
+    """
+    deps = ident.model.physical_dependencies()
+    users: Dict[str, list] = {p: [q for q, used in deps.items() if p in used]
+                              for p in ident.parameter_names}
+    out = set(moving)
+    for e in ident.model.equations:
+        if any(q in moving for p in e.params for q in users[p]) or \
+                any(p in moving and not users[p] for p in e.params):
+            for p in e.params:
+                out.add(p)
+                out.update(users[p])
+    return out
+
+
 def settled_reasons(ident: Identifier, history: Optional[History], window: float,
                     std: Optional[np.ndarray] = None, bias: Optional[np.ndarray] = None,
                     sampling: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
@@ -142,6 +168,8 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
         strayed = np.max(np.abs(tail - now), axis=0) / np.abs(now)
     own = {n: (['moving'] if not (moved[i] < SETTLED and strayed[i] < WANDER) else [])
            for i, n in enumerate(names)}
+    for n in joint_movers(ident, {n for n, r in own.items() if r}) - {n for n in own if own[n]}:
+        own[n].append('moving')
     if std is not None:
         with np.errstate(all='ignore'):
             rel = np.asarray(std, dtype=float) / np.abs(now[len(ident.parameter_names):])
@@ -231,6 +259,8 @@ def settled_between(ident: Identifier, theta_now: np.ndarray,
         then = np.concatenate([theta_then, ident.physical(theta_then)])
         moved = np.abs(now - then) / np.abs(now)
     own = {n: bool(m < SETTLED) for n, m in zip(names, moved.tolist())}
+    for n in joint_movers(ident, {n for n, ok in own.items() if not ok}):
+        own[n] = False
     users: Dict[str, list] = {p: [] for p in ident.parameter_names}
     for phys, deps in ident.model.physical_dependencies().items():
         for p in deps:
@@ -248,9 +278,8 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     ``guard`` is the run's :class:`~.guarded.Guard` (its disturbances, divergence and
     loss); without one the run counts as one undisturbed segment from its first sample.
     """
-    why = unsettled_texts(ident, res)
     if guard is not None:
-        return guard.trust(res['identifiable'], res['settled'], why)
+        return guard.trust(res['identifiable'], res['settled'], res.get('settled_reasons'))
     ledger = Ledger()
     if history is not None and history.t.shape[0]:
         ledger.record('start', float(history.t[0]))
@@ -261,35 +290,7 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     t_end = res.get('t_end') if ident.t is None else ident.t      # a recorded history: its end
     return judge(values, ident.model.physical_dependencies(), res['identifiable'],
                  res['settled'], t_end, ledger, float(law.get('warmup', 0.0)),
-                 float(ident.model.excitation['window']), why)
-
-
-def unsettled_texts(ident: Identifier, res: Mapping) -> Dict[str, str]:
-    """
-    Return the trust reason of parameters not final because the model does not fit.
-
-    Per parameter whose ``settled_reasons`` hold ``misfit`` but not ``moving``: one line
-    naming the worst equation it depends on, e.g. ``does not fit the data: the
-    prediction error of (36.2) is 49 % of its output over the last 50 s ...``.
-    """
-    reasons = res.get('settled_reasons') or {}
-    fit = res.get('prediction_error_misfit') or {}
-    deps = ident.model.physical_dependencies()
-    eqs = {p: [e.name for e in ident.model.equations if p in e.params]
-           for p in ident.parameter_names}
-    window = (res.get('excitation') or {}).get('window') or ident.model.excitation['window']
-    out = {}
-    for name, why in reasons.items():
-        if not why or 'misfit' not in why or 'moving' in why:
-            continue
-        names = [o for p in deps.get(name, (name,)) for o in eqs.get(p, ())]
-        worst = max(names, key=lambda o: fit.get(o) or 0.0, default=None)
-        if worst is None or fit.get(worst) is None:
-            continue
-        out[name] = ('does not fit the data: the prediction error of (%s) is %.2g %% of its '
-                     'output over the last %g s (the law has not converged, or the model does '
-                     'not describe the data)' % (worst, 100 * fit[worst], window))
-    return out
+                 float(ident.model.excitation['window']), res.get('settled_reasons'))
 
 
 def disturbances(guard=None) -> dict:
