@@ -4,17 +4,16 @@
 plant_node and identifier_node together.
 
 In one executor with the shipped config files, and as processes: Ctrl-C, logging each
-bad-sample case once, the live main job.
+bad-sample case once, a failing node in the live main job (the main job itself:
+test_demo_live.py).
 """
 
 import math
-import os
 from pathlib import Path
 import signal
 import subprocess
 import sys
 import tempfile
-import time
 
 from conftest import assert_identified
 import numpy as np
@@ -46,10 +45,11 @@ def nodes(context, executor):
     """Return a factory (system, plant overrides) -> (plant node, identifier node)."""
     made = []
 
-    def make(system, **plant_overrides):
+    def make(system, ident_overrides=None, **plant_overrides):
         plant = PlantNode(context=context, cli_args=config_args(system),
                           parameter_overrides=overrides(**plant_overrides))
-        ident = IdentifierNode(context=context, cli_args=config_args(system))
+        ident = IdentifierNode(context=context, cli_args=config_args(system),
+                               parameter_overrides=overrides(**(ident_overrides or {})))
         for node in (plant, ident):
             executor.add_node(node)
             made.append(node)
@@ -61,13 +61,18 @@ def nodes(context, executor):
 
 
 def test_tracking_converges_within_one_percent(nodes, make_collector, executor, spin):
-    plant, ident = nodes('tracking', time_scale=10.0, duration=80.0, wait_for_subscribers=1)
+    # One executor thread serves the identifier and the collector: a queue deeper than the
+    # whole run (8001 samples) on both, so a loaded machine delays the run but loses nothing.
+    plant, ident = nodes('tracking', {'qos.depth': 20000}, time_scale=10.0, duration=80.0,
+                         wait_for_subscribers=1)
     col = make_collector({'parameters': (JointState, OUT),
                           'true_parameters': (JointState, qos.latched_qos())})
     est = col.messages['parameters']
     assert spin.until(executor, lambda: plant.finished.done(), 60.0)
-    assert spin.until(executor, lambda: len(est) == plant.published == 8001, 10.0), (
-        len(est), plant.published, ident.gate.counts)
+    # Wait on the node's own count first, then on what arrived here.
+    assert spin.until(executor, lambda: ident.gate.received == plant.published == 8001,
+                      60.0), (plant.published, ident.gate.counts)
+    assert spin.until(executor, lambda: len(est) == 8001, 30.0), (len(est), ident.gate.counts)
     assert ident.gate.processed == 8001 and ident.gate.rejected == 0
     assert ident.gate.counts['gap'] == 0
     stamps = [m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec for m in est]
@@ -165,28 +170,9 @@ def test_process_logs_each_case_once_and_stops_on_ctrl_c(feeder, executor, spin,
     assert out.count('[duplicate: logged once') == 1, out
 
 
-def test_live_main_job(tmp_path, subprocess_env):
-    env = subprocess_env
-    cmd = ['timeout', '-k', '5', '90', sys.executable, '-m', 'tcs_identifier.cli.live',
-           '--duration', '40', '--time-scale', '20', '--progress-every', '1',
-           '--log-dir', str(tmp_path)]
-    start = time.monotonic()
-    run = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0, run.stdout + run.stderr
-    out = run.stdout
-    assert 'parameter' in out and 'true value' in out and 'estimate' in out
-    for name in ('a_x', 'b_x', 'a_y', 'b_y', 'k'):
-        assert any(line.startswith(name + ' ') for line in out.splitlines()), out
-    assert 'samples: sent 4001, received 4001' in out, out
-    assert 'not identifiable (model parameters):' in out
-    assert 'simulated t =' in out
-    assert time.monotonic() - start < 60
-    assert os.path.exists(tmp_path / 'plant_node.log')
-
-
 def test_live_reports_a_failing_node(tmp_path, subprocess_env):
     bad = tmp_path / 'bad.yaml'
-    bad.write_text('plant_node:\n  ros__parameters:\n    rate: 5000.0\n')
+    bad.write_text('plant_node:\n  ros__parameters:\n    rate: 0.01\n')
     run = subprocess.run(['timeout', '-k', '5', '60', sys.executable, '-m',
                           'tcs_identifier.cli.live', '--params-file', str(bad), '--duration',
                           '5', '--log-dir', str(tmp_path)],
