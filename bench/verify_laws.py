@@ -5,10 +5,12 @@ Independent check (not a test) of issue 10's targets for ``tcs-identify --law rl
 
 Run from the repository after ``. scripts/env.sh``::
 
-    python bench/verify_laws.py                      # the full table (about 15 minutes)
+    python bench/verify_laws.py                      # 72 runs (about 10 minutes per system)
     python bench/verify_laws.py --quick              # a few runs, to see that it works
     python bench/verify_laws.py --keep DIR           # keep the CSVs in DIR
-    python bench/verify_laws.py --only tracking      # one system
+    python bench/verify_laws.py --only tracking      # one system (the same draws)
+    python bench/verify_laws.py --inputs prbs-grid --noise 0,0.05    # other inputs / noise
+    python bench/verify_laws.py --sets               # print the drawn parameter sets
 
 The data are generated here, independently of the package: nothing of ``tcs_identifier``
 is imported (no plant, no signal generator, no CSV writer). The two systems of the paper
@@ -19,11 +21,14 @@ atol 1e-12):
   (g1 - y1)' = g1' - y1' and (g - y)' = g' - y' make the state form explicit);
 - corrector, eq (38), states x1, x2, x6, x7, with u = |x1| sign(x2). sign(x2) is a
   terminal event: the right-hand side is integrated with the sign held fixed and
-  restarted at every zero crossing of x2, so the relay is exact.
+  restarted at every zero crossing of x2, so the relay is exact. Where the relay slides
+  (a second-order sliding mode, Zeno switching) a 20 ms stretch is taken by RK4 at 1e-5 s
+  with the sign from each step's start, then the event integration resumes.
 
 Inputs are known functions with analytic derivatives: multisines with random frequencies,
 amplitudes and phases, sums of two sines, and a PRBS-like input (random levels switched
-every bit period), either with smooth (quintic, 0.2 s) transitions or with true steps.
+every bit period), either with smooth (quintic, 0.2 s) transitions or with true steps
+(``prbs-step``: at bit times between samples; ``prbs-grid``: at sample instants).
 A step in g or g1 enters (g - y)' as an impulse, i.e. a jump of y' (tracking: y1' jumps by
 b_y k dg, y' by -b_y k dg1) or of x2 (corrector: mu2 dg); these jumps are applied exactly.
 The plant starts at rest at t = 0 with the input already at g(0).
@@ -105,17 +110,17 @@ def prbs(label: str, rng: np.random.Generator, duration: float, amp: float, bit:
          ramp: float) -> Input:
     """Random levels +-amp, each bit keeps or flips with p 0.5; ramp 0: true steps."""
     times, levels = [0.0], [amp if rng.random() < 0.5 else -amp]
-    t = bit
-    while t < duration + 1.0:
+    n = 1
+    while n * bit < duration + 1.0:
         if rng.random() < 0.5:
-            times.append(t)
+            times.append(round(n * bit, 9))
             levels.append(-levels[-1])
-        t += bit
+        n += 1
     if ramp == 0.0:
         steps = [(times[i], levels[i] - levels[i - 1]) for i in range(1, len(times))]
 
         def value(t: float) -> float:
-            return levels[bisect.bisect_right(times, t) - 1]
+            return levels[bisect.bisect_right(times, round(t, 9)) - 1]
         return Input(label, value, lambda t: 0.0, lambda t: 0.0, steps)
 
     def value_s(t: float) -> float:
@@ -154,8 +159,10 @@ def make_input(kind: str, rng: np.random.Generator, duration: float) -> Input:
         comps = [(float(rng.uniform(0.5, 1.2)), float(wi), float(rng.uniform(0, 2 * math.pi)))
                  for wi in w]
         return sines('2sin', comps)
-    if kind in ('prbs', 'prbs-step'):
+    if kind in ('prbs', 'prbs-step', 'prbs-grid'):
         bit = float(rng.uniform(0.5, 1.2))
+        if kind == 'prbs-grid':         # steps at sample instants (bit a multiple of 0.1 s)
+            bit = round(bit, 1)
         return prbs(kind, rng, duration, float(rng.uniform(0.6, 1.2)), bit,
                     0.2 if kind == 'prbs' else 0.0)
     raise ValueError(kind)
@@ -427,26 +434,31 @@ def run_case(case: dict, workdir: str, keep: bool) -> dict:
             'bad': bad, 'off': off, 'errs': errs}
 
 
-def cases(quick: bool, only: Optional[str]) -> List[dict]:
+def cases(quick: bool, only: Optional[str], kinds_given: Optional[List[str]] = None,
+          noises: Optional[List[float]] = None) -> List[dict]:
     """List the runs: several drawn sets per system, several inputs, noise levels, seeds."""
-    rng = np.random.default_rng(20261215)
     out = []
     n_sets = 2 if quick else 3
-    plan = {'tracking': (draw_tracking, 300.0, ['multisine', 'prbs', 'twosine', 'prbs-step']),
-            'corrector': (draw_corrector, 200.0, ['multisine', 'prbs', 'twosine', 'prbs-step'])}
-    for system, (draw, duration, kinds) in plan.items():
+    default_kinds = ['multisine', 'prbs', 'twosine', 'prbs-step']
+    default_noises = [0.0, 0.01, 0.05]
+    plan = {'tracking': (draw_tracking, 300.0), 'corrector': (draw_corrector, 200.0)}
+    for system, (draw, duration) in plan.items():
         if only and system != only:
             continue
+        rng = np.random.default_rng(20261215)          # the same draws with or without --only
         for si in range(n_sets):
             p = draw(rng)
-            for ki, kind in enumerate(kinds[:2] if quick else kinds):
-                for noise in ([0.0, 0.05] if quick else [0.0, 0.01, 0.05]):
-                    seed = int(rng.integers(1, 10 ** 6))
+            seeds = {(k, n): int(rng.integers(1, 10 ** 6))
+                     for k in default_kinds for n in default_noises}
+            for ki, kind in enumerate(kinds_given or (default_kinds[:2] if quick
+                                                      else default_kinds)):
+                for noise in noises or ([0.0, 0.05] if quick else default_noises):
+                    seed = seeds.get((kind, noise), 7919 * (si + 1) + int(1e4 * noise) + ki)
                     rate = 100.0
-                    if not quick and ki == 0 and noise == 0.01:
+                    if not quick and kind == 'multisine' and noise == 0.01:
                         rate = (50.0, 200.0)[si % 2]
                     dur = duration
-                    if system == 'corrector' and noise > 0 and ki == 0:
+                    if system == 'corrector' and noise > 0 and kind == 'multisine':
                         dur = 300.0
                     out.append({'system': system, 'set': 'S%d' % (si + 1), 'parameters': p,
                                 'input': kind, 'rate': rate, 'duration': dur,
@@ -463,8 +475,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument('--only', choices=('tracking', 'corrector'))
     ap.add_argument('--keep', metavar='DIR', help='keep the CSVs in DIR')
     ap.add_argument('--sets', action='store_true', help='print the drawn sets and stop')
+    ap.add_argument('--inputs', help='comma-separated input kinds instead of the default '
+                    'multisine,prbs,twosine,prbs-step (also: prbs-grid)')
+    ap.add_argument('--noise', help='comma-separated noise fractions instead of 0,0.01,0.05')
     args = ap.parse_args(argv)
-    todo = cases(args.quick, args.only)
+    todo = cases(args.quick, args.only, args.inputs.split(',') if args.inputs else None,
+                 [float(x) for x in args.noise.split(',')] if args.noise else None)
     if args.sets:
         seen = set()
         for c in todo:
