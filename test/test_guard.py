@@ -227,3 +227,41 @@ def test_health_levels(data):
     guard, res, _ = run_guarded(t[keep], v[keep])
     level, message, _ = health(guard, res['identifiable'])
     assert level == 'ERROR' and 'lost' in message
+
+
+def test_live_misfit_untrusts_estimates_stuck_by_a_tiny_gain(data):
+    """A gain too small to converge leaves estimates that stand still far off (live, no history).
+
+    The node's per-sample path keeps one prediction error per check: the smooth misfit
+    (RMS(e) / RMS(z) above 5 %) makes them untrusted as offline; a converged run is not
+    touched.
+    """
+    from tcs_identifier.core.guarded import health
+    t, v = data
+    guard, res, _ = run_guarded(t, v, {'gamma': 1e-4}, per_sample=True)
+    level, message, pairs = health(guard, res['identifiable'])
+    pairs = dict(pairs)
+    off = [k for k, truth in TRUTH.items()
+           if abs(res['parameters'][k] - truth) > 0.05 * abs(truth)]
+    assert off, 'the case must leave estimates far off'
+    assert guard.misfits()
+    for k in off:
+        assert pairs['trusted ' + k] is False, k
+        assert 'does not fit the data' in pairs['reason ' + k], pairs['reason ' + k]
+    assert level == 'WARN'
+    guard, res, _ = run_guarded(t, v, per_sample=True)
+    assert guard.misfits() == set()
+    level, message, pairs = health(guard, res['identifiable'])
+    assert (level, message) == ('OK', '')
+
+
+def test_live_misfit_ignores_noise_dominated_errors(data):
+    """At 5 % measurement noise the prediction error is noise, not a misfit."""
+    from tcs_identifier.core.guarded import health
+    t, v = data
+    rng = np.random.default_rng(3)
+    noisy = v + 0.05 * np.sqrt(np.mean(v ** 2, axis=0)) * rng.standard_normal(v.shape)
+    guard, res, _ = run_guarded(t, noisy, per_sample=True)
+    assert guard.misfits() == set()
+    _, _, pairs = health(guard, res['identifiable'])
+    assert not any('does not fit' in str(r) for k, r in pairs if k.startswith('reason '))

@@ -68,6 +68,9 @@ class Guard:
                                      ident.output_names)
         self._lost_marks: deque[tuple[float, int]] = deque()
         self._snaps: deque[tuple[float, np.ndarray]] = deque()
+        # Live fit of each equation: (t, e^2, z^2, (e - e_previous)^2) every check (misfits).
+        self._fit: deque[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = deque()
+        self._prev_e: Optional[np.ndarray] = None
         self._since_check = 0
         self.messages: list[str] = []
         #: Called with the identifier after each chunk of :meth:`run` (module docstring).
@@ -102,6 +105,7 @@ class Guard:
                                      self.ident.output_names)
         self._lost_marks.clear()
         self._snaps.clear()
+        self._fit.clear()
         self._stamp_losses.clear()
         self._pending_loss = None
         self.ledger.lost = 0 if t is None else self.ledger.lost
@@ -286,15 +290,69 @@ class Guard:
                 self._stamp_losses.popleft()
         ident.step(t, values)
         self._since_check += 1
+        if self._since_check == self.check_every - 1:
+            self._prev_e = ident.errors.copy()
         if self._since_check >= self.check_every:
             self._since_check = 0
             theta = ident.estimates[None, :]
             self._snapshot([t], theta)
+            self._observe_fit(float(t))
             if ident.adaptation:
                 bad = self.guard.observe([t], theta, ident.zhat[None, :],
                                          ident.errors[None, :])
                 if bad is not None:
                     self._diverged(bad, np.array([t]))
+
+    def _observe_fit(self, t: float) -> None:
+        """Keep the prediction error of every equation, one sample per check (live misfit)."""
+        ident = self.ident
+        e = np.asarray(ident.errors, dtype=float)
+        z = np.asarray(ident.zhat, dtype=float) - e
+        prev = self._prev_e if self._prev_e is not None else e
+        self._prev_e = None
+        if not (np.all(np.isfinite(e)) and np.all(np.isfinite(z))):
+            return
+        self._fit.append((t, e * e, z * z, (e - prev) ** 2))
+        while self._fit and self._fit[0][0] <= t - self.window:
+            self._fit.popleft()
+
+    def misfits(self) -> set:
+        """
+        Return the equations whose prediction error is a smooth misfit over the last window.
+
+        The live form of :func:`.summary.misfits` and :func:`.summary.noise_fractions`
+        (identifier_node keeps no history): RMS(e) / RMS(z) above :data:`.summary.MISFIT`
+        and the noise fraction at most :data:`.summary.NOISY`, from one sample of e and z per
+        divergence check (every ``check_every`` samples) and the sample before it.  Empty
+        until a window of such samples (at least 10) has been kept since the segment began.
+        """
+        from .summary import MISFIT, NOISY
+        since = self.ledger.since
+        rows = [r for r in self._fit if since is None or r[0] >= since.t]
+        if len(rows) < 10 or rows[-1][0] - rows[0][0] < 0.9 * self.window:
+            return set()
+        e2 = np.mean([r[1] for r in rows], axis=0)
+        z2 = np.mean([r[2] for r in rows], axis=0)
+        d2 = np.mean([r[3] for r in rows], axis=0)
+        out = set()
+        with np.errstate(all='ignore'):
+            for o, name in enumerate(self.ident.output_names):
+                fit = math.sqrt(e2[o] / z2[o]) if z2[o] > 0 else float('nan')
+                noise = d2[o] / (2.0 * e2[o]) if e2[o] > 0 else 0.0
+                if fit > MISFIT and not noise > NOISY:
+                    out.add(name)
+        return out
+
+    def why(self) -> dict:
+        """Return ``['misfit']`` per model and physical parameter of a misfit equation."""
+        bad = self.misfits()
+        if not bad:
+            return {}
+        ident = self.ident
+        params = {p for e in ident.model.equations if e.name in bad for p in e.params}
+        deps = ident.model.physical_dependencies()
+        names = params | {q for q, used in deps.items() if params & set(used)}
+        return {n: ['misfit'] for n in names}
 
     def _snapshot(self, t, theta) -> None:
         """Keep the newest estimates about window / 50 apart (live :meth:`settled`)."""
@@ -329,7 +387,10 @@ class Guard:
                 then = theta
         if then is None:
             return dict.fromkeys(names)
-        return settled_between(ident, ident.estimates, then)
+        out = settled_between(ident, ident.estimates, then)
+        for name in self.why():
+            out[name] = False
+        return out
 
     # -- the rule -------------------------------------------------------------------------
 
@@ -401,7 +462,7 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     (middleware)`` (as reported), ``diverged``, and per model and physical parameter
     ``trusted <name>`` and, if untrusted, ``reason <name>``.
     """
-    trust = guard.trust(identifiable, guard.settled())
+    trust = guard.trust(identifiable, guard.settled(), guard.why())
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
         ('lost samples', led.lost),
