@@ -108,6 +108,27 @@ def test_report_agrees_with_identify_after_a_clock_jump(tmp_path, capsys, run300
     assert '1 gap(s) in the sample stamps' in page
 
 
+def test_report_analyses_the_longest_continuous_part(tmp_path, capsys, run300):
+    """The report's analysis cuts at a gap as tcs-analyze does (core.analysis.analyze)."""
+    t, names, v = run300
+    t = t.copy()
+    t[t >= 250.0] += 3600.0
+    data = write(tmp_path / 'j.csv', t, names, v)
+    status, out, err = command(capsys, analyze.main, data, '--json', '--quiet')
+    assert status == 0, err
+    alone = json.loads(out)
+    rep = tmp_path / 'report'
+    status, _, err = command(capsys, report.main, data, '--out', rep, '--quiet',
+                             '--no-noise-check')
+    assert status == 0, err
+    got = json.loads((rep / 'analysis.json').read_text())
+    assert got['warnings'][0].startswith('the record has 1 gap(s) in its stamps')
+    assert got['warnings'][0] == alone['warnings'][0]
+    assert got['window'] == alone['window'] and got['window']['t1'] < 250.0
+    assert got['excitation_constancy'] == alone['excitation_constancy']
+    assert 'analysed its longest continuous part' in (rep / 'index.html').read_text()
+
+
 def test_report_agrees_with_identify_when_the_law_diverges(tmp_path, capsys, run300):
     t, names, v = run300
     path = write(tmp_path / 'n.csv', t[:12001], names, v[:12001])

@@ -19,8 +19,6 @@ import argparse
 import json
 import sys
 
-import numpy as np
-
 from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
 from .preflight import add_options, check_gap_factor, check_stream
@@ -29,7 +27,6 @@ from ..core.expressions import ExpressionError
 from ..core.guarded import Guard
 from ..core.identifier import Identifier
 from ..core.models import load_model, ModelError
-from ..core.samples import CODES, SampleGate
 from ..data import DataError
 
 PROG = 'tcs-analyze'
@@ -121,31 +118,6 @@ def format_report(r: dict) -> str:
     return '\n'.join(lines)
 
 
-def longest_segment(stream, gap_factor: float):
-    """
-    Return (stream, warning): the longest continuous part of a record with gaps.
-
-    Gaps are the sample gate's (:mod:`tcs_identifier.core.segments`: a step over
-    ``gap_factor`` nominal periods), the rule ``tcs-identify`` restarts its filters at.
-    Windows of (8) and secants across an hour of pause would average an interpolated
-    line, so the analysis keeps to one segment and says so; no gap: (stream, None).
-    """
-    t = np.asarray(stream.t, dtype=float)
-    codes = SampleGate(('t',), gap_factor=gap_factor).check_batch(t, np.ones(t.shape, bool))
-    cuts = np.flatnonzero(codes == CODES['gap'])
-    if not cuts.size:
-        return stream, None
-    edges = np.concatenate([[0], cuts, [t.shape[0]]])
-    spans = [(t[b - 1] - t[a], a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-    _, a, b = max(spans)
-    steps = t[cuts] - t[cuts - 1]
-    worst = int(np.argmax(steps))
-    return stream.rows(np.arange(a, b)), (
-        'the record has %d gap(s) in its stamps (the longest %.6g s before t=%.6g s): '
-        'analysed its longest continuous part, t = %.6g .. %.6g s (%d samples)'
-        % (cuts.size, steps[worst], t[cuts[worst]], t[a], t[b - 1], b - a))
-
-
 def run(args) -> int:
     """Analyse the data of ``args`` and print the result; return the exit status."""
     stream, stopped, took = _read(args)
@@ -161,21 +133,14 @@ def run(args) -> int:
     check_gap_factor(args.gap_factor)
     # The analysis reads a diverging record up to where it diverges: no range on values.
     check_stream(args, stream, Guard(Identifier(model)), limit=None)
-    stream, cut = longest_segment(stream, args.gap_factor)
     progress = Progress(PROG, 'traced', enabled=not args.quiet)
     try:
         a = analyze_stream(model, stream, mapping, truth, args.window, args.t0, args.delta,
                            progress, args.gap_factor)
-    except AnalysisError as exc:
-        if cut:             # say that the record was cut at a gap, on the same line
-            raise AnalysisError('%s (%s)' % (exc, cut)) from None
-        raise
-    except (DataError, ModelError):
+    except (AnalysisError, DataError, ModelError):
         raise
     except Exception as exc:   # never a traceback: name what failed on one line
         raise CliError('internal error while analysing: %s: %s' % (type(exc).__name__, exc))
-    if cut:
-        a.result['warnings'].insert(0, cut)
     for w in a.result['warnings']:
         print('%s: warning: %s' % (PROG, w), file=sys.stderr)
     res = a.result

@@ -25,6 +25,7 @@ from .windows import AnalysisError, choose_span, mean_over
 from .. import expressions as ex
 from ..identifier import History, Identifier
 from ..models import Model
+from ..samples import CODES, SampleGate
 from ..segments import DEFAULT_GAP_FACTOR
 
 
@@ -80,7 +81,73 @@ def analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
             history: Optional[History] = None,
             gap_factor: float = DEFAULT_GAP_FACTOR) -> Analysis:
     """
-    Analyse one record (see module docstring).
+    Analyse one record (see module docstring); a record with gaps on its longest part.
+
+    ``signals`` maps each name of :func:`needed_signals` to its samples, ``t`` their
+    times [s] (``stamps_ns``: the recorded integer stamps, if any).  ``history``: the
+    session's run on these samples, if one was made (``tcs-report``): it is not run
+    again (:func:`.recording.record`); ``gap_factor``: the sample gate's (a longer step
+    restarts the filters, docs/trust.md).  Windows of (8) and secants across a pause
+    would average an interpolated line, so a record with gaps is analysed on its longest
+    continuous part (:func:`longest_part`), with the first warning saying so; the same
+    for ``tcs-analyze`` and ``tcs-report``.  Raises :class:`AnalysisError` (one line)
+    when the data cannot be analysed as asked.
+    """
+    t = np.asarray(t, dtype=float)
+    a, b, cut = longest_part(t, gap_factor)
+    if cut:
+        t = t[a:b]
+        signals = {n: np.asarray(v)[a:b] for n, v in signals.items()}
+        stamps_ns = None if stamps_ns is None else np.asarray(stamps_ns)[a:b]
+        if history is not None and history.t.shape[0] >= b:
+            history = History(history.t[a:b], history.theta[a:b], history.errors[a:b],
+                              history.zhat[a:b])
+        else:
+            history = None
+    try:
+        res = _analyze(model, t, signals, truth, window, t0, delta, progress, stamps_ns,
+                       history, gap_factor)
+    except AnalysisError as exc:
+        if cut:             # say that the record was cut at a gap, on the same line
+            raise AnalysisError('%s (%s)' % (exc, cut)) from None
+        raise
+    if cut:
+        res.result['warnings'].insert(0, cut)
+    return res
+
+
+def longest_part(t: np.ndarray, gap_factor: float = DEFAULT_GAP_FACTOR):
+    """
+    Return (a, b, warning): rows a:b are the longest continuous part of stamps ``t`` [s].
+
+    Gaps are the sample gate's (:mod:`tcs_identifier.core.segments`: a step over
+    ``gap_factor`` nominal periods), the rule ``tcs-identify`` restarts its filters at.
+    No gap: (0, len(t), None).
+    """
+    t = np.asarray(t, dtype=float)
+    codes = SampleGate(('t',), gap_factor=gap_factor).check_batch(t, np.ones(t.shape, bool))
+    cuts = np.flatnonzero(codes == CODES['gap'])
+    if not cuts.size:
+        return 0, t.shape[0], None
+    edges = np.concatenate([[0], cuts, [t.shape[0]]])
+    spans = [(t[b - 1] - t[a], a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    _, a, b = max(spans)
+    steps = t[cuts] - t[cuts - 1]
+    worst = int(np.argmax(steps))
+    return int(a), int(b), (
+        'the record has %d gap(s) in its stamps (the longest %.6g s before t=%.6g s): '
+        'analysed its longest continuous part, t = %.6g .. %.6g s (%d samples)'
+        % (cuts.size, steps[worst], t[cuts[worst]], t[a], t[b - 1], b - a))
+
+
+def _analyze(model: Model, t: np.ndarray, signals: Mapping[str, np.ndarray],
+             truth: Optional[Mapping[str, float]] = None, window: Optional[float] = None,
+             t0: Optional[float] = None, delta: Optional[float] = None,
+             progress=None, stamps_ns: Optional[np.ndarray] = None,
+             history: Optional[History] = None,
+             gap_factor: float = DEFAULT_GAP_FACTOR) -> Analysis:
+    """
+    Analyse one continuous record (:func:`analyze`).
 
     ``signals`` maps each name of :func:`needed_signals` to its samples, ``t`` their
     times [s] (``stamps_ns``: the recorded integer stamps, if any).  ``history``: the
