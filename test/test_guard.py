@@ -230,7 +230,8 @@ def test_health_levels(data):
 
 
 def test_live_misfit_untrusts_estimates_stuck_by_a_tiny_gain(data):
-    """A gain too small to converge leaves estimates that stand still far off (live, no history).
+    """
+    A gain too small to converge leaves estimates that stand still far off (live, no history).
 
     The node's per-sample path keeps one prediction error per check: the smooth misfit
     (RMS(e) / RMS(z) above 5 %) makes them untrusted as offline; a converged run is not
