@@ -159,7 +159,7 @@ def test_ctrl_c_closes_the_bag(tmp_path, node_runner):
     try:
         rc, out = node_runner('tcs_identifier.nodes.recorder',
                               ['-p', 'output:=%s' % (tmp_path / 'rec')], timeout=30.0,
-                              interrupt_after=4.0)
+                              interrupt_after=6.0)
     finally:
         player.send_signal(2)
         player.wait(20)
