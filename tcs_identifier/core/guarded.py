@@ -368,9 +368,11 @@ class Guard:
         """Return the assessment window in s (the model's ``excitation.window``)."""
         return float(self.ident.model.excitation['window'])
 
-    def settled(self) -> dict:
+    def settled(self, why: Optional[dict] = None) -> dict:
         """
         Return :func:`.summary.settled` from the kept estimates (live: no history).
+
+        Parameters in ``why`` (:meth:`why`, computed here when not given) have not settled.
 
         None per parameter while less than two windows have run since the segment began.
         """
@@ -388,7 +390,7 @@ class Guard:
         if then is None:
             return dict.fromkeys(names)
         out = settled_between(ident, ident.estimates, then)
-        for name in self.why():
+        for name in (self.why() if why is None else why):
             out[name] = False
         return out
 
@@ -462,7 +464,8 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     (middleware)`` (as reported), ``diverged``, and per model and physical parameter
     ``trusted <name>`` and, if untrusted, ``reason <name>``.
     """
-    trust = guard.trust(identifiable, guard.settled(), guard.why())
+    why = guard.why()
+    trust = guard.trust(identifiable, guard.settled(why), why)
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
         ('lost samples', led.lost),
