@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from tcs_identifier.core.identifier import Identifier
-from tcs_identifier.core.laws.relaywindows import (DELTA4, eliminate, MAD_TO_STD,
-                                                   NOISE_SIZE, noise_update, threshold)
+from tcs_identifier.core.laws.noiselevel import NOISE_SIZE, noise_update
+from tcs_identifier.core.laws.relaywindows import eliminate, threshold
 from tcs_identifier.core.models import load_model
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs, multisine
@@ -121,11 +121,10 @@ def test_live_noise_level_of_a_switching_argument():
         if i == 100:
             assert threshold(st, 0, 0, 3.0, 0.0) == -1.0     # warm-up: not known yet
         out[0] = x[i]
-        noise_update(out, st, 0, 1)
+        noise_update(out, st, 0, 1, 0.01)
     level = threshold(st, 0, 0, 1.0, 0.0)
     assert level == pytest.approx(0.02, rel=0.05)
     assert threshold(st, 0, 0, 1.0, 0.1) == 0.0              # below the floor: noise-free
-    assert MAD_TO_STD / np.sqrt(DELTA4) > 0
 
 
 def test_schur_elimination_of_a_nuisance_block():

@@ -36,3 +36,14 @@ def foh_coefficients(mu: float, h: float) -> Tuple[float, float, float]:
     c1 = (x - one_minus_e) / (mu * x)
     c0 = one_minus_e / mu - c1
     return e, c0, c1
+
+
+@numba.njit(cache=True)
+def foh_filter(s: np.ndarray, mu: float, h: float, first: float) -> np.ndarray:
+    """Return p at the samples of p' = -mu p + s, s linear between samples h apart, p_0 = first."""
+    e, c0, c1 = foh_coefficients(mu, h)
+    out = np.empty(s.shape[0])
+    out[0] = first
+    for k in range(s.shape[0] - 1):
+        out[k + 1] = e * out[k] + c0 * s[k] + c1 * s[k + 1]
+    return out

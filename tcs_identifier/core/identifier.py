@@ -25,7 +25,7 @@ commands reach them through the sample gate, which owns both.
 from dataclasses import dataclass
 import math
 from types import ModuleType
-from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -77,6 +77,9 @@ class History:
 
 _CHUNK = 20000
 
+INTERVAL_SAMPLES = 50
+"""Samples at the start of a segment whose median interval is its h (Law.bind_interval)."""
+
 
 class Identifier:
     """
@@ -101,6 +104,8 @@ class Identifier:
         self.gamma = np.array([m.gamma[p] for p in m.params])
         self.chi = np.array([e.chi for e in m.equations])
         self._kernels: Dict[Callable, ModuleType] = {}
+        self._interval: Optional[float] = None      # h of the segment (Law.bind_interval)
+        self._stamps: Optional[List[float]] = None  # its first stamps, until h is known
         self.law_name, self._options = self._law_config(m.law, law_options or {})
         self._make_law()
         self.reset()
@@ -148,12 +153,14 @@ class Identifier:
         self.law.bind(np.array([m.initial[p] for p in m.params]),
                       np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))
         self.law.bind_relays(relays(m, self.chi))
-        self._lp = self.law.params()
+        self.law.bind_signals(len(m.signals))
         step = type(self.law).step      # the class's function (an instance would bind it)
         self._kernel = self._kernels.get(step)
         if self._kernel is None:
-            self._kernel = self._kernels[step] = compile_kernel(m, step,
-                                                                type(self.law).switching)
+            self._kernel = self._kernels[step] = compile_kernel(
+                m, step, type(self.law).switching, type(self.law).signals)
+        self.law.bind_interval(self._interval, self._kernel)
+        self._lp = self.law.params()
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,
@@ -261,7 +268,8 @@ class Identifier:
         """Return the whole per-sample state (sample loop, law, counts) as plain lists."""
         return {'law_type': self.law_name, 'started': self._started, 'fresh': self._fresh,
                 'samples': self.samples, 'loop': self._state.tolist(),
-                'law': self._ls.tolist()}
+                'law': self._ls.tolist(), 'interval': self._interval,
+                'stamps': None if self._stamps is None else list(self._stamps)}
 
     def restore_state(self, state: Mapping[str, object]) -> None:
         """Take a state from :meth:`export_state`; ValueError if it does not fit."""
@@ -280,6 +288,10 @@ class Identifier:
         # reset or a gap's restart, when the next sample starts a segment anyway).
         self._fresh = bool(state.get('fresh', not self._started))
         self.samples = int(state['samples'])
+        interval = state.get('interval')
+        stamps = state.get('stamps')
+        self._stamps = None if stamps is None else [float(x) for x in stamps]
+        self._set_interval(None if interval is None else float(interval))
 
     def restart(self) -> None:
         """
@@ -300,7 +312,7 @@ class Identifier:
     def set_estimates(self, theta: np.ndarray) -> None:
         """Replace the estimates (the divergence guard restores the last good ones)."""
         n = len(self.parameter_names)
-        self._ls[:n] = np.asarray(theta, dtype=float).reshape(n)
+        self.law.set_estimates(self._ls, np.asarray(theta, dtype=float).reshape(n))
 
     @property
     def adaptation(self) -> bool:
@@ -404,6 +416,8 @@ class Identifier:
                                     self._nothing):
             raise self._refused(float(self._tbuf[0]), None)
         self.samples += 1
+        if self._stamps is not None:
+            self._note_stamps(self._tbuf)
 
     def run(self, t: np.ndarray, values: np.ndarray, record: bool = True,
             progress: Optional[Callable[[int, int], None]] = None) -> Optional[History]:
@@ -434,9 +448,13 @@ class Identifier:
                 k = 1
             while k < total:
                 j = min(total, k + _CHUNK)
+                if self._stamps is not None:        # stop where the interval gets known
+                    j = min(j, k + INTERVAL_SAMPLES - len(self._stamps))
                 done = self._kernel.advance(t[k:j], values[k:j], self._state, self._ls,
                                             self._lp, out[k:j] if record else out)
                 self.samples += done
+                if self._stamps is not None:
+                    self._note_stamps(t[k:k + done])
                 k += done
                 if k < j:
                     raise self._refused(float(t[k]), k)
@@ -485,6 +503,22 @@ class Identifier:
         self._started = True
         self._fresh = False
         self.samples += 1       # 1 after reset(); a restart() keeps counting
+        self._stamps = [t0]
+        self._set_interval(None)
+
+    def _note_stamps(self, t: np.ndarray) -> None:
+        """Keep the first stamps of a segment; at INTERVAL_SAMPLES, the interval is known."""
+        self._stamps.extend(t.tolist())
+        if len(self._stamps) >= INTERVAL_SAMPLES:
+            h = float(np.median(np.diff(self._stamps[:INTERVAL_SAMPLES])))
+            self._stamps = None
+            self._set_interval(h)
+
+    def _set_interval(self, h: Optional[float]) -> None:
+        """Give the law the segment's sample interval (:meth:`.laws.base.Law.bind_interval`)."""
+        self._interval = h
+        self.law.bind_interval(h, self._kernel)
+        self._lp = self.law.params()
 
     # -- identifiability -------------------------------------------------------------------
 

@@ -226,11 +226,13 @@ def model_functions(model: Model) -> List[str]:
     return lines
 
 
-def source(model: Model, law_step: Callable, switching: bool = False) -> str:
+def source(model: Model, law_step: Callable, switching: bool = False,
+           signals: bool = False) -> str:
     """
     Python source of the kernel module of ``model`` with the law step ``law_step``.
 
-    ``switching``: the step takes the switching arguments too (``Law.switching``).
+    ``switching``: the step takes the switching arguments too (``Law.switching``);
+    ``signals``: the step takes the sample's measured values too (``Law.signals``).
     """
     fn = getattr(law_step, 'py_func', law_step)
     try:
@@ -253,8 +255,8 @@ def source(model: Model, law_step: Callable, switching: bool = False) -> str:
         '',
     ]
     lines += model_functions(model)
-    extra = 'xa, xb, last, ' if switching else ''
-    lines += _function('law_call', 'h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt',
+    extra = ('xa, xb, last, ' if switching else '') + ('v, ' if signals else '')
+    lines += _function('law_call', 'h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt',
                        ['law_step(h, pa, pb, za, zb, %sls, lp, adapt)  # the step of the law'
                         % extra])
     lines += ['', '', "@numba.njit(cache=True, error_model='numpy')"]
@@ -270,9 +272,10 @@ def cache_dir() -> Path:
     return Path(base) / 'tcs_identifier' / 'kernels'
 
 
-def compile_kernel(model: Model, law_step: Callable, switching: bool = False) -> ModuleType:
+def compile_kernel(model: Model, law_step: Callable, switching: bool = False,
+                   signals: bool = False) -> ModuleType:
     """Return the kernel module (``advance``, ``initialize``, ``physical``, ...) of a model."""
-    return load_generated(source(model, law_step, switching), 'tcs_kernel')
+    return load_generated(source(model, law_step, switching, signals), 'tcs_kernel')
 
 
 def load_generated(src: str, prefix: str) -> ModuleType:

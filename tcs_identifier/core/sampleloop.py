@@ -56,14 +56,15 @@ def pieces(sa: np.ndarray, sb: np.ndarray, h: float, pn: np.ndarray, pa: np.ndar
 
 
 def law_call(h: float, pa: np.ndarray, pb: np.ndarray, za: np.ndarray, zb: np.ndarray,
-             xa: np.ndarray, xb: np.ndarray, last: bool, state: np.ndarray,
+             xa: np.ndarray, xb: np.ndarray, last: bool, v: np.ndarray, state: np.ndarray,
              params: np.ndarray, adapt: bool) -> None:
     """
     Advance the law over a piece (the contract: :mod:`.laws.base`).
 
     ``xa``/``xb`` are the switching arguments at the piece's ends and ``last`` says that
     the piece ends at the sample; the generated adapter passes them on only to a law
-    that declares ``switching = True``.
+    that declares ``switching = True``.  ``v`` are the measured values of the sample the
+    piece belongs to, passed on only to a law that declares ``signals = True``.
     """
     raise NotImplementedError('the generated kernel module defines the law call')
 
@@ -219,8 +220,8 @@ def advance(t: np.ndarray, v: np.ndarray, state: np.ndarray, ls: np.ndarray, lp:
             state[O_REASON] = 3.0
             return i
         for q in range(cnt):
-            law_call(hs[q], pa[q], pb[q], za[q], zb[q], xpa[q], xpb[q], q == cnt - 1, ls, lp,
-                     adapt)
+            law_call(hs[q], pa[q], pb[q], za[q], zb[q], xpa[q], xpb[q], q == cnt - 1, vj, ls,
+                     lp, adapt)
             gram_piece(hs[q], pa[q], pb[q], blocks, durations, cursor, block_length)
         # Commit the sample.
         for k in range(NF):

@@ -28,6 +28,10 @@ A law is one class in one file, registered with :func:`register`.  The class dec
   with ``xa``/``xb`` their values at the piece's ends and ``last`` True for the piece
   that ends at the sample; such a law gets the model's relay information
   (:func:`tcs_identifier.core.relays.relays`) through :meth:`Law.bind_relays`;
+- ``signals`` (optional, default False): True for a step that also takes the measured
+  values ``v`` of the sample (after ``last`` if ``switching``, else after ``zb``); such a
+  law learns the sample interval and the model's noise response through
+  :meth:`Law.bind_interval`;
 - ``state_layout``: the parts of ``state``.  The first n entries are the estimates
   thetahat and the next m the model outputs zhat (the identifier reads them there, and
   keeps them when the law is switched at run time); what follows is the law's own.
@@ -76,8 +80,8 @@ class Option:
             raise ValueError('%s %s' % (self.name, exc)) from None
 
 
-def number(low: float = -math.inf, strict: bool = False) -> Check:
-    """Return a check for a finite real number >= ``low`` (> ``low`` if ``strict``)."""
+def number(low: float = -math.inf, strict: bool = False, high: float = math.inf) -> Check:
+    """Return a check for a finite real number >= ``low`` (> ``low`` if ``strict``), <= ``high``."""
     def check(value: object) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ValueError('must be a number, got %r' % (value,))
@@ -86,6 +90,8 @@ def number(low: float = -math.inf, strict: bool = False) -> Check:
             raise ValueError('must be finite, got %r' % (value,))
         if v < low or (strict and v == low):
             raise ValueError('must be %s %g, got %r' % ('>' if strict else '>=', low, value))
+        if v > high:
+            raise ValueError('must be <= %g, got %r' % (high, value))
         return v
     return check
 
@@ -140,6 +146,7 @@ class Law:
     options: ClassVar[Tuple[Option, ...]] = (GAMMA,)
     step: ClassVar[Callable]
     switching: ClassVar[bool] = False
+    signals: ClassVar[bool] = False
 
     def __init__(self, n_params: int, n_outputs: int, chi: np.ndarray, gamma: np.ndarray,
                  chi_per_param: np.ndarray, options: Mapping[str, object]) -> None:
@@ -163,6 +170,20 @@ class Law:
 
     def bind_relays(self, relays: object) -> None:
         """Give the law the model's relays (:class:`..relays.Relays`); the base ignores them."""
+
+    def bind_signals(self, count: int) -> None:
+        """Give the law the number of measured signals (before its state); the base ignores it."""
+
+    def bind_interval(self, h: Optional[float], kernel: object) -> None:
+        """
+        Give a law with ``signals`` the sample interval h of the segment and the kernel.
+
+        None: a new segment whose interval is not known yet.  The base ignores it.
+        """
+
+    def set_estimates(self, state: np.ndarray, theta: np.ndarray) -> None:
+        """Replace thetahat in ``state`` (the divergence guard restores good estimates)."""
+        state[:self.n] = theta
 
     def covariance(self, state: np.ndarray) -> Optional[np.ndarray]:
         """Return Cov(thetahat) from the state, or None if the law cannot tell (the default)."""

@@ -14,57 +14,18 @@ sum_j c_j tau^k_j e^{-mu_j tau} (tau since the window opened): nuisance paramete
 c_j, appended to the regression when the window opens and eliminated when it closes
 (Schur complement of the information matrix; thetahat keeps its value).
 
-The noise level of each switching argument is estimated causally from the samples:
-the median of |Delta^4 arg| over blocks of ``BLOCK`` samples (var(Delta^4 n) = 70
-sigma^2 for white noise; the median ignores the relay's kinks, as
-:func:`tcs_identifier.core.noisecheck.noise_levels` does offline), averaged over all
-blocks so far.  Until the first block is full (``BLOCK`` + 4 samples: 2 s at 100 Hz)
-the level is unknown and the plain regression is used.  A level at or below
-``relay_floor`` times the argument's running RMS counts as noise-free (a smooth
-signal's fourth difference is (h omega)^4 of it, about 1e-5 at 100 Hz): then nothing
-changes, and the law's step is exactly the plain one.
-
-State of the noise estimator per switching argument (``NOISE_SIZE`` floats): the last
-four sample values, the count of samples, the fill of the block, the number of blocks,
-the sum of the block medians, the sum of squares, and the block buffer.
+The noise level of each switching argument is the causal estimate of :mod:`.noiselevel`
+(fourth divided differences, block medians; unknown for the first ``BLOCK`` + 4
+samples, when the plain regression is used).  A level at or below ``relay_floor``
+times the argument's running RMS counts as noise-free (a smooth signal's fourth
+difference is (h omega)^4 of it, about 1e-5 at 100 Hz): then nothing changes, and the
+law's step is exactly the plain one.
 """
 
 import numba
 import numpy as np
 
-BLOCK = 200
-"""Samples per block of the noise estimator."""
-
-NOISE_SIZE = 9 + BLOCK
-"""Floats of the noise estimator per switching argument."""
-
-MAD_TO_STD = 1.4826
-DELTA4 = 70.0
-
-
-@numba.njit(cache=True)
-def noise_update(x: np.ndarray, st: np.ndarray, off: int, count: int) -> None:
-    """Add the sample values ``x`` (count,) of the switching arguments to the estimators."""
-    for k in range(count):
-        b = off + k * NOISE_SIZE
-        v = x[k]
-        seen = st[b + 4]
-        if seen >= 4.0:
-            d4 = v - 4.0 * st[b + 3] + 6.0 * st[b + 2] - 4.0 * st[b + 1] + st[b]
-            fill = int(st[b + 5])
-            st[b + 9 + fill] = abs(d4)
-            fill += 1
-            if fill == BLOCK:
-                st[b + 7] += np.median(st[b + 9:b + 9 + BLOCK])
-                st[b + 6] += 1.0
-                fill = 0
-            st[b + 5] = fill
-        st[b] = st[b + 1]
-        st[b + 1] = st[b + 2]
-        st[b + 2] = st[b + 3]
-        st[b + 3] = v
-        st[b + 4] = seen + 1.0
-        st[b + 8] += v * v
+from .noiselevel import noise_level, running_rms
 
 
 @numba.njit(cache=True)
@@ -74,11 +35,10 @@ def threshold(st: np.ndarray, off: int, k: int, band: float, floor: float) -> fl
 
     Noise-free: the level is at most ``floor`` times the argument's running RMS.
     """
-    b = off + k * NOISE_SIZE
-    if st[b + 6] < 1.0:
+    level = noise_level(st, off, k)
+    if level < 0.0:
         return -1.0
-    level = st[b + 7] / st[b + 6] * MAD_TO_STD / np.sqrt(DELTA4)
-    rms = np.sqrt(st[b + 8] / st[b + 4])
+    rms = running_rms(st, off, k)
     if not level > floor * rms:
         return 0.0
     return band * level

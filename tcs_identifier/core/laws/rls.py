@@ -58,8 +58,10 @@ import numba
 import numpy as np
 
 from .base import boolean, Law, number, Option, POSITIVE, register
-from .relaywindows import eliminate, gather, NOISE_SIZE, noise_update, nuisance, scatter
-from .relaywindows import threshold
+from .biascomp import correction, noise_response, STATUS
+from .linalg import cholesky_solve
+from .noiselevel import NOISE_SIZE, noise_update
+from .relaywindows import eliminate, gather, nuisance, scatter, threshold
 from .robust import column_power, dead_zone, leakage, project, ROBUST_OPTIONS, robust_params
 from ..filters import foh_coefficients
 
@@ -68,36 +70,7 @@ MIN_BLOCKS = 4.0
 
 
 @numba.njit(cache=True)
-def _cholesky_solve(a: np.ndarray, b: np.ndarray, n: int) -> bool:
-    """Solve a x = b in place (b becomes x) for symmetric positive-definite a; a is destroyed."""
-    for j in range(n):
-        s = a[j, j]
-        for k in range(j):
-            s -= a[j, k] * a[j, k]
-        if not s > 0.0:
-            return False
-        d = np.sqrt(s)
-        a[j, j] = d
-        for i in range(j + 1, n):
-            s = a[i, j]
-            for k in range(j):
-                s -= a[i, k] * a[j, k]
-            a[i, j] = s / d
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= a[i, k] * b[k]
-        b[i] = s / a[i, i]
-    for i in range(n - 1, -1, -1):
-        s = b[i]
-        for k in range(i + 1, n):
-            s -= a[k, i] * b[k]
-        b[i] = s / a[i, i]
-    return True
-
-
-@numba.njit(cache=True)
-def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
+def rls_piece(h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt):
     """
     Advance the RLS law over one piece (see module docstring).
 
@@ -105,7 +78,9 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
     power_window, warmup, std_block, sigma_mode, sigma, dead_zone, theta_ref (n),
     box_lo (n), box_hi (n), proj_lo (n), proj_hi (n)] (:func:`.robust.robust_params`),
     then the relay windows' part (:meth:`RLSLaw.params`).  ``xa``/``xb``: the switching
-    arguments at the piece's ends; ``last``: the piece ends at the sample.
+    arguments at the piece's ends; ``last``: the piece ends at the sample; ``v``: the
+    sample's measured values (bias compensation, :mod:`.biascomp`).  The recursion runs on
+    theta_LS (state ``theta_ls``); the first n entries get theta_LS + delta at the end.
     """
     m = pa.shape[0]
     n = pa.shape[1]
@@ -155,6 +130,18 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
     rtc = cc + nk
     rcc = rtc + n * nk
     snon = rcc + nk * nk
+    # Bias compensation (module biascomp): parameters and state offsets.
+    bp = kcnt + m + 2 * nk
+    nsig = int(lp[bp + 2])
+    tl = snon + 2 + n + n * n + n * nk + nk * nk + nk
+    dl = tl + n
+    nzs = dl + n
+    bcnt = nzs + nsig * NOISE_SIZE
+    iv = bcnt + 1
+    bst = iv + 1
+    for i in range(n):
+        ls[i] = ls[tl + i]
+    ls[iv] += h
     live = adapt and ls[co] >= warm
     # Filters of z and phi at chi_o, exact for inputs linear over the piece.
     psa = np.empty((m, n))
@@ -196,7 +183,7 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
             if ls[wopen + o] > 0.5:
                 dn = nk
         if last:
-            noise_update(xb, ls, nz, nsw)
+            noise_update(xb, ls, nz, nsw, ls[iv])
     elif nk > 0:
         for o in range(m):      # windows switched off at run time: close what is open
             if ls[wopen + o] > 0.5:
@@ -272,13 +259,16 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
                     w = s * ls[sp + i] / ls[wo] * h
                     a[i, i] += w
                     g[i] -= w * (th[i] - lp[ref + i])
+        ls[bcnt] *= ee
+        if last:
+            ls[bcnt] += 1.0
         if dn > 0:
             scatter(a, ls, rr, rtc, rcc, n, nk)
         else:
             for i in range(n):
                 for k in range(n):
                     ls[rr + i * n + k] = a[i, k]
-        if _cholesky_solve(a, g, d):
+        if cholesky_solve(a, g, d):
             for i in range(n):
                 ls[i] = th[i] + g[i]
             for j in range(dn):
@@ -329,6 +319,16 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, ls, lp, adapt):
             if ls[wopen + o] > 0.5:
                 ls[wtau + o] += h
                 ls[wcount + o] += 1.0
+    for i in range(n):
+        ls[tl + i] = ls[i]
+    if last:
+        noise_update(v, ls, nzs, nsig, ls[iv])
+        ls[iv] = 0.0
+        if live:
+            correction(ls, lp, bp, n, rr, nzs, bcnt, dl, bst, dn > 0, dz > 0.0)
+    for i in range(n):
+        ls[i] = ls[tl + i] + ls[dl + i]
+    project(ls, n, lp[plo:plo + n], lp[phi_:phi_ + n])
     for o in range(m):
         acc = lp[o] * ls[pz + o]
         for i in range(n):
@@ -438,6 +438,7 @@ class RLSLaw(Law):
     name = 'rls'
     step = rls_piece
     switching = True
+    signals = True
     options = (
         Option('forgetting', 0.0, number(0.0),
                'Forgetting rate lambda [1/s] (>= 0; memory about 1/lambda seconds; 0: '
@@ -468,9 +469,38 @@ class RLSLaw(Law):
         Option('relay_min_pieces', 4.0, number(1.0),
                'A clean window of fewer pieces than this is dropped (>= 1).', float,
                (1.0, 1e12)),
+        Option('bias_compensation', True, boolean,
+               'Remove the bias white measurement noise causes (bias-compensated least '
+               'squares from the live noise level of each signal, docs/laws.md); '
+               'negligible on noise-free data.', bool),
+        Option('bias_limit', 0.5, number(0.0, strict=True, high=1.0),
+               'Apply the compensation only while lambda_max(R^-1 N) is below this (> 0, '
+               'at most 1): the noise information N must be small against R.', float,
+               (0.0, 1.0)),
     ) + ROBUST_OPTIONS
 
     _relays = None
+    _nsig = 0
+    _response = None
+
+    def bind_signals(self, count: int) -> None:
+        """Take the number of measured signals (the noise estimators of the compensation)."""
+        self._nsig = int(count)
+
+    def bind_interval(self, h: Optional[float], kernel: object) -> None:
+        """Take the sample interval h (None: not known yet) and compute the noise response."""
+        if h is None or not self.opts['bias_compensation']:
+            self._response = None
+        else:
+            self._response = noise_response(kernel, tuple(float(c) for c in self.chi),
+                                            float(h))
+
+    def set_estimates(self, state: np.ndarray, theta: np.ndarray) -> None:
+        """Replace thetahat: theta_LS too, and no correction until the next sample."""
+        super().set_estimates(state, theta)
+        tl = self._offset('theta_ls')
+        state[tl:tl + self.n] = theta
+        state[tl + self.n:tl + 2 * self.n] = 0.0
 
     def bind_relays(self, relays: object) -> None:
         """Take the model's relays (:func:`..relays.relays`): the equations with windows."""
@@ -497,7 +527,9 @@ class RLSLaw(Law):
         return (('noise', s * NOISE_SIZE), ('window_open', m), ('window_tau', m),
                 ('window_pieces', m), ('window_late', m), ('c', k), ('R_tc', n * k),
                 ('R_cc', k * k), ('snapshot_on', 1), ('snapshot_owner', 1),
-                ('snapshot', n + n * n + n * k + k * k + k))
+                ('snapshot', n + n * n + n * k + k * k + k), ('theta_ls', n), ('delta', n),
+                ('signal_noise', self._nsig * NOISE_SIZE), ('noise_count', 1),
+                ('interval', 1), ('bias_status', 1))
 
     def _offset(self, part: str) -> int:
         """Return the offset of a part of the state."""
@@ -518,6 +550,8 @@ class RLSLaw(Law):
         _, k = self._relay_sizes()
         rcc = self._offset('R_cc')
         s[rcc:rcc + k * k] = (np.eye(k) / self.opts['initial_covariance']).reshape(-1)
+        tl = self._offset('theta_ls')
+        s[tl:tl + n] = theta0
         return s
 
     def params(self) -> np.ndarray:
@@ -527,7 +561,21 @@ class RLSLaw(Law):
                 float(o['power_window']), float(o['warmup']), float(o['std_block'])]
         return np.concatenate([self.chi, head,
                                robust_params(o, self.theta_ref, self.lower, self.upper),
-                               self._window_params()])
+                               self._window_params(), self._bias_params()])
+
+    def _bias_params(self) -> np.ndarray:
+        """Return [on, bias_limit, S, bound, A (S n n), a (S n)] (:func:`.biascomp.correction`)."""
+        n, s = self.n, self._nsig
+        r = self._response
+        head = [float(self.opts['bias_compensation']), float(self.opts['bias_limit']),
+                float(s), 0.0 if r is None else 1.0]
+        if r is None:
+            return np.concatenate([head, np.zeros(s * n * n + s * n)])
+        return np.concatenate([head, r.a.reshape(-1), r.c.reshape(-1)])
+
+    def bias_status(self, state: np.ndarray) -> str:
+        """Return what the bias compensation did at the last sample (:data:`.biascomp.STATUS`)."""
+        return STATUS[int(state[self._offset('bias_status')])]
 
     def _window_params(self) -> np.ndarray:
         """
