@@ -15,10 +15,12 @@ are simulated once and every law runs on those same samples:
 
 - ``gradient``, ``normalized-gradient``, ``rls`` with the model file's gains and the
   laws' defaults (the robust defaults: switching sigma, projection onto bounds);
-- ``rls plain``: rls with every robust modification off;
+- ``rls no bias comp.``: rls with ``bias_compensation: false`` (docs/laws.md);
+- ``rls plain``: rls with every robust modification off (the bias compensation kept);
 - ``batch LS``: one least-squares fit of the same filtered regression over the whole
   record (y_o = z_o - chi_o p_z,o on psi_o = phi_o / (s + chi_o), filters stepped with the
-  first-order hold, trapezoidal sums): the accuracy limit of the regression.
+  first-order hold, trapezoidal sums): the accuracy limit of plain least squares (noise
+  biases it as it biases ``rls no bias comp.``).
 
 Printed per example: one table with the final relative error of each physical
 parameter [%], the time after which every parameter stays within 1 % ('never' if the
@@ -35,13 +37,12 @@ from pathlib import Path
 import sys
 import time
 
-import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_core import padasip_cost  # noqa: E402, I100
-from tcs_identifier.core.filters import foh_coefficients  # noqa: E402
+from tcs_identifier.core.filters import foh_filter  # noqa: E402
 from tcs_identifier.core.identifier import Identifier  # noqa: E402
 from tcs_identifier.core.plants import make_plant, simulate  # noqa: E402
 from tcs_identifier.core.presets import inputs  # noqa: E402
@@ -50,6 +51,7 @@ DURATION = {'tracking': 300.0, 'corrector': 1000.0}
 RUNS = (('gradient', {'type': 'gradient'}),
         ('normalized-gradient', {'type': 'normalized-gradient'}),
         ('rls', {'type': 'rls'}),
+        ('rls no bias comp.', {'type': 'rls', 'bias_compensation': False}),
         ('rls plain', {'type': 'rls', 'sigma_mode': 'off', 'projection': False}))
 STEP_SAMPLES = 3000
 
@@ -90,17 +92,6 @@ def run_law(system, options, t, vals, truth):
     return rel[-1], time_to(np.max(np.abs(rel), axis=1), t), step, batch, ident
 
 
-@numba.njit(cache=True)
-def _foh_filter(s, first, mu, h):
-    """p_k of p' = -mu p + s, first-order hold, p_0 = first, uniform step h."""
-    e, c0, c1 = foh_coefficients(mu, h)
-    out = np.empty(s.shape)
-    out[0] = first
-    for k in range(s.shape[0] - 1):
-        out[k + 1] = e * out[k] + c0 * s[k] + c1 * s[k + 1]
-    return out
-
-
 def regression(system, t, vals):
     """Return the regressors phi (N, m, n) and outputs z (N, m) at the samples."""
     ident = Identifier(system)
@@ -124,9 +115,9 @@ def batch_ls(ident, t, phi, z):
     w = np.full(t.size, h)
     w[0] = w[-1] = 0.5 * h
     for o, chi in enumerate(ident.chi):
-        pz = _foh_filter(z[:, o], z[0, o] / chi, chi, h)
+        pz = foh_filter(z[:, o], chi, h, z[0, o] / chi)
         y = z[:, o] - chi * pz
-        psi = np.column_stack([_foh_filter(phi[:, o, i], 0.0, chi, h) for i in range(n)])
+        psi = np.column_stack([foh_filter(phi[:, o, i], chi, h, 0.0) for i in range(n)])
         big_r += (psi * w[:, None]).T @ psi
         small_r += (psi * w[:, None]).T @ y
     used = np.diag(big_r) > 0

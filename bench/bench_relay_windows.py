@@ -47,12 +47,11 @@ import os
 import tempfile
 from typing import Dict, List, Optional, Tuple
 
-import numba
 import numpy as np
 
 from tcs_identifier.cli import identify
 from tcs_identifier.cli import simulate as simulate_cli
-from tcs_identifier.core.filters import foh_coefficients
+from tcs_identifier.core.filters import foh_filter
 from tcs_identifier.core.noisecheck import noise_levels
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs, multisine
@@ -73,24 +72,13 @@ INPUTS = {
 }
 
 
-@numba.njit(cache=True)
-def _filt(s: np.ndarray, mu: float, h: float, p0: float) -> np.ndarray:
-    """Return p' = -mu p + s stepped with the first-order hold (:mod:`..filters`)."""
-    e, c0, c1 = foh_coefficients(mu, h)
-    p = np.empty_like(s)
-    p[0] = p0
-    for k in range(1, s.shape[0]):
-        p[k] = e * p[k - 1] + c0 * s[k - 1] + c1 * s[k]
-    return p
-
-
 def regression(x1: np.ndarray, x2: np.ndarray, x6: np.ndarray,
                h: float) -> Tuple[np.ndarray, np.ndarray]:
     """Return (psi (N, 3), y (N,)) of the filtered (41) regression."""
     u = np.abs(x1) * np.sign(x2)
-    phi = (x6, _filt(x6, MU6, h, 0.0), _filt(u, MU6, h, 0.0))
-    psi = np.column_stack([_filt(p, CHI, h, 0.0) for p in phi])
-    return psi, x6 - CHI * _filt(x6, CHI, h, x6[0] / CHI)
+    phi = (x6, foh_filter(x6, MU6, h, 0.0), foh_filter(u, MU6, h, 0.0))
+    psi = np.column_stack([foh_filter(p, CHI, h, 0.0) for p in phi])
+    return psi, x6 - CHI * foh_filter(x6, CHI, h, x6[0] / CHI)
 
 
 def physical(th: np.ndarray) -> np.ndarray:

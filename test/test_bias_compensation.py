@@ -2,14 +2,19 @@
 # Licensed under the Apache License, Version 2.0.
 """Bias compensation of the rls law (core/laws/biascomp.py) and the live noise level."""
 
+import json
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 from tcs_identifier.core.identifier import Identifier, INTERVAL_SAMPLES
 from tcs_identifier.core.laws.biascomp import _regression, noise_response
-from tcs_identifier.core.laws.noiselevel import NOISE_SIZE, noise_level, noise_update
+from tcs_identifier.core.laws.noiselevel import noise_level, NOISE_SIZE, noise_update
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.systems import multisine
+from tcs_identifier.data import SampleStream, write_csv
 
 # Two components per channel: a weakly exciting input where 10 % noise biases least
 # squares by 3-6 % (a_y, b_y).
@@ -37,7 +42,7 @@ def test_compensation_removes_the_noise_bias_of_least_squares():
         t, v, truth = _data(WEAK, seed, 0.10)
         e0, _ = _errors(t, v, truth, bias_compensation=False)
         e1, ident = _errors(t, v, truth)
-        assert ident.law.bias_status(ident._ls) == 'applied'
+        assert ident.bias_status() == 'applied'
         plain.append(e0)
         comp.append(e1)
     plain, comp = np.mean(plain, axis=0), np.mean(comp, axis=0)
@@ -99,7 +104,7 @@ def test_a_tight_limit_refuses_and_reports_least_squares():
     t, v, truth = _data(WEAK, 1, 0.10, duration=120.0)
     e0, _ = _errors(t, v, truth, bias_compensation=False)
     e1, ident = _errors(t, v, truth, bias_limit=1e-9)
-    assert ident.law.bias_status(ident._ls).startswith('refused')
+    assert ident.bias_status().startswith('refused')
     assert np.array_equal(e0, e1)
 
 
@@ -125,7 +130,7 @@ def test_online_equals_offline_with_compensation_and_a_restart():
     for k in range(half, t.size):
         live.step(t[k] + 100.0, v[k])
         rows.append(live.estimates)
-    assert batch.law.bias_status(batch._ls) == 'applied'
+    assert batch.bias_status() == 'applied'
     assert np.max(np.abs(np.vstack([h1.theta, h2.theta]) - np.array(rows))) < 1e-9
 
 
@@ -178,3 +183,28 @@ def test_noise_level_is_not_fooled_by_jittered_stamps():
     assert _level(t, smooth) < 1e-5
     noisy = smooth + 0.02 * rng.standard_normal(n)
     assert _level(t, noisy) == pytest.approx(0.02, rel=0.06)
+
+
+def test_tcs_identify_reports_the_compensated_estimates(tmp_path):
+    plant = make_plant('tracking', None, WEAK)
+    t, v = simulate(plant, 120.0, 100.0, seed=4, noise_relative=0.10)
+    path = tmp_path / 'noisy.csv'
+    write_csv(path, SampleStream(t, plant.signal_names, v, meta={'system': 'tracking'}))
+    res = []
+    for extra in ((), ('--no-noise-check',)):
+        r = subprocess.run([sys.executable, '-m', 'tcs_identifier.cli.identify', str(path),
+                            '--model', 'tracking', '--law', 'rls', '--json', '--quiet',
+                            *extra], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        res.append(json.loads(r.stdout))
+    ident = Identifier('tracking', {'type': 'rls'})
+    ident.run(t, v[:, [plant.signal_names.index(s) for s in ident.signal_names]],
+              record=False)
+    for out in res:
+        assert out['bias_compensation'] == 'applied'
+        for k, value in ident.physical_dict().items():
+            assert out['parameters'][k] == pytest.approx(value, rel=1e-12)
+    r = subprocess.run([sys.executable, '-m', 'tcs_identifier.cli.identify', str(path),
+                        '--model', 'tracking', '--json', '--quiet', '--no-noise-check'],
+                       capture_output=True, text=True, timeout=120)
+    assert json.loads(r.stdout)['bias_compensation'] is None       # the gradient law

@@ -31,7 +31,7 @@ from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
-from ..core.noisecheck import noise_bias, noise_levels, sampling_bias
+from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.persist import load as load_estimates, resume, save as save_estimates
 from ..core.samples import REJECTED, SampleGate
@@ -135,6 +135,9 @@ def noise_check(ident, t, values) -> dict:
     """
     Return the noise levels, the SIMEX bias and the sampling check of the physical estimates.
 
+    ``sampling`` is the larger (per parameter) of the Richardson sampling error and the
+    step-timing change ``steps`` (:func:`.noisecheck.step_timing`; None without steps).
+
     The re-runs and their base run are one Identifier each over ``t``, ``values`` (the
     samples the session identified), with the law and options of ``ident``.
     """
@@ -147,7 +150,15 @@ def noise_check(ident, t, values) -> dict:
     levels = noise_levels(values)
     base = run(t, values)
     bias = noise_bias(lambda v: run(t, v), values, base, levels) if levels.any() else None
-    return {'levels': levels, 'bias': bias, 'sampling': sampling_bias(run, t, values, base)}
+    sampling = sampling_bias(run, t, values, base)
+    fixed = np.array([ident.model.interpolation.get(s, 'linear') == 'hold'
+                      for s in ident.signal_names])
+    steps = step_timing(run, t, values, base, fixed)
+    if steps is not None:
+        with np.errstate(invalid='ignore'):
+            sampling = steps if sampling is None else np.where(
+                np.abs(steps) > np.abs(sampling), steps, sampling)
+    return {'levels': levels, 'bias': bias, 'sampling': sampling, 'steps': steps}
 
 
 def _read(args):

@@ -371,6 +371,10 @@ class Identifier:
         """Return (std of estimates, std of physical parameters) or Nones (:mod:`.uncertainty`)."""
         return standard_deviations(self.law.covariance(self._ls), self.physical, self.estimates)
 
+    def bias_status(self) -> Optional[str]:
+        """Return what the law's noise-bias compensation did at the last sample (None: none)."""
+        return self.law.bias_status(self._ls)
+
     def physical_dict(self) -> Dict[str, float]:
         """Return the physical parameters by name."""
         return dict(zip(self.physical_names, self.physical().tolist()))

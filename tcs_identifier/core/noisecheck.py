@@ -18,7 +18,9 @@ measures it on the recorded data by simulation-extrapolation (SIMEX, Cook & Stef
 
 The same module checks the sampling: the estimates from every second and every fourth
 sample against those from all give the error the sampling leaves
-(:func:`sampling_bias`).  ``tcs-identify`` runs both after the identification and flags
+(:func:`sampling_bias`), and the estimates with every step of a held signal moved to
+the other end of its sample interval give the error of step times the samples cannot
+show (:func:`step_timing`).  ``tcs-identify`` runs both after the identification and flags
 parameters whose estimated bias exceeds 0.5 % (``settled_reasons`` reasons
 ``noise_bias`` and ``sampling``, docs/laws.md).  It changes no estimate: live, from a
 bag and from a CSV the estimates stay the core's.
@@ -83,3 +85,32 @@ def sampling_bias(run: Callable[[np.ndarray, np.ndarray], np.ndarray], t: np.nda
         ratio = d2 / d1
     high = np.isfinite(ratio) & (ratio >= 3.0)
     return np.where(high, d1 / np.where(high, ratio - 1.0, 1.0), d1)
+
+
+def step_timing(run: Callable[[np.ndarray, np.ndarray], np.ndarray], t: np.ndarray,
+                values: np.ndarray, base: np.ndarray,
+                fixed: Optional[np.ndarray] = None) -> Optional[np.ndarray]:
+    """
+    Return how much the estimates ``base`` = ``run(t, values)`` move with every step moved.
+
+    A signal held constant that jumps at sample k (v[k-2] == v[k-1] != v[k]) jumped at an
+    unknown time between samples k-1 and k; the identifier takes the jump at sample k
+    (``auto``/``hold`` interpolation) or as a ramp (``linear``).  Re-running with each
+    such jump put at sample k-1 instead gives the other end of what the data allow: the
+    error of a step timing the samples cannot show (first order in h, and not halved by
+    sampling twice as slow, so :func:`sampling_bias` can miss it).  ``fixed`` (per
+    column, True) marks signals declared ``hold``, whose jumps are at the samples: they
+    are left alone.  None when no other signal jumps after a hold.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.shape[0] < 3:
+        return None
+    jump = (v[1:-1] == v[:-2]) & (v[2:] != v[1:-1])
+    if fixed is not None:
+        jump &= ~np.asarray(fixed, dtype=bool)[None, :]
+    if not jump.any():
+        return None
+    rows, cols = np.nonzero(jump)
+    moved = v.copy()
+    moved[rows + 1, cols] = v[rows + 2, cols]
+    return run(t, moved) - base

@@ -317,8 +317,10 @@ def summarize(ident: Identifier, history: Optional[History],
     Build the result object of a run.
 
     Keys: ``system``, ``model``, ``samples``, ``t_end``, ``estimates`` (model parameters),
-    ``parameters`` (physical), ``law``, ``estimates_std`` and ``parameters_std`` (standard
-    deviations, None where the law gives none, :mod:`.uncertainty`),
+    ``parameters`` (physical), ``law``, ``bias_compensation`` (what rls's compensation
+    did at the last sample, None for other laws), ``estimates_std`` and
+    ``parameters_std`` (standard deviations, None where the law gives none,
+    :mod:`.uncertainty`),
     ``prediction_error_rms`` (per output, last 10 % of the run), ``identifiable`` (per
     model parameter), ``parameters_identifiable`` (per physical parameter), ``settled``
     and ``settled_reasons`` (per model and physical parameter, see
@@ -401,6 +403,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'identifiable': identifiable,
         'parameters_identifiable': phys_identifiable,
         'law': ident.law_name,
+        'bias_compensation': None if idf is None else ident.bias_status(),
         'estimates_std': _std_dict(ident.parameter_names, std_est),
         'parameters_std': _std_dict(ident.physical_names, std_phys),
         'settled': {k: (None if r is None else not r) for k, r in reasons.items()},
@@ -415,6 +418,8 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
                                  zip(ident.signal_names, noise['levels'].tolist())},
             'parameters_noise_bias': _std_dict(ident.physical_names, bias),
             'parameters_sampling_change': _std_dict(ident.physical_names, sampling),
+            'parameters_step_timing_change': _std_dict(ident.physical_names,
+                                                       noise.get('steps')),
         }
     trust = trust_of(ident, history, out, guard)
     out['trusted'] = trust.trusted

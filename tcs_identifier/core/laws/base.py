@@ -81,7 +81,7 @@ class Option:
 
 
 def number(low: float = -math.inf, strict: bool = False, high: float = math.inf) -> Check:
-    """Return a check for a finite real number >= ``low`` (> ``low`` if ``strict``), <= ``high``."""
+    """Return a check for a finite real number >= ``low`` (> if ``strict``), <= ``high``."""
     def check(value: object) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ValueError('must be a number, got %r' % (value,))
@@ -180,6 +180,10 @@ class Law:
 
         None: a new segment whose interval is not known yet.  The base ignores it.
         """
+
+    def bias_status(self, state: np.ndarray) -> Optional[str]:
+        """Return what a noise-bias compensation did at the last sample; None: the law has none."""
+        return None
 
     def set_estimates(self, state: np.ndarray, theta: np.ndarray) -> None:
         """Replace thetahat in ``state`` (the divergence guard restores good estimates)."""
