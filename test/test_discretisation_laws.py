@@ -84,8 +84,9 @@ def compare(ts, theta, t_ref, theta_ref, tol, times):
 def test_rls_matches_continuous_least_squares(rls_ref, rate):
     lam, ref, theta_ref = rls_ref
     ts, cols = samples(ref, rate)
+    # The reference integrates rls from t = 0: no start-up hold (transient_skip 0).
     theta = identify(ts, cols, 'rls', record=True, forgetting=lam, initial_covariance=P0,
-                     sigma_mode='off')
+                     sigma_mode='off', transient_skip=0.0)
     compare(ts, theta, ref[0], theta_ref, 2e-3 if rate == 100.0 else 2e-4, RLS_TIMES)
 
 

@@ -74,7 +74,11 @@ def test_rls_is_within_one_percent_in_seconds(tracking_rich):
     plant, t, v = tracking_rich
     ident, hist = run('tracking', 'rls', plant, t, v)
     err = worst(ident, hist.theta, plant.parameters)
-    assert np.all(err[t >= 5.0] < 0.01)
+    hold = ident.law.hold()                     # the filters' start-up transient (8 / 1.5 s)
+    assert hold == pytest.approx(8.0 / 1.5)
+    assert np.all(ident.physical(hist.theta[t < hold - 0.01]) != ident.physical(
+        hist.theta[-1]))                        # held at the initial estimates until then
+    assert np.all(err[t >= hold + 1.0] < 0.01)
     assert err[-1] < 1e-3
 
 

@@ -143,3 +143,54 @@ def test_sampling_check_on_the_shipped_corrector_bag(capsys):
     assert flagged['gradient'] == {'alphahat_01', 'alphahat_px6', 'alphahat_pu', 'alpha01',
                                    'alpha02', 'beta0'}
     assert flagged['rls'] == set()
+
+
+def _prbs_csv(path, offset):
+    """Tracking with PRBS inputs (bits of 1 s) simulated at 1 kHz, kept at 100 Hz from ``offset``."""
+    from tcs_identifier.core.plants import make_plant, simulate as sim
+    from tcs_identifier.data import SampleStream, write_csv
+    plant = make_plant('tracking', None, {
+        'g': {'type': 'prbs', 'amplitude': 1.0, 'bit_period': 1.0, 'seed': 3},
+        'g1': {'type': 'prbs', 'amplitude': 0.7, 'bit_period': 1.0, 'seed': 5}})
+    t, v = sim(plant, 150.0, 1000.0)
+    write_csv(path, SampleStream(t[offset::10], plant.signal_names, v[offset::10],
+                                 meta={'system': 'tracking', 'parameters': plant.parameters}))
+
+
+def test_step_timing_check_flags_steps_between_samples(tmp_path, capsys):
+    """Noise-free PRBS steps 3 ms after a sample: first-order errors, all flagged `steps`."""
+    path = tmp_path / 'between.csv'
+    _prbs_csv(path, 3)
+    assert identify.main([str(path), '--model', 'tracking', '--law', 'rls', '--json',
+                          '--quiet']) == 0
+    res = json.loads(capsys.readouterr().out)
+    off = [k for k, e in res['relative_errors'].items() if abs(e) > 0.01]
+    assert off                                  # the steps cost more than 1 %
+    for k in off:
+        assert 'steps' in res['settled_reasons'][k], k
+        assert res['trusted'][k] is False, k
+    change = res['noise_check']['parameters_step_timing_change']
+    assert all(change[k] is not None for k in off)
+
+
+def test_steps_on_the_samples_declared_hold_are_exact_and_trusted(tmp_path, capsys):
+    path = tmp_path / 'on_grid.csv'
+    _prbs_csv(path, 0)
+    assert identify.main([str(path), '--model', 'tracking', '--law', 'rls', '--json',
+                          '--quiet']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert max(abs(e) for e in res['relative_errors'].values()) < 0.005
+    # The model's `auto` cannot know the steps fell on the samples: a refusal, not a lie.
+    assert any('steps' in r for r in res['settled_reasons'].values())
+    raw = yaml.safe_load((ROOT / 'config' / 'models' / 'tracking.yaml').read_text())
+    raw['interpolation'] = {'g': 'hold', 'g1': 'hold'}
+    model = tmp_path / 'tracking_hold.yaml'
+    model.write_text(yaml.safe_dump(raw))
+    assert identify.main([str(path), '--model', str(model), '--law', 'rls', '--json',
+                          '--quiet']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert max(abs(e) for e in res['relative_errors'].values()) < 0.005
+    assert res['noise_check']['parameters_step_timing_change'] == dict.fromkeys(
+        res['parameters'])
+    assert not any('steps' in r for r in res['settled_reasons'].values())
+    assert all(res['trusted'][k] for k in res['parameters'])

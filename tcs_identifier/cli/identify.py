@@ -135,8 +135,8 @@ def noise_check(ident, t, values) -> dict:
     """
     Return the noise levels, the SIMEX bias and the sampling check of the physical estimates.
 
-    ``sampling`` is the larger (per parameter) of the Richardson sampling error and the
-    step-timing change ``steps`` (:func:`.noisecheck.step_timing`; None without steps).
+    ``sampling`` is the Richardson sampling error, ``steps`` the step-timing change
+    (:func:`.noisecheck.step_timing`; None without steps of a held signal).
 
     The re-runs and their base run are one Identifier each over ``t``, ``values`` (the
     samples the session identified), with the law and options of ``ident``.
@@ -150,15 +150,10 @@ def noise_check(ident, t, values) -> dict:
     levels = noise_levels(values)
     base = run(t, values)
     bias = noise_bias(lambda v: run(t, v), values, base, levels) if levels.any() else None
-    sampling = sampling_bias(run, t, values, base)
     fixed = np.array([ident.model.interpolation.get(s, 'linear') == 'hold'
                       for s in ident.signal_names])
-    steps = step_timing(run, t, values, base, fixed)
-    if steps is not None:
-        with np.errstate(invalid='ignore'):
-            sampling = steps if sampling is None else np.where(
-                np.abs(steps) > np.abs(sampling), steps, sampling)
-    return {'levels': levels, 'bias': bias, 'sampling': sampling, 'steps': steps}
+    return {'levels': levels, 'bias': bias, 'sampling': sampling_bias(run, t, values, base),
+            'steps': step_timing(run, t, values, base, fixed)}
 
 
 def _read(args):

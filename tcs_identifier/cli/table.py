@@ -19,6 +19,10 @@ NOT_FINAL = (
      'every second and fourth sample, docs/laws.md; window %g s): the sampling rate or the '
      'interpolation of steps biases them, so they are not final; sample faster, or mark '
      'stepped inputs interpolation: hold/auto in the model file.'),
+    ('steps', 'STEP-TIMING: %s move by more than 0.5 %% when every step of a held signal '
+     'is put at the other end of its sample interval (docs/laws.md; window %g s): the '
+     'samples cannot show when the steps happened, so these estimates are not final; sample '
+     'faster, or declare interpolation: hold for an input whose steps fall on the samples.'),
     ('misfit', 'NOT FITTING: the prediction error of the equations of %s is a smooth misfit '
      'above 5 %% of their outputs (over the last %g s): these estimates do not describe the '
      'data, however still they stand; the law has not converged (a gain too small?) or the '

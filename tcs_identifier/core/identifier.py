@@ -154,6 +154,7 @@ class Identifier:
                       np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]))
         self.law.bind_relays(relays(m, self.chi))
         self.law.bind_signals(len(m.signals))
+        self.law.bind_filters(tuple(f.mu for f in m.filters))
         step = type(self.law).step      # the class's function (an instance would bind it)
         self._kernel = self._kernels.get(step)
         if self._kernel is None:

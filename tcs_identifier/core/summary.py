@@ -122,7 +122,8 @@ def joint_movers(ident: Identifier, moving: Set[str]) -> Set[str]:
 
 def settled_reasons(ident: Identifier, history: Optional[History], window: float,
                     std: Optional[np.ndarray] = None, bias: Optional[np.ndarray] = None,
-                    sampling: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
+                    sampling: Optional[np.ndarray] = None,
+                    steps: Optional[np.ndarray] = None) -> Dict[str, Optional[list]]:
     """
     Return, per model and physical parameter, why its estimate is not final (empty: final).
 
@@ -143,6 +144,9 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
     - ``sampling``: the sampling error ``sampling`` (:func:`.noisecheck.sampling_bias`,
       from the estimates on every second and fourth sample) is more than 0.5 % of its
       magnitude, and more than 3 standard deviations where there is one;
+    - ``steps``: the step-timing change ``steps`` (:func:`.noisecheck.step_timing`: the
+      estimates with every step of a held signal put at the other end of its sample
+      interval) is more than 0.5 % of its magnitude, and more than 3 standard deviations;
     - ``misfit``: the prediction error of an equation it depends on is more than
       :data:`MISFIT` of that equation's output (:func:`misfits`) and not noise
       (:func:`noise_fractions` at most :data:`NOISY`): the estimates do not describe
@@ -199,15 +203,17 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
         for q, r in zip(ident.physical_names, rb.tolist()):
             if not r <= 0.5 * SETTLED:
                 own[q].append('noise_bias')
-    if sampling is not None:
+    for reason, change in (('sampling', sampling), ('steps', steps)):
+        if change is None:
+            continue
         with np.errstate(all='ignore'):
-            move = np.abs(np.asarray(sampling, dtype=float))
+            move = np.abs(np.asarray(change, dtype=float))
             rs = move / np.abs(now[len(ident.parameter_names):])
             loose = move > 3.0 * np.asarray(std, dtype=float) if std is not None else \
                 np.ones(move.shape, dtype=bool)
         for q, r, big in zip(ident.physical_names, rs.tolist(), loose.tolist()):
             if not r <= 0.5 * SETTLED and big:
-                own[q].append('sampling')
+                own[q].append(reason)
     fractions = noise_fractions(ident, history, window)
     fits = misfits(ident, history, window)
     for e in ident.model.equations:
@@ -375,6 +381,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
     phys = dict(zip(ident.physical_names, ident.physical(theta).tolist()))
     bias = None if not noise else noise.get('bias')
     sampling = None if not noise else noise.get('sampling')
+    steps = None if not noise else noise.get('steps')
     if idf is None:         # a recorded history: no regressors, nothing judged
         window = float(ident.model.excitation['window'])
         identifiable = dict.fromkeys(ident.parameter_names)
@@ -391,7 +398,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
                                         if idf.relative_eigenvalues.size else None),
             'threshold': ident.model.excitation['threshold'],
         }
-    reasons = settled_reasons(ident, history, window, std_phys, bias, sampling)
+    reasons = settled_reasons(ident, history, window, std_phys, bias, sampling, steps)
     out = {
         'system': ident.model.system,
         'model': ident.model.name,

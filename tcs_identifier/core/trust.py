@@ -128,6 +128,7 @@ UNSETTLED = {
     'noise': 'prediction error dominated by noise: the data cannot confirm it',
     'noise_bias': 'biased by the noise (over 0.5 %)',
     'sampling': 'changes with the sampling rate (over 0.5 %)',
+    'steps': 'depends on when steps fell between the samples (over 0.5 %)',
     'misfit': 'does not fit the data: the prediction error of its equations is a smooth misfit '
               'over 5 % of their outputs in the last {window} s (the law has not converged, '
               'or the model does not describe the data)',

@@ -171,6 +171,9 @@ class Law:
     def bind_relays(self, relays: object) -> None:
         """Give the law the model's relays (:class:`..relays.Relays`); the base ignores them."""
 
+    def bind_filters(self, poles: Tuple[float, ...]) -> None:
+        """Give the law the poles mu of the model's filters (eq 35); the base ignores them."""
+
     def bind_signals(self, count: int) -> None:
         """Give the law the number of measured signals (before its state); the base ignores it."""
 

@@ -450,6 +450,11 @@ class RLSLaw(Law):
         Option('warmup', 0.0, number(0.0),
                'Estimates are held for this long after the first sample [s] (>= 0).',
                float, (0.0, 1e12)),
+        Option('transient_skip', 8.0, number(0.0),
+               'Hold the estimates (and leave the data out) for this many time constants of '
+               "the slowest filter, the model's and chi, after a segment's first sample or "
+               "a switch to rls: the filters' start-up transient (>= 0; the longer of this "
+               'and warmup counts).', float, (0.0, 1e12)),
         Option('power_window', 20.0, number(0.0, strict=True),
                'Window of the running powers used by leakage and dead zone [s] (> 0).',
                float, POSITIVE),
@@ -481,6 +486,16 @@ class RLSLaw(Law):
 
     _relays = None
     _nsig = 0
+    _poles: Tuple[float, ...] = ()
+
+    def bind_filters(self, poles: Tuple[float, ...]) -> None:
+        """Take the poles mu of the model's filters (the start-up transient they carry)."""
+        self._poles = tuple(float(p) for p in poles)
+
+    def hold(self) -> float:
+        """Return how long estimates are held after a start [s]: warmup or the transient."""
+        slowest = min(self._poles + tuple(float(c) for c in self.chi))
+        return max(float(self.opts['warmup']), float(self.opts['transient_skip']) / slowest)
     _response = None
 
     def bind_signals(self, count: int) -> None:
@@ -558,7 +573,7 @@ class RLSLaw(Law):
         """Return the parameter array :func:`rls_piece` reads."""
         o = self.opts
         head = [float(o['forgetting']), 1.0 / float(o['initial_covariance']),
-                float(o['power_window']), float(o['warmup']), float(o['std_block'])]
+                float(o['power_window']), self.hold(), float(o['std_block'])]
         return np.concatenate([self.chi, head,
                                robust_params(o, self.theta_ref, self.lower, self.upper),
                                self._window_params(), self._bias_params()])
