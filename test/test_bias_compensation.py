@@ -12,6 +12,7 @@ import pytest
 from tcs_identifier.core.identifier import Identifier, INTERVAL_SAMPLES
 from tcs_identifier.core.laws.biascomp import _regression, noise_response
 from tcs_identifier.core.laws.noiselevel import noise_level, NOISE_SIZE, noise_update
+from tcs_identifier.core.noisecheck import noise_levels
 from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.systems import multisine
 from tcs_identifier.data import SampleStream, write_csv
@@ -183,6 +184,12 @@ def test_noise_level_is_not_fooled_by_jittered_stamps():
     assert _level(t, smooth) < 1e-5
     noisy = smooth + 0.02 * rng.standard_normal(n)
     assert _level(t, noisy) == pytest.approx(0.02, rel=0.06)
+    # The offline estimate of tcs-identify's noise check reads the stamps the same way.
+    both = np.column_stack([smooth, noisy])
+    assert noise_levels(both)[0] > 5e-4
+    offline = noise_levels(both, t)
+    assert offline[0] < 1e-5
+    assert offline[1] == pytest.approx(0.02, rel=0.06)
 
 
 def test_tcs_identify_reports_the_compensated_estimates(tmp_path):

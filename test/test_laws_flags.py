@@ -146,7 +146,7 @@ def test_sampling_check_on_the_shipped_corrector_bag(capsys):
 
 
 def _prbs_csv(path, offset):
-    """Tracking with PRBS inputs (bits of 1 s) simulated at 1 kHz, kept at 100 Hz from ``offset``."""
+    """Tracking, PRBS inputs (bits of 1 s) simulated at 1 kHz, kept at 100 Hz from ``offset``."""
     from tcs_identifier.core.plants import make_plant, simulate as sim
     from tcs_identifier.data import SampleStream, write_csv
     plant = make_plant('tracking', None, {

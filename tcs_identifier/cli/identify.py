@@ -147,7 +147,7 @@ def noise_check(ident, t, values) -> dict:
         other = Identifier(ident.model, options)
         other.run(tt, v, record=False)
         return other.physical()
-    levels = noise_levels(values)
+    levels = noise_levels(values, t)
     base = run(t, values)
     bias = noise_bias(lambda v: run(t, v), values, base, levels) if levels.any() else None
     fixed = np.array([ident.model.interpolation.get(s, 'linear') == 'hold'

@@ -8,10 +8,11 @@ and neither the prediction error nor a standard deviation shows it.  This module
 measures it on the recorded data by simulation-extrapolation (SIMEX, Cook & Stefanski
 1994), offline:
 
-1. the white-noise level sigma_s of each measured signal, from its fourth differences
-   (var(Delta^4 n) = 70 sigma^2 for white n; a smooth signal sampled fast contributes
-   (h omega)^4, negligible) with a median-absolute-deviation estimate, so that rare steps
-   (a PRBS input) do not count;
+1. the white-noise level sigma_s of each measured signal, from its normalised fourth
+   divided differences (var = sigma^2 for white n whatever the intervals; a smooth
+   signal sampled fast contributes (h omega)^4, negligible; :mod:`.laws.noiselevel`)
+   with a median-absolute-deviation estimate, so that rare steps (a PRBS input) do not
+   count;
 2. the identification re-run ``repeats`` times on the data with fresh noise of the same
    levels added: the noise variance doubles, so the mean change of the estimates is the
    bias that the noise already in the data causes (first order in sigma^2).
@@ -30,18 +31,21 @@ from typing import Callable, Optional
 
 import numpy as np
 
-MAD_TO_STD = 1.4826
-DELTA4 = 70.0
+from .laws.noiselevel import fourth_differences, MAD_TO_STD
 
 
-def noise_levels(values: np.ndarray) -> np.ndarray:
-    """Return the white-noise standard deviation of each column of ``values`` (N, k)."""
+def noise_levels(values: np.ndarray, t: Optional[np.ndarray] = None) -> np.ndarray:
+    """
+    Return the white-noise standard deviation of each column of ``values`` (N, k).
+
+    ``t``: the stamps, for unequal intervals (fourth divided differences,
+    :func:`.laws.noiselevel.fourth_differences`); None: equal intervals.
+    """
     v = np.asarray(values, dtype=float)
     if v.shape[0] < 9:
         return np.zeros(v.shape[1])
-    d4 = np.diff(v, n=4, axis=0)
-    mad = np.median(np.abs(d4 - np.median(d4, axis=0)), axis=0) * MAD_TO_STD
-    return mad / np.sqrt(DELTA4)
+    d4 = fourth_differences(t, v)
+    return np.median(np.abs(d4 - np.median(d4, axis=0)), axis=0) * MAD_TO_STD
 
 
 def noise_bias(run: Callable[[np.ndarray], np.ndarray], values: np.ndarray,

@@ -22,6 +22,8 @@ fill of the block, the number of blocks, the sum of the block medians, the sum o
 squares, the last four sample intervals, and the block buffer.
 """
 
+from typing import Optional
+
 import numba
 import numpy as np
 
@@ -90,3 +92,26 @@ def running_rms(st: np.ndarray, off: int, k: int) -> float:
     if st[b + 4] < 1.0:
         return 0.0
     return np.sqrt(st[b + 8] / st[b + 4])
+
+
+def fourth_differences(t: Optional[np.ndarray], values: np.ndarray) -> np.ndarray:
+    """
+    Return the normalised fourth divided differences d (N - 4, k) of ``values`` (N, k).
+
+    The same differences as :func:`noise_update`, for a whole record at once (offline);
+    ``t`` None: equal intervals, (1, -4, 6, -4, 1) / sqrt(70).
+    """
+    v = np.asarray(values, dtype=float)
+    count = v.shape[0] - 4
+    if t is None:
+        w = np.tile(np.array([1.0, -4.0, 6.0, -4.0, 1.0]) / np.sqrt(70.0), (count, 1))
+    else:
+        ts = np.asarray(t, dtype=float)
+        stamps = np.stack([ts[j:j + count] for j in range(5)], axis=1)
+        w = np.ones((count, 5))
+        for j in range(5):
+            for i in range(5):
+                if i != j:
+                    w[:, j] /= stamps[:, j] - stamps[:, i]
+        w /= np.sqrt(np.sum(w * w, axis=1, keepdims=True))
+    return sum(w[:, j, None] * v[j:j + count] for j in range(5))

@@ -46,6 +46,17 @@ window of fewer than ``relay_min_pieces`` pieces is dropped (the state at its op
 restored).  Without a relay, or with no measurable noise level, the step is the plain one
 above, bit for bit.
 
+Start-up transient (``transient_skip``): the model's filters start at p(t0) = 0, right
+only for a plant at rest; least squares without forgetting would keep the free response
+of a wrong start in R for good, so the data of the first ``transient_skip`` time
+constants of the slowest filter (model filters and chi) after a start are left out and
+the estimates held (:meth:`RLSLaw.hold`).
+
+Bias compensation (``bias_compensation``, :mod:`.biascomp`): the recursion runs on
+theta_LS; the law reports theta_BC = theta_LS + (R - N)^-1 (N theta_LS - c), with N and c
+the information white measurement noise adds (from the live noise level of every signal
+and the regression's impulse response).
+
 Uncertainty: Cov(thetahat) = R^-1 M R^-1 with M the forgetting-weighted sum of g_k g_k^T,
 g_k = int_block psi (y - psi^T thetahat) over consecutive blocks of ``std_block``
 seconds (batch means: valid for residuals correlated over less than a block, and for
