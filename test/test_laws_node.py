@@ -53,6 +53,8 @@ def test_law_switched_at_run_time_keeps_estimates(nodes, feeder, executor, spin)
     assert np.max(np.abs(node.ident.physical() / truth - 1)) < 0.01
     kv = status_values(node.diagnostic_status())
     assert kv['law'] == 'rls'
+    assert kv['bias compensation'] == node.ident.bias_status() == offline.bias_status()
+    assert kv['bias compensation'] in ('applied', 'nothing to compensate')
     for name in node.ident.physical_names:
         assert 0 < float(kv['std ' + name]) < 0.01 * abs(float(kv['estimate ' + name]))
 
@@ -61,6 +63,7 @@ def test_diagnostics_say_no_std_for_the_gradient_law(nodes):
     node = nodes(IdentifierNode, cli_args=None)
     kv = status_values(node.diagnostic_status())
     assert kv['law'] == 'gradient' and kv['std a_x'] == 'n/a' and kv['std ahat_x'] == 'n/a'
+    assert kv['bias compensation'] == 'n/a'
 
 
 def test_rls_options_are_node_parameters(nodes):

@@ -643,9 +643,15 @@ class IdentifierNode(Node):
 
 
 def std_pairs(ident):
-    """Key-values 'law' and 'std <name>' per model and physical parameter ('n/a': none)."""
+    """
+    Key-values 'law', 'bias compensation' and 'std <name>' per parameter ('n/a': none).
+
+    'bias compensation' is what rls's noise-bias compensation did at the last sample
+    (docs/laws.md, "Bias compensation"); 'n/a' for the gradient laws.
+    """
     std_est, std_phys = ident.standard_deviations()
-    pairs = [('law', ident.law_name)]
+    status = ident.bias_status()
+    pairs = [('law', ident.law_name), ('bias compensation', status or 'n/a')]
     for names, std in ((ident.parameter_names, std_est), (ident.physical_names, std_phys)):
         pairs += [('std ' + p, 'n/a' if std is None else '%.6g' % v)
                   for p, v in zip(names, std if std is not None else names)]
