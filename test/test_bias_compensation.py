@@ -67,7 +67,7 @@ def test_noise_response_matches_monte_carlo():
     ident = Identifier('tracking', {'type': 'rls'})
     h = 0.01
     chi = tuple(float(c) for c in ident.chi)
-    resp = noise_response(ident._kernel, chi, h)
+    resp = noise_response(ident._kernel, chi, h, ident.law._slowest())
     assert resp.linear.all()                    # the tracking model is linear in its signals
     rng = np.random.default_rng(11)
     count = 200000
@@ -93,7 +93,8 @@ def test_noise_response_matches_monte_carlo():
 
 def test_relay_equations_are_left_out():
     ident = Identifier('corrector', {'type': 'rls'})
-    resp = noise_response(ident._kernel, tuple(float(c) for c in ident.chi), 0.01)
+    resp = noise_response(ident._kernel, tuple(float(c) for c in ident.chi), 0.01,
+                          ident.law._slowest())
     with_sign = [any('sign' in r for r in e.regressor_texts) for e in ident.model.equations]
     assert any(with_sign)
     for o, has in enumerate(with_sign):

@@ -213,6 +213,12 @@ def model_functions(model: Model) -> List[str]:
     for part, (offset, _) in sampleloop.layout(nsig, nf, n, m).items():
         lines.append('O_%s = %d' % (part.upper(), offset))
     lines += _function('pieces', 'sa, sb, h, pn, pa, pb, za, zb', loads + seg.lines + stores)
+    lines += _function('pieces_run', 'starts, ends, h, pn, phi, z',
+                       ['# pieces over a sequence: phi[j], z[j] at the end of piece j - 1 -> j',
+                        'pa = np.zeros((M, N))  # regressors at the pieces\' starts (unused)',
+                        'za = np.zeros(M)  # outputs at the pieces\' starts (unused)',
+                        'for j in range(1, starts.shape[0] + 1):',
+                        '    pieces(starts[j - 1], ends[j - 1], h, pn, pa, phi[j], za, z[j])'])
     lines += _function('initialize', 'v0, p, z, phi',
                        ['sa%d = v0[%d]  # signal %s' % (c, c, _comment(s))
                         for c, s in enumerate(model.signals)] + point.lines + pstores)

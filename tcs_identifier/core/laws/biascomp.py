@@ -54,8 +54,9 @@ from .linalg import cholesky_solve, positive_definite
 from .noiselevel import noise_level
 from ..filters import foh_filter
 
-DECAY = 1e-10
-"""An impulse response has died out when its last quarter is below DECAY x its peak."""
+DECAY = 1e-6
+"""An impulse response has died out when its last quarter is below DECAY x its peak (its
+square, which A_s sums, then below 1e-12 of it)."""
 
 MAX_SAMPLES = 1 << 17
 """Longest impulse response tried [samples]; a slower one is not compensated."""
@@ -92,13 +93,9 @@ def _regression(kernel, values: np.ndarray, h: float,
     pn = np.zeros(max(kernel.NF, 1))
     with np.errstate(all='ignore'):
         kernel.initialize(np.ascontiguousarray(values[0]), pn, z[0], phi[0])
-        pa = np.zeros((m, n))
-        za = np.zeros(m)
         hold = kernel.INTERP == kernel.HOLD
-        for j in range(1, count):
-            sa = values[j - 1]
-            sb = np.where(hold, sa, values[j])
-            kernel.pieces(sa, sb, h, pn, pa, phi[j], za, z[j])
+        ends = np.ascontiguousarray(np.where(hold[None, :], values[:-1], values[1:]))
+        kernel.pieces_run(np.ascontiguousarray(values[:-1]), ends, h, pn, phi, z)
     psi = np.zeros((count, m, n))
     y = np.zeros((count, m))
     for o in range(m):
@@ -120,15 +117,18 @@ def _decayed(psi: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=16)
-def noise_response(kernel, chi: Tuple[float, ...], h: float) -> NoiseResponse:
+def noise_response(kernel, chi: Tuple[float, ...], h: float,
+                   slowest: float) -> NoiseResponse:
     """
     Return A_s, a_s of every signal of ``kernel``'s model at interval ``h`` (cached).
 
-    ``chi`` are rls's filter poles per equation.  Equations whose response is not linear
+    ``chi`` are rls's filter poles per equation, ``slowest`` the smallest pole of the
+    regression (the model's filters and chi): the response is run long enough for it to
+    die out to :data:`DECAY`, longer if need be.  Equations whose response is not linear
     in the signals, or has not died out after :data:`MAX_SAMPLES`, are left out.
     """
     nsig, m, n = kernel.NSIG, kernel.M, kernel.N
-    count = 256
+    count = int(min(MAX_SAMPLES, 64 + 1.5 * np.log(1.0 / DECAY) / (slowest * h)))
     linear = np.ones(m, dtype=bool)
     rng = np.random.default_rng(0)
     while True:
@@ -152,7 +152,7 @@ def noise_response(kernel, chi: Tuple[float, ...], h: float) -> NoiseResponse:
         if done.all() or count >= MAX_SAMPLES:
             linear &= done
             break
-        count *= 4
+        count = min(MAX_SAMPLES, 2 * count)
     a = np.zeros((nsig, n, n))
     c = np.zeros((nsig, n))
     for s, (psi, y) in enumerate(resp):

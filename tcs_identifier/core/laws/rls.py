@@ -503,10 +503,14 @@ class RLSLaw(Law):
         """Take the poles mu of the model's filters (the start-up transient they carry)."""
         self._poles = tuple(float(p) for p in poles)
 
+    def _slowest(self) -> float:
+        """Return the smallest pole of the regression: the model's filters and chi."""
+        return min(self._poles + tuple(float(c) for c in self.chi))
+
     def hold(self) -> float:
         """Return how long estimates are held after a start [s]: warmup or the transient."""
-        slowest = min(self._poles + tuple(float(c) for c in self.chi))
-        return max(float(self.opts['warmup']), float(self.opts['transient_skip']) / slowest)
+        return max(float(self.opts['warmup']),
+                   float(self.opts['transient_skip']) / self._slowest())
     _response = None
 
     def bind_signals(self, count: int) -> None:
@@ -519,7 +523,7 @@ class RLSLaw(Law):
             self._response = None
         else:
             self._response = noise_response(kernel, tuple(float(c) for c in self.chi),
-                                            float(h))
+                                            float(h), self._slowest())
 
     def set_estimates(self, state: np.ndarray, theta: np.ndarray) -> None:
         """Replace thetahat: theta_LS too, and no correction until the next sample."""
