@@ -61,9 +61,11 @@ def format_result(res: dict) -> str:
     guess plus a projection (Theorem 4), not a result.
     """
     lines: List[str] = []
-    lines.append('%s model on %s data: %d samples, t_end = %s s, law %s'
+    lines.append('%s model on %s data: %d samples, t_end = %s s, law %s%s'
                  % (res['model'], res['system'], res['samples'], _fmt(res['t_end'], '%.6g'),
-                    res.get('law', '-')))
+                    res.get('law', '-'),
+                    ' (noise-bias compensation: %s)' % res['bias_compensation']
+                    if res.get('bias_compensation') else ''))
     ident = res['identifiable']
     settled = res.get('settled') or {}
     lines.append('')

@@ -80,6 +80,9 @@ _CHUNK = 20000
 INTERVAL_SAMPLES = 50
 """Samples at the start of a segment whose median interval is its h (Law.bind_interval)."""
 
+_WARM: set = set()
+"""Kernels whose sample loop has been compiled in this process (Identifier._warm)."""
+
 
 class Identifier:
     """
@@ -162,6 +165,26 @@ class Identifier:
                 m, step, type(self.law).switching, type(self.law).signals)
         self.law.bind_interval(self._interval, self._kernel)
         self._lp = self.law.params()
+        self._warm()
+
+    def _warm(self) -> None:
+        """
+        Compile the kernel's sample loop now, on two scratch samples (once per kernel).
+
+        numba compiles on first use, which on a machine's first run takes seconds; done
+        here, that wait falls on the construction (or the law switch), not on the first
+        samples of a live stream, where it would drop messages.
+        """
+        if self._kernel in _WARM:
+            return
+        m = self.model
+        n, k = len(m.params), len(m.equations)
+        state = np.zeros(sum(size for _, size in layout(len(m.signals), len(m.filters), n,
+                                                             k).values()))
+        ls = self.law.new_state(np.zeros(k), np.zeros(n))
+        self._kernel.advance(np.array([1.0, 2.0]), np.zeros((2, len(m.signals))), state, ls,
+                             self._lp, np.zeros((0, n + 2 * k)))
+        _WARM.add(self._kernel)
 
     def set_gains(self, chi: Optional[Mapping[str, float]] = None,
                   gamma: Optional[Mapping[str, float]] = None,

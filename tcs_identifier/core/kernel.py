@@ -215,8 +215,8 @@ def model_functions(model: Model) -> List[str]:
     lines += _function('pieces', 'sa, sb, h, pn, pa, pb, za, zb', loads + seg.lines + stores)
     lines += _function('pieces_run', 'starts, ends, h, pn, phi, z',
                        ['# pieces over a sequence: phi[j], z[j] at the end of piece j - 1 -> j',
-                        'pa = np.zeros((M, N))  # regressors at the pieces\' starts (unused)',
-                        'za = np.zeros(M)  # outputs at the pieces\' starts (unused)',
+                        "pa = np.zeros((M, N))  # regressors at the pieces' starts (unused)",
+                        "za = np.zeros(M)  # outputs at the pieces' starts (unused)",
                         'for j in range(1, starts.shape[0] + 1):',
                         '    pieces(starts[j - 1], ends[j - 1], h, pn, pa, phi[j], za, z[j])'])
     lines += _function('initialize', 'v0, p, z, phi',

@@ -105,6 +105,21 @@ def _regression(kernel, values: np.ndarray, h: float,
     return psi, y
 
 
+def prepare(kernel) -> None:
+    """
+    Compile what :func:`noise_response` runs, on a few samples (once per kernel).
+
+    Called when the law is built, so that the first response, computed in the middle of
+    a live stream, does not wait for the compiler (seconds on a machine's first run).
+    """
+    if kernel not in _PREPARED:
+        _regression(kernel, np.zeros((4, kernel.NSIG)), 0.01, (1.0,) * kernel.M)
+        _PREPARED.add(kernel)
+
+
+_PREPARED: set = set()
+
+
 def _decayed(psi: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Per equation: the response's last quarter is below DECAY x its peak (and finite)."""
     tail = psi.shape[0] * 3 // 4

@@ -69,7 +69,7 @@ import numba
 import numpy as np
 
 from .base import boolean, Law, number, Option, POSITIVE, register
-from .biascomp import correction, noise_response, STATUS
+from .biascomp import correction, noise_response, prepare, STATUS
 from .linalg import cholesky_solve
 from .noiselevel import NOISE_SIZE, noise_update
 from .relaywindows import eliminate, gather, nuisance, scatter, threshold
@@ -521,6 +521,8 @@ class RLSLaw(Law):
         """Take the sample interval h (None: not known yet) and compute the noise response."""
         if h is None or not self.opts['bias_compensation']:
             self._response = None
+            if self.opts['bias_compensation']:
+                prepare(kernel)
         else:
             self._response = noise_response(kernel, tuple(float(c) for c in self.chi),
                                             float(h), self._slowest())
