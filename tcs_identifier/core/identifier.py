@@ -179,8 +179,8 @@ class Identifier:
             return
         m = self.model
         n, k = len(m.params), len(m.equations)
-        state = np.zeros(sum(size for _, size in layout(len(m.signals), len(m.filters), n,
-                                                             k).values()))
+        parts = layout(len(m.signals), len(m.filters), n, k)
+        state = np.zeros(sum(size for _, size in parts.values()))
         ls = self.law.new_state(np.zeros(k), np.zeros(n))
         self._kernel.advance(np.array([1.0, 2.0]), np.zeros((2, len(m.signals))), state, ls,
                              self._lp, np.zeros((0, n + 2 * k)))
