@@ -584,6 +584,8 @@ class RLSLaw(Law):
         s[rcc:rcc + k * k] = (np.eye(k) / self.opts['initial_covariance']).reshape(-1)
         tl = self._offset('theta_ls')
         s[tl:tl + n] = theta0
+        # Until its first live sample the compensation waits (hold, noise levels).
+        s[self._offset('bias_status')] = 2.0 if self.opts['bias_compensation'] else 0.0
         return s
 
     def params(self) -> np.ndarray:
