@@ -157,13 +157,18 @@ def _prbs_csv(path, offset):
                                  meta={'system': 'tracking', 'parameters': plant.parameters}))
 
 
+def _rls_json(capsys, path, model='tracking'):
+    """Return the ``tcs-identify PATH --model MODEL --law rls --json`` result."""
+    assert identify.main([str(path), '--model', str(model), '--law', 'rls', '--json',
+                          '--quiet']) == 0
+    return json.loads(capsys.readouterr().out)
+
+
 def test_step_timing_check_flags_steps_between_samples(tmp_path, capsys):
     """Noise-free PRBS steps 3 ms after a sample: first-order errors, all flagged `steps`."""
     path = tmp_path / 'between.csv'
     _prbs_csv(path, 3)
-    assert identify.main([str(path), '--model', 'tracking', '--law', 'rls', '--json',
-                          '--quiet']) == 0
-    res = json.loads(capsys.readouterr().out)
+    res = _rls_json(capsys, path)
     off = [k for k, e in res['relative_errors'].items() if abs(e) > 0.01]
     assert off                                  # the steps cost more than 1 %
     for k in off:
@@ -176,9 +181,7 @@ def test_step_timing_check_flags_steps_between_samples(tmp_path, capsys):
 def test_steps_on_the_samples_declared_hold_are_exact_and_trusted(tmp_path, capsys):
     path = tmp_path / 'on_grid.csv'
     _prbs_csv(path, 0)
-    assert identify.main([str(path), '--model', 'tracking', '--law', 'rls', '--json',
-                          '--quiet']) == 0
-    res = json.loads(capsys.readouterr().out)
+    res = _rls_json(capsys, path)
     assert max(abs(e) for e in res['relative_errors'].values()) < 0.005
     # The model's `auto` cannot know the steps fell on the samples: a refusal, not a lie.
     assert any('steps' in r for r in res['settled_reasons'].values())
@@ -186,9 +189,7 @@ def test_steps_on_the_samples_declared_hold_are_exact_and_trusted(tmp_path, caps
     raw['interpolation'] = {'g': 'hold', 'g1': 'hold'}
     model = tmp_path / 'tracking_hold.yaml'
     model.write_text(yaml.safe_dump(raw))
-    assert identify.main([str(path), '--model', str(model), '--law', 'rls', '--json',
-                          '--quiet']) == 0
-    res = json.loads(capsys.readouterr().out)
+    res = _rls_json(capsys, path, model)
     assert max(abs(e) for e in res['relative_errors'].values()) < 0.005
     assert res['noise_check']['parameters_step_timing_change'] == dict.fromkeys(
         res['parameters'])

@@ -405,10 +405,9 @@ class Guard:
                     ident.physical_dict().items()):
                 values[k] = float(v) if math.isfinite(v) else None
         deps = ident.model.physical_dependencies()
-        law = ident.law_options
         window = float(ident.model.excitation['window'])
         res = judge(values, deps, identifiable, settled, ident.t, self.ledger,
-                    float(law.get('warmup', 0.0)), window, why)
+                    ident.law.hold(), window, why)
         if ident.t is not None and self.period:
             lost = self.lost_in_window(ident.t)
             expected = window / self.period

@@ -292,10 +292,9 @@ def trust_of(ident: Identifier, history: Optional[History], res: Mapping, guard=
     elif ident.t is not None:
         ledger.record('start', float(ident.t))
     values = dict(res['estimates'], **res['parameters'])
-    law = ident.law_options
     t_end = res.get('t_end') if ident.t is None else ident.t      # a recorded history: its end
     return judge(values, ident.model.physical_dependencies(), res['identifiable'],
-                 res['settled'], t_end, ledger, float(law.get('warmup', 0.0)),
+                 res['settled'], t_end, ledger, ident.law.hold(),
                  float(ident.model.excitation['window']), res.get('settled_reasons'))
 
 

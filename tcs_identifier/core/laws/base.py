@@ -184,6 +184,10 @@ class Law:
         None: a new segment whose interval is not known yet.  The base ignores it.
         """
 
+    def hold(self) -> float:
+        """Return how long the estimates are held after a start [s] (the ``warmup`` option)."""
+        return float(self.opts.get('warmup') or 0.0)
+
     def bias_status(self, state: np.ndarray) -> Optional[str]:
         """Return what a noise-bias compensation did at the last sample; None: the law has none."""
         return None

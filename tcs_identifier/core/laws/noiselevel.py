@@ -37,25 +37,39 @@ MAD_TO_STD = 1.4826
 
 
 @numba.njit(cache=True)
+def weights(h1: float, h2: float, h3: float, h4: float, w: np.ndarray) -> None:
+    """
+    Write into w (5,) the normalised fourth divided difference weights of five samples.
+
+    h1 .. h4 are the intervals from the newest sample back (h1 between the newest and the
+    one before); w[0] weighs the newest.  sum w^2 = 1, so white noise of standard deviation
+    sigma gives differences of standard deviation sigma.
+    """
+    t1 = -h1
+    t2 = t1 - h2
+    t3 = t2 - h3
+    t4 = t3 - h4
+    w[0] = 1.0 / ((0.0 - t1) * (0.0 - t2) * (0.0 - t3) * (0.0 - t4))
+    w[1] = 1.0 / ((t1 - 0.0) * (t1 - t2) * (t1 - t3) * (t1 - t4))
+    w[2] = 1.0 / ((t2 - 0.0) * (t2 - t1) * (t2 - t3) * (t2 - t4))
+    w[3] = 1.0 / ((t3 - 0.0) * (t3 - t1) * (t3 - t2) * (t3 - t4))
+    w[4] = 1.0 / ((t4 - 0.0) * (t4 - t1) * (t4 - t2) * (t4 - t3))
+    norm = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3] + w[4] * w[4])
+    for j in range(5):
+        w[j] /= norm
+
+
+@numba.njit(cache=True)
 def noise_update(x: np.ndarray, st: np.ndarray, off: int, count: int, dt: float) -> None:
     """Add the sample values ``x`` (count,), ``dt`` after the last sample, to the estimators."""
+    w = np.empty(5)
     for k in range(count):
         b = off + k * NOISE_SIZE
         v = x[k]
         seen = st[b + 4]
         if seen >= 4.0:
-            # Times of the last five samples relative to the newest: 0, -h4, ...
-            t1 = -dt
-            t2 = t1 - st[b + 12]
-            t3 = t2 - st[b + 11]
-            t4 = t3 - st[b + 10]
-            w0 = 1.0 / ((0.0 - t1) * (0.0 - t2) * (0.0 - t3) * (0.0 - t4))
-            w1 = 1.0 / ((t1 - 0.0) * (t1 - t2) * (t1 - t3) * (t1 - t4))
-            w2 = 1.0 / ((t2 - 0.0) * (t2 - t1) * (t2 - t3) * (t2 - t4))
-            w3 = 1.0 / ((t3 - 0.0) * (t3 - t1) * (t3 - t2) * (t3 - t4))
-            w4 = 1.0 / ((t4 - 0.0) * (t4 - t1) * (t4 - t2) * (t4 - t3))
-            d4 = w0 * v + w1 * st[b + 3] + w2 * st[b + 2] + w3 * st[b + 1] + w4 * st[b]
-            d4 /= np.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4)
+            weights(dt, st[b + 12], st[b + 11], st[b + 10], w)
+            d4 = w[0] * v + w[1] * st[b + 3] + w[2] * st[b + 2] + w[3] * st[b + 1] + w[4] * st[b]
             fill = int(st[b + 5])
             st[b + 13 + fill] = abs(d4)
             fill += 1
@@ -94,24 +108,32 @@ def running_rms(st: np.ndarray, off: int, k: int) -> float:
     return np.sqrt(st[b + 8] / st[b + 4])
 
 
+@numba.njit(cache=True)
+def _divided(t: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Return the normalised fourth divided differences of ``v`` (N, k) at stamps ``t``."""
+    count = v.shape[0] - 4
+    out = np.empty((count, v.shape[1]))
+    w = np.empty(5)
+    for r in range(count):
+        e = r + 4
+        weights(t[e] - t[e - 1], t[e - 1] - t[e - 2], t[e - 2] - t[e - 3], t[e - 3] - t[e - 4],
+                w)
+        for c in range(v.shape[1]):
+            acc = 0.0
+            for j in range(5):
+                acc += w[j] * v[e - j, c]
+            out[r, c] = acc
+    return out
+
+
 def fourth_differences(t: Optional[np.ndarray], values: np.ndarray) -> np.ndarray:
     """
     Return the normalised fourth divided differences d (N - 4, k) of ``values`` (N, k).
 
-    The same differences as :func:`noise_update`, for a whole record at once (offline);
-    ``t`` None: equal intervals, (1, -4, 6, -4, 1) / sqrt(70).
+    The differences of :func:`noise_update` (:func:`weights`), for a whole record at once
+    (offline); ``t`` None: equal intervals, (1, -4, 6, -4, 1) / sqrt(70).
     """
-    v = np.asarray(values, dtype=float)
-    count = v.shape[0] - 4
+    v = np.ascontiguousarray(values, dtype=float)
     if t is None:
-        w = np.tile(np.array([1.0, -4.0, 6.0, -4.0, 1.0]) / np.sqrt(70.0), (count, 1))
-    else:
-        ts = np.asarray(t, dtype=float)
-        stamps = np.stack([ts[j:j + count] for j in range(5)], axis=1)
-        w = np.ones((count, 5))
-        for j in range(5):
-            for i in range(5):
-                if i != j:
-                    w[:, j] /= stamps[:, j] - stamps[:, i]
-        w /= np.sqrt(np.sum(w * w, axis=1, keepdims=True))
-    return sum(w[:, j, None] * v[j:j + count] for j in range(5))
+        t = np.arange(v.shape[0], dtype=float)
+    return _divided(np.ascontiguousarray(t, dtype=float), v)

@@ -333,7 +333,8 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt):
     for i in range(n):
         ls[tl + i] = ls[i]
     if last:
-        noise_update(v, ls, nzs, nsig, ls[iv])
+        if lp[bp] > 0.5:
+            noise_update(v, ls, nzs, nsig, ls[iv])
         ls[iv] = 0.0
         if live:
             correction(ls, lp, bp, n, rr, nzs, bcnt, dl, bst, dn > 0, dz > 0.0)
@@ -498,6 +499,7 @@ class RLSLaw(Law):
     _relays = None
     _nsig = 0
     _poles: Tuple[float, ...] = ()
+    _response = None
 
     def bind_filters(self, poles: Tuple[float, ...]) -> None:
         """Take the poles mu of the model's filters (the start-up transient they carry)."""
@@ -511,7 +513,6 @@ class RLSLaw(Law):
         """Return how long estimates are held after a start [s]: warmup or the transient."""
         return max(float(self.opts['warmup']),
                    float(self.opts['transient_skip']) / self._slowest())
-    _response = None
 
     def bind_signals(self, count: int) -> None:
         """Take the number of measured signals (the noise estimators of the compensation)."""
