@@ -21,12 +21,14 @@ import sys
 
 from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
-from .preflight import add_options, check_gap_factor, check_stream
-from ..core.analysis import AnalysisError, analyze_stream
+from .preflight import (add_options, check_bag_options, check_gap_factor, check_map,
+                        check_stream, merge_truth)
+from ..core.analysis import AnalysisError, analyze_stream, needed_signals
 from ..core.expressions import ExpressionError
 from ..core.guarded import Guard
 from ..core.identifier import Identifier
 from ..core.models import load_model, ModelError
+from ..core.structures import delta_problem
 from ..data import DataError
 
 PROG = 'tcs-analyze'
@@ -120,6 +122,10 @@ def format_report(r: dict) -> str:
 
 def run(args) -> int:
     """Analyse the data of ``args`` and print the result; return the exit status."""
+    check_bag_options(args, several=False)
+    problem = delta_problem(args.delta) if args.delta is not None else None
+    if problem:
+        raise CliError('--delta %s' % problem)
     stream, stopped, took = _read(args)
     name = args.model or stream.meta.get('system')
     if not name:
@@ -128,8 +134,10 @@ def run(args) -> int:
     if not args.quiet and took > 1.0:
         print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
               file=sys.stderr, flush=True)
+    check_map(args.map, needed_signals(model), model.name)
     mapping = key_values(args.map, '--map', numeric=False)
-    truth = key_values(args.truth, '--truth') or None
+    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
+                        tuple(model.physical), model.name)
     check_gap_factor(args.gap_factor)
     # The analysis reads a diverging record up to where it diverges: no range on values.
     check_stream(args, stream, Guard(Identifier(model)), limit=None)

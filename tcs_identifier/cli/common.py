@@ -106,6 +106,19 @@ def run_main(prog: str, fn, args, errors=()) -> int:
         return fail(prog, 'internal error: %s: %s' % (type(exc).__name__, exc))
 
 
+class _Default(str):
+    """The default of an option, told apart from the same text given on the command line."""
+
+
+#: The default ``--topic``: 'signals' (:func:`topic_given` tells it from a given one).
+DEFAULT_TOPIC = _Default('signals')
+
+
+def topic_given(args) -> bool:
+    """Return True if ``--topic`` was given on the command line (not its default)."""
+    return not isinstance(getattr(args, 'topic', DEFAULT_TOPIC), _Default)
+
+
 def add_data_arguments(parser, truth_use: str) -> None:
     """
     Add the options every command reading recorded data takes (tcs-identify, tcs-analyze).
@@ -118,7 +131,7 @@ def add_data_arguments(parser, truth_use: str) -> None:
                         "path to a model file; default: the data's recorded system")
     parser.add_argument('--json', action='store_true',
                         help='print one JSON object instead of tables')
-    parser.add_argument('--topic', default='signals',
+    parser.add_argument('--topic', default=DEFAULT_TOPIC,
                         help='JointState topic of a bag (default: signals)')
     parser.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
                         help='take model signal MODEL from data column/name DATA (repeatable)')

@@ -25,7 +25,8 @@ from typing import Optional
 import numpy as np
 
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
-from .preflight import add_options, check_gap_factor, check_stream, check_truth
+from .preflight import (add_options, check_bag_options, check_gain_option, check_gap_factor,
+                        check_map, check_stream, merge_truth)
 from .table import format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
@@ -42,6 +43,7 @@ from ..data.atomic import check_outputs
 from ..data.bagwriter import topic_name
 from ..data.multisource import from_parameters, node_parameters, read_sources
 from ..data.outputs import write_results
+from ..data.sources import SourceError
 
 PROG = 'tcs-identify'
 
@@ -109,9 +111,8 @@ def _load(args, stream: SampleStream):
             raise CliError("--constant: model '%s' has no constant '%s' (constants: %s)"
                            % (model.name, unknown[0], ', '.join(model.constants) or 'none'))
         overrides['constants'] = dict(model.raw.get('constants') or {}, **consts)
+    check_gain_option(args.gamma, LAWS[args.law or model.law['type']])
     if args.gamma is not None:
-        if not args.gamma > 0:
-            raise CliError('--gamma must be > 0, got %r' % args.gamma)
         overrides['law'] = dict(model.raw.get('law') or {}, gamma=args.gamma)
     if overrides:
         model = load_model(model.source, overrides)
@@ -238,6 +239,7 @@ class Identified:
 
 def prepare(args, prog: str = PROG) -> Prepared:
     """Read the data and build the session (the path ``tcs-report`` shares)."""
+    mapped = list(args.map)         # every --map, also MODEL=TOPIC:TYPE:FIELD
     stream, stopped, took = _read_any(args)
     model = _load(args, stream)
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
@@ -250,14 +252,15 @@ def prepare(args, prog: str = PROG) -> Prepared:
     if args.initial:
         for line in resume(session, load_estimates(args.initial), where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
+    check_map(mapped, ident.signal_names, model.name)
     if isinstance(stream, _Pending):
         stream = stream.align(ident.signal_names, args, prog)
         values = stream.values
     else:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
-    truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
-                                                             str(args.data))
+    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
+                        ident.physical_names, model.name)
     check_stream(args, stream, session.guard, values, ident.signal_names)
     return Prepared(stream, stopped, session, values, truth)
 
@@ -329,7 +332,11 @@ class _Pending:
 
     def align(self, signals, args, prog: str = PROG) -> SampleStream:
         """Read and align the mapped topics (data/multisource.py); print what was dropped."""
-        multi = from_parameters(self.params, signals)
+        try:
+            multi = from_parameters(self.params, signals)
+        except SourceError as exc:           # name the file the parameter came from
+            raise CliError('--sources %s: %s' % (args.sources, exc) if args.sources
+                           else str(exc)) from None
         if multi is None:
             raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
         progress = Progress(prog, 'read', enabled=not args.quiet)
@@ -369,8 +376,10 @@ def _source_params(args) -> dict:
     if args.max_age is not None:
         params['align.max_age'] = args.max_age
     args.map = plain
-    return params if any(k.startswith('source.') and k.endswith('.topic') and v
-                         for k, v in params.items()) else {}
+    several = any(k.startswith('source.') and k.endswith('.topic') and v
+                  for k, v in params.items())
+    check_bag_options(args, several)
+    return params if several else {}
 
 
 def _read_any(args):

@@ -13,6 +13,10 @@ wrong number from data the identifier cannot handle:
   signal and the stamp;
 * gains and windows that can only diverge at the data's sample period are refused;
 * true parameters recorded in the data (``# parameters:``) must map names to numbers;
+  ``--truth`` adds to or overrides them and must name a physical parameter;
+* every option must be used: ``--map`` names a model signal, ``--gamma`` a law that has
+  the gain gamma, ``--topic``, ``--master``, ``--max-age`` and ``--sources`` a bag (the
+  last three signals from several topics of it);
 * an output path that is also an input is refused (:mod:`..data.atomic`).
 """
 
@@ -25,11 +29,15 @@ from typing import Optional
 
 import numpy as np
 
-from .common import CliError
+from .common import CliError, key_values, topic_given
 from ..core.limits import check_signals, SIGNAL_MAX, TIME_UNITS
 from ..core.segments import DEFAULT_GAP_FACTOR, LOST_FACTOR, observed_period
+from ..data.dispatch import is_bag
+from ..data.multisource import seconds
+from ..data.sources import SourceError
 
-__all__ = ['add_options', 'check_data', 'check_gap_factor', 'check_stream', 'check_truth',
+__all__ = ['add_options', 'check_bag_options', 'check_data', 'check_gain_option',
+           'check_gap_factor', 'check_map', 'check_stream', 'check_truth', 'merge_truth',
            'to_seconds']
 
 
@@ -115,3 +123,86 @@ def check_truth(value: object, where: str) -> Optional[dict]:
                            % (where, k, v))
         out[str(k)] = float(v)
     return out
+
+
+def merge_truth(items, recorded: object, where: str, known, model: str) -> Optional[dict]:
+    """
+    Return the true parameters: those recorded in the data, added to or overridden by ``--truth``.
+
+    ``items`` are the ``--truth NAME=VALUE`` options, ``recorded`` the data's
+    ``parameters`` (checked with :func:`check_truth`), ``known`` the model's physical
+    parameters.  A ``--truth`` name that is neither one of them nor recorded, or a value
+    that is not finite, is refused in one line.  None when nothing is known.
+    """
+    given = key_values(items, '--truth')
+    truth = dict(check_truth(recorded, where) or {})
+    names = list(dict.fromkeys(list(known) + list(truth)))
+    for k, v in given.items():
+        if k not in names:
+            raise CliError("--truth %s=%g: '%s' is not a physical parameter of model %s "
+                           '(parameters: %s)' % (k, v, k, model, ', '.join(names) or 'none'))
+        if not math.isfinite(v):
+            raise CliError('--truth %s: must be a finite number, got %r' % (k, v))
+    truth.update(given)
+    return truth or None
+
+
+def check_map(items, signals, model: str) -> None:
+    """Refuse a ``--map MODEL=...`` whose MODEL is not a signal of the model (one line)."""
+    for item in items or ():
+        name, _, value = item.partition('=')
+        if name not in signals:
+            raise CliError("--map %s=%s: '%s' is not a signal of model %s (signals: %s)"
+                           % (name, value, name, model, ', '.join(signals)))
+
+
+def check_gain_option(gamma: Optional[float], law) -> None:
+    """
+    Refuse ``--gamma`` for a law without the gain gamma (``rls``), or a gamma not > 0.
+
+    ``law`` is the law class that will run (:data:`..core.laws.LAWS`); its declared
+    options say whether it has a gamma.
+    """
+    if gamma is None:
+        return
+    if 'gamma' not in {o.name for o in law.options}:
+        raise CliError('--gamma %g: law %s has no adaptation gain gamma (its gain is the '
+                       'covariance: law.initial_covariance and law.forgetting, docs/laws.md); '
+                       'leave --gamma out, or choose --law gradient or normalized-gradient'
+                       % (gamma, law.name))
+    if not (math.isfinite(gamma) and gamma > 0):
+        raise CliError('--gamma must be a finite number > 0, got %r' % gamma)
+
+
+def check_bag_options(args, several: bool) -> None:
+    """
+    Refuse the bag options where they would be ignored (one line naming the option).
+
+    ``--topic`` (given, without ``--out-bag``, which names its topic), ``--sources``,
+    ``--master`` and ``--max-age`` on a CSV file; ``--master`` and ``--max-age`` on a bag
+    whose signals are not on several topics (``several``: ``--map MODEL=TOPIC:TYPE:FIELD``
+    or ``--sources`` map some); ``--max-age`` outside the node's range of align.max_age.
+    """
+    used = [('--sources', getattr(args, 'sources', None)),
+            ('--master', getattr(args, 'master', None)),
+            ('--max-age', getattr(args, 'max_age', None))]
+    if not is_bag(args.data):
+        if topic_given(args) and not getattr(args, 'out_bag', None):
+            used.insert(0, ('--topic', args.topic))
+        for option, value in used:
+            if value is not None:
+                raise CliError('%s %s: an option of a bag; %s is not a bag (a CSV file has '
+                               'no topics)' % (option, value, args.data))
+        return
+    if getattr(args, 'max_age', None) is not None:
+        try:
+            seconds('--max-age', args.max_age)
+        except SourceError as exc:
+            raise CliError(str(exc)) from None
+    if not several:
+        for option, value in used[1:]:
+            if value is not None:
+                raise CliError('%s %s: applies to signals from several topics (--map '
+                               'MODEL=TOPIC:TYPE:FIELD or --sources, docs/nodes.md); the model '
+                               'signals here all come from --topic %s'
+                               % (option, value, args.topic))

@@ -34,12 +34,15 @@ from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ['Aligned', 'Aligner', 'DEFAULT_MAX_AGE_S', 'DEFAULT_MAX_WAIT_S']
+__all__ = ['Aligned', 'Aligner', 'DEFAULT_MAX_AGE_S', 'DEFAULT_MAX_WAIT_S', 'SECONDS_RANGE']
 
 #: Default largest distance between a master stamp and an interpolating message [s].
 DEFAULT_MAX_AGE_S = 0.1
 #: Default longest wait, in master stamps, for another topic's message [s].
 DEFAULT_MAX_WAIT_S = 1.0
+#: Admissible range of ``max_age`` and ``max_wait`` [s] (the node's parameters and the
+#: commands' options: one range).
+SECONDS_RANGE = (1e-9, 1e6)
 #: Buffered messages dropped at once when a buffer is trimmed.
 _TRIM = 64
 

@@ -35,13 +35,16 @@ from typing import Any, Dict, List, Optional
 
 import yaml
 
+from .safeyaml import load_yaml_file, YamlError
 from .session import Session
 from ..errors import TcsError
 
-__all__ = ['FORMAT', 'load', 'PersistError', 'resume', 'save', 'snapshot']
+__all__ = ['FORMAT', 'FORMATS', 'load', 'PersistError', 'resume', 'save', 'snapshot']
 
 #: The ``format`` key of a saved file.
 FORMAT = 'tcs_identifier estimates 1'
+#: The formats :func:`load` reads.
+FORMATS = (FORMAT,)
 
 
 class PersistError(TcsError, ValueError):
@@ -94,15 +97,23 @@ def save(path: str, session: Session) -> Dict[str, Any]:
 
 
 def load(path: str) -> Dict[str, Any]:
-    """Read a saved-estimates file; PersistError (one line) if it is not one."""
+    """
+    Read a saved-estimates file; PersistError (one line) if it is not one.
+
+    Read through the one YAML loader (:mod:`.safeyaml`: UTF-8, sizes, duplicate keys).
+    A ``format`` other than :data:`FORMATS` is refused, naming the one found; a file
+    without ``format`` (written by hand, estimates only) is read as the current one.
+    """
     try:
-        data = yaml.safe_load(Path(path).expanduser().read_text())
-    except OSError as exc:
-        raise PersistError('%s: %s' % (path, exc.strerror or exc)) from None
-    except yaml.YAMLError as exc:
-        raise PersistError('%s: not YAML: %s' % (path, ' '.join(str(exc).split()))) from None
+        data = load_yaml_file(Path(path).expanduser())
+    except YamlError as exc:
+        raise PersistError('%s: %s' % (path, exc.problem)) from None
     if not isinstance(data, dict) or not isinstance(data.get('estimates'), dict):
         raise PersistError('%s: not a saved-estimates file (no estimates: mapping)' % path)
+    found = data.get('format', FORMAT)
+    if found not in FORMATS:
+        raise PersistError('%s: format %r is not supported (supported: %s)'
+                           % (path, found, ', '.join(repr(f) for f in FORMATS)))
     return data
 
 

@@ -14,7 +14,10 @@ write by mistake or on purpose:
   stack: refused above :data:`MAX_CHARS` characters or :data:`MAX_DEPTH` levels;
 * YAML 1.1 reads ``1e300``, ``1e1`` and ``1.0e3`` as strings (it wants a dot and a
   signed exponent): :class:`Loader` reads them as numbers, as YAML 1.2 does;
-* a file that is not UTF-8 gives a clear line instead of a UnicodeDecodeError.
+* a file that is not UTF-8 gives a clear line instead of a UnicodeDecodeError;
+* a key given twice in one mapping (``gamma: 1`` ... ``gamma: 3``) silently keeps the last
+  value in PyYAML: :class:`Loader` refuses it, naming the key and both lines (a merge
+  ``<<: *base`` may still be overridden by the mapping's own keys).
 
 Every failure is a :class:`YamlError` whose message is one line naming the source.
 """
@@ -58,8 +61,39 @@ class YamlError(TcsError):
         super().__init__('%s: %s' % (where, problem), where=where, problem=problem)
 
 
+class _DuplicateKey(yaml.YAMLError):
+    """A mapping gives one key twice (raised while constructing; see :class:`Loader`)."""
+
+    def __init__(self, key: Any, line: int, first: int) -> None:
+        super().__init__('line %d: duplicate key %r (first given at line %d); give each key '
+                         'once' % (line, key, first))
+
+
 class Loader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that also reads YAML 1.2 floats such as ``1e1`` and ``1.0e3``."""
+    """
+    ``yaml.SafeLoader`` that reads YAML 1.2 floats (``1e1``, ``1.0e3``), refuses duplicate keys.
+
+    A key given twice in one mapping raises (PyYAML keeps the last value silently);
+    the keys a merge (``<<``) brings in may be overridden by the mapping's own keys.
+    """
+
+    def construct_mapping(self, node: yaml.Node, deep: bool = False) -> dict:
+        """Construct a mapping; refuse a key that the mapping itself gives twice."""
+        if isinstance(node, yaml.MappingNode):
+            seen: dict[Any, int] = {}
+            for key_node, _ in node.value:
+                if key_node.tag == 'tag:yaml.org,2002:merge' or \
+                        not isinstance(key_node, yaml.ScalarNode):
+                    continue
+                key = self.construct_object(key_node)
+                line = key_node.start_mark.line + 1
+                try:
+                    if key in seen:
+                        raise _DuplicateKey(key, line, seen[key])
+                    seen[key] = line
+                except TypeError:       # unhashable: the base class says so
+                    continue
+        return super().construct_mapping(node, deep=deep)
 
 
 Loader.yaml_implicit_resolvers = {
@@ -139,6 +173,8 @@ def load_yaml(text: str, where: str) -> Any:
         return loader.construct_document(node)
     except YamlError:
         raise
+    except _DuplicateKey as exc:
+        raise YamlError(where, str(exc)) from None
     except yaml.YAMLError as exc:
         problem = getattr(exc, 'problem', None) or str(exc).splitlines()[0]
         raise YamlError(where, '%snot valid YAML: %s' % (_mark(exc), problem)) from None

@@ -32,6 +32,20 @@ from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 from . import expressions as ex
 
+def delta_problem(delta: object) -> Optional[str]:
+    """
+    Return why ``delta`` is no slope threshold of the secant test (18), or None.
+
+    The admissible range is 0 < delta < inf: the test compares |slope difference| with
+    delta, so 0 calls every pair of secants different and inf none (the model file's
+    ``structures.delta`` and ``tcs-analyze --delta``: one check).
+    """
+    if isinstance(delta, bool) or not isinstance(delta, (int, float)) or \
+            not math.isfinite(delta) or delta <= 0:
+        return 'must be a finite number > 0, got %r' % (delta,)
+    return None
+
+
 STRUCTURE_KEYS = {'inputs', 'pairs', 'delta', 'layers', 'true_values'}
 PAIR_KEYS = {'name', 'u', 'y', 'input'}
 DEFAULT_DELTA = 0.2
@@ -80,9 +94,9 @@ def compile_structures(raw, where: str, signals: Sequence[str], constants: Mappi
                         % (w, s, ', '.join(signals)))
     out.inputs = tuple(inputs)
     delta = raw.get('delta', DEFAULT_DELTA)
-    if isinstance(delta, bool) or not isinstance(delta, (int, float)) or \
-            not math.isfinite(delta) or delta <= 0:
-        raise error('%s: delta: must be a number > 0, got %r' % (w, delta))
+    problem = delta_problem(delta)
+    if problem:
+        raise error('%s: delta: %s' % (w, problem))
     out.delta = float(delta)
     out.pairs = _pairs(raw.get('pairs'), w, signals, constants, error)
     out.layers = dict.fromkeys(equations, 1)

@@ -15,6 +15,12 @@ from .streams import SampleStream
 BAG_SUFFIXES = ('.mcap', '.db3')
 
 
+def is_bag(path: str | os.PathLike[str]) -> bool:
+    """Return True if ``path`` names a bag (a directory, a .mcap or .db3 file), not a CSV file."""
+    path = Path(path)
+    return path.is_dir() or path.suffix.lower() in BAG_SUFFIXES
+
+
 def read_data(path: str | os.PathLike[str], topic: str = 'signals') -> SampleStream:
     """
     Read samples from a .csv file, a bag directory, or a .mcap or .db3 file.
@@ -25,7 +31,7 @@ def read_data(path: str | os.PathLike[str], topic: str = 'signals') -> SampleStr
     path = Path(path)
     if not path.exists():
         raise DataError(f'{path}: no such file or directory')
-    if path.is_dir() or path.suffix.lower() in BAG_SUFFIXES:
+    if is_bag(path):
         return read_bag(path, topic)
     if path.suffix.lower() == '.csv':
         return read_csv(path)

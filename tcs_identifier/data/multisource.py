@@ -24,12 +24,15 @@ from .bagwriter import topic_name
 from .errors import DataError
 from .jointstate import JOINT_STATE, typestore
 from .sources import readers, Source, SourceError
-from ..core.align import Aligned, Aligner, DEFAULT_MAX_AGE_S, DEFAULT_MAX_WAIT_S
+from ..core.align import (Aligned, Aligner, DEFAULT_MAX_AGE_S, DEFAULT_MAX_WAIT_S,
+                          SECONDS_RANGE)
+from ..core.safeyaml import load_yaml_file, YamlError
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Mapping, Sequence
 
-__all__ = ['from_parameters', 'MultiSource', 'node_parameters', 'read_sources']
+__all__ = ['from_parameters', 'MultiSource', 'node_parameters', 'read_sources',
+           'seconds']
 
 
 class MultiSource:
@@ -53,9 +56,8 @@ class MultiSource:
         if master not in self.readers:
             raise SourceError('align.master %r is not a topic of the signal sources (%s)'
                               % (master, ', '.join(sorted(self.readers))))
-        if not max_age_s > 0 or not max_wait_s > 0:
-            raise SourceError('align.max_age and align.max_wait must be > 0, got %r and %r'
-                              % (max_age_s, max_wait_s))
+        max_age_s = seconds('align.max_age', max_age_s)
+        max_wait_s = seconds('align.max_wait', max_wait_s)
         self.aligner = Aligner(columns, master, len(signals), int(round(max_age_s * 1e9)),
                                int(round(max_wait_s * 1e9)))
         self.missing = 0
@@ -116,8 +118,26 @@ def from_parameters(values: Mapping[str, Any], signals: Sequence[str]) -> MultiS
                                        str(get('signal_map.' + s, s)),
                                        "parameter 'signal_map.%s'" % s))
     return MultiSource(sources, signals, str(get('align.master', '')),
-                       float(get('align.max_age', DEFAULT_MAX_AGE_S)),
-                       float(get('align.max_wait', DEFAULT_MAX_WAIT_S)))
+                       get('align.max_age', DEFAULT_MAX_AGE_S),
+                       get('align.max_wait', DEFAULT_MAX_WAIT_S))
+
+
+def seconds(name: str, value: Any) -> float:
+    """
+    Return ``value`` of ``align.max_age`` or ``align.max_wait`` [s] as a float.
+
+    SourceError (one line naming ``name`` and the value) unless it is a number in
+    :data:`~tcs_identifier.core.align.SECONDS_RANGE`, the range of the node's parameters.
+    """
+    low, high = SECONDS_RANGE
+    try:
+        v = float(value) if not isinstance(value, (bool, str)) else float('nan')
+    except (TypeError, ValueError):
+        v = float('nan')
+    if not low <= v <= high:
+        raise SourceError('%s must be a number of seconds in %g ... %g, got %r'
+                          % (name, low, high, value))
+    return v
 
 
 def node_parameters(path: str | os.PathLike[str], node: str = 'identifier_node'
@@ -128,14 +148,10 @@ def node_parameters(path: str | os.PathLike[str], node: str = 'identifier_node'
     Sections ``/**``, ``<node>``, ``/**/<node>`` and ``/<ns>/<node>`` apply (later ones
     win, as in ROS); nested keys are joined with dots.  DataError if the file is unreadable.
     """
-    import yaml
-
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise DataError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        raise DataError(f'{path}: not YAML: {" ".join(str(exc).split())}') from None
+        data = load_yaml_file(path)
+    except YamlError as exc:
+        raise DataError(str(exc)) from None
     if not isinstance(data, dict):
         raise DataError(f'{path}: not a ROS parameter file (no node sections)')
     out: dict[str, Any] = {}

@@ -18,6 +18,7 @@ from typing import Callable, Dict, List, Optional
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import QoSPolicyKind
 
+from tcs_identifier.core.align import SECONDS_RANGE
 from tcs_identifier.data.jointstate import JOINT_STATE
 from tcs_identifier.data.multisource import from_parameters, MultiSource
 from tcs_identifier.data.sources import SourceError
@@ -51,11 +52,11 @@ def source_specs(model) -> tuple:
         ParamSpec('align.max_age', 0.1,
                   'Largest distance [s] between a master stamp and the messages of another '
                   'topic interpolated at it; farther: the sample is rejected and counted.',
-                  (1e-9, 1e6), read_only=True),
+                  SECONDS_RANGE, read_only=True),
         ParamSpec('align.max_wait', 1.0,
                   'Longest wait [s of master stamps] for another topic to catch up; the '
                   'master samples are held meanwhile, then rejected and counted.',
-                  (1e-9, 1e6), read_only=True),
+                  SECONDS_RANGE, read_only=True),
     ]
     return tuple(specs)
 

@@ -9,6 +9,7 @@ Integrals are trapezoidal over the samples (non-uniform stamps allowed).
 """
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -44,6 +45,8 @@ def choose_span(t: np.ndarray, window: float, t0=None) -> Span:
         raise AnalysisError('the data hold %d sample(s); at least two are needed' % t.shape[0])
     if not window > 0:
         raise AnalysisError('--window must be > 0, got %r' % window)
+    if t0 is not None and not math.isfinite(t0):
+        raise AnalysisError('--t0 must be a finite time [s], got %r' % t0)
     first, last = float(t[0]), float(t[-1])
     start = first + window if t0 is None else float(t0)
     if t0 is None and last - start < window:
