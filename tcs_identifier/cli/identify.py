@@ -27,9 +27,10 @@ import numpy as np
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
 from .preflight import (add_options, check_bag_options, check_gain_option, check_gap_factor,
                         check_map, check_stream, merge_truth)
-from .table import format_result
+from .table import alignment_lines, format_result
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
+from ..core.align import rejection_summary
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
@@ -224,6 +225,7 @@ class Prepared:
     session: Session
     values: np.ndarray              # (N, len(signal_names)), the model's signals
     truth: Optional[dict]
+    alignment: Optional[dict] = None    # several topics: what the alignment rejected
 
 
 @dataclass
@@ -253,16 +255,18 @@ def prepare(args, prog: str = PROG) -> Prepared:
         for line in resume(session, load_estimates(args.initial), where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
     check_map(mapped, ident.signal_names, model.name)
+    alignment = None
     if isinstance(stream, _Pending):
-        stream = stream.align(ident.signal_names, args, prog)
-        values = stream.values
+        pending = stream
+        stream = pending.align(ident.signal_names, args, prog)
+        values, alignment = stream.values, pending.alignment
     else:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
     truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
                         ident.physical_names, model.name)
     check_stream(args, stream, session.guard, values, ident.signal_names)
-    return Prepared(stream, stopped, session, values, truth)
+    return Prepared(stream, stopped, session, values, truth, alignment)
 
 
 def identify(args, prep: Prepared, prog: str = PROG) -> Identified:
@@ -292,6 +296,8 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
                   '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
         noise = noise_check(ident, done.used.t, prep.values[done.index])
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
+    if prep.alignment is not None:
+        res['alignment'] = prep.alignment
     if done.stopped:
         res['error'] = done.error or done.stopped
     return res
@@ -326,6 +332,7 @@ class _Pending:
         self.path = path
         self.params = params
         self.meta: dict = {}
+        self.alignment: Optional[dict] = None   # rejection_summary, once aligned
 
     def __len__(self) -> int:
         return 0
@@ -341,6 +348,7 @@ class _Pending:
             raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
         progress = Progress(prog, 'read', enabled=not args.quiet)
         stamps, values, rejected = read_sources(self.path, multi, progress)
+        self.alignment = rejection_summary(multi.aligner, rejected)
         if not stamps.shape[0]:
             raise CliError('%s: no sample could be aligned on %s (%s)%s' % (
                 self.path, multi.master, multi.describe(),
@@ -348,10 +356,10 @@ class _Pending:
                 '; first rejection: %s' % rejected[0] if rejected else
                 '; no message on %s' % multi.master))
         if not args.quiet:
-            print('%s: aligned %d samples on %s (%s)%s' % (
-                prog, stamps.shape[0], multi.master, multi.describe(),
-                '; rejected %d: %s' % (len(rejected), rejected[0]) if rejected else ''),
-                file=sys.stderr)
+            print('%s: aligned %d samples on %s (%s)' % (
+                prog, stamps.shape[0], multi.master, multi.describe()), file=sys.stderr)
+            for line in alignment_lines(self.alignment):
+                print('%s: %s' % (prog, line), file=sys.stderr)
             if multi.missing:
                 print('%s: %d messages lacked a mapped joint: %s'
                       % (prog, multi.missing, multi.first_missing), file=sys.stderr)

@@ -2,7 +2,7 @@
 # Licensed under the Apache License, Version 2.0.
 """Human-readable tables of identification results (from :func:`core.summary.summarize`)."""
 
-from typing import List
+from typing import List, Optional
 
 
 NOT_FINAL = (
@@ -129,6 +129,9 @@ def format_result(res: dict) -> str:
                                       '; DIVERGED at t=%.6g s: %s' % (
                                           dist['diverged']['t'], dist['diverged']['reason'])
                                       if dist.get('diverged') else ''))
+    if res.get('alignment') and res['alignment']['rejected']:
+        lines.append('')
+        lines += alignment_lines(res['alignment'], res.get('t_end'))
     absent = res.get('not_in_model') or []
     if absent:
         lines.append('')
@@ -146,3 +149,26 @@ def format_result(res: dict) -> str:
                      % (', '.join(bad), ', '.join(k for k, ok in pid.items() if not ok)
                         or 'no physical parameter'))
     return '\n'.join(lines)
+
+
+def alignment_lines(alignment: Optional[dict], t_end: Optional[float] = None) -> List[str]:
+    """
+    Return the lines on the master samples the alignment of several topics rejected.
+
+    ``alignment`` is :func:`~tcs_identifier.core.align.rejection_summary`; one line with
+    the count, then one per cause with its count and its first and last stamp.  Nothing
+    when none was rejected.
+    """
+    if not alignment or not alignment['rejected']:
+        return []
+    a = alignment
+    head = ('REJECTED %d of %d samples of the master topic %s (alignment of several topics, '
+            'docs/nodes.md)' % (a['rejected'], a['master_samples'], a['master']))
+    if t_end is not None:
+        head += ': the results are from the %d aligned samples, up to t = %.6g s' % (
+            a['aligned'], t_end)
+    lines = [head]
+    for c in a['causes']:
+        lines.append('  %d: %s, t = %.6g .. %.6g s' % (c['count'], c['cause'], c['first_t'],
+                                                       c['last_t']))
+    return lines

@@ -34,7 +34,8 @@ from typing import Deque, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ['Aligned', 'Aligner', 'DEFAULT_MAX_AGE_S', 'DEFAULT_MAX_WAIT_S', 'SECONDS_RANGE']
+__all__ = ['Aligned', 'Aligner', 'CAUSES', 'DEFAULT_MAX_AGE_S', 'DEFAULT_MAX_WAIT_S', 'Rejection',
+           'rejection_summary', 'SECONDS_RANGE']
 
 #: Default largest distance between a master stamp and an interpolating message [s].
 DEFAULT_MAX_AGE_S = 0.1
@@ -47,12 +48,67 @@ SECONDS_RANGE = (1e-9, 1e6)
 _TRIM = 64
 
 
+#: Why a master sample is rejected, by cause key ('%s': the other topic).
+CAUSES = {
+    'max_wait': 'no %s message at or after the master stamp within max_wait (the topic '
+                'stopped or lags)',
+    'before_first': 'no %s message before the master stamp (the topic starts later)',
+    'max_age': '%s messages bracketing the master stamp farther than max_age (a gap in the '
+               'topic)',
+}
+
+
+class Rejection(str):
+    """
+    One rejected master sample: its one-line text, with ``stamp_ns``, ``topic``, ``cause``.
+
+    ``cause`` is a key of :data:`CAUSES`; the text is what the node logs.
+    """
+
+    stamp_ns: int
+    topic: str
+    cause: str
+
+    def __new__(cls, stamp_ns: int, topic: str, cause: str, reason: str) -> 'Rejection':
+        """Make the text ``sample at <stamp> ns rejected: <reason>``."""
+        self = super().__new__(cls, 'sample at %d ns rejected: %s' % (stamp_ns, reason))
+        self.stamp_ns, self.topic, self.cause = int(stamp_ns), topic, cause
+        return self
+
+
+def rejection_summary(aligner: 'Aligner', rejected: Sequence[Rejection]) -> dict:
+    """
+    Return what the alignment did (``tcs-identify --json`` key ``alignment``).
+
+    ``master``, ``master_samples`` (master messages), ``aligned``, ``rejected`` (counts)
+    and ``causes``: per cause and topic, ``cause`` (text), ``topic``, ``count``,
+    ``first_t`` and ``last_t`` (the first and last rejected master stamp [s]) and
+    ``first`` (the first rejection's line), in order of first occurrence.
+    """
+    causes: Dict[Tuple[str, str], dict] = {}
+    for r in rejected:
+        key = (getattr(r, 'cause', ''), getattr(r, 'topic', ''))
+        entry = causes.get(key)
+        t = getattr(r, 'stamp_ns', 0) / 1e9
+        if entry is None:
+            text = CAUSES[key[0]] % key[1] if key[0] in CAUSES else str(r)
+            causes[key] = {'cause': text, 'topic': key[1], 'count': 1, 'first_t': t,
+                           'last_t': t, 'first': str(r)}
+        else:
+            entry['count'] += 1
+            entry['first_t'] = min(entry['first_t'], t)
+            entry['last_t'] = max(entry['last_t'], t)
+    return {'master': aligner.master, 'master_samples': aligner.messages[aligner.master],
+            'aligned': aligner.counts['aligned'], 'rejected': len(rejected),
+            'causes': list(causes.values())}
+
+
 @dataclass
 class Aligned:
     """What :meth:`Aligner.add` decided: ready samples (stamp ns, row) and rejections."""
 
     samples: List[Tuple[int, np.ndarray]]
-    rejected: List[str]
+    rejected: List[Rejection]
 
 
 class Aligner:
@@ -137,12 +193,12 @@ class Aligner:
                 if got is None:
                     newest = self._last_master
                     if final or newest - stamp > self.max_wait_ns:
-                        reason = ('no %s message at or after the master stamp within '
-                                  'max_wait' % topic)
+                        reason = ('max_wait', topic, 'no %s message at or after the master '
+                                  'stamp within max_wait' % topic)
                         break
                     waiting = True
                     break
-                if isinstance(got, str):
+                if isinstance(got, tuple):
                     reason = got
                     break
                 row[self._columns[topic]] = got
@@ -154,13 +210,13 @@ class Aligner:
                 out.samples.append((stamp, row))
             else:
                 self.counts['stale'] += 1
-                out.rejected.append('sample at %d ns rejected: %s' % (stamp, reason))
+                out.rejected.append(Rejection(stamp, reason[1], reason[0], reason[2]))
             self._trim(stamp)
         return out
 
     def _interpolate(self, topic: str, stamp: int):
         """
-        Return ``topic``'s values at ``stamp``, None to wait, or a rejection reason (str).
+        Return ``topic``'s values at ``stamp``, None to wait, or a rejection (cause, topic, text).
 
         Linear between the bracketing messages a <= stamp <= b.
         """
@@ -173,11 +229,12 @@ class Aligner:
         if b == stamp:
             return values[b]
         if i == 0:
-            return 'no %s message before the master stamp' % topic
+            return 'before_first', topic, 'no %s message before the master stamp' % topic
         a = stamps[i - 1]
         if stamp - a > self.max_age_ns or b - stamp > self.max_age_ns:
-            return ('%s messages bracketing it are %.6g s and %.6g s away (max_age %.6g s)'
-                    % (topic, (stamp - a) / 1e9, (b - stamp) / 1e9, self.max_age_ns / 1e9))
+            return ('max_age', topic, '%s messages bracketing it are %.6g s and %.6g s away '
+                    '(max_age %.6g s)' % (topic, (stamp - a) / 1e9, (b - stamp) / 1e9,
+                                          self.max_age_ns / 1e9))
         w = (stamp - a) / (b - a)
         return values[a] + w * (values[b] - values[a])
 
