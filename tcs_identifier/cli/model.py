@@ -8,7 +8,9 @@ tcs-model: generate an identification model from a declared system structure.
 noncanonical representation (17) of every element with the filters (35), and writes an
 ordinary model file (docs/models.md) that ``tcs-identify --model MODEL.yaml`` and
 ``identifier_node`` load.  It prints which physical parameters the model recovers, and
-which not and why.  ``tcs-model show SYSTEM`` prints that analysis only.
+which not and why.  ``tcs-model show SYSTEM`` prints that analysis only.  Both refuse, with the same line,
+a description ``tcs-simulate`` refuses (a name taken by another system, differentiating
+links in a loop, an unstable linear part: :func:`..core.structure.registry.check`).
 """
 
 import argparse
@@ -18,6 +20,7 @@ import sys
 from .common import CliError, run_main
 from ..core.models import load_model
 from ..core.structure.description import load_system
+from ..core.structure.registry import check
 from ..core.structure.representation import build
 from ..core.structure.writer import model_dict, model_text, summary_lines
 from ..data.atomic import atomic_path, check_outputs
@@ -43,7 +46,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args) -> int:
     """Run one tcs-model command."""
-    rep = build(load_system(args.system))
+    desc = load_system(args.system)
+    check(desc, args.system)        # what tcs-simulate refuses (name, loops, stability)
+    rep = build(desc)
     if args.command == 'show':
         print('\n'.join(summary_lines(rep)))
         return 0

@@ -196,11 +196,7 @@ def get(name: str) -> System:
     if entry is None:
         raise PlantConfigError('unknown system %r (one of: %s; or a system description file, '
                                'docs/systems.md)' % (name, ', '.join(NAMES))) from None
-    taken = SYSTEMS.get(entry.name)
-    if taken is not None and not registry.same_system(taken, entry):
-        raise PlantConfigError(
-            '%s: the name %r is taken by the registered system %r (%s); rename the '
-            'description' % (name, entry.name, taken.name, taken.description))
+    registry.check_name(entry, name)
     SYSTEMS[name] = SYSTEMS[entry.name] = entry
     return entry
 

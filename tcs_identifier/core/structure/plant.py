@@ -156,6 +156,25 @@ class _Assembly:
         return full[:, :self.nx], full[:, self.nx:], terms
 
 
+def linear_part(system: System) -> _Assembly:
+    """
+    Assemble the interconnected system X' = M X + N G (+ nonlinear terms); check it.
+
+    DescriptionError (one line) if the differentiating links form an algebraic loop or
+    the linear part M is not stable with the description's parameters: the checks of
+    every simulation (:class:`SystemPlant`) and of ``tcs-model generate``
+    (:func:`.registry.check`).
+    """
+    asm = _Assembly(system)
+    m = asm.matrices()[0]
+    eig = np.linalg.eigvals(m)
+    if eig.size and np.max(eig.real) >= 0:
+        raise DescriptionError('%s: the interconnected linear part is not stable (eigenvalue '
+                               '%s); check layers and links'
+                               % (system.source, np.round(eig[np.argmax(eig.real)], 6)))
+    return asm
+
+
 def _code(node: ex.Node) -> str:
     if isinstance(node, ex.Const):
         return '(%r)' % float(node.value)
@@ -239,15 +258,9 @@ class SystemPlant(Plant):
         self.system = system.name
         self.signal_names = tuple(system.measured)
         self.input_names = system.input_names
-        asm = _Assembly(system)
+        asm = linear_part(system)
         self._assembly = asm
         self.state_matrix, self._n, terms = asm.matrices()
-        eig = np.linalg.eigvals(self.state_matrix)
-        if eig.size and np.max(eig.real) >= 0:
-            raise DescriptionError('%s: the interconnected linear part is not stable (eigenvalue '
-                                   '%s); check layers and links' % (system.source,
-                                                                    np.round(eig[np.argmax(
-                                                                        eig.real)], 6)))
         self._rk4 = _compile(_nonlinear_source(asm, terms)) if terms else None
         self._out = np.vstack([asm.output(s) for s in self.signal_names])
         super().__init__(system.parameters, inputs, max_step, asm.nx)

@@ -17,7 +17,7 @@ from typing import List, Optional
 
 from .description import DescriptionError, load_system, System as Description
 from .description import system_search_path
-from .plant import SystemPlant
+from .plant import linear_part, SystemPlant
 from ..layered import PlantConfigError
 from ..lookup import names_in
 from ..signals import PAPER_EXAMPLE1_G
@@ -50,6 +50,31 @@ def entry(desc: Description):
         # Example 1 on every input (the bad case: too few frequencies for most models)
         presets={'rich': None, 'paper': {g: PAPER_EXAMPLE1_G for g in desc.input_names}},
         duration=float(desc.simulation.get('duration', 300.0)))
+
+
+def check_name(reg, given: str) -> None:
+    """Refuse a description whose name is taken by another registered system (one line)."""
+    from ..systems import SYSTEMS
+    taken = SYSTEMS.get(reg.name)
+    if taken is not None and not same_system(taken, reg):
+        raise PlantConfigError(
+            '%s: the name %r is taken by the registered system %r (%s); rename the '
+            'description' % (given, reg.name, taken.name, taken.description))
+
+
+def check(desc: Description, given: str):
+    """
+    Return the registry entry of a description after the checks of every simulation.
+
+    The name must not be taken by another system (:func:`check_name`), the differentiating
+    links must not form a loop and the linear part must be stable
+    (:func:`.plant.linear_part`): ``tcs-model generate`` refuses what ``tcs-simulate``
+    refuses, with the same line.  ``given`` is the name or path as the user gave it.
+    """
+    reg = entry(desc)
+    check_name(reg, given)
+    linear_part(desc)
+    return reg
 
 
 def same_system(a, b) -> bool:
