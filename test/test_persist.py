@@ -103,7 +103,8 @@ def test_bad_files_are_one_line_errors(tmp_path):
     with pytest.raises(PersistError, match='saved for model corrector, this identifier runs '
                                            'model tracking'):
         resume(session, load(str(other)))
-    with pytest.raises(PersistError, match='missing.yaml: No such file or directory'):
+    with pytest.raises(PersistError,
+                       match='missing.yaml: cannot read: No such file or directory'):
         load(str(tmp_path / 'missing.yaml'))
 
 

@@ -369,6 +369,7 @@ class _Pending:
 
 def _source_params(args) -> dict:
     """Return the source.*/align.* parameters of --sources, --map T:T:F, --master, --max-age."""
+    check_bag_options(args, None)               # before --sources is read
     params = node_parameters(args.sources) if args.sources else {}
     plain = []
     for item in args.map:

@@ -174,14 +174,15 @@ def check_gain_option(gamma: Optional[float], law) -> None:
         raise CliError('--gamma must be a finite number > 0, got %r' % gamma)
 
 
-def check_bag_options(args, several: bool) -> None:
+def check_bag_options(args, several: Optional[bool]) -> None:
     """
     Refuse the bag options where they would be ignored (one line naming the option).
 
     ``--topic`` (given, without ``--out-bag``, which names its topic), ``--sources``,
     ``--master`` and ``--max-age`` on a CSV file; ``--master`` and ``--max-age`` on a bag
     whose signals are not on several topics (``several``: ``--map MODEL=TOPIC:TYPE:FIELD``
-    or ``--sources`` map some); ``--max-age`` outside the node's range of align.max_age.
+    or ``--sources`` map some; None: not known yet, not checked); ``--max-age`` outside
+    the node's range of align.max_age.
     """
     used = [('--sources', getattr(args, 'sources', None)),
             ('--master', getattr(args, 'master', None)),
@@ -199,7 +200,7 @@ def check_bag_options(args, several: bool) -> None:
             seconds('--max-age', args.max_age)
         except SourceError as exc:
             raise CliError(str(exc)) from None
-    if not several:
+    if several is False:
         for option, value in used[1:]:
             if value is not None:
                 raise CliError('%s %s: applies to signals from several topics (--map '

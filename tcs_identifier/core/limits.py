@@ -37,6 +37,11 @@ power_window             ``power_window >= max(10 h, 1 / r)``         a power th
 windows, warmup          ``<= WINDOW_MAX`` (1e9 s)                    stated range
 expression text          ``<= EXPRESSION_CHARS`` (2000) characters,   parsing stays cheap
                          nesting ``<= EXPRESSION_DEPTH`` (200)
+model size               ``<= MODEL_TERMS_MAX`` (400) regressor       the kernel compiles
+                         terms (regressors summed over equations)     in under a minute
+                                                                      (time grows with the
+                                                                      square; 2000 terms:
+                                                                      minutes, 1 GB)
 =======================  ===========================================  =====================
 
 The rate checks need the sample period and so run once it is known (the first samples
@@ -56,7 +61,8 @@ import numpy as np
 
 __all__ = ['check_gains', 'check_period', 'check_signals', 'check_value', 'EXPRESSION_CHARS',
            'EXPRESSION_DEPTH', 'ExpressionLimitError', 'parse_expression_tree',
-           'SAMPLES_MAX', 'SIGNAL_MAX', 'time_unit_hint', 'TIME_UNITS', 'WINDOW_MAX']
+           'MODEL_TERMS_MAX', 'SAMPLES_MAX', 'SIGNAL_MAX', 'time_unit_hint', 'TIME_UNITS',
+           'WINDOW_MAX']
 
 SIGNAL_MAX = 1e12
 WINDOW_MAX = 1e9
@@ -66,6 +72,10 @@ MAX_STEP_RATE = 0.5
 MAX_STEP = 0.6
 EXPRESSION_CHARS = 2000
 EXPRESSION_DEPTH = 200
+MODEL_TERMS_MAX = 400
+"""Regressor terms of one model (summed over its equations): the numba kernel's compile
+time grows with their square (bench/bench_model_size.py: 200 terms 10 s, 400 about 47 s,
+800 about 206 s on the 2-core CI machine)."""
 
 TIME_UNITS = {'s': 1.0, 'ms': 1e-3, 'us': 1e-6, 'ns': 1e-9}
 """Units a time column may be given in (``--time-unit``), as factors to seconds."""

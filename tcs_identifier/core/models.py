@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import expressions as ex
-from .limits import SIGNAL_MAX, WINDOW_MAX
+from .limits import MODEL_TERMS_MAX, SIGNAL_MAX, WINDOW_MAX
 from .lookup import find_named, read_yaml
 from .structures import compile_structures, Structures
 from ..errors import TcsError
@@ -196,6 +196,13 @@ def compile_model(data: object, source: str) -> Model:
     eqs_raw = data.get('equations')
     if not isinstance(eqs_raw, list) or not eqs_raw:
         raise ModelError('%s: equations: must be a non-empty list' % where0)
+    terms = sum(len(e.get('regressors') or ()) for e in eqs_raw
+                if isinstance(e, Mapping) and isinstance(e.get('regressors'), Mapping))
+    if terms > MODEL_TERMS_MAX:
+        raise ModelError('%s: equations: %d regressor terms, more than the %d a model may '
+                         'have (its kernel compiles in about a minute at %d, the time growing '
+                         'with the square; docs/models.md)'
+                         % (where0, terms, MODEL_TERMS_MAX, MODEL_TERMS_MAX))
 
     law = check_law(_mapping(data.get('law'), where0 + ': law'), where0 + ': law')
     exc = dict(EXCITATION_DEFAULTS)
