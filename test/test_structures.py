@@ -53,7 +53,7 @@ def test_structures_block_compiles():
     ([1], 'structures: must be a mapping'),
     ({'pair': []}, "structures: unknown key 'pair'"),
     ({'inputs': ['g']}, "structures: inputs: 'g' is not a signal"),
-    ({'delta': 0}, 'structures: delta: must be a number > 0'),
+    ({'delta': 0}, 'structures: delta: must be a finite number > 0'),
     ({'pairs': [{'u': 'u', 'y': 'y'}]}, 'structures: pairs: must be a list of two'),
     ({'pairs': [{'u': 'u'}, {'u': 'u', 'y': 'y'}]}, 'structures: pairs[0]: y: missing'),
     ({'pairs': [{'u': 'q', 'y': 'y'}, {'u': 'u', 'y': 'y'}]},
