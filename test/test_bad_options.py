@@ -166,7 +166,7 @@ def test_master_on_a_bag_of_one_topic_is_refused(capsys):
 def test_map_of_an_unknown_signal_is_refused(capsys, csv_run):
     line = refused(capsys, identify.main, 'tcs-identify', csv_run, '--map', 'zz=y')
     assert line == ("tcs-identify: error: --map zz=y: 'zz' is not a signal of model tracking "
-                    '(signals: g, g1, x, y, y1)'), line
+                    '(signals: g, g1, x, y, y1, x1)'), line
     line = refused(capsys, analyze.main, 'tcs-analyze', csv_run, '--model', 'tracking',
                    '--map', 'zz=y')
     assert "--map zz=y: 'zz' is not a signal of model tracking" in line

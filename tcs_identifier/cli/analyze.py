@@ -23,7 +23,7 @@ from .common import add_data_arguments, CliError, key_values, Progress, run_main
 from .identify import _read
 from .preflight import (add_options, check_bag_options, check_gap_factor, check_map,
                         check_stream, merge_truth)
-from ..core.analysis import AnalysisError, analyze_stream, needed_signals
+from ..core.analysis import AnalysisError, analyze_stream
 from ..core.expressions import ExpressionError
 from ..core.guarded import Guard
 from ..core.identifier import Identifier
@@ -134,7 +134,7 @@ def run(args) -> int:
     if not args.quiet and took > 1.0:
         print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    check_map(args.map, needed_signals(model), model.name)
+    check_map(args.map, model)
     mapping = key_values(args.map, '--map', numeric=False)
     truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
                         tuple(model.physical), model.name)

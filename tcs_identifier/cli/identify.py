@@ -254,7 +254,7 @@ def prepare(args, prog: str = PROG) -> Prepared:
     if args.initial:
         for line in resume(session, load_estimates(args.initial), where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
-    check_map(mapped, ident.signal_names, model.name)
+    check_map(mapped, model)
     alignment = None
     if isinstance(stream, _Pending):
         pending = stream

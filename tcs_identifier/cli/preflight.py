@@ -147,13 +147,21 @@ def merge_truth(items, recorded: object, where: str, known, model: str) -> Optio
     return truth or None
 
 
-def check_map(items, signals, model: str) -> None:
-    """Refuse a ``--map MODEL=...`` whose MODEL is not a signal of the model (one line)."""
+def check_map(items, model) -> None:
+    """
+    Refuse a ``--map MODEL=...`` whose MODEL is not a signal of the model (one line).
+
+    The model's signals: those its equations and its ``structures`` block read
+    (:func:`..core.analysis.needed_signals`) and those its ``signals:`` list declares.
+    """
+    from ..core.analysis import needed_signals
+    signals = tuple(dict.fromkeys(list(needed_signals(model))
+                                  + [str(s) for s in model.raw.get('signals') or ()]))
     for item in items or ():
         name, _, value = item.partition('=')
         if name not in signals:
             raise CliError("--map %s=%s: '%s' is not a signal of model %s (signals: %s)"
-                           % (name, value, name, model, ', '.join(signals)))
+                           % (name, value, name, model.name, ', '.join(signals)))
 
 
 def check_gain_option(gamma: Optional[float], law) -> None:
