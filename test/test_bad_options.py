@@ -36,11 +36,11 @@ MAPS = ['g=/cmd:sensor_msgs/JointState:g', 'g1=/cmd:sensor_msgs/JointState:g1',
 
 @pytest.fixture(scope='module')
 def csv_run(tmp_path_factory, run300):
-    """The rich tracking run (300 s, 100 Hz) as a CSV recording the system and the truth."""
+    """Write the rich tracking run (300 s, 100 Hz) as a CSV recording the system and truth."""
     t, names, v = run300
     path = tmp_path_factory.mktemp('csv') / 'run.csv'
-    write_csv(path, SampleStream(t, names, v, meta={'system': 'tracking',
-                                                     'parameters': TRUTH}))
+    meta = {'system': 'tracking', 'parameters': TRUTH}
+    write_csv(path, SampleStream(t, names, v, meta=meta))
     return path
 
 
@@ -180,7 +180,7 @@ def test_map_of_an_unknown_signal_is_refused(capsys, csv_run):
 def test_duplicate_yaml_keys_are_refused(text, key, line, first):
     with pytest.raises(YamlError) as got:
         load_yaml(text, 'm.yaml')
-    assert str(got.value) == ("m.yaml: line %d: duplicate key %r (first given at line %d); "
+    assert str(got.value) == ('m.yaml: line %d: duplicate key %r (first given at line %d); '
                               'give each key once' % (line, key, first))
 
 
@@ -295,7 +295,7 @@ def test_max_age_inf_and_a_word_in_sources_are_refused(tmp_path, capsys):
                       'PointStamped, field: point.x}\n')
     line = refused(capsys, identify.main, 'tcs-identify', path, '--model', 'tracking',
                    '--sources', params)
-    assert line == ("tcs-identify: error: --sources %s: align.max_age must be a number of "
+    assert line == ('tcs-identify: error: --sources %s: align.max_age must be a number of '
                     "seconds in 1e-09 ... 1e+06, got 'soon'" % params), line
 
 
@@ -314,7 +314,7 @@ def test_a_model_too_large_is_refused_before_compiling(tmp_path, capsys, csv_run
     start = time.monotonic()
     line = refused(capsys, identify.main, 'tcs-identify', csv_run, '--model', path)
     took = time.monotonic() - start
-    assert ("equations: 2000 regressor terms, more than the %d a model may have"
+    assert ('equations: 2000 regressor terms, more than the %d a model may have'
             % MODEL_TERMS_MAX) in line, line
     assert took < 20.0                  # the YAML read only: nothing compiled (was 330 s)
 

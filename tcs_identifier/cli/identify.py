@@ -28,9 +28,9 @@ from .common import add_data_arguments, CliError, fail, key_values, Progress, ru
 from .preflight import (add_options, check_bag_options, check_gain_option, check_gap_factor,
                         check_map, check_stream, merge_truth)
 from .table import alignment_lines, format_result
+from ..core.align import rejection_summary
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
-from ..core.align import rejection_summary
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing

@@ -8,9 +8,10 @@ tcs-model: generate an identification model from a declared system structure.
 noncanonical representation (17) of every element with the filters (35), and writes an
 ordinary model file (docs/models.md) that ``tcs-identify --model MODEL.yaml`` and
 ``identifier_node`` load.  It prints which physical parameters the model recovers, and
-which not and why.  ``tcs-model show SYSTEM`` prints that analysis only.  Both refuse, with the same line,
-a description ``tcs-simulate`` refuses (a name taken by another system, differentiating
-links in a loop, an unstable linear part: :func:`..core.structure.registry.check`).
+which not and why.  ``tcs-model show SYSTEM`` prints that analysis only.  Both refuse,
+with the same line, a description ``tcs-simulate`` refuses (a name taken by another
+system, differentiating links in a loop, an unstable linear part:
+:func:`..core.structure.registry.check`).
 """
 
 import argparse

@@ -32,6 +32,7 @@ from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 from . import expressions as ex
 
+
 def delta_problem(delta: object) -> Optional[str]:
     """
     Return why ``delta`` is no slope threshold of the secant test (18), or None.
