@@ -131,13 +131,13 @@ def run(args) -> int:
     if not name:
         raise CliError('no --model given and the data records no system')
     model = load_model(str(name))
+    check_map(args.map, model)
+    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
+                        tuple(model.physical), model.name)
     if not args.quiet and took > 1.0:
         print('%s: read %d samples from %s in %.1f s' % (PROG, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    check_map(args.map, model)
     mapping = key_values(args.map, '--map', numeric=False)
-    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
-                        tuple(model.physical), model.name)
     check_gap_factor(args.gap_factor)
     # The analysis reads a diverging record up to where it diverges: no range on values.
     check_stream(args, stream, Guard(Identifier(model)), limit=None)

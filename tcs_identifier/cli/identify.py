@@ -244,6 +244,10 @@ def prepare(args, prog: str = PROG) -> Prepared:
     mapped = list(args.map)         # every --map, also MODEL=TOPIC:TYPE:FIELD
     stream, stopped, took = _read_any(args)
     model = _load(args, stream)
+    check_map(mapped, model)
+    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
+                        tuple(model.physical), model.name)
+    saved = load_estimates(args.initial) if args.initial else None
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
@@ -251,10 +255,9 @@ def prepare(args, prog: str = PROG) -> Prepared:
     check_gap_factor(args.gap_factor)
     session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
-    if args.initial:
-        for line in resume(session, load_estimates(args.initial), where=args.initial):
+    if saved is not None:
+        for line in resume(session, saved, where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
-    check_map(mapped, model)
     alignment = None
     if isinstance(stream, _Pending):
         pending = stream
@@ -263,8 +266,6 @@ def prepare(args, prog: str = PROG) -> Prepared:
     else:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
-    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
-                        ident.physical_names, model.name)
     check_stream(args, stream, session.guard, values, ident.signal_names)
     return Prepared(stream, stopped, session, values, truth, alignment)
 

@@ -74,8 +74,8 @@ EXPRESSION_CHARS = 2000
 EXPRESSION_DEPTH = 200
 MODEL_TERMS_MAX = 400
 """Regressor terms of one model (summed over its equations): the numba kernel's compile
-time grows with their square (bench/bench_model_size.py: 200 terms 10 s, 400 about 47 s,
-800 about 206 s on the 2-core CI machine)."""
+time grows with their square (bench/bench_model_size.py on a shared 2-core machine: 200
+terms 10-45 s, 400 terms 47-64 s, 800 terms 206 s; docs/models.md)."""
 
 TIME_UNITS = {'s': 1.0, 'ms': 1e-3, 'us': 1e-6, 'ns': 1e-9}
 """Units a time column may be given in (``--time-unit``), as factors to seconds."""

@@ -25,10 +25,10 @@ from typing import List, Sequence, Tuple
 
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import JointState
+from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError
-import yaml
 
 __all__ = ['SplitPublisher', 'TopicSpec', 'parse_topics']
 
@@ -54,9 +54,9 @@ def parse_topics(text: str, signal_names: Sequence[str]) -> List[TopicSpec]:
         return []
     where = "parameter 'topics'"
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError('%s: not YAML: %s' % (where, ' '.join(str(exc).split()))) from None
+        data = load_yaml(text, where)
+    except YamlError as exc:
+        raise ConfigError(str(exc)) from None
     if not isinstance(data, dict) or not data:
         raise ConfigError('%s must be a mapping topic -> {signals: [...], type, every, phase}'
                           % where)
