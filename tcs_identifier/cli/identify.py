@@ -33,15 +33,17 @@ from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
 from ..core.outputs import history_columns, OUTPUTS
-from ..core.persist import load as load_estimates, resume, save as save_estimates
+from ..core.persist import check_save_target, load as load_estimates, resume
+from ..core.persist import save as save_estimates
 from ..core.samples import REJECTED, SampleGate
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
-from ..data.atomic import check_outputs
+from ..data.atomic import check_outputs, check_target
 from ..data.bagwriter import topic_name
 from ..data.multisource import from_parameters, node_parameters, read_sources
 from ..data.outputs import write_results
+from ..errors import TcsError
 
 PROG = 'tcs-identify'
 
@@ -197,6 +199,12 @@ def _check_outputs(args) -> None:
     from .report import inputs_of
     check_outputs({'--out-csv': args.out_csv, '--out-bag': args.out_bag, '--save': args.save},
                   inputs_of(args))
+    # Before any work: a target that is a symbolic link, a device, a FIFO, a folder, in a
+    # folder that cannot be written (or, for --save, a file that is not a save) is refused.
+    if args.out_csv:
+        _option('--out-csv', check_target, args.out_csv)
+    if args.save:
+        _option('--save', check_save_target, args.save)
     if args.out_bag and (Path(args.out_bag).exists() or Path(args.out_bag).is_symlink()):
         raise CliError('--out-bag: %s already exists; not overwriting' % args.out_bag)
     results = [topic_name(o.topic) for o in OUTPUTS]
@@ -205,6 +213,14 @@ def _check_outputs(args) -> None:
                        % (topic_name(args.topic), ', '.join(results)))
     if args.out_compress and args.out_storage != 'mcap':
         raise CliError('--out-compress needs --out-storage mcap')
+
+
+def _option(name: str, check, path: str) -> None:
+    """Run ``check(path, probe=True)``; CliError naming the option ``name`` if it refuses."""
+    try:
+        check(path, probe=True)
+    except TcsError as exc:
+        raise CliError('%s: %s (nothing was written)' % (name, exc)) from None
 
 
 def _where(hist, used: SampleStream) -> str:

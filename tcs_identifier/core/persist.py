@@ -5,7 +5,11 @@ Saved estimates: a YAML file to resume identification after a restart.
 
 :func:`snapshot` turns a :class:`~tcs_identifier.core.session.Session` into a plain
 mapping, :func:`save` writes it (atomically), :func:`load` reads and checks one, and
-:func:`resume` applies one to a session.  The file holds:
+:func:`resume` applies one to a session.  :func:`check_save_target` is the one guard of
+every save (``tcs-identify --save``, identifier_node's ``~/save``): never a symbolic link,
+a device, a FIFO or a folder (:func:`~tcs_identifier.data.atomic.check_target`), and never
+an existing file that does not start with :data:`HEADER` (not a save of this package).
+The file holds:
 
 - ``model``, ``system``, ``law`` (type and options), ``chi``, ``gamma``, ``constants``:
   what the estimates were made with (a resume with other values warns, see :func:`resume`);
@@ -30,18 +34,22 @@ observer and filter time constants (docs/nodes.md, "Saving and resuming").  No r
 import math
 import os
 from pathlib import Path
-import tempfile
 from typing import Any, Dict, List, Optional
 
 import yaml
 
 from .session import Session
+from ..data.atomic import atomic_path, check_target, OutputPathError
 from ..errors import TcsError
 
-__all__ = ['FORMAT', 'load', 'PersistError', 'resume', 'save', 'snapshot']
+__all__ = ['check_save_target', 'FORMAT', 'HEADER', 'load', 'PersistError', 'resume', 'save',
+           'snapshot']
 
 #: The ``format`` key of a saved file.
 FORMAT = 'tcs_identifier estimates 1'
+#: The first line of every saved file: a save replaces only a file that starts with it.
+HEADER = '# tcs_identifier saved estimates (docs/nodes.md, "Saving and resuming")'
+_MARK = HEADER.split(' (')[0]
 
 
 class PersistError(TcsError, ValueError):
@@ -75,21 +83,55 @@ def snapshot(session: Session) -> Dict[str, Any]:
     }
 
 
-def save(path: str, session: Session) -> Dict[str, Any]:
-    """Write :func:`snapshot` to ``path`` (a temporary file renamed: never half written)."""
-    data = snapshot(session)
+def check_save_target(path: str, probe: bool = False) -> Path:
+    """
+    Return the path a save may write; PersistError (one line) if it must not be written.
+
+    Refused: a symbolic link, a folder, a device, a FIFO, a socket, a missing folder (and
+    with ``probe`` a folder that cannot be written), and an existing file whose first line
+    is not :data:`HEADER`'s mark: a save replaces only an earlier save.
+    """
     target = Path(path).expanduser()
-    if target.parent and not target.parent.exists():
-        raise PersistError('%s: folder %s does not exist' % (path, target.parent))
-    fd, tmp = tempfile.mkstemp(prefix='.' + target.name, dir=str(target.parent or '.'))
     try:
-        with os.fdopen(fd, 'w') as f:
-            f.write('# tcs_identifier saved estimates (docs/nodes.md, "Saving and resuming")\n')
-            yaml.safe_dump(data, f, sort_keys=False, width=99)
-        os.replace(tmp, target)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+        check_target(target, probe=probe)
+    except OutputPathError as exc:
+        raise PersistError(str(exc)) from None
+    if os.path.lexists(target) and not _is_save(target):
+        raise PersistError('%s exists and is not a saved-estimates file (its first line is '
+                           "not '%s'); not replacing it: remove it or choose another path"
+                           % (path, _MARK))
+    return target
+
+
+def _is_save(target: Path) -> bool:
+    """Return True if the regular file ``target`` starts with the mark of a save."""
+    flags = os.O_RDONLY | getattr(os, 'O_NOFOLLOW', 0) | getattr(os, 'O_NONBLOCK', 0)
+    try:
+        fd = os.open(target, flags)
+    except OSError:
+        return False
+    with os.fdopen(fd, 'rb') as f:
+        return f.read(len(_MARK)) == _MARK.encode()
+
+
+def save(path: str, session: Session) -> Dict[str, Any]:
+    """
+    Write :func:`snapshot` to ``path`` after :func:`check_save_target`.
+
+    Written to a temporary file in the same folder and renamed (never half written); a
+    refused or failing save leaves ``path`` as it was and raises PersistError (one line).
+    """
+    data = snapshot(session)
+    target = check_save_target(path)
+    text = HEADER + '\n' + yaml.safe_dump(data, sort_keys=False, width=99)
+    try:
+        with atomic_path(target) as tmp:
+            tmp.write_text(text, encoding='utf-8')
+            check_save_target(path)         # again, just before the rename
+    except OutputPathError as exc:
+        raise PersistError(str(exc)) from None
+    except OSError as exc:
+        raise PersistError('%s: cannot write: %s' % (path, exc.strerror or exc)) from None
     return data
 
 

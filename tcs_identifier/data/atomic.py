@@ -9,6 +9,12 @@ lose data when it fails or when the user names an input as the output:
 * :func:`check_outputs` refuses an output path that is one of the inputs (the same file
   through another spelling, a symlink or a hard link included), or lies inside an input
   bag (a bag is a folder: given by its folder or by one of its storage files);
+* :func:`check_target` refuses a file output that is not a new name or a regular file:
+  a symbolic link (never followed, never replaced), a folder, a device, a FIFO, a socket;
+  with ``probe`` it also tries the folder (a file created and removed), so a read-only
+  folder is refused before any work.  Every file output goes through it (``atomic_path``
+  calls it before and after writing; ``--save`` and identifier_node's ``~/save`` too,
+  through :func:`tcs_identifier.core.persist.check_save_target`);
 * :func:`atomic_path` yields a temporary path in the output's own folder; when the block
   ends normally the temporary file (or folder: a bag) is renamed onto the output, so an
   existing file is replaced in one step; when it raises (an error, Ctrl-C), the
@@ -24,11 +30,13 @@ import contextlib
 import os
 from pathlib import Path
 import shutil
+import stat
 import tempfile
 
 from .errors import DataError
 
-__all__ = ['atomic_files', 'atomic_path', 'check_outputs', 'OutputPathError', 'same_file']
+__all__ = ['atomic_files', 'atomic_path', 'check_outputs', 'check_target', 'OutputPathError',
+           'same_file']
 
 
 class OutputPathError(DataError):
@@ -84,6 +92,50 @@ def check_outputs(outputs: Mapping[str, str | os.PathLike[str] | None],
                 raise OutputPathError('%s and %s name the same path %s' % (name, other, out))
 
 
+_KINDS = ((stat.S_ISCHR, 'a character device'), (stat.S_ISBLK, 'a block device'),
+          (stat.S_ISFIFO, 'a FIFO'), (stat.S_ISSOCK, 'a socket'))
+
+
+def check_target(path: str | os.PathLike[str], probe: bool = False) -> Path:
+    """
+    Return ``path`` if a file may be written there; :class:`OutputPathError` (one line) if not.
+
+    Refused: a symbolic link (``lstat``: never followed, never replaced by a file), a
+    folder, anything that is not a regular file (device, FIFO, socket), a folder that does
+    not exist or is not a folder.  With ``probe``, a file is created in the folder and
+    removed again, so a folder the user may not write is refused now, not after the work.
+    """
+    target = Path(path)
+    parent = target.parent if str(target.parent) else Path('.')
+    try:
+        mode = os.lstat(target).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise OutputPathError('%s: %s' % (target, exc.strerror or exc)) from None
+    if mode is not None:
+        if stat.S_ISLNK(mode):
+            raise OutputPathError('%s is a symbolic link; not following or replacing it (name '
+                                  'the file itself)' % target)
+        if stat.S_ISDIR(mode):
+            raise OutputPathError('%s is a folder; not overwriting it' % target)
+        if not stat.S_ISREG(mode):
+            kind = next((k for test, k in _KINDS if test(mode)), 'a special file')
+            raise OutputPathError('%s is %s, not a regular file; not writing to it'
+                                  % (target, kind))
+    if not parent.is_dir():
+        raise OutputPathError('%s: folder %s does not exist' % (target, parent))
+    if probe:
+        try:
+            fd, name = tempfile.mkstemp(prefix='.%s.' % target.name, suffix='.tmp', dir=parent)
+        except OSError as exc:
+            raise OutputPathError('%s: cannot write in folder %s: %s'
+                                  % (target, parent, exc.strerror or exc)) from None
+        os.close(fd)
+        os.unlink(name)
+    return target
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str], folder: bool = False) -> Iterator[Path]:
     """
@@ -91,7 +143,9 @@ def atomic_path(path: str | os.PathLike[str], folder: bool = False) -> Iterator[
 
     With ``folder`` the temporary path does not exist yet (a bag writer creates it), and
     has the name of ``path`` inside a hidden temporary folder beside it; a folder output
-    is only renamed onto a path that does not exist (bags are never replaced).  On an
+    is only renamed onto a path that does not exist (bags are never replaced).  A file
+    output is checked by :func:`check_target` before and again just before the rename (a
+    symbolic link, a device, a FIFO or a folder is never written).  On an
     exception the temporary path is removed and ``path`` is untouched.  Messages of a
     :class:`DataError` raised in the block name ``path``, not the temporary path.
     """
@@ -105,16 +159,23 @@ def atomic_path(path: str | os.PathLike[str], folder: bool = False) -> Iterator[
                                   % (target, parent, exc.strerror or exc)) from None
     if not parent.is_dir():
         raise OutputPathError('%s: folder %s does not exist' % (target, parent))
-    if folder:
-        if target.exists() or target.is_symlink():
-            raise OutputPathError('%s already exists; not overwriting' % target)
-        box = Path(tempfile.mkdtemp(prefix='.%s.' % target.name, suffix='.tmp', dir=parent))
-        tmp = box / target.name
-    else:
-        fd, tmp_name = tempfile.mkstemp(prefix='.%s.' % target.name, suffix='.tmp',
-                                        dir=parent)
-        os.close(fd)
-        tmp = Path(tmp_name)
+    if folder and (target.exists() or target.is_symlink()):
+        raise OutputPathError('%s already exists; not overwriting' % target)
+    if not folder:
+        check_target(target)
+    try:
+        if folder:
+            box = Path(tempfile.mkdtemp(prefix='.%s.' % target.name, suffix='.tmp',
+                                        dir=parent))
+            tmp = box / target.name
+        else:
+            fd, tmp_name = tempfile.mkstemp(prefix='.%s.' % target.name, suffix='.tmp',
+                                            dir=parent)
+            os.close(fd)
+            tmp = Path(tmp_name)
+    except OSError as exc:
+        raise OutputPathError('%s: cannot write in folder %s: %s'
+                              % (target, parent, exc.strerror or exc)) from None
     try:
         yield tmp
         if folder:
@@ -123,8 +184,7 @@ def atomic_path(path: str | os.PathLike[str], folder: bool = False) -> Iterator[
             os.rename(tmp, target)
             box.rmdir()
         else:
-            if target.exists() and not target.is_file():
-                raise OutputPathError('%s exists and is not a file; not overwriting' % target)
+            check_target(target)
             mode = target.stat().st_mode & 0o777 if target.exists() else _default_mode()
             os.chmod(tmp, mode)
             os.replace(tmp, target)
