@@ -10,8 +10,10 @@ Subscribes to ``signals`` (sensor_msgs/JointState), maps the names the model nee
 publishes, stamped with that sample's stamp: ``estimates`` (model parameters),
 ``parameters`` (physical parameters) and ``prediction_errors`` (e per model equation);
 about once a second ``/diagnostics``.  Services: ``~/reset`` (std_srvs/Trigger) and
-``~/enable_adaptation`` (std_srvs/SetBool).  Gains and filter constants are parameters
-that can be changed while it runs.  Parameters and topics: ``docs/nodes.md``.
+``~/enable_adaptation`` (std_srvs/SetBool) and ``~/save`` (std_srvs/Trigger), each
+switched off by ``services.<name>: false``.  Gains and filter constants are parameters
+that can be changed while it runs, unless the node was started with ``lock_parameters``
+(:mod:`.lockdown`).  Parameters and topics: ``docs/nodes.md``; security: docs/security.md.
 """
 
 import sys
@@ -39,18 +41,28 @@ from tcs_identifier.core.summary import physical_identifiable
 from tcs_identifier.data.jointstate import split_ns, stamp_ns
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
+from tcs_identifier.nodes.lockdown import LOCK, lock, offered, service_specs
 from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
 from tcs_identifier.nodes.messages import OK, RawSampleReader, SignalMap, WARN
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides, values_of
-from tcs_identifier.nodes.persistence import PERSISTENCE, resume_from, Saver
+from tcs_identifier.nodes.persistence import PERSISTENCE, resume_from, save_target, Saver
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy, spin_with
 from tcs_identifier.nodes.topics import graph_problems, make_multisource, message_class
 from tcs_identifier.nodes.topics import QosWatch, source_specs
 
 NODE_NAME = 'identifier_node'
 
+#: The node's own services, each switched on or off by ``services.<name>`` at start.
+SERVICES = {
+    'reset': 'std_srvs/Trigger: estimates back to their initial values',
+    'enable_adaptation': 'std_srvs/SetBool: freeze or resume the law',
+    'save': 'std_srvs/Trigger: write the estimates and state to save_path',
+}
+
 STATIC = (
+    LOCK,
+    *service_specs(SERVICES),
     ParamSpec('model', 'tracking',
               'Identification model: a shipped name (tracking, corrector) or the path of a '
               'model file (docs/models.md).', read_only=True),
@@ -265,6 +277,7 @@ class IdentifierNode(Node):
         gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
         self.session = Session(build_identifier(model, values), gate, policy='drop')
         resume_from(self, self.session, values)
+        self._save_path = save_target(self, values)
         self.analysis = LiveAnalysis(model)     # the paper's analysis, in /diagnostics
         self._publish_every = values['publish_every']
         if values['executor'] not in EXECUTORS:
@@ -306,10 +319,12 @@ class IdentifierNode(Node):
         else:
             self._subscribe_sources(sample_qos)
             self._input_subs = tuple(self._source_subs.values())
-        self._own_services = (
-            self.create_service(Trigger, '~/reset', self._on_reset),
-            self.create_service(SetBool, '~/enable_adaptation', self._on_enable),
-            self.create_service(Trigger, '~/save', Saver(self, lambda: self.session)))
+        handlers = {'reset': (Trigger, self._on_reset),
+                    'enable_adaptation': (SetBool, self._on_enable),
+                    'save': (Trigger, Saver(self, lambda: self.session, self._save_path))}
+        self._own_services = tuple(self.create_service(kind, '~/' + name, handler)
+                                   for name, (kind, handler) in handlers.items()
+                                   if offered(values, name))
         self._last_diag = (time.monotonic(), 0, 0, 0, 0)
         self._diag_timer = self.create_timer(values['diagnostics_period'],
                                              self._publish_diagnostics,
@@ -319,6 +334,10 @@ class IdentifierNode(Node):
         """Route parameter changes through ``_apply``; warn about unknown ones; log the set-up."""
         model = self.ident.model
         add_validator(self, self._apply)
+        if self.get_parameter(LOCK.name).value:
+            lock(self)
+            self.get_logger().info('lock_parameters: every parameter keeps its start value; '
+                                   'set_parameters is refused')
         for name in unknown_overrides(self):
             if name.startswith(('signal_map.', 'chi.', 'gamma.', 'constants.', 'law.',
                                 'source.', 'align.')):

@@ -6,20 +6,29 @@ identifier_node's ``~/save`` service and ``initial_estimates`` parameter (core/p
 ``~/save`` (std_srvs/Trigger) writes the current estimates, physical parameters, gains,
 model and state to ``save_path``; a node started with ``initial_estimates`` set to such a
 file resumes from it (with its state unless ``initial_estimates_state`` is false).
+
+``save_path`` is fixed at start (read-only): no participant on the domain can aim
+``~/save`` at another file.  The file is checked at start and at every save by
+:func:`~tcs_identifier.core.persist.check_save_target` (never a symbolic link, a device, a
+FIFO or a folder; never a file that is not an earlier save): a bad one stops the start with
+a one-line error naming ``save_path``, and a save refused later answers ``success: false``
+with the reason, the file untouched (docs/security.md).
 """
 
 import os
 from pathlib import Path
 
-from tcs_identifier.core.persist import load, PersistError, resume, save
+from tcs_identifier.core.persist import check_save_target, load, PersistError, resume, save
 from tcs_identifier.nodes.params import ConfigError, ParamSpec
 
-__all__ = ['PERSISTENCE', 'default_save_path', 'resume_from', 'Saver']
+__all__ = ['PERSISTENCE', 'default_save_path', 'resume_from', 'save_target', 'Saver']
 
 PERSISTENCE = (
     ParamSpec('save_path', '',
               "File ~/save writes (YAML, usable as initial_estimates); '' = "
-              '$ROS_HOME/tcs_identifier/<node name>.yaml ($ROS_HOME defaults to ~/.ros).'),
+              '$ROS_HOME/tcs_identifier/<node name>.yaml ($ROS_HOME defaults to ~/.ros). '
+              'Fixed at start; never a symbolic link, device, FIFO or a file that is not an '
+              'earlier save.', read_only=True),
     ParamSpec('initial_estimates', '',
               'Saved-estimates file to start from (written by ~/save or tcs-identify --save); '
               "'' = the model file's initial values.", read_only=True),
@@ -55,18 +64,35 @@ def resume_from(node, session, values) -> None:
         '' if values['initial_estimates_state'] and not warnings else ' (state afresh)'))
 
 
-class Saver:
-    """The ``~/save`` handler: write the session to ``save_path``."""
+def save_target(node, values) -> str:
+    """
+    Return the file ``~/save`` writes (``save_path`` or the default), checked now.
 
-    def __init__(self, node, session_of) -> None:
-        """``session_of()`` returns the node's current session."""
+    ConfigError naming ``save_path`` if it is a symbolic link, a device, a FIFO, a folder
+    or an existing file that is not a save; a folder that does not exist yet is made at
+    the first save.
+    """
+    path = str(values['save_path']) or str(default_save_path(node.get_name()))
+    if Path(path).expanduser().parent.is_dir():
+        try:
+            check_save_target(path)
+        except PersistError as exc:
+            raise ConfigError('parameter %r: %s' % ('save_path', exc)) from None
+    return path
+
+
+class Saver:
+    """The ``~/save`` handler: write the session to the file fixed at start."""
+
+    def __init__(self, node, session_of, path: str) -> None:
+        """``session_of()`` returns the node's current session; ``path``: :func:`save_target`."""
         self._node = node
         self._session_of = session_of
+        self.path = path
 
     def __call__(self, request, response):
-        """Write the file; the response says where, or why not."""
-        path = str(self._node.get_parameter('save_path').value) or str(
-            default_save_path(self._node.get_name()))
+        """Write the file; the response says where, or why not (the file then untouched)."""
+        path = self.path
         try:
             Path(path).expanduser().parent.mkdir(parents=True, exist_ok=True)
             data = save(path, self._session_of())

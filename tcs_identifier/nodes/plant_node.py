@@ -10,7 +10,9 @@ with ``publish_clock``, ``/clock``.  A pacing thread of its own publishes each s
 it falls due (wall time x ``time_scale``), sleeping in between; when it falls behind it
 catches up in batches, so scheduling jitter never changes the number of samples or their
 stamps.  The executor only serves the service and the parameters.  Service ``~/reset``
-(std_srvs/Trigger) restarts the plant from rest.  Parameters and topics: ``docs/nodes.md``.
+(std_srvs/Trigger) restarts the plant from rest (``services.reset: false``: not offered);
+``lock_parameters`` fixes every parameter at start (:mod:`.lockdown`).  Parameters and
+topics: ``docs/nodes.md``; security: docs/security.md.
 """
 
 import copy
@@ -32,6 +34,7 @@ from tcs_identifier.core.plants import make_plant, PlantConfigError, signal_nois
 from tcs_identifier.core.signals import make_signal, SignalSpecError
 from tcs_identifier.core.systems import get, NAMES, SYSTEMS
 from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.lockdown import LOCK, lock, offered, service_specs
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
 from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import parse_yaml, require_mapping, unknown_overrides
@@ -41,6 +44,9 @@ from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
 from tcs_identifier.nodes.split import parse_topics, SplitPublisher
 
 NODE_NAME = 'plant_node'
+
+#: The node's own services, each switched on or off by ``services.<name>`` at start.
+SERVICES = {'reset': 'std_srvs/Trigger: restart the plant from rest'}
 
 COMMON = (
     ParamSpec('system', 'tracking',
@@ -86,6 +92,8 @@ COMMON = (
     ParamSpec('wait_for_subscribers', 0,
               'Start the simulation once this many subscriptions are matched on signals '
               '(0 = start at once).', (0, 1000), read_only=True),
+    LOCK,
+    *service_specs(SERVICES),
 )
 
 INPUT_HELP = ("Signal spec of input %s as a YAML/JSON mapping, e.g. '{type: sine, amplitude: "
@@ -217,7 +225,8 @@ class PlantNode(Node):
                                                 qos.latched_qos())
         self._clock_pub = (self.create_publisher(Clock, '/clock', qos.output_qos(10))
                            if values['publish_clock'] else None)
-        self.create_service(Trigger, '~/reset', self._on_reset)
+        if offered(values, 'reset'):
+            self.create_service(Trigger, '~/reset', self._on_reset)
         self._time_scale = values['time_scale']
         # The pacing thread publishes; the executor thread serves the service and the
         # parameters.  Both change the sampler and the pacer only while holding _lock.
@@ -227,6 +236,8 @@ class PlantNode(Node):
         self.failure = None
         self._done_guard = self.create_guard_condition(self._finish)
         add_validator(self, self._apply)
+        if values[LOCK.name]:
+            lock(self)
         for name in unknown_overrides(self):
             self.get_logger().warning('ignoring unknown parameter %r (not a parameter of '
                                       'plant_node with system %s)' % (name, system))
