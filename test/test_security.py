@@ -1,10 +1,15 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
 """
-Security (docs/security.md): another participant on the domain cannot make a node write a
-file, change a locked node's parameters or call a switched-off service; saves never
-replace a symbolic link, a device, a FIFO, a folder or a file that is not a save.
+Security (docs/security.md): what another participant on the domain cannot do.
+
+It cannot make a node write a file, change a locked node's parameters or call a
+switched-off service; saves never replace a symbolic link, a device, a FIFO, a folder or a
+file that is not a save.
 """
+
+from pathlib import Path
+import xml.etree.ElementTree as ET
 
 from bad_targets import KINDS, make_target, read_only_folder, snapshot, USER_TEXT
 from conftest import rich_tracking
@@ -15,10 +20,11 @@ from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node, NodeNameNonExistentError
 from rclpy.parameter import Parameter
 from std_srvs.srv import SetBool, Trigger
-from tcs_identifier.cli import identify
+from tcs_identifier.cli import identify, simulate as simulate_cli
 from tcs_identifier.core.identifier import Identifier
 from tcs_identifier.core.persist import HEADER
 from tcs_identifier.data import SampleStream, write_csv
+from tcs_identifier.data.atomic import atomic_files, atomic_path, OutputPathError
 from tcs_identifier.nodes.identifier_node import IdentifierNode
 from tcs_identifier.nodes.managed_identifier_node import ManagedIdentifierNode
 from tcs_identifier.nodes.params import ConfigError
@@ -183,6 +189,30 @@ def test_identify_save_replaces_an_earlier_save(capsys, tmp_path, csv_run):
     assert path.read_bytes() == first
 
 
+@pytest.mark.parametrize('kind', [k for k in KINDS if k != 'user file'])
+def test_every_file_output_refuses_links_devices_fifos_folders(capsys, tmp_path, csv_run, kind):
+    """The one guard (data/atomic.check_target) of every file a command writes."""
+    path = tmp_path / 'out.csv'
+    make_target(path, kind)
+    before = snapshot(path)
+    with pytest.raises(OutputPathError, match=WORDS[kind]):
+        with atomic_path(path) as tmp:
+            tmp.write_text('x')
+    for status in (identify.main([str(csv_run), '--out-csv', str(path), '--quiet',
+                                  '--no-noise-check']),
+                   simulate_cli.main(['tracking', '-o', str(path), '--duration', '1'])):
+        err = capsys.readouterr().err.strip().splitlines()
+        assert status == 2 and len(err) == 1 and WORDS[kind] in err[0], err
+    report = tmp_path / 'report'
+    report.mkdir()
+    make_target(report / 'index.html', kind)
+    page = snapshot(report / 'index.html')
+    with pytest.raises(OutputPathError, match=WORDS[kind]):
+        with atomic_files(report) as box:
+            (box / 'index.html').write_text('<html/>')
+    assert snapshot(path) == before and snapshot(report / 'index.html') == page
+
+
 # -- the locked mode --------------------------------------------------------------------------
 
 def changed(value, descriptor):
@@ -288,3 +318,15 @@ def test_switched_off_services_are_not_offered(nodes, intruder, executor, spin):
             timeout_sec=0.5)
         assert intruder.create_client(kind, '/identifier_on/' + name).wait_for_service(
             timeout_sec=5.0)
+
+
+def test_loopback_profile_keeps_dds_on_this_machine():
+    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ET.parse(Path(__file__).resolve().parents[1] / 'config' / 'dds' / 'loopback.xml')
+    udp = [t for t in root.iterfind('.//d:transport_descriptor', ns)
+           if t.findtext('d:type', namespaces=ns) == 'UDPv4']
+    assert udp and all([a.text for a in t.iterfind('.//d:address', ns)] == ['127.0.0.1']
+                       for t in udp)
+    participant, = root.iterfind('.//d:participant', ns)
+    assert participant.get('is_default_profile') == 'true'
+    assert participant.findtext('.//d:useBuiltinTransports', namespaces=ns) == 'false'

@@ -207,7 +207,8 @@ def atomic_files(folder: str | os.PathLike[str],
     The output of ``tcs-report`` (figures, ``summary.json``, ``index.html``): a new
     ``folder`` is the temporary folder renamed whole; into an existing one (an earlier
     report) each file is renamed over its namesake, after checking that none of them is
-    one of ``inputs``.  When the block raises, nothing in ``folder`` has changed.
+    one of ``inputs`` and that each is a regular file or new (:func:`check_target`).  When
+    the block raises, nothing in ``folder`` has changed.
     """
     target = Path(folder)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -221,9 +222,8 @@ def atomic_files(folder: str | os.PathLike[str],
         yield box
         names = sorted(p.name for p in box.iterdir())
         check_outputs({'--out (%s)' % n: target / n for n in names}, inputs)
-        for n in names:
-            if (target / n).is_dir() and not (target / n).is_symlink():
-                raise OutputPathError('%s exists and is a folder; not overwriting' % (target / n))
+        for n in names:     # no folder, link, device or FIFO of a report file's name
+            check_target(target / n)
         for n in names:
             os.replace(box / n, target / n)
     finally:

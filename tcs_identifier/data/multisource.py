@@ -128,14 +128,12 @@ def node_parameters(path: str | os.PathLike[str], node: str = 'identifier_node'
     Sections ``/**``, ``<node>``, ``/**/<node>`` and ``/<ns>/<node>`` apply (later ones
     win, as in ROS); nested keys are joined with dots.  DataError if the file is unreadable.
     """
-    import yaml
+    from ..core.safeyaml import load_yaml_file, YamlError
 
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise DataError(f'{path}: {exc.strerror or exc}') from None
-    except yaml.YAMLError as exc:
-        raise DataError(f'{path}: not YAML: {" ".join(str(exc).split())}') from None
+        data = load_yaml_file(path)         # the safe loader: sizes, aliases, nesting bounded
+    except YamlError as exc:
+        raise DataError(str(exc)) from None
     if not isinstance(data, dict):
         raise DataError(f'{path}: not a ROS parameter file (no node sections)')
     out: dict[str, Any] = {}

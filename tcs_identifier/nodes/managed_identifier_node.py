@@ -10,7 +10,8 @@ lifecycle transitions):
 - ``configure``: read the parameters (declared on the first configure), load the model,
   build the session and compile the kernels (the slow part, a few hundred ms);
 - ``activate``: create the publishers, the ``signals`` subscription, the services
-  ``~/reset`` and ``~/enable_adaptation`` and the diagnostics timer: identification runs;
+  ``~/reset``, ``~/enable_adaptation`` and ``~/save`` (those ``services.<name>`` leaves
+  on) and the diagnostics timer: identification runs;
 - ``deactivate``: destroy them again: no sample is taken, nothing adapts, nothing is
   published; the estimates are kept, and the next ``activate`` continues from them;
 - ``cleanup``: drop the session (the estimates); the next ``configure`` reads the
@@ -18,9 +19,11 @@ lifecycle transitions):
 - ``shutdown``: as deactivate, from any state.
 
 A configure that meets a bad parameter logs its one-line error and fails (the node stays
-unconfigured).  The transitions are driven through the standard lifecycle services
-(``~/change_state``, ``~/get_state``), by ``launch_ros.actions.LifecycleNode``, or in
-process with ``trigger_configure()``, ``trigger_activate()`` and so on.
+unconfigured).  With ``lock_parameters`` every parameter is locked from the end of the
+first configure on (docs/security.md).  The transitions are driven through the standard
+lifecycle services (``~/change_state``, ``~/get_state``), by
+``launch_ros.actions.LifecycleNode``, or in process with ``trigger_configure()``,
+``trigger_activate()`` and so on.
 """
 
 import sys

@@ -27,8 +27,7 @@ from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import JointState
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.messages import JointStateWriter, stamp_from_ns
-from tcs_identifier.nodes.params import ConfigError
-import yaml
+from tcs_identifier.nodes.params import ConfigError, parse_yaml
 
 __all__ = ['SplitPublisher', 'TopicSpec', 'parse_topics']
 
@@ -53,10 +52,7 @@ def parse_topics(text: str, signal_names: Sequence[str]) -> List[TopicSpec]:
     if not text.strip():
         return []
     where = "parameter 'topics'"
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError('%s: not YAML: %s' % (where, ' '.join(str(exc).split()))) from None
+    data = parse_yaml(text, 'topics')          # the safe loader (core/safeyaml.py)
     if not isinstance(data, dict) or not data:
         raise ConfigError('%s must be a mapping topic -> {signals: [...], type, every, phase}'
                           % where)
