@@ -198,11 +198,14 @@ def test_every_file_output_refuses_links_devices_fifos_folders(capsys, tmp_path,
     with pytest.raises(OutputPathError, match=WORDS[kind]):
         with atomic_path(path) as tmp:
             tmp.write_text('x')
-    for status in (identify.main([str(csv_run), '--out-csv', str(path), '--quiet',
-                                  '--no-noise-check']),
-                   simulate_cli.main(['tracking', '-o', str(path), '--duration', '1'])):
-        err = capsys.readouterr().err.strip().splitlines()
-        assert status == 2 and len(err) == 1 and WORDS[kind] in err[0], err
+    assert identify.main([str(csv_run), '--out-csv', str(path), '--quiet',
+                          '--no-noise-check']) == 2
+    with pytest.raises(SystemExit) as done:
+        simulate_cli.main(['tracking', '-o', str(path), '--duration', '1'])
+    assert done.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(WORDS[kind] in line for line in err), err
+    assert 'tcs-identify: error: --out-csv: ' in err[0] and 'tcs-simulate: error: ' in err[1]
     report = tmp_path / 'report'
     report.mkdir()
     make_target(report / 'index.html', kind)

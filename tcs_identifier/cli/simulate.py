@@ -21,7 +21,7 @@ from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.core.systems import NAMES as SYSTEMS, SYSTEMS as REGISTRY
 from tcs_identifier.data import DataError, SampleStream, write_bag, write_csv
-from tcs_identifier.data.atomic import check_outputs
+from tcs_identifier.data.atomic import check_outputs, check_target
 
 PROG = 'tcs-simulate'
 CONFIG_KEYS = ('system', 'parameters', 'inputs', 'rate', 'duration', 'noise_std', 'seed',
@@ -216,11 +216,13 @@ def write_output(args, plant, settings, t, values, out=None):
 
 
 def _check_output(path):
-    """Fail early, before a long simulation, if the CSV file cannot be written."""
-    folder = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path) or not os.path.isdir(folder) or not os.access(folder, os.W_OK):
-        raise CliError('cannot write %s: %s' % (path, 'is a directory' if os.path.isdir(path)
-                                                else 'no writable directory'))
+    """
+    Fail early, before a long simulation, if the CSV file cannot be written there.
+
+    The one guard of file outputs (:func:`~tcs_identifier.data.atomic.check_target`): no
+    symbolic link, device, FIFO or folder; the folder exists and can be written.
+    """
+    check_target(path, probe=True)
 
 
 def _simulate(args, settings):
