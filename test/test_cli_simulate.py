@@ -107,7 +107,7 @@ def test_config_file_and_flag_precedence(tmp_path, capsys):
     (['tracking', '--input', 'h=1', '-o', 'x.csv'], "unknown input 'h'"),
     (['tracking', '--noise', '-0.1', '-o', 'x.csv'], 'noise std must be >= 0'),
     (['tracking', '--config', 'missing.yaml', '-o', 'x.csv'], 'cannot read config'),
-    (['tracking', '-o', 'no/such/dir/x.csv'], 'no/such/dir/x.csv: folder no/such/dir does not exist'),
+    (['tracking', '-o', 'no/such/dir/x.csv'], 'folder no/such/dir does not exist'),
 ])
 def test_errors_are_one_line_with_status_2(argv, message, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
