@@ -33,7 +33,7 @@ def test_colcon_build_installs_the_ament_layout(tmp_path):
             / 'tcs_identifier').is_file()
     assert (share / 'package.xml').is_file()
     for f in ('config/models/tracking.yaml', 'config/models/corrector.yaml',
-              'config/dds/loopback.xml'):
+              'config/dds/loopback.xml', 'config/sros2/policy.xml'):
         assert (share / f).is_file(), f
     for exe in ('plant_node', 'identifier_node', 'tcs-identify', 'tcs-simulate', 'tcs-demo',
                 'tcs-report'):
