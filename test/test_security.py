@@ -130,8 +130,8 @@ def test_save_refuses_a_target_that_changed_after_start(nodes, intruder, executo
     assert not reply.success and WORDS[kind] in reply.message, reply.message
     assert '\n' not in reply.message
     assert snapshot(path) == before
-    assert sorted(p.name for p in folder.iterdir()) == sorted(
-        {'est.yaml', 'victim_of_est.yaml'} & {p.name for p in folder.iterdir()})
+    # No temporary file left beside it.
+    assert {p.name for p in folder.iterdir()} <= {'est.yaml', 'victim_of_est.yaml'}
 
 
 # -- tcs-identify --save: the same guard ----------------------------------------------------

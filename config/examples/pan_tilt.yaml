@@ -37,3 +37,5 @@
     initial_estimates: ''           # '' = start afresh; the save_path file = resume from it
     initial_estimates_state: true   # resume with the saved filter and law state too
     publish_every: 10               # outputs after every 10th sample (less traffic)
+    lock_parameters: false          # true on a shared network: every parameter fixed at start
+    services: {reset: true, enable_adaptation: true, save: true}   # false: not offered (docs/security.md)
