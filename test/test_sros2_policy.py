@@ -10,6 +10,7 @@ every configuration that adds one (``publish.model_outputs``, ``use_sim_time``,
 ``publish_clock``, the lifecycle transitions), not from a list written in the test.
 """
 
+import itertools
 from pathlib import Path
 import xml.etree.ElementTree as ET
 
@@ -23,8 +24,9 @@ import xmlschema
 ROOT = Path(__file__).resolve().parents[1]
 POLICY = ROOT / 'config' / 'sros2' / 'policy.xml'
 SCHEMA = Path(__file__).resolve().parent / 'data' / 'sros2' / 'policy.xsd'
-#: A name no other test gives a node: the graph is queried by node name.
-PROBE = 'sros2_probe'
+#: Names no other node gets (the graph is queried by node name, and a node destroyed a
+#: moment ago may still be listed): sros2_probe_0, sros2_probe_1, ...
+PROBES = ('sros2_probe_%d' % i for i in itertools.count())
 
 #: enclave: (node class, configurations that together create every topic and service).
 ENCLAVES = {
@@ -75,7 +77,8 @@ def advertised(cls, configurations, context, node):
     """Return {kind: names} the node advertises, under the policy's node name ``node``."""
     out = {'publish': set(), 'subscribe': set(), 'reply': set(), 'request': set()}
     for values in configurations:
-        made = cls(context=context, cli_args=['--ros-args', '-r', '__node:=' + PROBE],
+        probe = next(PROBES)
+        made = cls(context=context, cli_args=['--ros-args', '-r', '__node:=' + probe],
                    parameter_overrides=[Parameter(k, value=v) for k, v in values.items()])
         try:
             if cls is ManagedIdentifierNode:
@@ -85,8 +88,8 @@ def advertised(cls, configurations, context, node):
                      'subscribe': made.get_subscriber_names_and_types_by_node,
                      'reply': made.get_service_names_and_types_by_node}
             for kind, query in graph.items():
-                out[kind] |= {n.replace('/%s/' % PROBE, '/%s/' % node)
-                              for n, _ in query(PROBE, '/')}
+                out[kind] |= {n.replace('/%s/' % probe, '/%s/' % node)
+                              for n, _ in query(probe, '/')}
             out['request'] |= {c.srv_name for c in made.clients}
         finally:
             made.destroy_node()
