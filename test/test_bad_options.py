@@ -361,7 +361,8 @@ def test_model_generate_refuses_what_simulate_refuses(tmp_path, capsys, case, wo
 def test_plant_node_topics_parameter_refuses_duplicate_keys():
     from tcs_identifier.nodes.params import ConfigError
     from tcs_identifier.nodes.split import parse_topics
-    with pytest.raises(ConfigError, match="parameter 'topics' is not valid YAML: line 2: duplicate key '/a'"):
+    with pytest.raises(ConfigError, match="parameter 'topics' is not valid YAML: line 2: "
+                                          "duplicate key '/a'"):
         parse_topics('/a: {signals: [g]}\n/a: {signals: [x]}\n', ('g', 'x'))
     assert [t.topic for t in parse_topics('/a: {signals: [g]}\n/b: {signals: [x]}\n',
                                           ('g', 'x'))] == ['/a', '/b']
