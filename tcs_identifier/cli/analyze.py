@@ -92,21 +92,20 @@ def format_report(r: dict) -> str:
         lines[-1] += ' (|slope difference| %.4g)' % cc['slope_difference']
     for c in cc.get('caveats') or []:
         lines.append('  caveat: ' + c)
-    lines += ['', 'Theorems 4-5:']
+    lines += ['', 'Theorems 4-5 (verdicts: held, violated, vacuous = not guaranteed; '
+              'docs/analysis.md):']
     for name, th in r['theorems_4_5']['equations'].items():
-        lines.append('  (%s) Theorem %d: %s: %s > %s: %s; lambda_min(Gamma) %s, pi_P %s, '
-                     'theta_P %s, upsilon %s'
-                     % (name, th['theorem'], th['condition'], _fmt(th['lhs']), _fmt(th['rhs']),
-                        'holds' if th['holds'] else 'FAILS', _fmt(th['lambda_min_gamma']),
-                        _fmt(th['pi_P']), _fmt(th['theta_P']), _fmt(th['upsilon'])))
-        if th.get('bound_held') is not None:
-            text = 'held over the span' if th['bound_held'] else (
-                'exceeded on %.2g %% of the span (t = %.6g .. %.6g s)'
-                % (100 * th['bound_violated_fraction'], th['bound_first_violation_t'],
-                   th['bound_last_violation_t']))
-            if th['bound_vacuous']:
-                text += ' (A_S is not Hurwitz: the bound grows without limit)'
-            lines.append('    actual V_e, V_Delta against the comparison bound: ' + text)
+        lines.append('  (%s) Theorem %d: lambda_min(Gamma) %s, pi_P %s, theta_P %s, upsilon %s'
+                     % (name, th['theorem'], _fmt(th['lambda_min_gamma']), _fmt(th['pi_P']),
+                        _fmt(th['theta_P']), _fmt(th['upsilon'])))
+        for key, rd in th['readings'].items():
+            lines.append('    %-8s %s: %s: %s vs %s: %s; A_S %s; bound %s'
+                         % (key, rd['reading'].split(' (')[0], th['condition'],
+                            _fmt(rd['lhs']), _fmt(rd['rhs']),
+                            'holds' if rd['holds'] else 'fails',
+                            'Hurwitz' if rd['comparison_hurwitz'] else 'not Hurwitz',
+                            _bound_text(rd)))
+        lines.append('    verdict (linear reading): %s' % (th['verdict'] or 'not checked'))
         lines.append('    ' + th['meaning'])
     lines += ['', 'Theorems 1-3:']
     for name, th in r['theorems_1_3']['equations'].items():
@@ -116,6 +115,18 @@ def format_report(r: dict) -> str:
         else:
             lines.append('  (%s) not evaluated: missing %s' % (name, th['missing']))
     return '\n'.join(lines)
+
+
+def _bound_text(rd: dict) -> str:
+    """Return a reading's verdict with the bound check behind it."""
+    verdict = rd.get('verdict') or 'not checked (truth unknown)'
+    if rd.get('bound_held') is None:
+        return verdict
+    if rd['bound_held']:
+        return verdict + ', V below the bound over the span'
+    return verdict + ', V above the bound on %.2g %% of the span (t = %.6g .. %.6g s)' % (
+        100 * rd['bound_violated_fraction'], rd['bound_first_violation_t'],
+        rd['bound_last_violation_t'])
 
 
 def run(args) -> int:

@@ -4,6 +4,7 @@
 
 from typing import List
 
+WEAK = 'weakly excited'
 
 NOT_FINAL = (
     ('moving', 'STILL MOVING: %s changed by more than 1 %% over the last %g s (or strayed '
@@ -46,6 +47,11 @@ def _pm(value, std, ok) -> str:
     return '%.6g \u00b1 %.2g' % (value, std)
 
 
+def _flag(ok, level) -> str:
+    """Return the ``identifiable`` column: ``yes``, ``NO (weak)`` (weakly excited) or ``NO``."""
+    return 'yes' if ok else ('NO (weak)' if level == WEAK else 'NO')
+
+
 def _verdict(name: str, trusted: dict, reasons: dict) -> str:
     """Return the ``trusted`` column: ``yes`` or ``n/a (reason)``."""
     return 'yes' if trusted.get(name) else 'n/a (%s)' % reasons.get(name, 'not trusted')
@@ -74,11 +80,12 @@ def format_result(res: dict) -> str:
     par_std = res.get('parameters_std') or {}
     trusted = res.get('trusted') or {}
     because = res.get('reasons') or {}
+    level = res.get('excitation_level') or {}
     lines.append('  %-16s %22s  %-12s  %s' % ('name', 'estimate', 'identifiable', 'trusted'))
     for k, v in res['estimates'].items():
         ok = ident.get(k, False)
         lines.append('  %-16s %22s  %-12s  %s' % (
-            k, _pm(v, est_std.get(k), trusted.get(k)), 'yes' if ok else 'NO',
+            k, _pm(v, est_std.get(k), trusted.get(k)), _flag(ok, level.get(k)),
             _verdict(k, trusted, because)))
     truth = res.get('true_parameters') or {}
     rel = res.get('relative_errors') or {}
@@ -94,7 +101,7 @@ def format_result(res: dict) -> str:
     for k, v in res['parameters'].items():
         ok = pid.get(k, False)
         est = _pm(v, par_std.get(k), trusted.get(k))
-        flag = 'yes' if ok else 'NO'
+        flag = _flag(ok, level.get(k))
         why = _verdict(k, trusted, because)
         if truth:
             err = ('%+.3f %%' % (100 * rel[k]) if trusted.get(k) and rel.get(k) is not None
@@ -145,4 +152,12 @@ def format_result(res: dict) -> str:
                      'frequencies per channel).'
                      % (', '.join(bad), ', '.join(k for k, ok in pid.items() if not ok)
                         or 'no physical parameter'))
+        weak = [k for k in bad if level.get(k) == WEAK]
+        if weak:
+            lines.append('WEAKLY EXCITED among them: %s: excited below the threshold over one '
+                         'window, but the data since the filters started hold what the '
+                         'threshold asks of one window in their directions (weak threshold '
+                         '%s): they converge slowly; a longer run or a richer input would '
+                         'make them identifiable (docs/models.md, "The excitation scale").'
+                         % (', '.join(weak), _fmt(exc.get('weak_threshold'), '%.3g')))
     return '\n'.join(lines)

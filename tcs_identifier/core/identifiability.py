@@ -13,15 +13,32 @@ over the last ``window`` seconds (ring of blocks, trapezoidal sums over the same
 segments the law integrates) and judges each parameter from it.  A sliding window,
 unlike the whole record, forgets the start-up transient, which on noise-free data
 slightly excites directions a single sinusoid leaves unexcited (method notes).
+
+Besides the yes/no of the trust rule, each parameter gets a graded excitation level
+(:data:`LEVELS`, docs/models.md "The excitation scale"), information for the user that
+changes no trust verdict:
+
+* ``excited``: the parameter is identifiable (every direction it has weight in has a
+  relative eigenvalue rho >= ``threshold``);
+* ``weakly excited``: not excited, but every direction it has weight in holds, over the
+  data seen since the filters last started (``seen`` s), at least the information the
+  threshold asks of one window: rho * seen >= threshold * window, i.e.
+  rho >= threshold * window / seen (the windowed Gram matrix is an average, so a direction
+  at rho collects in ``seen`` s what an excited one collects in rho * seen s), and rho is
+  above the rounding floor of a Gram sum of N samples, n * N * eps;
+* ``not excited``: the rest (no input or run length of these data excites it).
 """
 
-from dataclasses import dataclass
-from typing import Dict, Sequence
+from dataclasses import dataclass, field
+from typing import Dict, Optional, Sequence
 
 import numba
 import numpy as np
 
 BLOCKS = 10
+LEVELS = ('not excited', 'weakly excited', 'excited')
+"""The excitation scale, lowest first (index: 0, 1, 2)."""
+EPS = float(np.finfo(float).eps)
 
 
 @dataclass
@@ -86,10 +103,30 @@ class Identifiability:
     min_eigenvalue: float             # smallest eigenvalue of the windowed Gram matrix
     relative_eigenvalues: np.ndarray  # eigenvalues of the unit-diagonal Gram, / largest
     window: float                     # seconds of data the Gram matrix covers
+    levels: Dict[str, str] = field(default_factory=dict)   # per parameter, one of LEVELS
+    weak_threshold: Optional[float] = None  # relative eigenvalue of 'weakly excited'
+    seen: Optional[float] = None      # seconds of data since the filters last started
+
+
+def weak_threshold(threshold: float, window: float, seen: Optional[float],
+                   samples: Optional[float], n: int) -> Optional[float]:
+    """
+    Return the relative eigenvalue from which a direction is ``weakly excited``.
+
+    max(threshold * window / seen, n * samples * eps): over the ``seen`` s of data since
+    the filters last started, a direction at that level has collected what ``threshold``
+    asks of one window; below the rounding floor of a Gram sum of ``samples`` samples no
+    level counts.  None when nothing has been seen yet.
+    """
+    if not seen or seen <= 0 or not window:
+        return None
+    floor = n * max(float(samples or 1), 1.0) * EPS
+    return max(threshold * min(window, seen) / seen, floor)
 
 
 def assess(gram: np.ndarray, names: Sequence[str], threshold: float, tolerance: float,
-           window: float) -> Identifiability:
+           window: float, seen: Optional[float] = None,
+           samples: Optional[float] = None) -> Identifiability:
     """
     Judge each parameter from a Gram matrix.
 
@@ -97,15 +134,21 @@ def assess(gram: np.ndarray, names: Sequence[str], threshold: float, tolerance: 
     eigenvalues below ``threshold`` times the largest span the unexcited subspace, and a
     parameter whose unit vector has more than ``tolerance`` of its squared length in
     that subspace is not identifiable.  A regressor that is identically zero in the
-    window is not identifiable either.
+    window is not identifiable either.  ``seen`` (s of data since the filters last
+    started) and ``samples`` (samples in the window) grade the rest (module docstring):
+    a parameter with at most ``tolerance`` in the subspace below :func:`weak_threshold`
+    is ``weakly excited``.
     """
     n = gram.shape[0]
+    weak = weak_threshold(threshold, window, seen, samples, n)
     if not np.all(np.isfinite(gram)):
         # an overflow (signals beyond core.limits.SIGNAL_MAX): nothing can be judged
-        return Identifiability(dict.fromkeys(names, False), float('nan'), np.zeros(0), window)
+        return Identifiability(dict.fromkeys(names, False), float('nan'), np.zeros(0), window,
+                               dict.fromkeys(names, LEVELS[0]), weak, seen)
     d = np.diag(gram).copy()
     scale = d.max() if n else 0.0
     ident = np.zeros(n, dtype=bool)
+    some = np.zeros(n, dtype=bool)
     rel = np.zeros(0)
     min_eig = float(np.linalg.eigvalsh(gram)[0]) if n else 0.0
     excited = d > 1e-12 * scale if scale > 0 else np.zeros(n, dtype=bool)
@@ -117,4 +160,14 @@ def assess(gram: np.ndarray, names: Sequence[str], threshold: float, tolerance: 
         rel = lam / lam[-1]
         null = vec[:, rel < threshold]
         ident[sub] = np.sum(null ** 2, axis=1) < tolerance
-    return Identifiability(dict(zip(names, ident.tolist())), min_eig, rel, window)
+        if weak is not None:
+            some[sub] = np.sum(vec[:, rel < weak] ** 2, axis=1) < tolerance
+    levels = [LEVELS[2] if ok else LEVELS[1] if w else LEVELS[0]
+              for ok, w in zip(ident.tolist(), some.tolist())]
+    return Identifiability(dict(zip(names, ident.tolist())), min_eig, rel, window,
+                           dict(zip(names, levels)), weak, seen)
+
+
+def lowest_level(levels: Sequence[str]) -> str:
+    """Return the lowest of excitation ``levels`` (:data:`LEVELS`; none: ``not excited``)."""
+    return LEVELS[min((LEVELS.index(v) for v in levels), default=0)]

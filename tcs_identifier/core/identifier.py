@@ -262,6 +262,7 @@ class Identifier:
         self.adaptation = adapt
         self.samples = 0
         self._started = False
+        self.segment_start: Optional[float] = None
         self._fresh = True      # the next sample is taken as the first (reset, restart)
         m = len(self.output_names)
         self._theta0 = getattr(self, '_initial', None)
@@ -292,6 +293,7 @@ class Identifier:
         """Return the whole per-sample state (sample loop, law, counts) as plain lists."""
         return {'law_type': self.law_name, 'started': self._started, 'fresh': self._fresh,
                 'samples': self.samples, 'loop': self._state.tolist(),
+                'segment_start': self.segment_start,
                 'law': self._ls.tolist(), 'interval': self._interval,
                 'stamps': None if self._stamps is None else list(self._stamps)}
 
@@ -312,6 +314,8 @@ class Identifier:
         # reset or a gap's restart, when the next sample starts a segment anyway).
         self._fresh = bool(state.get('fresh', not self._started))
         self.samples = int(state['samples'])
+        start = state.get('segment_start')
+        self.segment_start = None if start is None else float(start)
         interval = state.get('interval')
         stamps = state.get('stamps')
         self._stamps = None if stamps is None else [float(x) for x in stamps]
@@ -527,6 +531,7 @@ class Identifier:
         self._view('last')[:] = v0
         self._state[self._slot['has_prev']] = 0.0
         self._state[self._slot['t']] = t0
+        self.segment_start = t0     # the filters start here (the excitation scale's "seen")
         self._ls = self.law.new_state(z, self._theta0)
         self._started = True
         self._fresh = False
@@ -551,10 +556,14 @@ class Identifier:
     # -- identifiability -------------------------------------------------------------------
 
     def identifiability(self) -> Identifiability:
-        """Which parameters the data excited (:func:`.identifiability.assess`)."""
+        """Which parameters the data excited, and how much (:func:`.identifiability.assess`)."""
         exc = self.model.excitation
+        span = self.window.span
+        t = self.t
+        seen = None if t is None or self.segment_start is None else t - self.segment_start
+        samples = span / self._interval if self._interval else self.samples
         return assess(self.window.gram(), self.parameter_names, exc['threshold'],
-                      exc['direction_tolerance'], self.window.span)
+                      exc['direction_tolerance'], span, seen, samples)
 
 
 def _history(t: np.ndarray, out: np.ndarray, n: int, m: int) -> History:

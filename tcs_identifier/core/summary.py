@@ -13,6 +13,7 @@ from typing import Dict, Mapping, Optional, Set
 
 import numpy as np
 
+from .identifiability import LEVELS, lowest_level
 from .identifier import History, Identifier
 from .trust import judge, Ledger
 
@@ -32,6 +33,23 @@ def physical_identifiable(ident: Identifier, identifiable: Mapping[str, bool]) -
     """Return, per physical parameter, whether every model parameter it uses is identifiable."""
     deps = ident.model.physical_dependencies()
     return {k: all(identifiable.get(p, False) for p in deps[k]) for k in ident.physical_names}
+
+
+def excitation_levels(ident: Identifier, idf) -> Dict[str, Optional[str]]:
+    """
+    Return the excitation scale per model and physical parameter (None: not judged).
+
+    A physical parameter takes the lowest level of the model parameters it uses
+    (:mod:`.identifiability`, docs/models.md "The excitation scale").
+    """
+    names = list(ident.parameter_names) + list(ident.physical_names)
+    if idf is None:
+        return dict.fromkeys(names)
+    deps = ident.model.physical_dependencies()
+    out: Dict[str, Optional[str]] = dict(idf.levels)
+    for k in ident.physical_names:
+        out[k] = lowest_level([idf.levels.get(p, LEVELS[0]) for p in deps[k]])
+    return out
 
 
 def _tail(ident: Identifier, history: Optional[History], window: float):
@@ -396,6 +414,8 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
             'min_relative_eigenvalue': (_num(idf.relative_eigenvalues[0])
                                         if idf.relative_eigenvalues.size else None),
             'threshold': ident.model.excitation['threshold'],
+            'weak_threshold': _num(idf.weak_threshold),
+            'seen': _num(idf.seen),
         }
     reasons = settled_reasons(ident, history, window, std_phys, bias, sampling, steps)
     out = {
@@ -417,6 +437,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'prediction_error_noise_fraction': noise_fractions(ident, history, window),
         'prediction_error_misfit': misfits(ident, history, window),
         'excitation': excitation,
+        'excitation_level': excitation_levels(ident, idf),
     }
     if noise:
         out['noise_check'] = {

@@ -35,7 +35,7 @@ from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import DROP, REJECTED, SampleGate, Verdict
 from tcs_identifier.core.segments import DEFAULT_GAP_FACTOR
 from tcs_identifier.core.session import Session
-from tcs_identifier.core.summary import physical_identifiable
+from tcs_identifier.core.summary import excitation_levels, physical_identifiable
 from tcs_identifier.data.jointstate import split_ns, stamp_ns
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
@@ -599,6 +599,10 @@ class IdentifierNode(Node):
         pairs += _latency_pairs(' since start', self._latency.since_start())
         pairs += [('identifiable ' + p, ok) for p, ok in check.identifiable.items()]
         pairs += [('identifiable ' + p, ok) for p, ok in phys_ok.items()]
+        pairs += [('excitation ' + p, level)
+                  for p, level in excitation_levels(ident, check).items()]
+        pairs.append(('excitation weak threshold (relative eigenvalue)',
+                      'n/a' if check.weak_threshold is None else '%.3g' % check.weak_threshold))
         pairs += [('estimate ' + p, '%.12g' % v) for p, v in ident.physical_dict().items()]
         pairs += std_pairs(ident)
         pairs += self.analysis.key_values(ident)

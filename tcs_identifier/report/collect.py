@@ -31,6 +31,7 @@ import numpy as np
 
 from ..cli.common import CliError, key_values
 from ..cli.identify import identify, prepare, result
+from ..core.identifiability import LEVELS
 from ..core.identifier import History, Identifier
 from ..core.models import load_model
 from ..core.outputs import by_topic
@@ -60,6 +61,8 @@ class Excitation:
     threshold: float
     window: float               # the model's excitation.window (s)
     std: Optional[np.ndarray] = None   # (J, physical) std of the physical estimates, if given
+    levels: Optional[np.ndarray] = None  # (J, n) excitation scale, index of LEVELS (0, 1, 2)
+    weak_threshold: Optional[np.ndarray] = None  # (J,) relative eigenvalue of 'weakly excited'
 
 
 @dataclass
@@ -144,6 +147,8 @@ class ExcitationTrace:
         self.unid: List[np.ndarray] = []
         self.span: List[float] = []
         self.std: List[np.ndarray] = []
+        self.levels: List[np.ndarray] = []
+        self.weak: List[float] = []
 
     @classmethod
     def attach(cls, session, total: int, checks: int = CHECKS) -> 'ExcitationTrace':
@@ -168,6 +173,9 @@ class ExcitationTrace:
         self.rel.append(rel)
         self.unid.append(np.array([not idf.identifiable[p] for p in self.ident.parameter_names]))
         self.span.append(idf.window)
+        self.levels.append(np.array([LEVELS.index(idf.levels.get(p, LEVELS[0]))
+                                     for p in self.ident.parameter_names]))
+        self.weak.append(np.nan if idf.weak_threshold is None else idf.weak_threshold)
         std = getattr(self.ident, 'standard_deviations', None)   # laws with a covariance
         phys = std()[1] if std is not None else None
         self.std.append(np.full(len(self.ident.physical_names), np.nan) if phys is None
@@ -183,7 +191,8 @@ class ExcitationTrace:
         std = np.array(self.std)
         return Excitation(np.array(self.t), np.array(self.rel), np.array(self.unid),
                           np.array(self.span), float(exc['threshold']), float(exc['window']),
-                          std if np.isfinite(std).any() else None)
+                          std if np.isfinite(std).any() else None, np.array(self.levels),
+                          np.array(self.weak))
 
 
 def is_result_bag(path: str) -> bool:

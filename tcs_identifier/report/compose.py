@@ -21,11 +21,14 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import figures as F
+from ..core.analysis.report import true_thetas
 from .collect import RunData
 
 #: Paper figures per model equation (section 3).
 PAPER_FIGURES = {'36.1': 'Figs 2 and 6', '36.2': 'Figs 3 and 5', '39': 'Fig. 9',
                  '40': 'Fig. 10', '41': 'Fig. 11'}
+#: Paper figures that plot model parameters (ahat_py of (36.2), the thetas of (41)).
+MODEL_FIGURES = {'36.1': 'Fig. 2', '36.2': 'Fig. 3', '41': 'Fig. 11'}
 
 Signals = Dict[str, np.ndarray]
 
@@ -108,7 +111,8 @@ def _steady(data: RunData) -> np.ndarray:
 
 
 def _adaptation(data: RunData, eq: str, names: List[str]) -> Callable:
-    ident, hist, res = data.ident, data.history, data.summary
+    """Draw the physical parameters of equation ``eq`` over time (Figs 2, 6, 9, 10)."""
+    ident, hist = data.ident, data.history
     idx = [ident.physical_names.index(q) for q in names]
     phys = ident.physical(hist.theta)[:, idx]
     truth = [(data.truth or {}).get(q) for q in names]
@@ -116,28 +120,54 @@ def _adaptation(data: RunData, eq: str, names: List[str]) -> Callable:
     units = [view.units.get(q) if view else None for q in names]
     deps = ident.model.physical_dependencies()
     exc = data.excitation
-    unid = None
+    levels = None
     if exc is not None:
         pindex = {p: i for i, p in enumerate(ident.parameter_names)}
-        unid = np.column_stack([exc.unidentifiable[:, [pindex[p] for p in deps[q]]].any(axis=1)
-                                for q in names])
+        # a physical parameter takes the lowest level of the model parameters it uses
+        levels = np.column_stack([exc.levels[:, [pindex[p] for p in deps[q]]].min(axis=1)
+                                  for q in names])
+    std = exc.std[:, idx] if exc is not None and exc.std is not None else None
+    return _adaptation_drawer(data, eq, names, phys, truth, units, levels, std,
+                              'Adjusting the parameters of model (%s)' % eq)
+
+
+def _model_adaptation(data: RunData, eq: str, params: List[str]) -> Callable:
+    """Draw the model parameters of equation ``eq`` over time (Figs 3, 11: ahat_py, ...)."""
+    ident, hist = data.ident, data.history
+    idx = [ident.parameter_names.index(p) for p in params]
+    thetas = true_thetas(ident.model, data.truth) or {}
+    truth = [thetas.get(p) for p in params]
+    exc = data.excitation
+    levels = exc.levels[:, idx] if exc is not None else None
+    return _adaptation_drawer(data, eq, params, hist.theta[:, idx], truth, None, levels, None,
+                              'Model parameters of (%s) over time' % eq)
+
+
+def _adaptation_drawer(data: RunData, eq: str, names: List[str], values: np.ndarray,
+                       truth, units, levels, std, title: str) -> Callable:
+    hist, res, exc = data.history, data.summary, data.excitation
     settled = res.get('settled') or {}
     unsettled = [settled.get(q) is False for q in names]
-    window = ident.model.excitation['window']
-
+    window = data.ident.model.excitation['window']
     off, xlabel = clock(data)
-
-    std = exc.std[:, idx] if exc is not None and exc.std is not None else None
 
     def draw():
         return F.parameter_adaptation(
-            hist.t - off, phys, names, truth=truth, units=units, std=std,
+            hist.t - off, values, names, truth=truth, units=units, std=std,
             std_t=exc.t - off if std is not None else None,
-            checks=exc.t - off if exc else None, unidentifiable=unid, unsettled=unsettled,
+            checks=exc.t - off if exc else None, levels=levels, unsettled=unsettled,
             settle_window=window, warmup=window if exc is not None else None,
-            unjudged=exc is None, xlabel=xlabel,
-            title='Adjusting the parameters of model (%s)' % eq)
+            unjudged=exc is None, xlabel=xlabel, title=title)
     return draw
+
+
+SHADING = ('Grey: the first excitation window (%g s), not judged yet; red: the windowed Gram '
+           'test found a model parameter the value depends on not excited (Theorem 4: biased '
+           'estimate); pale red: weakly excited (below the threshold over one window, but the '
+           'data since the filters started hold what the threshold asks of one window: '
+           'converging slowly, not identifiable yet); no shading: excited (docs/models.md, '
+           '"The excitation scale"); orange hatching: the estimate moved more than 1 %% over '
+           'the last window (not settled).')
 
 
 def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
@@ -154,20 +184,25 @@ def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
         names = [q for q in ident.physical_names if where[q] == e.name]
         paper = PAPER_FIGURES.get(e.name)
         text = ' '.join(str(raw[o].get('description') or '').split()) if o < len(raw) else ''
+        shading = SHADING % model.excitation['window']
         entry = Entry(
             'adaptation_%s' % _slug(e.name), 'Parameters of model (%s)' % e.name,
             'Physical parameters computed from the estimates of model (%s)%s, over time, as '
-            'the %s law adapts them%s. Dashed: the true value where known. '
-            'Grey: the first excitation window (%g s), not judged yet; red: the windowed Gram '
-            'test found a parameter the value depends on not excited (Theorem 4: biased '
-            'estimate); orange hatching: the estimate moved more than 1 %% over the last '
-            'window (not settled).%s'
+            'the %s law adapts them%s. Dashed: the true value where known. %s%s'
             % (e.name, ' [' + text + ']' if text else '', model.law['type'],
-               " (the paper's %s)" % paper if paper else '', model.excitation['window'],
-               history_note), )
+               " (the paper's %s)" % paper if paper else '', shading, history_note), )
         out.append((entry, _adaptation(data, e.name, names) if names else None))
         if not names:
             entry.reason = 'model (%s) defines no physical parameter' % e.name
+        mpaper = MODEL_FIGURES.get(e.name)
+        out.append((Entry(
+            'model_%s' % _slug(e.name), 'Model parameters of (%s)' % e.name,
+            'The model parameters of (%s) (%s), the estimates the %s law adapts, over time%s. '
+            'Dashed: their true values where the truth is known (the model file\'s '
+            'structures.true_values). %s%s'
+            % (e.name, ', '.join(e.params), model.law['type'],
+               " (the paper's %s)" % mpaper if mpaper else '', shading, history_note)),
+            _model_adaptation(data, e.name, list(e.params))))
     tail = 0.1 * (hist.t[-1] - hist.t[0])
     out.append((Entry('errors', 'Prediction errors',
                       'Prediction error e = zhat - z of each model equation (%s) over time '
@@ -200,8 +235,10 @@ def _excitation(data: RunData):
                   'largest), as the identifier judges it: a direction whose eigenvalue is below '
                   'the threshold is not excited, and the parameters along it are not '
                   'identifiable (the excitation-constancy condition (8) on the generalised '
-                  'input P of (13)-(17)). Lower panel: when each model parameter was judged '
-                  'not identifiable.')
+                  'input P of (13)-(17)). Dotted: the weakly-excited line, threshold x window '
+                  '/ data seen since the filters started (docs/models.md, "The excitation '
+                  'scale"). Lower panel: when each model parameter was not excited (red) or '
+                  'weakly excited (pale red).')
     if exc is None:
         entry.reason = ('a recorded result history holds no regressors: run tcs-report on '
                         'the samples')
@@ -210,6 +247,7 @@ def _excitation(data: RunData):
     off, xlabel = clock(data)
     return entry, (lambda: F.excitation(exc.t - off, exc.relative, exc.threshold,
                                         window=exc.window, unidentifiable=exc.unidentifiable,
+                                        levels=exc.levels, weak_threshold=exc.weak_threshold,
                                         names=names, xlabel=xlabel,
                                         title='Excitation of the regressors'))
 
@@ -300,19 +338,38 @@ def _analysis_figures(data: RunData):
         entry = Entry(
             'lyapunov_%s' % _slug(name), 'Lyapunov functions of model (%s)' % name,
             'V_e = 0.5 e^2 and V_Delta = 0.5 DeltaA^T Gamma^-1 DeltaA of model (%s) against '
-            'the solution of the comparison system of Theorem %s (%s): condition %s %s; %s'
+            'the solution of the comparison system of Theorem %s (%s), with eta = pi_P '
+            'lambda_min(Gamma) as the derivation of dV_Delta/dt gives it (docs/analysis.md): '
+            '%s. %s'
             % (name, th.get('theorem'), '24' if th.get('theorem') == 4 else '27',
-               th.get('condition'), 'holds' if th.get('holds') else 'FAILS',
-               th.get('meaning', '')))
+               theorem_text(th), th.get('meaning', '')))
         series = th.get('series')
         if not series:
             entry.reason = ('needs the true parameters (data recording them, or --truth) for '
                             'V_Delta; condition %s %s' % (th.get('condition'),
-                                                          'holds' if th.get('holds') else 'FAILS'))
+                                                          'holds' if th.get('holds') else
+                                                          'fails: the bound is not guaranteed'))
             out.append((entry, None))
             continue
         out.append((entry, _lyapunov_drawer(name, th, series, off, xlabel)))
     return out
+
+
+#: What each verdict of a reading of Theorem 4/5 reads as on the page and in the titles.
+VERDICT_WORDS = {'held': 'bound held', 'violated': 'bound violated',
+                 'vacuous': 'bound not guaranteed (condition fails)', None: 'bound not checked'}
+
+
+def theorem_text(th: dict) -> str:
+    """Return the verdict of the consistent reading and, for Theorem 4, the printed one."""
+    text = 'condition %s %s: %s' % (th.get('condition'), 'holds' if th.get('holds') else
+                                    'fails', VERDICT_WORDS.get(th.get('verdict'), '?'))
+    printed = (th.get('readings') or {}).get('printed')
+    if printed:
+        text += ('; as printed (eta = pi_P lambda_min(Gamma)^2): condition %s, %s'
+                 % ('holds' if printed.get('holds') else 'fails',
+                    VERDICT_WORDS.get(printed.get('verdict'), '?')))
+    return text
 
 
 def _nums(values) -> np.ndarray:
@@ -341,12 +398,15 @@ def _lyapunov_drawer(name: str, th: dict, series: dict, off: float, xlabel: str)
     t = _nums(series['t']) - off
     actual = {'V_e': _nums(series['V_e']), 'V_Delta': _nums(series['V_Delta'])}
     bound = {'V_e': _nums(series['bound_V_e']), 'V_Delta': _nums(series['bound_V_Delta'])}
-    held = {True: 'held', False: 'VIOLATED'}.get(th.get('bound_held'), '?')
-    if th.get('bound_vacuous'):
-        held += ', but vacuous (the comparison system is not Hurwitz: the bound grows)'
-    return lambda: F.lyapunov(t, actual, bound, xlabel=xlabel,
-                              title='Model (%s): Theorem %s bound %s' % (
-                                  name, th.get('theorem'), held))
+    printed = ((th.get('readings') or {}).get('printed') or {}).get('series')
+    other = None if not printed else {'V_e': _nums(printed['bound_V_e']),
+                                      'V_Delta': _nums(printed['bound_V_Delta'])}
+    label = 'bound as printed (eta = pi_P lambda_min^2): %s' % VERDICT_WORDS.get(
+        ((th.get('readings') or {}).get('printed') or {}).get('verdict'), '?')
+    return lambda: F.lyapunov(t, actual, bound, other=other, other_label=label, xlabel=xlabel,
+                              title='Model (%s): Theorem %s %s' % (
+                                  name, th.get('theorem'),
+                                  VERDICT_WORDS.get(th.get('verdict'), '?')))
 
 
 def write_figures(data: RunData, out: str, fmt: str = 'png',

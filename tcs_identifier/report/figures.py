@@ -35,6 +35,10 @@ SCATTER = 20000       # at most this many points in a scatter
 LOOP_POINTS = 4000    # points per adjustment-loop trajectory
 
 UNIDENTIFIABLE = '#d62728'
+#: Shading of the excitation scale (core/identifiability.LEVELS): not excited, weakly
+#: excited (the same red, paler), excited (no shading).
+EXCITATION_SHADES = ((UNIDENTIFIABLE, 0.18, 'not excited (not identifiable)'),
+                     (UNIDENTIFIABLE, 0.06, 'weakly excited (not identifiable yet)'))
 UNSETTLED = '#ff7f0e'
 WARMUP = '#7f7f7f'
 TRUTH = 'k'
@@ -180,6 +184,7 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
                          units: Optional[Sequence[Optional[str]]] = None,
                          checks: Optional[Array] = None,
                          unidentifiable: Optional[Array] = None,
+                         levels: Optional[Array] = None,
                          unsettled: Optional[Sequence[bool]] = None,
                          settle_window: Optional[float] = None,
                          warmup: Optional[float] = None, unjudged: bool = False,
@@ -191,7 +196,9 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
     ``std`` (K, n, or (J, n) at the instants ``std_t``: a +/- 2 std band around the
     estimate), ``units`` (n), ``checks`` (J,) instants with
     ``unidentifiable`` (J, n) True where the windowed Gram test found the parameter not
-    excited (shaded red), ``unsettled`` (n) True where the estimate moved more than 1 %
+    excited (shaded red) or ``levels`` (J, n) the excitation scale (0 not excited: red,
+    1 weakly excited: pale red, 2 excited: none; it replaces ``unidentifiable``),
+    ``unsettled`` (n) True where the estimate moved more than 1 %
     over the last ``settle_window`` s (that window hatched orange), ``warmup`` s (the
     first excitation window, shaded grey: not judged yet); ``unjudged``: nothing says
     whether the data excited the parameters (a recorded history), hatched grey throughout.
@@ -212,7 +219,13 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
             handles['unj'] = ax.axvspan(t[0], t[-1], facecolor='none', edgecolor=WARMUP,
                                         hatch='\\\\', lw=0, alpha=0.5,
                                         label='identifiability not judged (no regressors)')
-        if checks is not None and unidentifiable is not None:
+        if checks is not None and levels is not None:
+            lev = np.asarray(levels)[:, i]
+            for k, (color, alpha, label) in enumerate(EXCITATION_SHADES):
+                for a, b in intervals(checks, lev == k):
+                    handles['lev%d' % k] = ax.axvspan(a, b, color=color, alpha=alpha, lw=0,
+                                                      label=label)
+        elif checks is not None and unidentifiable is not None:
             for a, b in intervals(checks, np.asarray(unidentifiable)[:, i]):
                 handles['unid'] = ax.axvspan(a, b, color=UNIDENTIFIABLE, alpha=0.15, lw=0,
                                              label='not identifiable (regressor not excited)')
@@ -242,8 +255,8 @@ def parameter_adaptation(t: Array, estimates: Array, names: Sequence[str], *,
         ax.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel(xlabel)
     axes[-1, 0].set_xlim(t[0], t[-1])
-    order = [handles[k] for k in ('est', 'true', 'std', 'warm', 'unid', 'unset', 'unj')
-             if k in handles]
+    order = [handles[k] for k in ('est', 'true', 'std', 'warm', 'unid', 'lev0', 'lev1',
+                                  'unset', 'unj') if k in handles]
     fig.legend(handles=order, loc='outside lower center', ncol=min(4, len(order)),
                fontsize='small', frameon=False)
     if title:
@@ -476,13 +489,15 @@ def _positive(values) -> Array:
 
 
 def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], *,
-             bound_t: Optional[Array] = None, xlabel: str = 't [s]',
+             bound_t: Optional[Array] = None, other: Optional[Mapping[str, Array]] = None,
+             other_label: str = 'other reading', xlabel: str = 't [s]',
              title: str = '') -> Figure:
     """
     Lyapunov functions against the comparison-system bound (Theorems 4, 5; (24), (27)).
 
     ``actual`` maps a name (``V_e``, ``V_Delta``) to its values over ``t``; ``bound`` the
-    same names to the bound s(t) over ``bound_t`` (default ``t``).  Log scale.
+    same names to the bound s(t) over ``bound_t`` (default ``t``); ``other``, the same, is
+    a second reading's bound (dotted, ``other_label``).  Log scale.
     """
     names = list(actual) or list(bound)
     fig, axes = _figure(len(names))
@@ -511,6 +526,11 @@ def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], 
                 ax.text(0.5, 0.5, 'bound infinite or undefined over the whole span (the '
                         'comparison system grows: no bound)', transform=ax.transAxes,
                         ha='center', va='center', color='C3')
+        if other is not None and name in other:
+            vo = _positive(other[name])
+            if np.isfinite(vo).any():
+                to, do = decimate(bt, vo)
+                ax.semilogy(to, do, color='0.4', ls=':', lw=1.2, label=other_label)
         ax.set_ylabel(name)
         ax.grid(True, which='both', alpha=0.3)
         ax.legend(loc='upper right', fontsize='small')
@@ -522,6 +542,7 @@ def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], 
 
 def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[float] = None,
                unidentifiable: Optional[Array] = None, names: Sequence[str] = (),
+               levels: Optional[Array] = None, weak_threshold: Optional[Array] = None,
                xlabel: str = 't [s]', title: str = '') -> Figure:
     """
     Excitation of the regressors over time: eigenvalues of the windowed Gram matrix.
@@ -530,7 +551,9 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
     ``window`` s, divided by the largest, at the instants ``t``; the smallest is drawn
     bold against ``threshold`` (below it a direction is not excited).  With
     ``unidentifiable`` (J, n) a second panel shows which parameters were judged not
-    identifiable when.
+    identifiable when; with ``levels`` (J, n, the excitation scale) it shows not excited
+    and weakly excited in two shades, and ``weak_threshold`` (J,) is drawn as the lower
+    line of the scale.
     """
     rel = np.asarray(relative, dtype=float).reshape(len(t), -1)
     two = unidentifiable is not None and len(names) > 0
@@ -550,6 +573,10 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
     ax.semilogy(t, r[:, 0], color='C0', lw=1.8, label='smallest relative eigenvalue')
     ax.axhline(threshold, color='C3', ls='--', lw=1.2, label='threshold %g' % threshold)
     ax.axhspan(floor, threshold, color='C3', alpha=0.07, lw=0)
+    if weak_threshold is not None and np.isfinite(weak_threshold).any():
+        ax.semilogy(t, np.where(np.isfinite(weak_threshold), weak_threshold, np.nan),
+                    color='C3', ls=':', lw=1.2,
+                    label='weakly excited above (threshold x window / data seen)')
     ax.set_ylim(floor / 2, 2.0)
     ax.set_ylabel('eigenvalue / largest')
     ax.grid(True, which='both', alpha=0.3)
@@ -560,10 +587,13 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
     if two:
         ax2 = axes[1, 0]
         mask = np.asarray(unidentifiable, dtype=bool)
+        lev = (np.asarray(levels) if levels is not None
+               else np.where(mask, 0, 2))
         for i in range(len(names)):
-            for a, b in intervals(t, mask[:, i]):
-                ax2.broken_barh([(a, max(b - a, 1e-9))], (i - 0.4, 0.8),
-                                color=UNIDENTIFIABLE, alpha=0.6)
+            for k, (color, alpha, _) in enumerate(EXCITATION_SHADES):
+                for a, b in intervals(t, lev[:, i] == k):
+                    ax2.broken_barh([(a, max(b - a, 1e-9))], (i - 0.4, 0.8),
+                                    color=color, alpha=min(1.0, 3.3 * alpha))
         if not mask.any():
             ax2.text(0.5, 0.5, 'every parameter identifiable at every check',
                      transform=ax2.transAxes, ha='center', va='center', color='C2')
@@ -571,8 +601,8 @@ def excitation(t: Array, relative: Array, threshold: float, *, window: Optional[
         ax2.set_ylim(-0.6, len(names) - 0.4)
         ax2.invert_yaxis()
         ax2.grid(True, axis='x', alpha=0.3)
-        ax2.legend(handles=[Patch(color=UNIDENTIFIABLE, alpha=0.6,
-                                  label='not identifiable')],
+        ax2.legend(handles=[Patch(color=c, alpha=min(1.0, 3.3 * a), label=lab)
+                            for c, a, lab in EXCITATION_SHADES][:2 if levels is not None else 1],
                    loc='upper right', fontsize='small')
     axes[-1, 0].set_xlabel(xlabel)
     axes[-1, 0].set_xlim(t[0], t[-1])

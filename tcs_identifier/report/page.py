@@ -168,6 +168,40 @@ def excitation_table(res: dict) -> str:
     return _table('excitation', ['quantity', 'value'], rows)
 
 
+def _condition(holds: Optional[bool]) -> str:
+    """A theorem's condition: a failing one is not an error, it guarantees nothing."""
+    if holds is None:
+        return '<td class="warn">?</td>'
+    return '<td>holds</td>' if holds else '<td class="warn">fails</td>'
+
+
+def _bound(verdict: Optional[str], consistent: bool) -> str:
+    """
+    The V bound cell: held, violated (red only for the consistent reading), not guaranteed.
+
+    Verdicts of :data:`tcs_identifier.core.analysis.theorems.VERDICTS`.
+    """
+    if verdict == 'held':
+        return '<td>held</td>'
+    if verdict == 'violated':
+        return ('<td class="bad">violated</td>' if consistent else
+                '<td class="warn">violated (this reading is contradicted by the data)</td>')
+    if verdict == 'vacuous':
+        return '<td class="warn">not guaranteed (condition fails)</td>'
+    return '<td class="warn">not checked (truth unknown)</td>'
+
+
+def _printed(s: dict) -> str:
+    """The printed reading of Theorem 4 (Theorem 5 prints the linear form)."""
+    if s.get('theorem') != 4:
+        return '<td>same (Theorem 5 prints eta linear)</td>'
+    cond = s.get('condition_holds_printed')
+    cell = _bound(s.get('verdict_printed'), False)
+    return cell.replace('">', '">condition %s; ' % ('holds' if cond else 'fails'), 1) \
+        if cell.startswith('<td class') else cell.replace(
+            '<td>', '<td>condition %s; ' % ('holds' if cond else 'fails'), 1)
+
+
 def analysis_table(analysis) -> str:
     """Return tcs-analyze's per-equation summary (EC (8), directions, Theorems 4/5) as a table."""
     if analysis is None:
@@ -183,11 +217,14 @@ def analysis_table(analysis) -> str:
             _flag(s.get('c1y_identifiable'), 'yes', 'NO', '?'),
             '<td>%s</td>' % escape(', '.join(s.get('unexcited_parameters') or []) or 'none'),
             '<td>%s</td>' % escape('Theorem %s: %s' % (s.get('theorem'), s.get('condition'))),
-            _flag(s.get('condition_holds'), 'holds', 'FAILS', '?'),
-            _flag(s.get('bound_held'), 'held', 'VIOLATED', 'not computed')]))
+            _condition(s.get('condition_holds')),
+            _bound(s.get('verdict'), True),
+            _printed(s)]))
     cc = summary.get('cross_connection') or {}
     table = _table('analysis', ['equation', 'EC (8) holds', 'C_1,y-identifiable',
-                                'unexcited parameters', 'condition', 'holds', 'V bound'], rows)
+                                'unexcited parameters', 'condition (eta linear in lambda_min)',
+                                'holds', 'V bound', 'as printed (Theorem 4: lambda_min^2)'],
+                   rows)
     verdict = cc.get('verdict') or 'none (%s)' % (cc.get('reason') or '?')
     sync = summary.get('input_s_synchronising')
     notes = ''.join('<p class="note">%s</p>' % escape(str(w))

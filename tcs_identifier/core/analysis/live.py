@@ -15,7 +15,8 @@ gains (chi, gamma as set at run time):
 * the EC verdict of its generalised input P (8): the block's relative smallest eigenvalue
   against ``excitation.threshold``;
 * the number and names of unexcited directions (:func:`.directions.gram_directions`);
-* the Theorem 4/5 condition (:mod:`.theorems`), with pi_P the block's smallest eigenvalue,
+* the Theorem 4/5 condition (:mod:`.theorems`; eta linear in lambda_min(Gamma), the
+  consistent reading, and for Theorem 4 also as printed), with pi_P the block's smallest eigenvalue,
   theta_P the largest ||P||^2 over the window, and the gains at the window's regressor power.
 
 And the secant test (18) (:class:`.secants.SecantSums`, the same code as offline) over the
@@ -142,13 +143,16 @@ class LiveAnalysis:
             pi_p = max(float(np.linalg.eigvalsh(g)[0]), 0.0) if span > 0 else 0.0
             which = 4 if self.layers.get(name, 1) == 1 else 5
             lmin = float(np.min(gains[idx]))
-            eta = pi_p * lmin ** 2 if which == 4 else pi_p * lmin
+            eta = pi_p * lmin             # the consistent reading (docs/analysis.md)
             factor = 8.0 if which == 4 else 32.0
+            rhs = factor * float(theta_p[o])
             out[name] = {'ec_holds': bool(span > 0 and rel >= self.threshold),
                          'relative_eigenvalue': rel, 'unexcited': res['unexcited'],
-                         'theorem': which, 'lhs': chi ** 2 * eta,
-                         'rhs': factor * float(theta_p[o]),
-                         'condition_holds': bool(chi ** 2 * eta > factor * float(theta_p[o]))}
+                         'theorem': which, 'lhs': chi ** 2 * eta, 'rhs': rhs,
+                         'condition_holds': bool(chi ** 2 * eta > rhs)}
+            if which == 4:                # as (24) prints it: eta = pi_P lambda_min^2
+                out[name]['lhs_printed'] = chi ** 2 * eta * lmin
+                out[name]['condition_holds_printed'] = bool(chi ** 2 * eta * lmin > rhs)
         out['cross_connection'] = self._cross()
         return out
 
@@ -179,11 +183,15 @@ class LiveAnalysis:
                 pairs.append(('(%s) unexcited' % name, '; '.join(
                     ' '.join('%+.2f %s' % (w, p) for p, w in u['parameters'].items())
                     for u in un)))
-            pairs.append(('(%s) Theorem %d condition' % (name, s['theorem']),
-                          '%s: chi^2 eta = %.3g %s %g theta_P = %.3g'
-                          % ('holds' if s['condition_holds'] else 'fails', s['lhs'],
-                             '>' if s['condition_holds'] else '<=',
-                             8 if s['theorem'] == 4 else 32, s['rhs'])))
+            text = ('%s: chi^2 eta = %.3g %s %g theta_P = %.3g'
+                    % ('holds' if s['condition_holds'] else 'fails (bound not guaranteed)',
+                       s['lhs'], '>' if s['condition_holds'] else '<=',
+                       8 if s['theorem'] == 4 else 32, s['rhs']))
+            if 'lhs_printed' in s:
+                text += ('; as printed (eta = pi_P lambda_min^2): %s, %.3g'
+                         % ('holds' if s['condition_holds_printed'] else 'fails',
+                            s['lhs_printed']))
+            pairs.append(('(%s) Theorem %d condition' % (name, s['theorem']), text))
         cc = st['cross_connection']
         if cc['verdict'] is None:
             text = 'none: %s' % cc['reason']

@@ -311,6 +311,9 @@ def summary(result: dict) -> Dict[str, dict]:
             'physical_not_identifiable': exc[name]['physical_not_identifiable'],
             'theorem': th['theorem'], 'condition': th['condition'],
             'condition_holds': th['holds'], 'bound_held': th.get('bound_held'),
+            'verdict': th.get('verdict'),
+            'verdict_printed': (th['readings'].get('printed') or {}).get('verdict'),
+            'condition_holds_printed': (th['readings'].get('printed') or {}).get('holds'),
         }
     out['input_s_synchronising'] = all(v['c1y_identifiable'] for v in out.values())
     out['cross_connection'] = {'verdict': result['cross_connection']['verdict'],

@@ -100,19 +100,36 @@ def effective_gains(law, gamma: np.ndarray, power: np.ndarray) -> np.ndarray:
         return np.where(power > 1e-300, gamma * law.chi_p / power, 0.0)
 
 
+#: The readings of Theorem 4's eta: as the derivation of dV_Delta/dt gives it (linear in
+#: lambda_min(Gamma), as Theorem 5 prints it) and as (24) prints it (squared).  The first
+#: is the verdict (docs/analysis.md, "Theorem 4's eta").
+READINGS = {'linear': 'eta = pi_P lambda_min(Gamma) (the derivation; as Theorem 5 prints)',
+            'printed': 'eta = pi_P lambda_min(Gamma)^2 (as (24) prints it)'}
+VERDICTS = {'held': 'the condition holds, A_S is Hurwitz and V_e, V_Delta stay below the bound',
+            'violated': 'the condition holds and A_S is Hurwitz, but V_e or V_Delta exceed '
+                        'the bound: the data contradict this reading',
+            'vacuous': 'the condition fails or A_S is not Hurwitz: the bound is not '
+                       'guaranteed (the theorem promises nothing; the data can neither '
+                       'confirm nor contradict it)'}
+
+
 def theorem45(name: str, layer: int, t: np.ndarray, p: np.ndarray, e: np.ndarray,
               theta: np.ndarray, chi: float, gains: np.ndarray, pi_p: float,
               truth: Optional[np.ndarray], window: float) -> dict:
-    """Theorem 4 or 5 for one equation over the span's samples (see module docstring)."""
+    """
+    Theorem 4 or 5 for one equation over the span's samples (see module docstring).
+
+    The top-level figures are those of the consistent reading (eta linear in
+    lambda_min(Gamma)); ``readings`` holds each reading (Theorem 4: ``linear`` and
+    ``printed``; Theorem 5 prints the linear form) with its condition, A_S, bound check
+    and ``verdict`` (:data:`VERDICTS`).
+    """
     which = 4 if layer == 1 else 5
     lmin = float(np.min(gains)) if gains.size else 0.0
     lmax = float(np.max(gains)) if gains.size else 0.0
     theta_p = float(np.max(np.sum(p ** 2, axis=1)))
     pi_p = max(float(pi_p), 0.0)
-    eta = pi_p * lmin ** 2 if which == 4 else pi_p * lmin
     factor = 8.0 if which == 4 else 32.0
-    lhs, rhs = chi ** 2 * eta, factor * theta_p
-    holds = bool(lhs > rhs)
     de = np.gradient(e, t)
     rhs16 = de + chi * e
     known = truth is not None and np.all(np.isfinite(truth))
@@ -121,30 +138,71 @@ def theorem45(name: str, layer: int, t: np.ndarray, p: np.ndarray, e: np.ndarray
     upsilon = float(cumulative(t, e * w)[-1]) / den if den > 0 else 0.0
     f = rhs16 - w if known else rhs16
     alpha_f = float(np.max(f ** 2))
-    a_s = np.array([[-chi / 2, 2 * theta_p / chi], [4 * upsilon, -upsilon * eta / 2]])
-    b_s = np.array([alpha_f / chi, 0.0])
-    ev = np.linalg.eigvals(a_s)
-    hurwitz = bool(np.all(np.real(ev) < 0))
+    names = ('linear', 'printed') if which == 4 else ('linear',)
+    readings = {}
+    for r in names:
+        eta = pi_p * lmin ** 2 if r == 'printed' else pi_p * lmin
+        readings[r] = _reading(r, which, eta, chi, theta_p, upsilon, alpha_f, factor, pi_p,
+                               lmin, t, e, theta, truth, gains, lmax, window, known)
+    if which == 5:
+        readings['linear']['reading'] += '; Theorem 5 prints this form'
+    main = readings['linear']
     out = {'implements': 'Theorem %d, (%s)' % (which, '24' if which == 4 else '27'),
-           'theorem': which, 'layer': layer, 'chi': chi,
+           'theorem': which, 'layer': layer, 'chi': chi, 'reading': 'linear',
            'lambda_min_gamma': _num(lmin), 'lambda_max_gamma': _num(lmax),
-           'theta_P': _num(theta_p), 'pi_P': _num(pi_p), 'eta': _num(eta),
+           'theta_P': _num(theta_p), 'pi_P': _num(pi_p),
            'upsilon': _num(upsilon), 'alpha_f': _num(alpha_f),
            'upsilon_from': 'truth' if known else 'prediction error (16)',
-           'condition': 'chi^2 eta > %g theta_P' % factor,
-           'lhs': _num(lhs), 'rhs': _num(rhs), 'holds': holds,
-           'A_S': a_s.tolist(), 'B_S': b_s.tolist(),
-           'A_S_eigenvalues': [[_num(z.real), _num(z.imag)] for z in ev],
-           'comparison_hurwitz': hurwitz, 'bound': None, 'bound_held': None,
-           'meaning': _meaning(which, holds, hurwitz, pi_p, chi, lmin, theta_p, factor)}
-    if hurwitz and abs(np.linalg.det(a_s)) > 0:
-        out['asymptotic_bound'] = [_num(x) for x in -np.linalg.solve(a_s, b_s)]
+           'condition': 'chi^2 eta > %g theta_P' % factor}
+    out.update({k: v for k, v in main.items() if k != 'reading'})
+    main.pop('series', None)        # the top level's (one copy in the JSON)
+    out['readings'] = readings
     if known:
-        out.update(_bound_check(t, e, theta - truth, gains, a_s, b_s, hurwitz, lmax, window))
+        out['V_Delta_decay_rate'] = main.get('V_Delta_decay_rate')
     else:
         out['bound_reason'] = ('the truth is unknown (give --truth or data with recorded '
                                'parameters): V_Delta(t0), hence the bound, cannot be started')
     return out
+
+
+def _reading(r, which, eta, chi, theta_p, upsilon, alpha_f, factor, pi_p, lmin, t, e, theta,
+             truth, gains, lmax, window, known) -> dict:
+    """One reading of eta: its condition, A_S, bound check and verdict."""
+    lhs, rhs = chi ** 2 * eta, factor * theta_p
+    holds = bool(lhs > rhs)
+    a_s = np.array([[-chi / 2, 2 * theta_p / chi], [4 * upsilon, -upsilon * eta / 2]])
+    b_s = np.array([alpha_f / chi, 0.0])
+    ev = np.linalg.eigvals(a_s)
+    hurwitz = bool(np.all(np.real(ev) < 0))
+    guaranteed = holds and hurwitz
+    out = {'reading': READINGS[r], 'eta': _num(eta), 'lhs': _num(lhs), 'rhs': _num(rhs),
+           'holds': holds, 'A_S': a_s.tolist(), 'B_S': b_s.tolist(),
+           'A_S_eigenvalues': [[_num(z.real), _num(z.imag)] for z in ev],
+           'comparison_hurwitz': hurwitz, 'guaranteed': guaranteed,
+           'V_Delta_rate_claimed': _num(upsilon * eta / 2),
+           'bound': None, 'bound_held': None,
+           'verdict': None if guaranteed and not known else (
+               'vacuous' if not guaranteed else None),
+           'meaning': _meaning(which, 2 if r == 'printed' else 1, holds, hurwitz, pi_p, chi,
+                               lmin, theta_p, factor)}
+    if hurwitz and abs(np.linalg.det(a_s)) > 0:
+        out['asymptotic_bound'] = [_num(x) for x in -np.linalg.solve(a_s, b_s)]
+    if known:
+        out.update(_bound_check(t, e, theta - truth, gains, a_s, b_s, hurwitz, lmax, window))
+        if guaranteed:
+            ok = out['bound_held'] or out['bound_held_from_window_max']
+            out['verdict'] = 'held' if ok else 'violated'
+    out['verdict_text'] = VERDICTS.get(out['verdict'], 'the truth is unknown: the bound '
+                                       'cannot be checked against V_e, V_Delta')
+    return out
+
+
+def _decay_rate(t: np.ndarray, v: np.ndarray) -> Optional[float]:
+    """Mean exponential decay rate of V over the span: slope of -log V (least squares)."""
+    ok = np.isfinite(v) & (v > 0)
+    if ok.sum() < 3:
+        return None
+    return _num(-np.polyfit(t[ok] - t[ok][0], np.log(v[ok]), 1)[0])
 
 
 def _below(v_e, v_d, s) -> np.ndarray:
@@ -181,6 +239,7 @@ def _bound_check(t, e, dtheta, gains, a_s, b_s, hurwitz, lmax, window) -> dict:
         first, last = float(t[bad[0]]), float(t[bad[-1]])
     final = float(np.sqrt(2 * lmax * max(s[-1, 1], 0.0))) if np.isfinite(s[-1, 1]) else None
     return {'bound_held': held, 'bound_first_violation_t': first,
+            'V_Delta_decay_rate': _decay_rate(t, v_d),
             'bound_last_violation_t': last,
             'bound_violated_fraction': float(np.mean(~ok)),
             'bound_held_from_window_max': bool(np.all(okw)),
@@ -194,28 +253,25 @@ def _bound_check(t, e, dtheta, gains, a_s, b_s, hurwitz, lmax, window) -> dict:
                        'bound_V_Delta': [_num(x) for x in s[sel, 1]]}}
 
 
-def _meaning(which, holds, hurwitz, pi_p, chi, lmin, theta_p, factor) -> str:
+def _meaning(which, power, holds, hurwitz, pi_p, chi, lmin, theta_p, factor) -> str:
     if pi_p <= 0 or not np.isfinite(pi_p):
         return ('P is not exciting in every direction (pi_P = 0): no gain satisfies the '
                 "condition; this is Theorem %d's case of biased estimates: the estimates "
                 'converge only in the excited directions, the others stay where they '
                 'started. Change the input (see the advice).' % which)
     if holds and not hurwitz:
-        return ('the condition holds as printed, but its comparison matrix A_S is not Hurwitz '
+        return ('the condition holds, but its comparison matrix A_S is not Hurwitz '
                 '(that needs chi^2 eta > 32 theta_P): the bound grows, so the theorem '
                 'guarantees no decay; expect the estimates to converge only as fast as the '
                 'excitation allows')
     if holds:
         return ('the condition holds: the identification error system is exponentially '
                 'dissipative and V_e, V_Delta stay below the comparison bound')
-    if which == 4:
-        need = np.sqrt(factor * theta_p / (chi ** 2 * pi_p))
-    else:
-        need = factor * theta_p / (chi ** 2 * pi_p)
-    chi_need = np.sqrt(factor * theta_p / max(pi_p * (lmin ** 2 if which == 4 else lmin),
-                                              1e-300))
-    text = ('the condition fails: the theorem gives no bound, so biased estimates must be '
-            'expected. It would hold with lambda_min(Gamma) > %.3g (now %.3g: gains x %.3g) '
+    need = (factor * theta_p / (chi ** 2 * pi_p)) ** (1.0 / power)
+    chi_need = np.sqrt(factor * theta_p / max(pi_p * lmin ** power, 1e-300))
+    text = ('the condition fails: the bound is not guaranteed (the theorem promises '
+            'nothing; the estimates may still converge, see the tables). It would hold '
+            'with lambda_min(Gamma) > %.3g (now %.3g: gains x %.3g) '
             'or chi > %.3g (now %.3g)' % (need, lmin, need / lmin if lmin > 0 else np.inf,
                                           chi_need, chi))
     if hurwitz:
