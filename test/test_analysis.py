@@ -171,33 +171,69 @@ def test_trace_regressors_equal_the_identifiers(tracking):
 
 def test_theorem4_bound_holds_when_the_condition_does():
     raw = yaml.safe_load(find_model('tracking').read_text())
-    raw['equations'][0]['chi'] = 4.0     # chi_x = 4: the condition of Theorem 4 then holds
+    raw['equations'][0]['chi'] = 8.0     # chi_x = 8: the (linear) condition of Theorem 4 holds
     model = load_model(raw)
     res = _analyze(model, make_plant('tracking', None, inputs('tracking', 'rich')),
                    duration=250.0, rate=100.0)
     th = res.result['theorems_4_5']['equations']['36.1']
-    assert th['theorem'] == 4
+    assert th['theorem'] == 4 and th['reading'] == 'linear'
     assert th['holds'] is True and th['comparison_hurwitz'] is True
-    assert th['lhs'] > th['rhs']
+    assert th['lhs'] > 32 * th['theta_P']         # A_S Hurwitz exactly above 32 theta_P
     assert 0 < th['upsilon'] < 0.5
     s = th['series']
     assert len(s['t']) == len(s['V_e']) == len(s['bound_V_e'])
-    # From a majorant start (largest V over the first window) the bound holds throughout;
-    # from s(t0) = V(t0) it is exceeded only during the first second (docs/analysis.md).
-    assert th['bound_held_from_window_max'] is True
-    assert th['bound_violated_fraction'] < 0.01
-    if not th['bound_held']:
-        assert th['bound_last_violation_t'] - res.result['window']['t0'] < 1.0
+    # The consistent reading's bound holds over the whole span, from s(t0) = V(t0) ...
+    assert th['bound_held'] is True and th['bound_violated_fraction'] == 0.0
+    assert th['verdict'] == 'held'
     assert th['V_Delta_final'] <= th['bound_final'][1]
+    # ... while the printed eta (lambda_min squared, 25x larger here) promises a decay the
+    # data break on a large part of the span, from either start: it is contradicted.
+    printed = th['readings']['printed']
+    assert printed['eta'] == pytest.approx(th['eta'] * th['lambda_min_gamma'])
+    assert printed['guaranteed'] is True and printed['verdict'] == 'violated'
+    assert printed['bound_violated_fraction'] > 0.2
+    assert printed['bound_held_from_window_max'] is False
 
 
 def test_theorem4_fails_as_reported_for_the_shipped_gains(rich):
     th = rich.result['theorems_4_5']['equations']['36.1']
-    assert th['holds'] is False
+    assert th['holds'] is False and th['verdict'] == 'vacuous'
     assert th['lhs'] == pytest.approx(1.5 ** 2 * th['eta'])
-    assert th['eta'] == pytest.approx(th['pi_P'] * th['lambda_min_gamma'] ** 2)
+    assert th['eta'] == pytest.approx(th['pi_P'] * th['lambda_min_gamma'])
     assert th['rhs'] == pytest.approx(8 * th['theta_P'])
-    assert 'would hold with' in th['meaning']
+    assert 'would hold with' in th['meaning'] and 'not guaranteed' in th['meaning']
+    printed = th['readings']['printed']
+    assert printed['eta'] == pytest.approx(th['pi_P'] * th['lambda_min_gamma'] ** 2)
+    assert printed['lhs'] == pytest.approx(1.5 ** 2 * printed['eta'])
+    # Theorem 5 prints eta linear: one reading
+    th5 = rich.result['theorems_4_5']['equations']['36.2']
+    assert list(th5['readings']) == ['linear']
+    assert th5['eta'] == pytest.approx(th5['pi_P'] * th5['lambda_min_gamma'])
+
+
+def test_theorem4_linear_reading_agrees_with_V_Delta_on_the_corrector_paper_input():
+    # Issue 23: model (40) with the paper's input g = sin(0.05 pi t), 1000 s at 100 Hz
+    # (tcs-simulate corrector; tcs-demo --offline --input paper).  As printed the condition
+    # holds and A_S is Hurwitz, so the theorem would promise V_Delta below a bound that falls
+    # to ~5e-8; V_Delta falls from 2e-2 only to 2e-3.  Linear in lambda_min the condition
+    # fails: no guarantee, and the decay rate its comparison system claims is below the
+    # measured one, while the printed one claims 25x faster than the data decay.
+    model = load_model('corrector')
+    res = _analyze(model, make_plant('corrector', None, inputs('corrector', 'paper')),
+                   duration=1000.0, rate=100.0)
+    th = res.result['theorems_4_5']['equations']['40']
+    printed, linear = th['readings']['printed'], th['readings']['linear']
+    assert th['theorem'] == 4 and th['lambda_min_gamma'] > 100
+    assert printed['holds'] is True and printed['comparison_hurwitz'] is True
+    assert printed['verdict'] == 'violated' and printed['bound_violated_fraction'] > 0.99
+    assert linear['holds'] is False and linear['verdict'] == 'vacuous' == th['verdict']
+    assert th['bound_held'] is True        # the (growing) linear bound is not broken
+    s = th['series']
+    assert s['V_Delta'][-1] < 0.2 * s['V_Delta'][0]       # V_Delta does decay, slowly
+    rate = th['V_Delta_decay_rate']
+    assert linear['V_Delta_rate_claimed'] < rate < printed['V_Delta_rate_claimed'] / 10
+    assert res.result['summary']['40']['verdict'] == 'vacuous'
+    assert res.result['summary']['40']['verdict_printed'] == 'violated'
 
 
 # -- true values ---------------------------------------------------------------------------------

@@ -47,6 +47,13 @@ def test_diagnostics_carry_the_analysis(nodes, feeder, executor, spin, paper):
     assert kv['(36.2) EC of P (8)'].startswith('fails')
     assert kv['(36.2) Theorem 5 condition'].startswith('fails')
     assert kv['(36.1) Theorem 4 condition'].split(':')[0] in ('holds', 'fails')
+    # eta linear in lambda_min(Gamma) is the verdict, the printed square is shown beside it
+    assert 'as printed (eta = pi_P lambda_min^2)' in kv['(36.1) Theorem 4 condition']
+    assert 'as printed' not in kv['(36.2) Theorem 5 condition']
+    # the excitation scale (docs/models.md): (36.2)'s unexcited directions are not excited
+    assert kv['excitation ahat_x'] == 'excited' and kv['excitation a_x'] == 'excited'
+    assert kv['excitation ahat_py'] == 'not excited' and kv['excitation k'] == 'not excited'
+    assert float(kv['excitation weak threshold (relative eigenvalue)']) < 1e-4
     assert kv['cross-connection (18)'].startswith('antisymmetric')
     # the reset service starts the analysis afresh with the estimates
     node.ident.reset()

@@ -183,10 +183,11 @@ class LiveAnalysis:
                 pairs.append(('(%s) unexcited' % name, '; '.join(
                     ' '.join('%+.2f %s' % (w, p) for p, w in u['parameters'].items())
                     for u in un)))
-            text = ('%s: chi^2 eta = %.3g %s %g theta_P = %.3g'
-                    % ('holds' if s['condition_holds'] else 'fails (bound not guaranteed)',
+            text = ('%s: chi^2 eta = %.3g %s %g theta_P = %.3g%s'
+                    % ('holds' if s['condition_holds'] else 'fails',
                        s['lhs'], '>' if s['condition_holds'] else '<=',
-                       8 if s['theorem'] == 4 else 32, s['rhs']))
+                       8 if s['theorem'] == 4 else 32, s['rhs'],
+                       '' if s['condition_holds'] else ' (bound not guaranteed)'))
             if 'lhs_printed' in s:
                 text += ('; as printed (eta = pi_P lambda_min^2): %s, %.3g'
                          % ('holds' if s['condition_holds_printed'] else 'fails',
