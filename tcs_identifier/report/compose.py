@@ -27,6 +27,11 @@ from .collect import RunData
 #: Paper figures per model equation (section 3).
 PAPER_FIGURES = {'36.1': 'Figs 2 and 6', '36.2': 'Figs 3 and 5', '39': 'Fig. 9',
                  '40': 'Fig. 10', '41': 'Fig. 11'}
+#: Fig. 8 for the corrector: r(x1, x2) against mu2, which the paper does not give (the
+#: package chose 2.7, CORRECTOR_DEFAULTS, for r = 0.94 as printed).  Paper input, 1000 s,
+#: 100 Hz, after the first 50 s (bench/bench_density_mu2.py; test_report.py recomputes it).
+MU2_SENSITIVITY = ((0.0, 0.997), (1.5, 0.977), (2.7, 0.940), (4.0, 0.884), (8.0, 0.654))
+
 #: Paper figures that plot model parameters (ahat_py of (36.2), the thetas of (41)).
 MODEL_FIGURES = {'36.1': 'Fig. 2', '36.2': 'Fig. 3', '41': 'Fig. 11'}
 
@@ -293,6 +298,8 @@ def _signal_figures(data: RunData):
                  '8, x1 and x2 on x6 for the corrector): left, how often each pair of values '
                  'occurs, with their correlation coefficient; right, the mean output in each '
                  'cell (start-up transient excluded).')
+    if data.ident.model.system == 'corrector':
+        dens.caption += ' ' + mu2_note(data.truth)
     reason = None
     if view is None:
         reason = ('no phase-portrait view for system %r (known: %s)'
@@ -318,6 +325,18 @@ def _signal_figures(data: RunData):
             (dens, lambda: F.density(xs[1], xs[0], y, [labels[1], labels[0], out_label],
                                      symbols=[syms[1], syms[0], out_sym],
                                      title='Density diagram'))]
+
+
+def mu2_note(truth: Optional[dict]) -> str:
+    """Fig. 8's caption for the corrector: the mu2 choice and how r depends on it."""
+    mu2 = (truth or {}).get('mu2')
+    return ('The paper gives no mu2 for (38): the package chose mu2 = 2.7 (its default), '
+            "which reproduces the paper's r = 0.94, so that r is a fit, not a confirmation. "
+            'r depends on mu2: %s for mu2 = %s (the paper\'s input, 1000 s, '
+            'bench/bench_density_mu2.py).%s'
+            % (' / '.join('%.3f' % r for _, r in MU2_SENSITIVITY),
+               ' / '.join('%g' % m for m, _ in MU2_SENSITIVITY),
+               '' if mu2 is None else ' This run: mu2 = %g.' % mu2))
 
 
 def _analysis_figures(data: RunData):
