@@ -28,7 +28,7 @@ from tcs_identifier.report.compose import clock
 from tcs_identifier.report.page import page
 
 ROOT = Path(__file__).resolve().parents[1]
-ALWAYS = {'adaptation', 'errors', 'excitation', 'loops'}
+ALWAYS = {'adaptation', 'model', 'errors', 'excitation', 'loops'}
 
 
 class Page(HTMLParser):

@@ -60,6 +60,12 @@ def _flag(value: Optional[bool], yes: str, no: str, unknown: str) -> str:
     return '<td>%s</td>' % escape(yes) if value else '<td class="bad">%s</td>' % escape(no)
 
 
+def _no(res: dict, name: str) -> str:
+    """The ``identifiable`` cell of a parameter that is not: its excitation level."""
+    level = (res.get('excitation_level') or {}).get(name) or 'not excited'
+    return 'NO (%s)' % level
+
+
 def _row(cells: Sequence[str]) -> str:
     return '<tr>%s</tr>' % ''.join(cells)
 
@@ -99,7 +105,7 @@ def physical_table(res: dict) -> str:
         cells.append(_num(v) if why is None else _hidden(v, why))
         if truth:
             cells.append(_pct(rel.get(k)) if why is None else _hidden(rel.get(k), why))
-        cells.append(_flag(pid.get(k), 'yes', 'NO (not excited)', 'not judged'))
+        cells.append(_flag(pid.get(k), 'yes', _no(res, k), 'not judged'))
         cells.append(_flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown'))
         cells.append(_verdict(res, k))
         rows.append(_row(cells))
@@ -118,7 +124,7 @@ def model_table(res: dict) -> str:
         why = _why(res, k)
         cells = ['<td class="name">%s</td>' % escape(k),
                  _num(v) if why is None else _hidden(v, why),
-                 _flag(ident.get(k), 'yes', 'NO (not excited)', 'not judged'),
+                 _flag(ident.get(k), 'yes', _no(res, k), 'not judged'),
                  _flag(settled.get(k), 'yes', 'NO (still moving)', 'unknown'),
                  _verdict(res, k)]
         rows.append(_row(cells))
@@ -163,7 +169,9 @@ def excitation_table(res: dict) -> str:
                 'regressors); identifiability was not judged.</p>')
     names = {'window': 'window [s]', 'min_eigenvalue': 'smallest eigenvalue',
              'min_relative_eigenvalue': 'smallest relative eigenvalue',
-             'threshold': 'threshold (relative)'}
+             'threshold': 'threshold (relative): excited above',
+             'weak_threshold': 'weakly excited above (threshold x window / data seen)',
+             'seen': 'data seen since the filters started [s]'}
     rows = [_row(['<td class="name">%s</td>' % escape(k), _num(exc.get(k))]) for k in names]
     return _table('excitation', ['quantity', 'value'], rows)
 
@@ -243,11 +251,21 @@ def _warnings(res: dict, kind: str, stopped: Optional[str],
                    'the samples before it.</p>' % escape(stopped))
     out += disturbances_note(res)
     bad = [k for k, v in res['parameters_identifiable'].items() if v is False]
+    level = res.get('excitation_level') or {}
+    weak = [k for k in bad if level.get(k) == 'weakly excited']
+    bad = [k for k in bad if k not in weak]
     if bad:
         out.append('<p class="error">Not identifiable from these data (shown as n/a): %s. '
                    'Their directions were not excited by the input (Theorem 4: the law then '
                    'gives biased estimates); a richer input is needed.</p>'
                    % escape(', '.join(bad)))
+    if weak:
+        out.append('<p class="note">Weakly excited, not identifiable yet (shown as n/a): %s. '
+                   'The input excites their directions below the threshold over one window, '
+                   'but the data since the filters started hold what the threshold asks of '
+                   'one window: they converge slowly; a longer run or a richer input would '
+                   'make them identifiable (the excitation scale, docs/models.md).</p>'
+                   % escape(', '.join(weak)))
     moving = [k for k, v in (res.get('settled') or {}).items()
               if v is False and k in res['parameters']]
     if moving:
