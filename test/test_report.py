@@ -24,7 +24,7 @@ from tcs_identifier.core.session import Session
 from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
 from tcs_identifier.report import figures as F
 from tcs_identifier.report.collect import collect, ExcitationTrace, stamp_gaps
-from tcs_identifier.report.compose import clock
+from tcs_identifier.report.compose import clock, MU2_SENSITIVITY, mu2_note, plan
 from tcs_identifier.report.page import page
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -425,3 +425,46 @@ def test_demo_live_report(tmp_path, capsys):
     assert ALWAYS | {'phase', 'density'} <= figure_keys(page)[1]
     res = json.loads((out / 'summary.json').read_text())
     assert res['samples'] == 6001 and res['true_parameters']['k'] == 5.0
+
+
+def test_model_parameter_figures_and_density_caption(simulated, tmp_path, capsys):
+    # Issue 23: the paper's Figs 3 and 11 plot model parameters over time (ahat_py, the
+    # thetas of (41)); Fig. 8's r = 0.94 is a fit of mu2, which its caption must say.
+    out = tmp_path / 'r'
+    rc, io = make_report(capsys, simulated[('corrector', 'paper')], '--model', 'corrector',
+                         '--out', out, '--no-noise-check')
+    assert rc == 0, io.err
+    page = check_page(out)
+    assert {'model_39.png', 'model_40.png', 'model_41.png'} <= {i['src'] for i in page.images}
+    text = (out / 'index.html').read_text()
+    assert 'The model parameters of (41) (alphahat_01, alphahat_px6, alphahat_pu)' in text
+    assert "the paper's Fig. 11" in text
+    # beside the physical ones: each model figure follows its equation's physical figure
+    order = [f for f in page.figures if f.startswith(('adaptation_', 'model_'))]
+    assert order == ['adaptation_39', 'model_39', 'adaptation_40', 'model_40',
+                     'adaptation_41', 'model_41']
+    assert mu2_note({'mu2': 2.7}) in text.replace('&#x27;', "'")
+    assert '0.997 / 0.977 / 0.940 / 0.884 / 0.654 for mu2 = 0 / 1.5 / 2.7 / 4 / 8' in \
+        mu2_note(None)
+    # the tracking system's (36.2) figure plots ahat_py
+    draw = dict((e.key, d) for e, d in plan(collect(report.build_parser().parse_args(
+        [str(simulated[('tracking', 'rich')]), '--model', 'tracking', '--out',
+         str(tmp_path / 'x'), '--quiet', '--no-noise-check']))))
+    fig = draw['model_36_2']()
+    assert [ax.get_ylabel() for ax in fig.axes] == ['ahat_y', 'ahat_py', 'ahat_theta',
+                                                   'ahat_upsilon']
+
+
+def test_density_caption_states_the_mu2_choice():
+    # the figures the caption quotes, recomputed: r(x1, x2) on the paper's input per mu2
+    from tcs_identifier.core.plants import make_plant, simulate as run
+    for mu2, quoted in MU2_SENSITIVITY:
+        plant = make_plant('corrector', {'mu2': mu2})
+        t, v = run(plant, 1000.0, 20.0)
+        s = dict(zip(plant.signal_names, v.T))
+        keep = t >= 50.0
+        r = np.corrcoef(s['x1'][keep], s['x2'][keep])[0, 1]
+        assert r == pytest.approx(quoted, abs=0.0015), mu2
+    assert dict(MU2_SENSITIVITY)[2.7] == 0.940
+    from tcs_identifier.core.plants import CORRECTOR_DEFAULTS
+    assert CORRECTOR_DEFAULTS['mu2'] == 2.7 and 'mu2 = 2.7' in mu2_note(None)
