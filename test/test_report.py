@@ -24,7 +24,7 @@ from tcs_identifier.core.session import Session
 from tcs_identifier.data import read_csv, SampleStream, write_bag, write_csv
 from tcs_identifier.report import figures as F
 from tcs_identifier.report.collect import collect, ExcitationTrace, stamp_gaps
-from tcs_identifier.report.compose import clock, MU2_SENSITIVITY, mu2_note, plan
+from tcs_identifier.report.compose import clock, mu2_note, MU2_SENSITIVITY, plan
 from tcs_identifier.report.page import page
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -436,23 +436,24 @@ def test_model_parameter_figures_and_density_caption(simulated, tmp_path, capsys
     assert rc == 0, io.err
     page = check_page(out)
     assert {'model_39.png', 'model_40.png', 'model_41.png'} <= {i['src'] for i in page.images}
-    text = (out / 'index.html').read_text()
+    text = (out / 'index.html').read_text().replace('&#x27;', "'")
     assert 'The model parameters of (41) (alphahat_01, alphahat_px6, alphahat_pu)' in text
     assert "the paper's Fig. 11" in text
     # beside the physical ones: each model figure follows its equation's physical figure
     order = [f for f in page.figures if f.startswith(('adaptation_', 'model_'))]
     assert order == ['adaptation_39', 'model_39', 'adaptation_40', 'model_40',
                      'adaptation_41', 'model_41']
-    assert mu2_note({'mu2': 2.7}) in text.replace('&#x27;', "'")
+    assert mu2_note({'mu2': 2.7}) in text
     assert '0.997 / 0.977 / 0.940 / 0.884 / 0.654 for mu2 = 0 / 1.5 / 2.7 / 4 / 8' in \
         mu2_note(None)
     # the tracking system's (36.2) figure plots ahat_py
-    draw = dict((e.key, d) for e, d in plan(collect(report.build_parser().parse_args(
+    data = collect(report.build_parser().parse_args(
         [str(simulated[('tracking', 'rich')]), '--model', 'tracking', '--out',
-         str(tmp_path / 'x'), '--quiet', '--no-noise-check']))))
+         str(tmp_path / 'x'), '--quiet', '--no-noise-check']))
+    draw = {e.key: d for e, d in plan(data)}
     fig = draw['model_36_2']()
-    assert [ax.get_ylabel() for ax in fig.axes] == ['ahat_y', 'ahat_py', 'ahat_theta',
-                                                   'ahat_upsilon']
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == ['ahat_y', 'ahat_py', 'ahat_theta', 'ahat_upsilon']
 
 
 def test_density_caption_states_the_mu2_choice():

@@ -16,9 +16,8 @@ import os
 from pathlib import Path
 import shutil
 
-import pytest
-
 from cdp_pipe import chromium, load_page
+import pytest
 from tcs_identifier.cli import report, simulate
 
 BROWSER = chromium()

@@ -21,8 +21,8 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from . import figures as F
-from ..core.analysis.report import true_thetas
 from .collect import RunData
+from ..core.analysis.report import true_thetas
 
 #: Paper figures per model equation (section 3).
 PAPER_FIGURES = {'36.1': 'Figs 2 and 6', '36.2': 'Figs 3 and 5', '39': 'Fig. 9',
@@ -203,8 +203,8 @@ def plan(data: RunData) -> List[Tuple[Entry, Optional[Callable]]]:
         out.append((Entry(
             'model_%s' % _slug(e.name), 'Model parameters of (%s)' % e.name,
             'The model parameters of (%s) (%s), the estimates the %s law adapts, over time%s. '
-            'Dashed: their true values where the truth is known (the model file\'s '
-            'structures.true_values). %s%s'
+            'Dashed: their true values where the truth is known (the structures.true_values '
+            'of the model file). %s%s'
             % (e.name, ', '.join(e.params), model.law['type'],
                " (the paper's %s)" % mpaper if mpaper else '', shading, history_note)),
             _model_adaptation(data, e.name, list(e.params))))
@@ -332,7 +332,7 @@ def mu2_note(truth: Optional[dict]) -> str:
     mu2 = (truth or {}).get('mu2')
     return ('The paper gives no mu2 for (38): the package chose mu2 = 2.7 (its default), '
             "which reproduces the paper's r = 0.94, so that r is a fit, not a confirmation. "
-            'r depends on mu2: %s for mu2 = %s (the paper\'s input, 1000 s, '
+            "r depends on mu2: %s for mu2 = %s (the paper's input, 1000 s, "
             'bench/bench_density_mu2.py).%s'
             % (' / '.join('%.3f' % r for _, r in MU2_SENSITIVITY),
                ' / '.join('%g' % m for m, _ in MU2_SENSITIVITY),

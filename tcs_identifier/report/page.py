@@ -61,7 +61,7 @@ def _flag(value: Optional[bool], yes: str, no: str, unknown: str) -> str:
 
 
 def _no(res: dict, name: str) -> str:
-    """The ``identifiable`` cell of a parameter that is not: its excitation level."""
+    """Return the ``identifiable`` text of a parameter that is not: its excitation level."""
     level = (res.get('excitation_level') or {}).get(name) or 'not excited'
     return 'NO (%s)' % level
 
@@ -177,7 +177,7 @@ def excitation_table(res: dict) -> str:
 
 
 def _condition(holds: Optional[bool]) -> str:
-    """A theorem's condition: a failing one is not an error, it guarantees nothing."""
+    """Return a theorem's condition cell: a failing one is not an error, it guarantees nothing."""
     if holds is None:
         return '<td class="warn">?</td>'
     return '<td>holds</td>' if holds else '<td class="warn">fails</td>'
@@ -185,7 +185,7 @@ def _condition(holds: Optional[bool]) -> str:
 
 def _bound(verdict: Optional[str], consistent: bool) -> str:
     """
-    The V bound cell: held, violated (red only for the consistent reading), not guaranteed.
+    Return the V bound cell: held, violated (red: consistent reading only), not guaranteed.
 
     Verdicts of :data:`tcs_identifier.core.analysis.theorems.VERDICTS`.
     """
@@ -200,7 +200,7 @@ def _bound(verdict: Optional[str], consistent: bool) -> str:
 
 
 def _printed(s: dict) -> str:
-    """The printed reading of Theorem 4 (Theorem 5 prints the linear form)."""
+    """Return the cell of the printed reading of Theorem 4 (Theorem 5 prints eta linear)."""
     if s.get('theorem') != 4:
         return '<td>same (Theorem 5 prints eta linear)</td>'
     cond = s.get('condition_holds_printed')

@@ -16,8 +16,9 @@ gains (chi, gamma as set at run time):
   against ``excitation.threshold``;
 * the number and names of unexcited directions (:func:`.directions.gram_directions`);
 * the Theorem 4/5 condition (:mod:`.theorems`; eta linear in lambda_min(Gamma), the
-  consistent reading, and for Theorem 4 also as printed), with pi_P the block's smallest eigenvalue,
-  theta_P the largest ||P||^2 over the window, and the gains at the window's regressor power.
+  consistent reading, and for Theorem 4 also as printed), with pi_P the block's smallest
+  eigenvalue, theta_P the largest ||P||^2 over the window, and the gains at the window's
+  regressor power.
 
 And the secant test (18) (:class:`.secants.SecantSums`, the same code as offline) over the
 steady-state data: samples from one window after the first (the start-up transient left out,
