@@ -469,3 +469,24 @@ def test_density_caption_states_the_mu2_choice():
     assert dict(MU2_SENSITIVITY)[2.7] == 0.940
     from tcs_identifier.core.plants import CORRECTOR_DEFAULTS
     assert CORRECTOR_DEFAULTS['mu2'] == 2.7 and 'mu2 = 2.7' in mu2_note(None)
+
+
+def test_excitation_scale_is_shaded_in_three_shades():
+    # not excited: red; weakly excited: pale red; excited: no shading (docs/report.md)
+    t = np.linspace(0.0, 100.0, 1001)
+    checks = np.linspace(0.0, 100.0, 11)
+    levels = np.array([0, 0, 0, 1, 1, 1, 2, 2, 2, 2, 2])[:, None]
+    fig = F.parameter_adaptation(t, np.sin(t)[:, None], ['a'], checks=checks, levels=levels)
+    spans = [(round(p.get_alpha(), 2), p.get_x(), p.get_x() + p.get_width())
+             for p in fig.axes[0].patches]
+    assert sorted(spans) == [(0.06, 20.0, 50.0), (0.18, 0.0, 20.0)]
+    labels = [h.get_label() for h in fig.legends[0].legend_handles]
+    assert 'not excited (not identifiable)' in labels
+    assert 'weakly excited (not identifiable yet)' in labels
+    exc = F.excitation(checks, np.tile([1e-5, 1.0], (11, 1)), 1e-4, names=['a'],
+                       unidentifiable=levels < 2, levels=levels,
+                       weak_threshold=np.full(11, 2e-6))
+    bars = exc.axes[1].collections
+    assert sorted(round(b.get_alpha(), 2) for b in bars) == [0.2, 0.59]
+    assert any(line.get_label().startswith('weakly excited above') for line in
+               exc.axes[0].get_lines())

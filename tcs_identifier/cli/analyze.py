@@ -119,7 +119,8 @@ def format_report(r: dict) -> str:
 
 def _bound_text(rd: dict) -> str:
     """Return a reading's verdict with the bound check behind it."""
-    verdict = rd.get('verdict') or 'not checked (truth unknown)'
+    verdict = {'vacuous': 'not guaranteed (vacuous)'}.get(
+        rd.get('verdict'), rd.get('verdict') or 'not checked (truth unknown)')
     if rd.get('bound_held') is None:
         return verdict
     if rd['bound_held']:

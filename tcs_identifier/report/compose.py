@@ -422,7 +422,9 @@ def _lyapunov_drawer(name: str, th: dict, series: dict, off: float, xlabel: str)
                                       'V_Delta': _nums(printed['bound_V_Delta'])}
     label = 'bound as printed (eta = pi_P lambda_min^2): %s' % VERDICT_WORDS.get(
         ((th.get('readings') or {}).get('printed') or {}).get('verdict'), '?')
-    return lambda: F.lyapunov(t, actual, bound, other=other, other_label=label, xlabel=xlabel,
+    return lambda: F.lyapunov(t, actual, bound, other=other, other_label=label,
+                              bound_label='bound, eta = pi_P lambda_min(Gamma) (the verdict)',
+                              xlabel=xlabel,
                               title='Model (%s): Theorem %s %s' % (
                                   name, th.get('theorem'),
                                   VERDICT_WORDS.get(th.get('verdict'), '?')))

@@ -490,14 +490,15 @@ def _positive(values) -> Array:
 
 def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], *,
              bound_t: Optional[Array] = None, other: Optional[Mapping[str, Array]] = None,
-             other_label: str = 'other reading', xlabel: str = 't [s]',
+             other_label: str = 'other reading',
+             bound_label: str = 'bound (comparison system)', xlabel: str = 't [s]',
              title: str = '') -> Figure:
     """
     Lyapunov functions against the comparison-system bound (Theorems 4, 5; (24), (27)).
 
     ``actual`` maps a name (``V_e``, ``V_Delta``) to its values over ``t``; ``bound`` the
-    same names to the bound s(t) over ``bound_t`` (default ``t``); ``other``, the same, is
-    a second reading's bound (dotted, ``other_label``).  Log scale.
+    same names to the bound s(t) over ``bound_t`` (default ``t``; dashed, ``bound_label``);
+    ``other``, the same, is a second reading's bound (dotted, ``other_label``).  Log scale.
     """
     names = list(actual) or list(bound)
     fig, axes = _figure(len(names))
@@ -520,8 +521,7 @@ def lyapunov(t: Array, actual: Mapping[str, Array], bound: Mapping[str, Array], 
         if name in bound:
             if np.isfinite(vb).any():
                 tb, db = decimate(bt, vb)
-                ax.semilogy(tb, db, color='C3', ls='--', lw=1.2,
-                            label='bound (comparison system)')
+                ax.semilogy(tb, db, color='C3', ls='--', lw=1.2, label=bound_label)
             else:
                 ax.text(0.5, 0.5, 'bound infinite or undefined over the whole span (the '
                         'comparison system grows: no bound)', transform=ax.transAxes,

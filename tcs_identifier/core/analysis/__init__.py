@@ -40,7 +40,9 @@ over sliding windows, for plots of excitation over time), ``advice`` (inputs, co
 ``cross_connection`` (verdict, slopes, intercepts, delta, window, pairs: with each pair's
 slope, intercept, u, y), ``theorems_4_5`` (per equation the quantities, the condition,
 A_S, and with a known truth ``series``: t, V_e, V_Delta, bound_V_e, bound_V_Delta, plus
-bound_held), ``theorems_1_3`` and ``summary``.  Each part has ``implements`` and ``window``
+bound_held and ``verdict``: held / violated / vacuous, all for eta linear in
+lambda_min(Gamma); ``readings`` holds each reading of eta, Theorem 4's as printed too),
+``theorems_1_3`` and ``summary``.  Each part has ``implements`` and ``window``
 ({t0, t1, T}).  ``docs/analysis.md`` explains every reading and decision.
 """
 
