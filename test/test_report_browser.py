@@ -68,6 +68,14 @@ def test_every_figure_loads_without_console_errors(corrector_report, tmp_path):
     assert 'not guaranteed (condition fails)' in text
     assert 'VIOLATED' not in text
     assert 'Weakly excited, not identifiable yet' in text and 'NO (weakly excited)' in text
+    # the figure's caption (and title, the same words) agrees with the analysis table
+    caption = next(line for line in text.splitlines() if 'Lyapunov functions of model (40).'
+                   in line)
+    assert 'fails: bound not guaranteed (condition fails); as printed' in caption
+    assert 'condition holds, bound violated' in caption
+    row = next(line for line in text.splitlines()
+               if line.startswith('(40)') and 'Theorem 4' in line)      # the analysis table
+    assert 'not guaranteed (condition fails)' in row and 'condition holds; violated' in row
 
 
 def test_a_missing_figure_is_seen_by_the_browser(corrector_report, tmp_path):
