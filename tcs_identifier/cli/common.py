@@ -106,14 +106,17 @@ def run_main(prog: str, fn, args, errors=()) -> int:
         return fail(prog, 'internal error: %s: %s' % (type(exc).__name__, exc))
 
 
-def add_data_arguments(parser, truth_use: str) -> None:
+def add_data_arguments(parser, truth_use: str, data_nargs=None) -> None:
     """
     Add the options every command reading recorded data takes (tcs-identify, tcs-analyze).
 
     DATA, ``--model``, ``--json``, ``--topic``, ``--map`` and ``--truth`` (``truth_use`` says
-    what the truth is for).
+    what the truth is for).  ``data_nargs``: argparse's ``nargs`` of DATA (``'+'``: several,
+    a list; ``'?'``: optional; default one).
     """
-    parser.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
+    parser.add_argument('data', nargs=data_nargs,
+                        help='CSV file, bag directory, or .mcap/.db3 file%s'
+                        % (' (several: a batch, docs/fleet.md)' if data_nargs == '+' else ''))
     parser.add_argument('--model', '-m', help="model: 'tracking', 'corrector' (shipped) or a "
                         "path to a model file; default: the data's recorded system")
     parser.add_argument('--json', action='store_true',

@@ -24,6 +24,7 @@ from typing import Optional
 
 import numpy as np
 
+from .batch import add_batch_arguments, is_batch, run_batch
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
 from .preflight import add_options, check_gap_factor, check_stream, check_truth
 from .table import format_result
@@ -46,9 +47,9 @@ from ..data.outputs import write_results
 PROG = 'tcs-identify'
 
 
-def add_source_arguments(p: argparse.ArgumentParser) -> None:
+def add_source_arguments(p: argparse.ArgumentParser, data_nargs=None) -> None:
     """Add the options that say what to identify and how (shared with ``tcs-report``)."""
-    add_data_arguments(p, 'for the error column')
+    add_data_arguments(p, 'for the error column', data_nargs)
     p.add_argument('--sources', metavar='PARAMS.yaml',
                    help='take the signal sources (source.*, signal_map.*, align.*) from '
                    "identifier_node's section of a ROS parameter file, as the node does; "
@@ -80,7 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG, description='Identify an interconnected system from recorded samples '
         '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
-    add_source_arguments(p)
+    add_source_arguments(p, '+')
+    add_batch_arguments(p)
     p.add_argument('--save', metavar='FILE', help='write the final estimates and state to FILE '
                    '(usable as --initial and as initial_estimates)')
     p.add_argument('--out-csv', metavar='FILE', help='write t and every output (estimates, '
@@ -295,6 +297,9 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
 
 
 def run(args) -> int:
+    if is_batch(args):
+        return run_batch(args, PROG)
+    args.data = args.data[0]
     _check_outputs(args)
     prep = prepare(args)
     ident = prep.session.identifier

@@ -22,6 +22,7 @@ import sys
 import time
 
 from .common import CliError, fail, run_main
+from .fleet import add_fleet_arguments, run_fleet
 from .identify import add_source_arguments, INPUT_ERRORS
 from ..data.atomic import atomic_files, check_outputs
 
@@ -33,7 +34,8 @@ ABOUT = ("Write the paper's figures and the result tables of an identification r
 def build_parser() -> argparse.ArgumentParser:
     """Return the command-line parser (the data options are tcs-identify's)."""
     p = argparse.ArgumentParser(prog=PROG, description=ABOUT)
-    add_source_arguments(p)
+    add_source_arguments(p, '?')
+    add_fleet_arguments(p)
     p.add_argument('--out', '-o', required=True, metavar='DIR',
                    help='folder for the figures, summary.json and index.html (created; '
                    'files of an earlier report there are replaced)')
@@ -100,6 +102,10 @@ def inputs_of(args) -> list:
 def run(args) -> int:
     """Collect the run, draw it, write the page."""
     from ..report.collect import collect
+    if args.fleet is not None:
+        return run_fleet(args, build_parser(), PROG)
+    if args.data is None:
+        raise CliError('give DATA (the run to report) or --fleet RUNS.jsonl')
     start = time.monotonic()
     out = check_out(args.out, inputs_of(args))
     data = collect(args)

@@ -284,6 +284,11 @@ def compile_kernel(model: Model, law_step: Callable, switching: bool = False,
     return load_generated(source(model, law_step, switching, signals), 'tcs_kernel')
 
 
+def loaded() -> int:
+    """Return how many generated modules this process has imported (once per source)."""
+    return len(_LOADED)
+
+
 def load_generated(src: str, prefix: str) -> ModuleType:
     """
     Import generated source as a module, once per process, from a file in :func:`cache_dir`.
