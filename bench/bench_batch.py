@@ -21,11 +21,13 @@ scripts/make_bags.py writes the shipped ones.  Each configuration runs the real 
 - ``--jobs 2``: the batch on a local pool of 2 worker processes;
 - ``dask 1`` / ``dask 2``: the batch on a loopback Dask cluster
   (:class:`tcs_identifier.fleet.loopback.LoopbackCluster`) of 1 and 2 worker processes,
-  started before the clock starts (the first task of each worker still imports the
-  package and loads its kernels: that is in the time).
+  started before the clock starts (in the first round each worker still imports the
+  package and loads its kernels at its first task; later rounds find them warm).
 
-Per configuration the best of ``--rounds`` is kept; each batch's JSON Lines must be
-byte-identical to the serial run's.  Printed: the times, each worker's kernels loaded
+The four batch configurations run interleaved, ``--rounds`` times (so each round sees
+about the same load of a shared machine); per configuration the best is kept and the
+per-round ratios are printed; each batch's JSON Lines must be byte-identical to the
+serial run's.  Printed: the times, each worker's kernels loaded
 and the ratios serial / --jobs 2 and dask 1 / dask 2 (target: 2 workers at least 1.7x
 one), the load average before and after, and the outliers ``tcs-report --fleet`` finds.
 """
@@ -87,12 +89,6 @@ def identify(bags, *extra):
                + ['--json', '--quiet'] + list(extra))
 
 
-def best(rounds, fn):
-    """Return the fastest (seconds, stdout, status) of ``rounds`` calls of ``fn``."""
-    runs = [fn() for _ in range(rounds)]
-    return min(runs, key=lambda r: r[0])
-
-
 def main(argv=None) -> int:
     """Run the benchmark; print the figures."""
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -111,21 +107,32 @@ def main(argv=None) -> int:
         identify(bags[:1])                                  # warm numba's on-disk cache
 
         def separately():
-            total = 0.0
+            start = time.monotonic()
             for bag in bags:
-                total += identify([bag])[0]
-            return total, None, None
-        results = {'processes': best(args.rounds, separately),
-                   'serial': best(args.rounds, lambda: identify(bags)),
-                   '--jobs 2': best(args.rounds, lambda: identify(bags, '--jobs', '2'))}
-        loaded = {}
-        for workers in (1, 2):
-            with LoopbackCluster(workers=workers) as cluster:
-                results['dask %d' % workers] = best(args.rounds, lambda: identify(
-                    bags, '--scheduler', cluster.address))
+                identify([bag])
+            return time.monotonic() - start, None, None
+        processes = separately()
+        with LoopbackCluster(workers=1) as one, LoopbackCluster(workers=2) as two:
+            configs = {'serial': (), '--jobs 2': ('--jobs', '2'),
+                       'dask 1': ('--scheduler', one.address),
+                       'dask 2': ('--scheduler', two.address)}
+            rounds = {name: [] for name in configs}
+            for _ in range(args.rounds):        # interleaved: each round sees the same load
+                for name, extra in configs.items():
+                    rounds[name].append(identify(bags, *extra))
+            loaded = {}
+            for workers, cluster in ((1, one), (2, two)):
                 client = connect(cluster.address)
                 loaded[workers] = sorted(client.run(kernel.loaded).values())
                 client.close()
+        results = {'processes': processes}
+        results.update({name: min(runs, key=lambda r: r[0]) for name, runs in rounds.items()})
+        ratios = sorted(a[0] / b[0] for a, b in zip(rounds['dask 1'], rounds['dask 2']))
+        print("dask 1 / dask 2 per round: %s (the first round includes the workers' "
+              'start-up: imports, kernels)' % ', '.join(
+                  '%.2f' % (a[0] / b[0]) for a, b in zip(rounds['dask 1'], rounds['dask 2'])))
+        print('serial / --jobs 2 per round: %s' % ', '.join(
+            '%.2f' % (a[0] / b[0]) for a, b in zip(rounds['serial'], rounds['--jobs 2'])))
         serial = results['serial'][1]
         for name, (seconds, out, status) in results.items():
             same = '' if out is None else ('  identical to serial' if out == serial
@@ -136,8 +143,8 @@ def main(argv=None) -> int:
         print('kernels loaded per worker: dask 1 %s, dask 2 %s' % (loaded[1], loaded[2]))
         print('serial / --jobs 2: %.2f' % (results['serial'][0] / results['--jobs 2'][0]))
         ratio = results['dask 1'][0] / results['dask 2'][0]
-        print('dask 1 / dask 2: %.2f (target >= 1.7: %s)' % (ratio, 'met' if ratio >= 1.7
-                                                             else 'NOT MET'))
+        print('dask 1 / dask 2 (best of each): %.2f, median of rounds %.2f (target >= 1.7: %s)'
+              % (ratio, ratios[len(ratios) // 2], 'met' if ratio >= 1.7 else 'NOT MET'))
         runs = Path(tmp) / 'runs.jsonl'
         runs.write_text(serial)
         run([sys.executable, '-m', 'tcs_identifier.cli.report', '--fleet', str(runs), '--out',

@@ -12,6 +12,7 @@ is not there is one error line.
 
 import json
 from pathlib import Path
+import sys
 
 import pytest
 
@@ -80,3 +81,12 @@ def test_no_scheduler_is_one_line(capsys, monkeypatch):
     assert len(err) == 1, err
     assert err[0].startswith('tcs-identify: error: --scheduler: cannot connect to '
                              'tcp://127.0.0.1:9: ')
+
+
+def test_without_distributed_is_one_line(capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, 'distributed', None)      # import distributed fails
+    status, out, err = command(capsys, ROOT / 'bags' / 'tracking_paper', '--json',
+                               '--scheduler', 'tcp://127.0.0.1:9')
+    assert status == 2 and out == ''
+    assert err == ['tcs-identify: error: --scheduler needs the Python package distributed '
+                   '(pip install -c constraints.txt distributed)']

@@ -32,9 +32,9 @@ def record(source, scale, untrusted=(), error=None):
     for k in untrusted:
         params[k] = UNTRUSTED_VALUE
     r = {'source': source, 'system': 'tracking', 'model': 'tracking', 'samples': 30001,
-         'parameters': params, 'parameters_std': {k: 1e-4 for k in TRUTH},
+         'parameters': params, 'parameters_std': dict.fromkeys(TRUTH, 1e-4),
          'trusted': trusted,
-         'reasons': {k: 'still moving (more than 1 % over the last 30 s)' for k in untrusted}}
+         'reasons': dict.fromkeys(untrusted, 'still moving (more than 1 % over the last 30 s)')}
     if error:
         r['error'] = error
     return r

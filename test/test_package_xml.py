@@ -13,8 +13,10 @@ ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-nu
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
           'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
           'matplotlib': 'python3-matplotlib'}
-#: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
-OPTIONAL = {'compression', 'backports', 'lz4'}
+#: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags');
+#: Dask distributed, imported only by tcs-identify --scheduler (one line without it,
+#: docs/fleet.md): rosdep has no key for it, so a buildfarm could not resolve it.
+OPTIONAL = {'compression', 'backports', 'lz4', 'distributed'}
 #: Used without an import: the pytest.ini timeout setting needs pytest-timeout; the launch
 #: test runs under launch_testing; test_flake8.py imports ament_flake8 in the script of a
 #: subprocess.

@@ -60,7 +60,7 @@ def check(args: argparse.Namespace) -> None:
         raise CliError('--scheduler: empty address')
     for dest, option in PER_RUN:
         if getattr(args, dest):
-            raise CliError('%s writes one run\'s results: give one DATA (without --jobs and '
+            raise CliError("%s writes one run's results: give one DATA (without --jobs and "
                            '--scheduler) to use it' % option)
 
 

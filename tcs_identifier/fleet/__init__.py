@@ -10,6 +10,7 @@ Batches and fleets: many recordings identified as one job, and the view across a
 - :mod:`.summary`: the fleet table of such records: per source the physical parameters,
   their standard deviations and trust, outliers across the fleet (median/MAD rule).
 - :mod:`.page`: the fleet summary written as ``index.html``, ``fleet.csv`` and figures.
+- :mod:`.loopback`: a Dask cluster of real processes on 127.0.0.1 (tests, benchmarks).
 
 docs/fleet.md describes the commands (``tcs-identify DATA...``, ``tcs-report --fleet``).
 """

@@ -62,7 +62,9 @@ def figure_name(g: Group, fmt: str) -> str:
 
 def draw(g: Group, path: str, fmt: str = 'png') -> Tuple[int, int]:
     """
-    Draw one panel per physical parameter: each source's trusted value (+- std), the fleet
+    Draw a group's figure to ``path``; return its pixel size.
+
+    One panel per physical parameter: each source's trusted value (+- std), the fleet
     median and the outlier band median +- THRESHOLD spreads; outliers in red.
     """
     from matplotlib.figure import Figure

@@ -54,12 +54,14 @@ def error_text(exc: BaseException) -> str:
 
 _FOLDER = threading.Lock()
 """Held while a task runs in another folder than its process's (the folder is per process)."""
+_START = os.getcwd()
+"""The folder this process started in (a Dask worker's may not be the command's)."""
 
 
 @contextlib.contextmanager
 def _in_folder(base: Optional[str]):
     """Run the block in ``base`` (the submitting command's folder) if the process is elsewhere."""
-    if base is None or os.path.abspath(base) == os.getcwd():
+    if base is None or os.path.abspath(base) == _START:
         yield
         return
     if not os.path.isdir(base):
