@@ -8,8 +8,9 @@ DATA as ``tcs-identify`` does (a CSV or a bag of samples: identified here, with 
 options and the same numbers as ``tcs-identify --json``), or takes a recorded result
 history (a ``tcs-identify --out-bag`` result bag or an ``--out-csv`` file) as it is, and
 writes into DIR one image per figure, ``summary.json`` (the ``--json`` object) and
-``index.html`` (docs/report.md).  Bad input: one line ``tcs-report: error: ...`` and exit
-status 2.
+``index.html`` (docs/report.md).  ``tcs-report --fleet RUNS.jsonl --out DIR`` writes the
+fleet summary of a batch instead (:mod:`.fleet`, docs/fleet.md).  Bad input: one line
+``tcs-report: error: ...`` and exit status 2.
 """
 
 from __future__ import annotations
