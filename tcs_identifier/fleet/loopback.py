@@ -5,7 +5,9 @@ A Dask cluster of real processes on this machine, on 127.0.0.1 only (tests and b
 
 :class:`LoopbackCluster` starts ``dask scheduler`` and ``workers`` x ``dask worker``
 (``--nthreads 1 --nworkers 1``, each a nanny and its worker process) of this
-interpreter's environment, every listening socket (scheduler, workers, nannies,
+interpreter's environment, each in a session of its own (as services on machines of
+their own would be: a terminal's Ctrl-C does not reach them, and Linux's autogroup
+scheduler does not make them share the CPU share of the session that started them), every listening socket (scheduler, workers, nannies,
 dashboards) bound to 127.0.0.1, and waits until every worker has registered.  Leaving
 the ``with`` block stops the workers, then the scheduler (SIGTERM, then SIGKILL after
 ``timeout`` seconds), and closes their logs.
@@ -46,7 +48,8 @@ class LoopbackCluster:
         self._logs.append(log)
         proc = subprocess.Popen([sys.executable, '-m', 'dask'] + argv, cwd=self.cwd,
                                 stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                env=dict(os.environ, PYTHONUNBUFFERED='1'))
+                                env=dict(os.environ, PYTHONUNBUFFERED='1'),
+                                start_new_session=True)
         self._procs.append(proc)
         return proc
 

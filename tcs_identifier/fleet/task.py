@@ -39,7 +39,9 @@ class Outcome:
     record: dict                    # {'source': ..., the --json keys} or {'source', 'error'}
     messages: List[str] = field(default_factory=list)
     seconds: float = 0.0            # wall time of the task in the worker
+    cpu: float = 0.0                # CPU time of the task in the worker (process_time)
     kernels: int = 0                # kernels loaded in the worker's process after the task
+    worker: int = 0                 # the process id of the worker that ran it
 
 
 def error_text(exc: BaseException) -> str:
@@ -84,7 +86,7 @@ def identify_source(options: argparse.Namespace, source: str,
     command's; a worker elsewhere runs the task there (one task at a time per process).
     """
     from ..cli.identify import identify, prepare, PROG, result
-    start = time.monotonic()
+    start, cpu = time.monotonic(), time.process_time()
     args = copy.copy(options)
     args.data = source
     args.map = list(options.map)
@@ -101,7 +103,8 @@ def identify_source(options: argparse.Namespace, source: str,
     except Exception as exc:  # noqa: B902 - one input's failure is its record, never a crash
         record['error'] = error_text(exc)
     messages = [line for line in err.getvalue().splitlines() if line.strip()]
-    return Outcome(record, messages, time.monotonic() - start, kernel.loaded())
+    return Outcome(record, messages, time.monotonic() - start, time.process_time() - cpu,
+                   kernel.loaded(), os.getpid())
 
 
 def run_item(options: argparse.Namespace, item) -> Outcome:
