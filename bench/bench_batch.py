@@ -27,12 +27,15 @@ scripts/make_bags.py writes the shipped ones.  Each configuration runs the real 
 The four batch configurations run interleaved, ``--rounds`` times (so each round sees
 about the same load of a shared machine); per configuration the best is kept and the
 per-round ratios are printed; each batch's JSON Lines must be byte-identical to the
-serial run's.  Printed: the times, each worker's kernels loaded
+serial run's.  One more batch on the 2-worker cluster through the library
+(:func:`tcs_identifier.fleet.pool.cluster`) gives each worker's tasks and their CPU time:
+total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle machine.  Printed: the times, each worker's kernels loaded
 and the ratios serial / --jobs 2 and dask 1 / dask 2 (target: 2 workers at least 1.7x
 one), the load average before and after, and the outliers ``tcs-report --fleet`` finds.
 """
 
 import argparse
+import functools
 import json
 import os
 from pathlib import Path
@@ -45,12 +48,15 @@ import time
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from tcs_identifier.cli import identify as identify_cli  # noqa: E402
 from tcs_identifier.core import kernel  # noqa: E402
 from tcs_identifier.core.plants import make_plant, simulate  # noqa: E402
 from tcs_identifier.core.presets import inputs  # noqa: E402
 from tcs_identifier.data.bagwriter import BagWriter  # noqa: E402
 from tcs_identifier.fleet.loopback import LoopbackCluster  # noqa: E402
+from tcs_identifier.fleet import pool  # noqa: E402
 from tcs_identifier.fleet.pool import connect  # noqa: E402
+from tcs_identifier.fleet.task import failed, run_item  # noqa: E402
 
 TOPIC = '/signals'
 SHIPPED = ['bags/tracking_rich', 'bags/tracking_paper', 'bags/corrector_rich',
@@ -89,6 +95,18 @@ def identify(bags, *extra):
                + ['--json', '--quiet'] + list(extra))
 
 
+def worker_split(bags, address) -> dict:
+    """Run the batch on the cluster through the library; return (tasks, CPU, wall) per worker."""
+    options = identify_cli.build_parser().parse_args(list(bags) + ['--json'])
+    options.data = None
+    fn = functools.partial(run_item, options)
+    per: dict = {}
+    for outcome in pool.cluster(fn, [(b, str(ROOT)) for b in bags], address, failed):
+        n, c, w = per.get(outcome.worker, (0, 0.0, 0.0))
+        per[outcome.worker] = (n + 1, c + outcome.cpu, w + outcome.seconds)
+    return per
+
+
 def main(argv=None) -> int:
     """Run the benchmark; print the figures."""
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
@@ -120,6 +138,7 @@ def main(argv=None) -> int:
             for _ in range(args.rounds):        # interleaved: each round sees the same load
                 for name, extra in configs.items():
                     rounds[name].append(identify(bags, *extra))
+            split = worker_split(bags, two.address)
             loaded = {}
             for workers, cluster in ((1, one), (2, two)):
                 client = connect(cluster.address)
@@ -141,6 +160,11 @@ def main(argv=None) -> int:
         startup = (results['processes'][0] - results['serial'][0]) / len(bags)
         print('start-up per bag (one process each - serial batch) / bags: %.2f s' % startup)
         print('kernels loaded per worker: dask 1 %s, dask 2 %s' % (loaded[1], loaded[2]))
+        cpu = sorted(split.values(), reverse=True)
+        print('dask 2, one more batch through the library: (tasks, CPU s, wall s) per worker %s;'
+              ' CPU-bound bound on the speed-up: total CPU / busiest worker = %.2f'
+              % (', '.join('(%d, %.2f, %.2f)' % x for x in cpu),
+                 sum(x[1] for x in cpu) / max(x[1] for x in cpu)))
         print('serial / --jobs 2: %.2f' % (results['serial'][0] / results['--jobs 2'][0]))
         ratio = results['dask 1'][0] / results['dask 2'][0]
         print('dask 1 / dask 2 (best of each): %.2f, median of rounds %.2f (target >= 1.7: %s)'
