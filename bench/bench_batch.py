@@ -29,8 +29,8 @@ about the same load of a shared machine); per configuration the best is kept and
 per-round ratios are printed; each batch's JSON Lines must be byte-identical to the
 serial run's.  One more batch on the 2-worker cluster through the library
 (:func:`tcs_identifier.fleet.pool.cluster`) gives each worker's tasks and their CPU time:
-total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle machine.  Printed: the times, each worker's kernels loaded
-and the ratios serial / --jobs 2 and dask 1 / dask 2 (target: 2 workers at least 1.7x
+total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle machine.
+Printed: the times, each worker's kernels loaded and the ratios serial / --jobs 2 and dask 1 / dask 2 (target: 2 workers at least 1.7x
 one), the load average before and after, and the outliers ``tcs-report --fleet`` finds.
 """
 
@@ -53,8 +53,8 @@ from tcs_identifier.core import kernel  # noqa: E402
 from tcs_identifier.core.plants import make_plant, simulate  # noqa: E402
 from tcs_identifier.core.presets import inputs  # noqa: E402
 from tcs_identifier.data.bagwriter import BagWriter  # noqa: E402
-from tcs_identifier.fleet.loopback import LoopbackCluster  # noqa: E402
 from tcs_identifier.fleet import pool  # noqa: E402
+from tcs_identifier.fleet.loopback import LoopbackCluster  # noqa: E402
 from tcs_identifier.fleet.pool import connect  # noqa: E402
 from tcs_identifier.fleet.task import failed, run_item  # noqa: E402
 
