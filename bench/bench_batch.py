@@ -31,7 +31,8 @@ serial run's.  One more batch on the 2-worker cluster through the library
 (:func:`tcs_identifier.fleet.pool.cluster`) gives each worker's tasks and their CPU time:
 total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle machine.
 Printed: the times, each worker's kernels loaded and the ratios serial / --jobs 2 and
-dask 1 / dask 2 (target: 2 workers at least 1.7x one), the load average before and after, and the outliers ``tcs-report --fleet`` finds.
+dask 1 / dask 2 (target: 2 workers at least 1.7x one), the load average before and
+after, and the outliers ``tcs-report --fleet`` finds.
 """
 
 import argparse
