@@ -10,7 +10,8 @@ their own would be: a terminal's Ctrl-C does not reach them, and Linux's autogro
 scheduler does not make them share the CPU share of the session that started them), every listening socket (scheduler, workers, nannies,
 dashboards) bound to 127.0.0.1, and waits until every worker has registered.  Leaving
 the ``with`` block stops the workers, then the scheduler (SIGTERM, then SIGKILL after
-``timeout`` seconds), and closes their logs.
+``timeout`` seconds), and closes their logs; a cluster left behind by a killed test
+exits by itself after :data:`IDLE` seconds without work.
 """
 
 from __future__ import annotations
@@ -27,6 +28,9 @@ from typing import List, Optional
 from .pool import connect
 
 LOOPBACK = '127.0.0.1'
+#: Seconds without a client or a task after which the scheduler exits by itself, and its
+#: workers after it (``--death-timeout``): nothing outlives a test killed before teardown.
+IDLE = 600
 
 
 class LoopbackCluster:
@@ -65,7 +69,8 @@ class LoopbackCluster:
         try:
             sched = self._start('scheduler', [
                 'scheduler', '--host', LOOPBACK, '--port', '0',
-                '--dashboard-address', '%s:0' % LOOPBACK, '--scheduler-file', str(info)])
+                '--dashboard-address', '%s:0' % LOOPBACK, '--scheduler-file', str(info),
+                '--idle-timeout', '%ds' % IDLE])
             deadline = time.monotonic() + self.timeout
             while not info.is_file() or not info.stat().st_size:
                 self._died(sched, 'scheduler')
