@@ -7,8 +7,9 @@ A Dask cluster of real processes on this machine, on 127.0.0.1 only (tests and b
 (``--nthreads 1 --nworkers 1``, each a nanny and its worker process) of this
 interpreter's environment, each in a session of its own (as services on machines of
 their own would be: a terminal's Ctrl-C does not reach them, and Linux's autogroup
-scheduler does not make them share the CPU share of the session that started them), every listening socket (scheduler, workers, nannies,
-dashboards) bound to 127.0.0.1, and waits until every worker has registered.  Leaving
+scheduler does not make them share the CPU share of the session that started them),
+every listening socket (scheduler, workers, nannies, dashboards) bound to 127.0.0.1,
+and waits until every worker has registered.  Leaving
 the ``with`` block stops the workers, then the scheduler (SIGTERM, then SIGKILL after
 ``timeout`` seconds), and closes their logs; a cluster left behind by a killed test
 exits by itself after :data:`IDLE` seconds without work.
