@@ -21,7 +21,7 @@ import json
 import os
 import sys
 import time
-from typing import Iterable, Sequence
+from typing import Sequence
 
 from .common import CliError, Progress
 from .table import format_result
@@ -70,15 +70,9 @@ def untrusted(record: dict) -> bool:
     return not trusted or not all(v is True for v in trusted.values())
 
 
-def status(records: Iterable[dict]) -> int:
+def status(failed: int, weak: int) -> int:
     """Return the exit status of a batch: 2 if an input failed, 3 if some value is untrusted."""
-    code = ALL_TRUSTED
-    for record in records:
-        if record.get('error'):
-            return FAILED
-        if untrusted(record):
-            code = UNTRUSTED
-    return code
+    return FAILED if failed else UNTRUSTED if weak else ALL_TRUSTED
 
 
 def outcomes(args: argparse.Namespace, sources: Sequence[str]):
@@ -122,17 +116,18 @@ def run_batch(args: argparse.Namespace, prog: str) -> int:
     start = time.monotonic()
     progress = Progress(prog, 'batch:', enabled=not args.quiet, unit='inputs')
     progress(0, len(sources))
-    records = []
+    bad = weak = 0          # counts only: a batch of 10,000 inputs keeps no records
     for k, outcome in enumerate(outcomes(args, sources), 1):
-        _print(prog, args, outcome.record, outcome.messages)
-        records.append(outcome.record)
+        record = outcome.record
+        _print(prog, args, record, outcome.messages)
+        if record.get('error'):
+            bad += 1
+        elif untrusted(record):
+            weak += 1
         progress(k, len(sources))
-    code = status(records)
     if not args.quiet:
-        bad = sum(1 for r in records if r.get('error'))
-        weak = sum(1 for r in records if not r.get('error') and untrusted(r))
         print('%s: %d inputs in %.1f s: %d with every estimate trusted, %d with untrusted '
-              'estimates, %d failed' % (prog, len(records), time.monotonic() - start,
-                                        len(records) - bad - weak, weak, bad),
+              'estimates, %d failed' % (prog, len(sources), time.monotonic() - start,
+                                        len(sources) - bad - weak, weak, bad),
               file=sys.stderr)
-    return code
+    return status(bad, weak)
