@@ -102,7 +102,8 @@ def worker_split(bags, address) -> dict:
     options.data = None
     fn = functools.partial(run_item, options)
     per: dict = {}
-    for outcome in pool.cluster(fn, [(b, str(ROOT)) for b in bags], address, failed):
+    items = [(b, str(ROOT)) for b in bags]
+    for outcome in pool.cluster(fn, items, address, failed, pool.largest_first(bags)):
         n, c, w = per.get(outcome.worker, (0, 0.0, 0.0))
         per[outcome.worker] = (n + 1, c + outcome.cpu, w + outcome.seconds)
     return per

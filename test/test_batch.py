@@ -16,6 +16,7 @@ import pytest
 
 from tcs_identifier.cli import identify
 from tcs_identifier.core import kernel
+from tcs_identifier.fleet import pool
 from tcs_identifier.fleet.task import identify_source
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -111,6 +112,25 @@ def test_bad_batch_options_are_one_line(capsys, tmp_path, monkeypatch, argv, wor
     for w in words:
         assert w in err[0]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_pools_take_the_biggest_input_first(tmp_path):
+    sizes = {'a.csv': 10, 'bag1': 0, 'b.csv': 3000, 'missing': None, 'c.csv': 10}
+    paths = []
+    for name, size in sizes.items():
+        path = tmp_path / name
+        if name.startswith('bag'):
+            path.mkdir()
+            (path / 'x.mcap').write_bytes(b'0' * 500)
+            (path / 'metadata.yaml').write_bytes(b'0' * 600)
+        elif size is not None:
+            path.write_bytes(b'0' * size)
+        paths.append(str(path))
+    assert pool.largest_first(paths) == [2, 1, 0, 4, 3]
+    order = []
+    futures = pool._submit(lambda item: order.append(item) or item.upper(), ['p', 'q', 'r'],
+                           [2, 0, 1])
+    assert order == ['r', 'p', 'q'] and futures == ['P', 'Q', 'R']
 
 
 def test_a_worker_compiles_each_kernel_once():

@@ -83,9 +83,9 @@ def outcomes(args: argparse.Namespace, sources: Sequence[str]):
     items = [(source, base) for source in sources]
     fn = functools.partial(run_item, options)
     if args.scheduler is not None:
-        return pool.cluster(fn, items, args.scheduler, failed)
+        return pool.cluster(fn, items, args.scheduler, failed, pool.largest_first(sources))
     if args.jobs is not None and args.jobs > 1:
-        return pool.processes(fn, items, args.jobs, failed)
+        return pool.processes(fn, items, args.jobs, failed, pool.largest_first(sources))
     return pool.serial(fn, items, failed)
 
 
