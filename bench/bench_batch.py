@@ -25,8 +25,9 @@ scripts/make_bags.py writes the shipped ones.  Each configuration runs the real 
   package and loads its kernels at its first task; later rounds find them warm).
 
 The four batch configurations run interleaved, ``--rounds`` times (so each round sees
-about the same load of a shared machine); per configuration the best is kept and the
-per-round ratios are printed; each batch's JSON Lines must be byte-identical to the
+about the same load of a shared machine); per configuration the best is kept, the
+per-round ratios are printed, and the target is judged on the median of the paired
+rounds' ratios (a load that changes between rounds moves both runs of a round alike); each batch's JSON Lines must be byte-identical to the
 serial run's.  One more batch on the 2-worker cluster through the library
 (:func:`tcs_identifier.fleet.pool.cluster`) gives each worker's tasks and their CPU time:
 total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle machine.
@@ -169,8 +170,9 @@ def main(argv=None) -> int:
                  sum(x[1] for x in cpu) / max(x[1] for x in cpu)))
         print('serial / --jobs 2: %.2f' % (results['serial'][0] / results['--jobs 2'][0]))
         ratio = results['dask 1'][0] / results['dask 2'][0]
-        print('dask 1 / dask 2 (best of each): %.2f, median of rounds %.2f (target >= 1.7: %s)'
-              % (ratio, ratios[len(ratios) // 2], 'met' if ratio >= 1.7 else 'NOT MET'))
+        median = ratios[len(ratios) // 2]
+        print('dask 1 / dask 2: median of the paired rounds %.2f (target >= 1.7: %s), best of '
+              'each %.2f' % (median, 'met' if median >= 1.7 else 'NOT MET', ratio))
         runs = Path(tmp) / 'runs.jsonl'
         runs.write_text(serial)
         run([sys.executable, '-m', 'tcs_identifier.cli.report', '--fleet', str(runs), '--out',
