@@ -24,15 +24,15 @@ scripts/make_bags.py writes the shipped ones.  Each configuration runs the real 
   started before the clock starts (in the first round each worker still imports the
   package and loads its kernels at its first task; later rounds find them warm).
 
-The four batch configurations run interleaved, ``--rounds`` times (so each round sees
-about the same load of a shared machine); per configuration the best is kept, the
-per-round ratios are printed, and the target is judged on the median of the paired
-rounds' ratios (a load that changes between rounds moves both runs of a round alike);
-each batch's JSON Lines must be byte-identical to the serial run's.  One more batch on
-the 2-worker cluster through the library (:func:`tcs_identifier.fleet.pool.cluster`) gives each worker's tasks and their CPU time:
-total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle machine.
-Printed: the times, each worker's kernels loaded and the ratios serial / --jobs 2 and
-dask 1 / dask 2 (target: 2 workers at least 1.7x one), the load average before and
+The four batch configurations run interleaved, ``--rounds`` times (so each round sees about
+the same load of a shared machine); per configuration the best is kept, the per-round
+ratios are printed, and the target is judged on the median of the paired rounds' ratios (a
+load that changes between rounds moves both runs of a round alike); each batch's JSON Lines
+must be byte-identical to the serial run's. One more batch on the 2-worker cluster through
+the library (:func:`tcs_identifier.fleet.pool.cluster`) gives each worker's tasks and their
+CPU time: total CPU / the busiest worker's is what 2 workers can gain over 1 on an idle
+machine. Printed: the times, each worker's kernels loaded and the ratios serial / --jobs 2
+and dask 1 / dask 2 (target: 2 workers at least 1.7x one), the load average before and
 after, and the outliers ``tcs-report --fleet`` finds.
 """
 
