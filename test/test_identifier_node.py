@@ -121,7 +121,9 @@ def test_outputs_contents_names_stamps(make_node, make_collector, feeder, execut
         msgs = got[topic]
         assert all(tuple(m.name) == tuple(names) for m in msgs), topic
         assert [js_ns(m) for m in msgs] == stamps.tolist(), topic
-        assert all(len(m.velocity) == 0 and len(m.effort) == 0 for m in msgs)
+        # 15 s: warming up, so every value is marked untrusted (test_trust_topics.py)
+        assert all(len(m.velocity) == len(m.effort) == len(names) for m in msgs), topic
+        assert all(set(m.effort) == {0.0} for m in msgs), topic
         np.testing.assert_allclose(np.array([m.position for m in msgs]), expected, rtol=0,
                                    atol=1e-9, equal_nan=True, err_msg=topic)
 

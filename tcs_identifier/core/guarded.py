@@ -381,7 +381,11 @@ class Guard:
         names = tuple(ident.parameter_names) + tuple(ident.physical_names)
         since = self.ledger.since
         window = ident.window.span or self.window     # as summarize: the Gram window's span
-        if ident.t is None or since is None or ident.t - since.t < 2 * window:
+        # Two whole windows, not two spans: the span of the Gram ring drops by a block each
+        # time a block starts (45-50 s for a 50 s window), which made the verdict flicker
+        # between 'too short' and a result from 2 x 45 to 2 x 50 s.
+        if ident.t is None or since is None or ident.t - since.t < 2 * max(window,
+                                                                            self.window):
             return dict.fromkeys(names)
         then = None
         for ts, theta in self._snaps:
@@ -395,6 +399,18 @@ class Guard:
         return out
 
     # -- the rule -------------------------------------------------------------------------
+
+    def verdict(self, identifiable: Optional[dict] = None) -> Trust:
+        """
+        Return the trust rule's verdict now: the one the diagnostics and the topics carry.
+
+        ``identifiable``: per model parameter (default: the identifier's excitation check
+        now); settling and misfits are the live forms (:meth:`settled`, :meth:`why`).
+        """
+        if identifiable is None:
+            identifiable = self.ident.identifiability().identifiable
+        why = self.why()
+        return self.trust(identifiable, self.settled(why), why)
 
     def trust(self, identifiable: dict, settled: dict, why: Optional[dict] = None) -> Trust:
         """Apply the trust rule to the identifier's current estimates (``why``: see judge)."""
@@ -463,8 +479,7 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     (middleware)`` (as reported), ``diverged``, and per model and physical parameter
     ``trusted <name>`` and, if untrusted, ``reason <name>``.
     """
-    why = guard.why()
-    trust = guard.trust(identifiable, guard.settled(why), why)
+    trust = guard.verdict(identifiable)
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
         ('lost samples', led.lost),

@@ -11,6 +11,13 @@ prefix in the ``tcs-identify --out-csv`` history.  identifier_node publishes eve
 whose node parameter ``publish.<topic>`` is true, the recorder records every entry's
 topic, result bags (``tcs-identify --out-bag``) and the CSV history carry every entry.
 Adding an output is one entry of :data:`OUTPUTS` (plus its docs).  No rclpy.
+
+Every value carries its trust (:func:`marks`): in a JointState ``velocity`` is its standard
+deviation (NaN where the law keeps none) and ``effort`` 1.0 when the trust rule
+(:mod:`.trust`, through :meth:`.guarded.Guard.verdict`) trusts it, 0.0 when not.  ``kind``
+says what the values are: ``model`` (model parameters: their own verdict and std),
+``physical`` (physical parameters: likewise) or ``equation`` (one value per model equation:
+no std; trusted when every model parameter of the equation is).
 """
 
 from dataclasses import dataclass
@@ -20,8 +27,11 @@ import numpy as np
 
 if TYPE_CHECKING:  # no import of the numerics: the recorder reads this registry too
     from .identifier import History, Identifier
+    from .trust import Trust
 
-__all__ = ['OUTPUTS', 'Output', 'by_topic', 'history_columns']
+__all__ = ['KINDS', 'OUTPUTS', 'Output', 'by_topic', 'history_columns', 'marks']
+
+KINDS = ('model', 'physical', 'equation')
 
 
 @dataclass(frozen=True)
@@ -41,14 +51,17 @@ class Output:
     now: Callable[['Identifier'], np.ndarray]
     rows: Callable[['Identifier', 'History'], np.ndarray]
     publish: bool = True
+    kind: str = 'equation'
 
 
 OUTPUTS: Tuple[Output, ...] = (
     Output('estimates', 'est_', 'model parameter estimates thetahat (eqs 36-37)',
-           lambda i: i.parameter_names, lambda i: i.estimates, lambda i, h: h.theta),
+           lambda i: i.parameter_names, lambda i: i.estimates, lambda i, h: h.theta,
+           kind='model'),
     Output('parameters', 'par_', 'physical parameters computed from the estimates '
            "(the model's parameters block; NaN where undefined)",
-           lambda i: i.physical_names, lambda i: i.physical(), lambda i, h: i.physical(h.theta)),
+           lambda i: i.physical_names, lambda i: i.physical(), lambda i, h: i.physical(h.theta),
+           kind='physical'),
     Output('prediction_errors', 'err_', 'prediction errors e_o = zhat_o - z_o, one per '
            'model equation (eq 36)', lambda i: i.output_names, lambda i: i.errors,
            lambda i, h: h.errors),
@@ -70,3 +83,30 @@ def history_columns(ident: 'Identifier',
     values = np.hstack([np.asarray(o.rows(ident, hist), dtype=np.float64).reshape(
         hist.t.shape[0], -1) for o in OUTPUTS])
     return names, values
+
+
+def marks(ident: 'Identifier', trust: 'Trust',
+          std: Tuple[object, object] = None) -> Dict[str, Tuple[np.ndarray, np.ndarray]]:
+    """
+    Return per output topic ``(std, trusted)``: float arrays in the order of its names.
+
+    ``trust`` is the verdict of the trust rule (:meth:`.guarded.Guard.verdict`): ``trusted``
+    is 1.0 where it trusts the value, else 0.0; ``std`` is the law's standard deviation
+    (``std``: :meth:`.identifier.Identifier.standard_deviations`, computed when None), NaN
+    where there is none (the gradient laws, rls before its batches, an equation's value).
+    """
+    std_est, std_phys = ident.standard_deviations() if std is None else std
+    ok = trust.trusted
+    equations = {e.name: e.params for e in ident.model.equations}
+    out = {}
+    for o in OUTPUTS:
+        names = tuple(o.names(ident))
+        if o.kind == 'equation':
+            flags = [all(ok.get(p, False) for p in equations.get(n, ())) for n in names]
+            dev = None
+        else:
+            flags = [ok.get(n, False) for n in names]
+            dev = std_est if o.kind == 'model' else std_phys
+        sd = np.full(len(names), np.nan) if dev is None else np.asarray(dev, dtype=float)
+        out[o.topic] = (sd, np.asarray(flags, dtype=float))
+    return out

@@ -37,6 +37,7 @@ from tcs_identifier.nodes.messages import stamp_from_ns
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
+from tcs_identifier.nodes.usage import usage
 
 NODE_NAME = 'bag_player'
 
@@ -283,7 +284,8 @@ def _spin(node):
 
 def main(args=None):
     """Play the bag until its end (or Ctrl-C with ``loop``); return the exit status."""
-    return run_node(args, NODE_NAME, BagPlayer, _spin)
+    return run_node(args, NODE_NAME, BagPlayer, _spin,
+                    lambda: usage(NODE_NAME, __doc__, [('', PARAMS)]))
 
 
 if __name__ == '__main__':

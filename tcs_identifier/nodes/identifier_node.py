@@ -30,8 +30,8 @@ from tcs_identifier.core.analysis.live import LiveAnalysis
 from tcs_identifier.core.guarded import admissible, health
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
-from tcs_identifier.core.models import load_model, ModelError
-from tcs_identifier.core.outputs import OUTPUTS
+from tcs_identifier.core.models import load_model
+from tcs_identifier.core.outputs import marks, OUTPUTS
 from tcs_identifier.core.samples import DROP, REJECTED, SampleGate, Verdict
 from tcs_identifier.core.segments import DEFAULT_GAP_FACTOR
 from tcs_identifier.core.session import Session
@@ -47,8 +47,13 @@ from tcs_identifier.nodes.persistence import PERSISTENCE, resume_from, Saver
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy, spin_with
 from tcs_identifier.nodes.topics import graph_problems, make_multisource, message_class
 from tcs_identifier.nodes.topics import QosWatch, source_specs
+from tcs_identifier.nodes.usage import usage as usage_text
 
 NODE_NAME = 'identifier_node'
+
+MARK_PERIOD = 0.1
+"""Seconds of sample stamps between two evaluations of the trust marks on the outputs
+(and at once after a disturbance, a reset or a change of the law or gains)."""
 
 STATIC = (
     ParamSpec('model', 'tracking',
@@ -79,6 +84,9 @@ STATIC = (
                 'Publish %s (sensor_msgs/JointState) after each processed sample.'
                 % o.description, read_only=True) for o in OUTPUTS),
     *PERSISTENCE,
+    ParamSpec('untrusted_as_nan', False,
+              'Publish NaN as the value (position) of every output value the trust rule '
+              'does not trust (effort 0), for consumers that must not read such numbers.'),
     ParamSpec('gap_factor', DEFAULT_GAP_FACTOR,
               'A step longer than this many nominal sample periods is a gap: the filters '
               'restart from the new sample, the estimates are kept (docs/trust.md).',
@@ -188,7 +196,7 @@ def build_model(name, constants=None):
     """Load the model, with ``constants`` replacing the file's; ConfigError on failure."""
     try:
         model = load_model(name)
-    except ModelError as exc:
+    except ValueError as exc:       # ModelError or ExpressionError, as tcs-identify says
         raise ConfigError('parameter %r: %s' % ('model', exc)) from None
     changed = sorted(c for c, v in (constants or {}).items() if model.constants.get(c) != v)
     if changed:
@@ -267,6 +275,8 @@ class IdentifierNode(Node):
         resume_from(self, self.session, values)
         self.analysis = LiveAnalysis(model)     # the paper's analysis, in /diagnostics
         self._publish_every = values['publish_every']
+        self._as_nan = values['untrusted_as_nan']
+        self._marks = self._marks_key = None
         if values['executor'] not in EXECUTORS:
             raise ConfigError("parameter 'executor' must be one of %s, got %r"
                               % (', '.join(EXECUTORS), values['executor']))
@@ -428,9 +438,29 @@ class IdentifierNode(Node):
     def _make_writers(self, frame_id):
         """Build the output messages (the inputs' ``frame_id`` goes on every output)."""
         self._frame_id = frame_id
-        self._outputs = tuple((o.now, self.output_publishers[o.topic],
-                               JointStateWriter(o.names(self.ident), frame_id))
+        self._outputs = tuple((o.topic, o.now, self.output_publishers[o.topic],
+                               JointStateWriter(o.names(self.ident), frame_id, marked=True))
                               for o in OUTPUTS if o.topic in self.output_publishers)
+
+    def trust_marks(self):
+        """
+        Return per output topic (std, trusted) of the trust rule's verdict (docs/nodes.md).
+
+        The verdict is :meth:`.core.guarded.Guard.verdict`, the diagnostics' own; it is
+        evaluated again every :data:`MARK_PERIOD` s of stamps, and at once when a
+        disturbance (gap, loss, reset, divergence), a step back of the stamps, a new
+        identifier or a parameter change makes the kept one stale.
+        """
+        guard = self.session.guard
+        t = self.ident.t
+        key = (guard, guard.ledger.since, guard.ledger.diverged)
+        old = self._marks_key
+        if (self._marks is None or old[0] is not key[0] or old[1] is not key[1]
+                or old[2] is not key[2] or t is None or t < old[3]
+                or t - old[3] >= MARK_PERIOD * (1.0 - 1e-9)):
+            self._marks = marks(self.ident, guard.verdict())
+            self._marks_key = key + (t if t is not None else -np.inf,)
+        return self._marks
 
     def _publish_outputs(self, sec, nanosec):
         # One JointState: its frame_id; several topics: the master's (docs/nodes.md).
@@ -438,8 +468,13 @@ class IdentifierNode(Node):
         if frame != self._frame_id:
             self._make_writers(frame)
         ident = self.ident
-        for now, pub, writer in self._outputs:
-            pub.publish(writer.fill_sec(sec, nanosec, now(ident)))
+        marked = self.trust_marks()
+        for topic, now, pub, writer in self._outputs:
+            std, trusted = marked[topic]
+            values = now(ident)
+            if self._as_nan:
+                values = np.where(trusted > 0.0, values, np.nan)
+            pub.publish(writer.fill_sec(sec, nanosec, values, std, trusted))
         self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
     def _report(self, verdict, raw, msg):
@@ -462,6 +497,7 @@ class IdentifierNode(Node):
 
     def _on_reset(self, request, response):
         self.session.reset('~/reset')
+        self._marks = None
         response.success = True
         response.message = ('estimates reset to their initial values; the next sample starts '
                             'the identification afresh')
@@ -524,6 +560,8 @@ class IdentifierNode(Node):
         self._signal_map = signal_map
         self.gate.loop_threshold, self.gate.gap_factor = gate_args
         self._publish_every = values['publish_every']
+        self._as_nan = values['untrusted_as_nan']
+        self._marks = None          # gains, law or mapping changed: judge afresh
 
     # -- diagnostics -------------------------------------------------------------------------
 
@@ -664,10 +702,20 @@ def _latency_pairs(suffix, summary):
             for q in ('median', 'p99', 'max')]
 
 
+def usage(executable=NODE_NAME):
+    """Return the ``--help`` text: the parameters, those of the model for the default one."""
+    model = load_model(STATIC[0].default)
+    return usage_text(executable, __doc__, (
+        ('', STATIC),
+        ('per model (shown for the default model %s; others declare their own signals, '
+         'equations, parameters and constants)' % model.name,
+         model_specs(model) + source_specs(model))))
+
+
 def main(args=None):
     """Run identifier_node until Ctrl-C or shutdown; return the exit status."""
     return run_node(args, NODE_NAME, IdentifierNode,
-                    lambda node: spin_with(node, node.executor_kind))
+                    lambda node: spin_with(node, node.executor_kind), usage)
 
 
 if __name__ == '__main__':

@@ -18,16 +18,21 @@ lifecycle transitions):
 - ``shutdown``: as deactivate, from any state.
 
 A configure that meets a bad parameter logs its one-line error and fails (the node stays
-unconfigured).  The transitions are driven through the standard lifecycle services
+unconfigured).  A transition the current state does not offer (activate before configure,
+configure twice, activate after a failed configure, an unknown transition id) is refused
+with one log line naming the state and the transitions it offers, and the node keeps
+running: rclpy 7.1.6 raises an RCLError there, out of the ``~/change_state`` service
+callback, which ended the process with a traceback.  The transitions are driven through the standard lifecycle services
 (``~/change_state``, ``~/get_state``), by ``launch_ros.actions.LifecycleNode``, or in
 process with ``trigger_configure()``, ``trigger_activate()`` and so on.
 """
 
 import sys
 
+from lifecycle_msgs.msg import Transition
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
 
-from tcs_identifier.nodes.identifier_node import IdentifierNode, NODE_NAME
+from tcs_identifier.nodes.identifier_node import IdentifierNode, NODE_NAME, usage
 from tcs_identifier.nodes.params import ConfigError, values_of
 from tcs_identifier.nodes.runtime import run_node, spin_with
 
@@ -38,6 +43,27 @@ class ManagedIdentifierNode(LifecycleNodeMixin, IdentifierNode):
     def __init__(self, node_name: str = NODE_NAME, *, namespace: str = '', **kwargs):
         IdentifierNode.__init__(self, node_name, namespace=namespace, **kwargs)
         LifecycleNodeMixin.__init__(self)
+
+    def _LifecycleNodeMixin__change_state(self, transition_id: int) -> TransitionCallbackReturn:
+        """
+        Run a transition the current state offers; refuse any other with one log line.
+
+        Overrides rclpy's private ``LifecycleNodeMixin.__change_state`` (name-mangled),
+        which every ``trigger_*`` and the ``~/change_state`` service call.
+        """
+        machine = self._state_machine
+        state = machine.current_state[1]
+        offered = {int(t[0]): t[1] for t in machine.available_transitions}
+        if int(transition_id) not in offered:
+            names = {getattr(Transition, k): k[len('TRANSITION_'):].lower()
+                     for k in dir(Transition) if k.startswith('TRANSITION_')}
+            self.get_logger().error(
+                'transition %s refused: not available in state %s (available: %s); the node '
+                'keeps running' % ("'%s'" % names[transition_id] if transition_id in names
+                                   else 'id %s (unknown)' % transition_id, state,
+                                   ', '.join(sorted(offered.values())) or 'none'))
+            return TransitionCallbackReturn.FAILURE
+        return LifecycleNodeMixin._LifecycleNodeMixin__change_state(self, transition_id)
 
     def _setup(self):
         """Run at construction: nothing yet (configure does the set-up)."""
@@ -106,7 +132,8 @@ class ManagedIdentifierNode(LifecycleNodeMixin, IdentifierNode):
 def main(args=None):
     """Run managed_identifier_node (unconfigured until told otherwise); return the status."""
     return run_node(args, NODE_NAME, ManagedIdentifierNode,
-                    lambda node: spin_with(node, 'single'))
+                    lambda node: spin_with(node, 'single'),
+                    lambda: usage('managed_identifier_node'))
 
 
 if __name__ == '__main__':

@@ -144,48 +144,62 @@ class JointStateWriter:
     JointStates with fixed names, built as serialized bytes for ``publish``.
 
     The message is serialized once with marker values; :meth:`fill_sec` and :meth:`fill_ns`
-    then only overwrite the stamp and the positions in a copy of those bytes, which rclpy
+    then only overwrite the stamp and the arrays in a copy of those bytes, which rclpy
     publishes as they are (about three times cheaper than converting a message object).
-    Subscribers receive an ordinary JointState.
+    Subscribers receive an ordinary JointState.  With ``marked`` the message also carries
+    ``velocity`` and ``effort`` of the same length as ``position`` (the identifier's
+    outputs: standard deviation and trust flag per value, :func:`.core.outputs.marks`).
     """
 
-    def __init__(self, names: Sequence[str], frame_id: str = ''):
+    def __init__(self, names: Sequence[str], frame_id: str = '', marked: bool = False):
         self.names = tuple(names)
         self.frame_id = frame_id
+        self.marked = bool(marked)
         n = len(self.names)
         probe = JointState()
         probe.name = list(self.names)
         probe.header.frame_id = frame_id
         probe.header.stamp.sec = _SEC_MARK
         probe.header.stamp.nanosec = _NSEC_MARK
-        marks = [_POS_MARK + i for i in range(n)]
-        probe.position = marks
+        arrays = [[base + i for i in range(n)] for base in
+                  ((_POS_MARK, _VEL_MARK, _EFF_MARK) if self.marked else (_POS_MARK,))]
+        probe.position = arrays[0]
+        if self.marked:
+            probe.velocity, probe.effort = arrays[1], arrays[2]
         raw = serialize_message(probe)
         order = '<' if raw[1] & 1 else '>'
         self._stamp_fmt = order + 'iI'
         self._pos_dtype = np.dtype(order + 'f8')
         self._stamp_at = _unique(raw, struct.pack(self._stamp_fmt, _SEC_MARK, _NSEC_MARK))
-        self._pos_at = (_unique(raw, np.asarray(marks, dtype=self._pos_dtype).tobytes())
-                        if n else 0)
-        self._pos_end = self._pos_at + 8 * n
+        self._spans = tuple(
+            (at, at + 8 * n) for at in
+            ((_unique(raw, np.asarray(a, dtype=self._pos_dtype).tobytes()) if n else 0)
+             for a in arrays))
         self._template = bytearray(raw)
 
-    def fill_ns(self, ns: int, values) -> bytes:
+    def fill_ns(self, ns: int, values, std=None, trusted=None) -> bytes:
         """Return the serialized message with a stamp in integer nanoseconds."""
         sec, nanosec = split_ns(ns)
-        return self.fill_sec(sec, nanosec, values)
+        return self.fill_sec(sec, nanosec, values, std, trusted)
 
-    def fill_sec(self, sec: int, nanosec: int, values) -> bytes:
-        """Return the serialized message with the stamp ``sec``, ``nanosec``."""
+    def fill_sec(self, sec: int, nanosec: int, values, std=None, trusted=None) -> bytes:
+        """
+        Return the serialized message with the stamp ``sec``, ``nanosec``.
+
+        ``std`` and ``trusted`` fill ``velocity`` and ``effort`` of a ``marked`` writer.
+        """
         buf = self._template
         struct.pack_into(self._stamp_fmt, buf, self._stamp_at, sec, nanosec)
-        buf[self._pos_at:self._pos_end] = np.asarray(values, dtype=self._pos_dtype).tobytes()
+        for (a, b), arr in zip(self._spans, (values, std, trusted)):
+            buf[a:b] = np.asarray(arr, dtype=self._pos_dtype).tobytes()
         return bytes(buf)
 
 
 _SEC_MARK = 0x5A3C6E11
 _NSEC_MARK = 0x2B4D6F13
 _POS_MARK = 1.234567890123e300
+_VEL_MARK = 2.345678901234e300
+_EFF_MARK = 3.456789012345e300
 
 
 def _unique(raw: bytes, pattern: bytes) -> int:

@@ -19,7 +19,9 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.exceptions import ParameterException
 
-from tcs_identifier.core.safeyaml import load_yaml, load_yaml_file, YamlError
+from rclpy.parameter import Parameter
+
+from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.errors import TcsError
 
 
@@ -79,8 +81,36 @@ def overrides(node) -> Dict[str, object]:
     return {name: p.value for name, p in raw.items()}
 
 
+_FALLBACK: Dict[str, object] = {}
+
+
+def set_fallback(values: Mapping[str, object]) -> None:
+    """
+    Set parameter values a node takes where nothing given at start sets them.
+
+    The process's node was renamed: these are its default name's parameter-file sections
+    (:func:`tcs_identifier.nodes.sections.fallback_parameters`), which rcl no longer
+    applies to it.
+    """
+    _FALLBACK.clear()
+    _FALLBACK.update(values)
+
+
+def _adopt_fallback(node) -> None:
+    raw = getattr(node, '_parameter_overrides', None)
+    if raw is None:
+        return
+    for name, value in _FALLBACK.items():
+        if name not in raw:
+            try:
+                raw[name] = Parameter(name, value=value)
+            except TypeError:       # a value rcl would refuse too (a mixed list)
+                continue
+
+
 def declare_all(node, specs: Sequence[ParamSpec]) -> Dict[str, object]:
     """Declare the specs on ``node``; return their values. Raises :class:`ConfigError`."""
+    _adopt_fallback(node)
     out = {}
     for spec in specs:
         try:
@@ -155,38 +185,6 @@ def parse_yaml(text: str, name: str):
         return load_yaml(str(text), 'parameter %r' % name)
     except YamlError as exc:
         raise ConfigError('parameter %r is not valid YAML: %s' % (name, exc.problem)) from None
-
-
-def params_file_sections(argv: Sequence[str]) -> List[Tuple[str, List[str]]]:
-    """Return (path, top-level sections) of every ``--params-file`` in ``argv``."""
-    out = []
-    args = list(argv or ())
-    for i, a in enumerate(args[:-1]):
-        if a == '--params-file':
-            try:
-                data = load_yaml_file(args[i + 1])
-            except YamlError:
-                continue        # rcl reports a file it cannot read
-            if isinstance(data, Mapping):
-                out.append((args[i + 1], [str(k) for k in data]))
-    return out
-
-
-def missing_sections(argv: Sequence[str], node_name: str) -> List[str]:
-    """
-    Return one warning per parameter file that has no section for ``node_name``.
-
-    A misspelt section (``identifer_node:``) is otherwise ignored silently by rcl, and the
-    node runs with its defaults.
-    """
-    def applies(section: str) -> bool:
-        last = section.rstrip('/').rsplit('/', 1)[-1]
-        return last in (node_name, '**', '*')
-
-    return ['parameter file %s has no section for %s (sections: %s): its parameters do not '
-            'apply to this node' % (path, node_name, ', '.join(sections) or 'none')
-            for path, sections in params_file_sections(argv)
-            if not any(applies(s) for s in sections)]
 
 
 def require_mapping(value, name: str) -> Mapping:

@@ -47,6 +47,10 @@ def resume_from(node, session, values) -> None:
                           "initial_estimates '%s'" % path)
     except PersistError as exc:
         raise ConfigError('parameter %r: %s' % ('initial_estimates', exc)) from None
+    except Exception as exc:  # noqa: B902 - any other failure to read it: one line too
+        raise ConfigError("parameter 'initial_estimates': cannot load '%s': %s (%s)"
+                          % (path, ' '.join(str(exc).split()) or 'unreadable',
+                             type(exc).__name__)) from None
     for line in warnings:
         node.get_logger().warning(line)
     node.get_logger().info('resumed from %s: %d samples, estimates %s%s' % (

@@ -39,6 +39,7 @@ from tcs_identifier.nodes.params import values_of
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 from tcs_identifier.nodes.sampler import Pacer, PlantSampler, StampSchedule
 from tcs_identifier.nodes.split import parse_topics, SplitPublisher
+from tcs_identifier.nodes.usage import usage
 
 NODE_NAME = 'plant_node'
 
@@ -432,7 +433,9 @@ def _spin(node):
 
 def main(args=None):
     """Run plant_node until ``duration`` is reached, Ctrl-C or shutdown; return the status."""
-    return run_node(args, NODE_NAME, PlantNode, _spin)
+    return run_node(args, NODE_NAME, PlantNode, _spin, lambda: usage(
+        NODE_NAME, __doc__,
+        [('', COMMON)] + [('system %s' % name, system_specs(name)) for name in NAMES]))
 
 
 if __name__ == '__main__':

@@ -36,6 +36,7 @@ from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
+from tcs_identifier.nodes.usage import usage
 
 NODE_NAME = 'recorder'
 
@@ -217,7 +218,8 @@ def _spin(node):
 
 def main(args=None):
     """Record until Ctrl-C, shutdown or ``max_samples``; return the exit status."""
-    return run_node(args, NODE_NAME, Recorder, _spin)
+    return run_node(args, NODE_NAME, Recorder, _spin,
+                    lambda: usage(NODE_NAME, __doc__, [('', PARAMS)]))
 
 
 if __name__ == '__main__':

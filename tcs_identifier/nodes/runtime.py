@@ -13,6 +13,7 @@ would otherwise raise KeyboardInterrupt in the middle of the clean-up.
 """
 
 import gc
+import os
 import re
 import signal
 import sys
@@ -22,7 +23,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 
-from .params import ConfigError, missing_sections
+from .params import ConfigError, set_fallback
+from .sections import fallback_parameters, missing_sections
 
 
 def init_rclpy(args, node_name: str) -> bool:
@@ -114,18 +116,40 @@ def spin_with(node, executor_kind: str) -> None:
         executor.remove_node(node)
 
 
-def run_node(args, node_name: str, make_node, spin) -> int:
+def wants_help(argv) -> bool:
+    """Return True if ``-h`` or ``--help`` comes before any ``--ros-args`` in ``argv``."""
+    for a in list(argv or ())[1:]:
+        if a == '--ros-args':
+            return False
+        if a in ('-h', '--help'):
+            return True
+    return False
+
+
+def run_node(args, node_name: str, make_node, spin, usage=None) -> int:
     """
     Run one node with the Jazzy ``main()`` pattern and return the exit status.
+
+    ``usage()``: the text ``--help`` prints (then nothing starts: no rclpy, no file).
+    The node's default name's parameter-file sections apply to it when it is renamed
+    (:mod:`.sections`).
 
     ``make_node()`` builds the node (a :class:`ConfigError` becomes one error line and
     status 2); ``spin(node)`` runs it and returns its status (None means 0).  Ctrl-C and
     an external shutdown end the run cleanly, without a traceback.
     """
+    argv = sys.argv if args is None else args
+    if usage is not None and wants_help(argv):
+        try:
+            print(usage(), flush=True)
+        except BrokenPipeError:     # piped into head: what was read is enough
+            sys.stdout = open(os.devnull, 'w')
+        return 0
     if not init_rclpy(args, node_name):
         return 2
-    for warning in missing_sections(sys.argv if args is None else args, node_name):
+    for warning in missing_sections(argv, node_name):
         rclpy.logging.get_logger(node_name).warning(warning)
+    set_fallback(fallback_parameters(argv, node_name))
     node = None
     status = 0
     try:

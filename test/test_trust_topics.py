@@ -1,0 +1,111 @@
+# Copyright 2026 tcs_identifier developers
+# Licensed under the Apache License, Version 2.0.
+"""
+Trust on the topics: every output value says whether it is trusted and its std (live).
+
+identifier_node in-process, fed the tracking plant (rich input, 100 Hz) by a test
+publisher in chunks; a subscriber reads ``estimates``, ``parameters`` and
+``prediction_errors``: ``effort`` 0.0 while the trust rule does not trust a value (and
+``position`` NaN with ``untrusted_as_nan``), 1.0 once it does, ``velocity`` the law's
+standard deviation; the verdict is the diagnostics' own.
+"""
+
+from conftest import rich_tracking
+import numpy as np
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from tcs_identifier.core.identifier import Identifier
+from tcs_identifier.nodes import qos
+from tcs_identifier.nodes.identifier_node import IdentifierNode
+from tcs_identifier.nodes.messages import status_values
+
+OUT = qos.output_qos(20000)
+TOPICS = ('estimates', 'parameters', 'prediction_errors')
+
+
+def _send(feeder, node, executor, spin, stamps, values, names, chunk=500):
+    sent = node.gate.received
+    for i, (s, v) in enumerate(zip(stamps, values)):
+        feeder.publish(feeder.message(s, names, v))
+        if (i + 1) % chunk == 0 or i + 1 == len(stamps):
+            target = sent + i + 1
+            assert spin.until(executor, lambda: node.gate.received >= target, 30.0)
+
+
+def _arrays(msgs):
+    return (np.array([m.position for m in msgs]), np.array([m.velocity for m in msgs]),
+            np.array([m.effort for m in msgs]))
+
+
+def test_subscriber_sees_untrusted_marked_then_trusted(nodes, make_collector, feeder,
+                                                       executor, spin):
+    stamps, values = rich_tracking(150.0)
+    names = Identifier('tracking').signal_names
+    node = nodes(IdentifierNode, law='rls')
+    col = make_collector({t: (JointState, OUT) for t in TOPICS})
+    assert spin.until(executor, lambda: feeder.pub.get_subscription_count() > 0, 5.0)
+    got = col.messages
+
+    def upto(n):
+        assert spin.until(executor, lambda: all(len(got[t]) >= n for t in TOPICS), 20.0)
+
+    # 0-30 s: warming up (warm-up 20 s + window 50 s): every value marked untrusted, numbers.
+    _send(feeder, node, executor, spin, stamps[:3000], values[:3000], names)
+    upto(3000)
+    pos, std, eff = _arrays(got['estimates'][:3000])
+    assert eff.shape == (3000, 6) and np.all(eff == 0.0)
+    assert np.all(np.isfinite(pos))
+    assert np.all(np.isnan(std[:100]))              # rls keeps no std before its batches
+    for topic in TOPICS:
+        m = got[topic][-1]
+        assert len(m.velocity) == len(m.effort) == len(m.position) == len(m.name)
+        assert set(m.effort) == {0.0}
+    assert np.all(np.isnan([m.velocity for m in got['prediction_errors']]))
+    kv = status_values(node.diagnostic_status())
+    assert kv['trusted a_x'] == 'false' and kv['reason a_x'].startswith('warming up')
+
+    # 30-60 s with untrusted_as_nan: still untrusted, so the values read NaN.
+    node.set_parameters([Parameter('untrusted_as_nan', value=True)])
+    _send(feeder, node, executor, spin, stamps[3000:6000], values[3000:6000], names)
+    upto(6000)
+    for topic in TOPICS:
+        pos, _, eff = _arrays(got[topic][3000:6000])
+        assert np.all(eff == 0.0) and np.all(np.isnan(pos)), topic
+
+    # 60-150 s: rls has converged and settled; the rule trusts every value: marked 1.
+    _send(feeder, node, executor, spin, stamps[6000:], values[6000:], names)
+    upto(len(stamps))
+    kv = status_values(node.diagnostic_status())
+    last = {t: got[t][-1] for t in TOPICS}
+    ident = node.ident
+    assert all(kv['trusted %s' % n] == 'true' for n in ident.parameter_names)
+    assert all(kv['trusted %s' % n] == 'true' for n in ident.physical_names)
+    for topic in TOPICS:
+        assert set(last[topic].effort) == {1.0}, topic
+        assert np.all(np.isfinite(last[topic].position)), topic
+    est_std, phys_std = ident.standard_deviations()
+    np.testing.assert_allclose(last['estimates'].position, ident.estimates, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(last['estimates'].velocity, est_std, rtol=1e-6)
+    np.testing.assert_allclose(last['parameters'].velocity, phys_std, rtol=1e-6)
+    truth = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
+    for n, v, s in zip(last['parameters'].name, last['parameters'].position,
+                       last['parameters'].velocity):
+        assert abs(v - truth[n]) <= 0.01 * truth[n], n
+        assert 0.0 < s < 0.005 * abs(v), n
+    # Once trusted, a value stays marked 1 on every later sample (no flicker).
+    eff = _arrays(got['parameters'])[2]
+    first = int(np.argmax(eff.min(axis=1) == 1.0))
+    assert first == 10000 and np.all(eff[first:] == 1.0)     # 2 windows: 100 s
+
+    # ~/reset: the very next output is untrusted again (NaN with the option), not stale.
+    client = node.create_client(Trigger, '~/reset')
+    assert client.wait_for_service(timeout_sec=5.0)
+    future = client.call_async(Trigger.Request())
+    assert spin.until(executor, future.done, 5.0) and future.result().success
+    n = len(got['parameters'])
+    _send(feeder, node, executor, spin, stamps[-1:] + 10_000_000, values[-1:], names)
+    upto(n + 1)
+    after = got['parameters'][n]
+    assert set(after.effort) == {0.0} and np.all(np.isnan(after.position))
