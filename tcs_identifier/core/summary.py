@@ -155,14 +155,16 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
 
     A model parameter gets the reasons of every physical parameter computed from it (or,
     if none is, its own by the same tests).  None when the run is shorter than two
-    windows.  An identifiable parameter that is not final needs a longer run, a richer
+    windows (``window`` or the model's ``excitation.window``, the longer).  An identifiable parameter that is not final needs a longer run, a richer
     input, less noise or a law with a standard deviation (``rls``).
     """
     names = tuple(ident.parameter_names) + tuple(ident.physical_names)
     if history is None or history.t.shape[0] < 2 or not window > 0:
         return dict.fromkeys(names)
     t = history.t
-    if t[-1] - t[0] < 2 * window:
+    # Two whole windows of the model: the Gram window's span (``window`` here) drops by a
+    # block each time one starts, and a verdict must not come and go with it.
+    if t[-1] - t[0] < 2 * max(window, float(ident.model.excitation['window'])):
         return dict.fromkeys(names)
     k = int(np.searchsorted(t, t[-1] - window))
     with np.errstate(all='ignore'):
