@@ -109,3 +109,55 @@ def test_subscriber_sees_untrusted_marked_then_trusted(nodes, make_collector, fe
     upto(n + 1)
     after = got['parameters'][n]
     assert set(after.effort) == {0.0} and np.all(np.isnan(after.position))
+
+
+def test_result_bag_and_csv_carry_the_same_marks(tmp_path, capsys):
+    # tcs-identify --out-bag / --out-csv: the topics' layout (velocity = std, effort =
+    # trusted) per row, from the same Guard.verdict, evaluated after each second of data
+    # (live: every 0.1 s of stamps, so the first trusted row of the live test, 10000, is
+    # reached here within the next second).
+    from tcs_identifier.cli.identify import main as identify_main
+    from tcs_identifier.data import read_bag, read_csv, SampleStream, write_bag
+
+    stamps, values = rich_tracking(150.0)
+    names = Identifier('tracking').signal_names
+    write_bag(tmp_path / 'in', SampleStream(stamps / 1e9, names, values, {'system': 'tracking'},
+                                            stamps_ns=stamps))
+    assert identify_main([str(tmp_path / 'in'), '--law', 'rls', '--quiet', '--no-noise-check',
+                          '--out-bag', str(tmp_path / 'out'), '--out-csv',
+                          str(tmp_path / 'h.csv')]) == 0
+    capsys.readouterr()
+    hist = read_csv(tmp_path / 'h.csv')
+    ident = Identifier('tracking')
+    for topic, prefix, labels in (('estimates', 'est_', ident.parameter_names),
+                                  ('parameters', 'par_', ident.physical_names),
+                                  ('prediction_errors', 'err_', ('36.1', '36.2'))):
+        cols = [prefix + n for n in labels]
+        ok = hist.columns(['trusted_' + c for c in cols])
+        sd = hist.columns(['sd_' + c for c in cols])
+        first = int(np.argmax(ok.min(axis=1) == 1.0))
+        assert 10000 <= first < 10100, topic
+        assert np.all(ok[:first] == 0.0) and np.all(ok[first:] == 1.0), topic
+        if topic != 'prediction_errors':
+            assert np.all(np.isfinite(sd[first:])) and np.all(np.isnan(sd[:100])), topic
+        else:
+            assert np.all(np.isnan(sd)), topic
+        # the result bag: the same rows in position, velocity, effort
+        msgs = read_bag(tmp_path / 'out', topic)
+        np.testing.assert_array_equal(msgs.values, hist.columns(cols))
+        raw = _bag_messages(tmp_path / 'out', '/' + topic, [0, first - 1, first, len(ok) - 1])
+        for i, m in raw.items():
+            np.testing.assert_array_equal(m.effort, ok[i])
+            np.testing.assert_array_equal(m.velocity, sd[i])
+
+
+def _bag_messages(bag, topic, rows):
+    from rosbags.highlevel import AnyReader
+
+    out = {}
+    with AnyReader([bag]) as reader:
+        cons = [c for c in reader.connections if c.topic == topic]
+        for i, (con, _, raw) in enumerate(reader.messages(connections=cons)):
+            if i in rows:
+                out[i] = reader.deserialize(raw, con.msgtype)
+    return out

@@ -32,7 +32,7 @@ from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
-from ..core.outputs import history_columns, OUTPUTS
+from ..core.outputs import history_columns, marked_rows, OUTPUTS
 from ..core.persist import load as load_estimates, resume, save as save_estimates
 from ..core.samples import REJECTED, SampleGate
 from ..core.session import POLICIES, Session
@@ -118,15 +118,18 @@ def _load(args, stream: SampleStream):
     return model
 
 
-def write_history(path, ident, hist, used: SampleStream) -> None:
+def write_history(path, ident, hist, used: SampleStream, verdicts=None) -> None:
     """
     Write the per-sample results as CSV: ``t, est_<param>..., par_<physical>..., err_<eq>...``.
+
+    With ``verdicts`` (the guard's, :func:`.core.outputs.marked_rows`) also the std and
+    trust flag of every value: ``sd_est_<param>``, ``trusted_est_<param>``, ...
 
     ``t`` is the stamp of each identified input sample (``used``), as in the input.  A
     physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
     is written as ``nan``.
     """
-    names, values = history_columns(ident, hist)
+    names, values = history_columns(ident, hist, verdicts)
     meta = {'model': ident.model.name, 'system': ident.model.system}
     write_csv(path, SampleStream(used.t, names, values, meta, str(path)), samples=False)
 
@@ -171,7 +174,7 @@ def _read(args):
     return stream, stopped, time.monotonic() - start
 
 
-def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
+def write_bag(args, ident, hist, used: SampleStream, stopped, verdicts=None) -> None:
     """
     Write the --out-bag result bag: the input samples, estimates, parameters, prediction errors.
 
@@ -187,7 +190,9 @@ def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
         info['stopped'] = stopped
     meta = {topic: used.meta}
     meta.update({topic_name(o.topic): info for o in OUTPUTS})
-    outputs = {o.topic: (tuple(o.names(ident)), o.rows(ident, hist)) for o in OUTPUTS}
+    marked = marked_rows(ident, verdicts or [], hist.t.shape[0])
+    outputs = {o.topic: (tuple(o.names(ident)), o.rows(ident, hist), *marked[o.topic])
+               for o in OUTPUTS}
     progress = Progress(PROG, 'writing %s:' % args.out_bag, enabled=not args.quiet)
     write_results(args.out_bag, used, topic, outputs, meta, stamps_ns=used.ns,
                   storage=args.out_storage, compress=args.out_compress, progress=progress)
@@ -298,12 +303,15 @@ def run(args) -> int:
     _check_outputs(args)
     prep = prepare(args)
     ident = prep.session.identifier
+    if args.out_csv or args.out_bag:      # per-row trust of the outputs (docs/bags.md)
+        prep.session.guard.verdicts = []
     done = identify(args, prep)
     hist, used, stopped = done.history, done.used, done.stopped
+    verdicts = prep.session.guard.verdicts
     if args.out_csv:
-        write_history(args.out_csv, ident, hist, used)
+        write_history(args.out_csv, ident, hist, used, verdicts)
     if args.out_bag:
-        write_bag(args, ident, hist, used, stopped)
+        write_bag(args, ident, hist, used, stopped, verdicts)
     res = result(args, prep, done)
     if args.json:
         print(json.dumps(res, indent=2))

@@ -38,6 +38,7 @@ import numpy as np
 from .divergence import DivergenceGuard
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
+from .outputs import marks
 from .segments import LOST_FACTOR, lost_in_step, observed_period
 from .trust import judge, Ledger, Trust
 
@@ -78,6 +79,10 @@ class Guard:
         self.reported = 0                       # messages the middleware reported lost
         self._pending_loss: Optional[str] = None
         self._stamp_losses: deque[tuple[float, int]] = deque()
+        self.rows = 0                           # rows of the batch runs so far
+        #: A list: each chunk of :meth:`run` appends (rows so far, :func:`.outputs.marks` of
+        #: :meth:`verdict`), the per-row trust of a result bag or CSV history (None: off).
+        self.verdicts: Optional[list] = None
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -250,6 +255,9 @@ class Guard:
                 bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
                 if bad is not None:
                     self._diverged(bad, hist.t)
+            self.rows += hist.t.shape[0]
+            if self.verdicts is not None:
+                self._keep_verdict(hist)
             if self.observer is not None:
                 self.observer(ident)
             if progress is not None:
@@ -302,6 +310,13 @@ class Guard:
                                          ident.errors[None, :])
                 if bad is not None:
                     self._diverged(bad, np.array([t]))
+
+    def _keep_verdict(self, hist: History) -> None:
+        """After a chunk of a batch: the live misfit's sample, then the verdict's marks."""
+        if hist.t.shape[0] >= 2:
+            self._prev_e = np.array(hist.errors[-2], dtype=float)
+        self._observe_fit(float(hist.t[-1]))
+        self.verdicts.append((self.rows, marks(self.ident, self.verdict())))
 
     def _observe_fit(self, t: float) -> None:
         """Keep the prediction error of every equation, one sample per check (live misfit)."""

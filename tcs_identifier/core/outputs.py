@@ -29,7 +29,8 @@ if TYPE_CHECKING:  # no import of the numerics: the recorder reads this registry
     from .identifier import History, Identifier
     from .trust import Trust
 
-__all__ = ['KINDS', 'OUTPUTS', 'Output', 'by_topic', 'history_columns', 'marks']
+__all__ = ['KINDS', 'OUTPUTS', 'Output', 'by_topic', 'history_columns', 'marked_rows',
+           'marks']
 
 KINDS = ('model', 'physical', 'equation')
 
@@ -76,13 +77,48 @@ def by_topic() -> Dict[str, Output]:
     return {o.topic: o for o in OUTPUTS}
 
 
-def history_columns(ident: 'Identifier',
-                    hist: 'History') -> Tuple[Tuple[str, ...], np.ndarray]:
-    """Return the CSV history's column names (prefix + name) and values of every output."""
+def history_columns(ident: 'Identifier', hist: 'History',
+                    verdicts: Sequence = None) -> Tuple[Tuple[str, ...], np.ndarray]:
+    """
+    Return the CSV history's column names (prefix + name) and values of every output.
+
+    With ``verdicts`` (:attr:`.guarded.Guard.verdicts`) also ``sd_<prefix><name>`` and
+    ``trusted_<prefix><name>`` per value: the std and trust flag of :func:`marked_rows`.
+    """
     names = tuple(o.prefix + n for o in OUTPUTS for n in o.names(ident))
-    values = np.hstack([np.asarray(o.rows(ident, hist), dtype=np.float64).reshape(
-        hist.t.shape[0], -1) for o in OUTPUTS])
-    return names, values
+    k = hist.t.shape[0]
+    values = [np.asarray(o.rows(ident, hist), dtype=np.float64).reshape(k, -1)
+              for o in OUTPUTS]
+    if verdicts is not None:
+        rows = marked_rows(ident, verdicts, k)
+        for tag, part in (('sd_', 0), ('trusted_', 1)):
+            names += tuple(tag + o.prefix + n for o in OUTPUTS for n in o.names(ident))
+            values += [rows[o.topic][part] for o in OUTPUTS]
+    return names, np.hstack(values)
+
+
+def marked_rows(ident: 'Identifier', verdicts: Sequence,
+                count: int) -> Dict[str, Tuple[np.ndarray, np.ndarray]]:
+    """
+    Return per output topic (std, trusted) arrays of ``count`` rows from batch verdicts.
+
+    ``verdicts`` are (rows so far, :func:`marks`) in processing order
+    (:attr:`.guarded.Guard.verdicts`): a verdict applies from the last row of its chunk
+    to the row before the next verdict's, as identifier_node marks the sample that
+    evaluated it and those after; rows before the first verdict are untrusted, std NaN.
+    """
+    out = {}
+    for o in OUTPUTS:
+        n = len(o.names(ident))
+        out[o.topic] = (np.full((count, n), np.nan), np.zeros((count, n)))
+    for i, (row, marked) in enumerate(verdicts):
+        start = min(max(int(row) - 1, 0), count)
+        end = count if i + 1 == len(verdicts) else min(max(int(verdicts[i + 1][0]) - 1, 0),
+                                                       count)
+        for topic, (std, ok) in marked.items():
+            out[topic][0][start:end] = std
+            out[topic][1][start:end] = ok
+    return out
 
 
 def marks(ident: 'Identifier', trust: 'Trust',

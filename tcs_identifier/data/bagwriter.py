@@ -139,7 +139,8 @@ class BagWriter:
         Write JointState samples sharing their stamps: sample k of every topic at stamps_ns[k].
 
         ``topics`` maps a topic to ``(names, values)`` with values of shape
-        (len(stamps_ns), len(names)); missing topics are added (offered QoS
+        (len(stamps_ns), len(names)), or to ``(names, values, velocity, effort)`` with
+        the other two arrays of the same shape; missing topics are added (offered QoS
         from ``qos``, else SAMPLES_QOS).  Messages are written sample by
         sample, topics in the given order; ``progress(done, total)`` is
         called now and then.
@@ -153,8 +154,9 @@ class BagWriter:
         total = len(stamps)
         for start in range(0, total, step):
             end = min(total, start + step)
-            raws = [encode(names, sec[start:end], nsec[start:end], np.asarray(values)[start:end])
-                    for names, values in topics.values()]
+            raws = [encode(entry[0], sec[start:end], nsec[start:end],
+                           *(np.asarray(a)[start:end] for a in entry[1:]))
+                    for entry in topics.values()]
             keys = [topic_name(x) for x in topics]
             for i, stamp in enumerate(stamps[start:end].tolist()):
                 for key, messages in zip(keys, raws):

@@ -335,8 +335,16 @@ def split_stamps(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def encode(names: Sequence[str], sec: np.ndarray, nsec: np.ndarray,
-           values: np.ndarray) -> list[bytes]:
-    """Serialize samples as JointState messages (frame_id '', no velocity or effort)."""
+           values: np.ndarray, velocity: np.ndarray | None = None,
+           effort: np.ndarray | None = None) -> list[bytes]:
+    """
+    Serialize samples as JointState messages (frame_id '').
+
+    Without ``velocity`` and ``effort`` those are empty; with them (each shaped like
+    ``values``) they are filled row by row (the identifier's outputs: std and trust flag).
+    """
+    if velocity is not None or effort is not None:
+        return _encode_marked(names, sec, nsec, values, velocity, effort)
     store = typestore()
     types = store.types
     template = types[JOINT_STATE](
@@ -357,5 +365,37 @@ def encode(names: Sequence[str], sec: np.ndarray, nsec: np.ndarray,
     np.ndarray((size,), '<i4', buf, SEC, (step,))[:] = sec
     np.ndarray((size,), '<u4', buf, NSEC, (step,))[:] = nsec
     np.ndarray((size, layout.count), '<f8', buf, layout.position, (step, 8))[:] = values
+    data = rows.tobytes()
+    return [data[i:i + step] for i in range(0, size * step, step)]
+
+
+_MARKS = (1.234567890123e300, 2.345678901234e300, 3.456789012345e300)
+
+
+def _encode_marked(names: Sequence[str], sec: np.ndarray, nsec: np.ndarray,
+                   values: np.ndarray, velocity: np.ndarray | None,
+                   effort: np.ndarray | None) -> list[bytes]:
+    """:func:`encode` with velocity and effort of the same length as position."""
+    store = typestore()
+    types = store.types
+    n, size = len(names), len(sec)
+    arrays = [np.asarray(a, dtype=np.float64).reshape(size, n) if a is not None else
+              np.full((size, n), np.nan) for a in (values, velocity, effort)]
+    marks = [base + np.arange(n, dtype=np.float64) for base in _MARKS]
+    template = types[JOINT_STATE](
+        header=types['std_msgs/msg/Header'](
+            stamp=types['builtin_interfaces/msg/Time'](sec=0, nanosec=0), frame_id=''),
+        name=list(names), position=marks[0], velocity=marks[1], effort=marks[2])
+    raw = bytes(store.serialize_cdr(template, JOINT_STATE))
+    step = len(raw)
+    rows = np.tile(np.frombuffer(raw, np.uint8), (size, 1))
+    buf = rows.data
+    np.ndarray((size,), '<i4', buf, SEC, (step,))[:] = sec
+    np.ndarray((size,), '<u4', buf, NSEC, (step,))[:] = nsec
+    if n:
+        for mark, column in zip(marks, arrays):
+            at = raw.find(mark.astype('<f8').tobytes())
+            assert at > 0 and raw.find(mark.astype('<f8').tobytes(), at + 1) < 0
+            np.ndarray((size, n), '<f8', buf, at, (step, 8))[:] = column
     data = rows.tobytes()
     return [data[i:i + step] for i in range(0, size * step, step)]

@@ -43,15 +43,16 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     Write a result bag: the input samples, the outputs computed from them, and /tcs/meta.
 
     ``outputs`` maps a topic (the output registry's, tcs_identifier.core.outputs) to
-    ``(names, values)`` with one row per identified sample (K rows, K <=
-    len(stream)).  The first K input samples are copied to ``topic`` and
+    ``(names, values)`` or ``(names, values, std, trusted)`` (written as the JointState's
+    position, velocity and effort, as identifier_node publishes them) with one row per
+    identified sample (K rows, K <= len(stream)).  The first K input samples are copied to ``topic`` and
     sample k of every topic is stamped ``stamps_ns[k]`` (default: the
     stream's stamps, ``stream.ns``) and recorded at that time.
     ``meta`` maps topics to their metadata for /tcs/meta.  The bag is written aside and
     renamed onto ``path`` when complete (:func:`~.atomic.atomic_path`): a failing or
     interrupted write leaves no bag.  Returns K.
     """
-    rows = {len(values) for _, values in outputs.values()}
+    rows = {len(entry[1]) for entry in outputs.values()}
     if len(rows) > 1:
         raise DataError(f'{path}: outputs of different lengths {sorted(rows)}')
     count = rows.pop() if rows else len(stream)
@@ -60,11 +61,11 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     stamps = stream.ns if stamps_ns is None else np.asarray(stamps_ns, np.int64)
     topics = {topic_name(topic): (stream.names, stream.values[:count])}
     qos = {}
-    for kind, (names, values) in outputs.items():
+    for kind, (names, *arrays) in outputs.items():
         key = topic_name(kind)
         if key in topics or key == META_TOPIC:
             raise DataError(f'{path}: topic {key!r} would be written twice')
-        topics[key] = (tuple(names), np.asarray(values, dtype=np.float64))
+        topics[key] = (tuple(names), *(np.asarray(a, dtype=np.float64) for a in arrays))
         qos[key] = OUTPUT_QOS
     with atomic_path(path, folder=True) as tmp:      # a failed write leaves nothing
         with BagWriter(tmp, storage, compress) as writer:
