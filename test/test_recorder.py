@@ -169,3 +169,75 @@ def test_ctrl_c_closes_the_bag(tmp_path, node_runner):
     assert len(recorded) > 100 and recorded.meta == shipped.meta
     k = int(np.searchsorted(shipped.t, recorded.t[0]))
     assert np.array_equal(recorded.values, shipped.values[k:k + len(recorded)])
+
+
+SEVERAL = ('{cmd: {signals: [g, g1, x, x1]}, '
+           'meas: {signals: [y, y1], type: PointStamped}}')
+
+
+def test_several_topics_record_then_tcs_identify_sources(tmp_path, nodes, executor, spin,
+                                                         make_collector, capsys):
+    # A robot publishing on two topics of two types (plant_node's `topics`): the recorder
+    # takes the topics, types and QoS from the identifier's parameter file (`sources`),
+    # and `tcs-identify --sources` identifies the recording within 1 %, every value trusted.
+    import json
+
+    import yaml
+
+    from tcs_identifier.nodes import qos
+    from tcs_identifier.nodes.plant_node import PlantNode
+
+    sources = tmp_path / 'robot.yaml'
+    sources.write_text(yaml.safe_dump({'/**/identifier_node': {'ros__parameters': {
+        'model': 'tracking',
+        'source': {'g': {'topic': 'cmd', 'field': 'g'}, 'g1': {'topic': 'cmd', 'field': 'g1'},
+                   'x': {'topic': 'cmd', 'field': 'x'},
+                   'y': {'topic': 'meas', 'type': 'geometry_msgs/msg/PointStamped',
+                         'field': 'point.x'},
+                   'y1': {'topic': 'meas', 'type': 'geometry_msgs/msg/PointStamped',
+                          'field': 'point.y'}},
+        'align': {'master': 'meas'}, 'qos': {'profile': 'reliable', 'depth': 20000}}}}))
+    duration, rate = 110.0, 100.0
+    n = int(duration * rate) + 1
+    rec = nodes(Recorder, output=str(tmp_path / 'rec'), sources=str(sources))
+    assert sorted(rec._topics)[:2] == ['/cmd', '/meas']
+    col = make_collector({'true_parameters': (JointState, qos.latched_qos())})
+    cfg = ROOT / 'config' / 'tracking.yaml'
+    plant = nodes(PlantNode, cli_args=['--ros-args', '--params-file', str(cfg)],
+                  topics=SEVERAL, rate=rate, time_scale=5.0, duration=duration,
+                  wait_for_subscribers=1)
+    got = rec.writer.counts
+    assert spin.until(executor, lambda: plant.finished.done() and got.get('/cmd') == n
+                      and got.get('/meas') == n, 120.0), got
+    rec.close()
+    assert rec.finished.result()
+    with Reader(tmp_path / 'rec') as reader:
+        counts = {c.topic: (c.msgtype, c.msgcount) for c in reader.connections}
+    assert counts['/cmd'] == ('sensor_msgs/msg/JointState', n)
+    assert counts['/meas'] == ('geometry_msgs/msg/PointStamped', n)
+    assert tcs_identify([str(tmp_path / 'rec'), '--model', 'tracking', '--sources',
+                         str(sources), '--law', 'rls', '--json', '--quiet',
+                         '--no-noise-check']) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res['samples'] == n
+    truth = dict(zip(col.messages['true_parameters'][-1].name,
+                     col.messages['true_parameters'][-1].position))
+    for name, value in truth.items():
+        assert abs(res['parameters'][name] - value) <= 0.01 * abs(value), name
+        assert res['trusted'][name] is True, (name, res['reasons'].get(name))
+
+
+@pytest.mark.parametrize('overrides, message', [
+    ({'topics': '{a: {type: geometry_msgs/msg/PointStampd}}'},
+     'unknown to the bag writer'),
+    ({'topics': '{a: {qos: fast}}'}, "qos must be one of"),
+    ({'topics': '{a: {deep: 3}}'}, 'unknown key deep'),
+    ({'topics': '[a, b]'}, "parameter 'topics' must be a YAML mapping"),
+    ({'topics': '{a: {}}', 'sources': 'x.yaml'}, 'give one of them, not both'),
+    ({'sources': '/nonexistent/robot.yaml'}, "parameter 'sources'"),
+])
+def test_bad_several_topics_parameters(context, tmp_path, overrides, message):
+    out = tmp_path / 'never'
+    with pytest.raises(ConfigError, match=message.replace('(', r'\(')):
+        Recorder(context=context, parameter_overrides=params(output=str(out), **overrides))
+    assert not out.exists()

@@ -3,7 +3,11 @@
 """
 recorder: record the samples (and optionally the identifier outputs) to a rosbag2 bag.
 
-Subscribes to ``topic`` (default ``signals``, sensor_msgs/JointState), with
+Subscribes to ``topic`` (default ``signals``, sensor_msgs/JointState) or, for a robot that
+publishes its signals on several topics, to every topic of ``topics`` (a YAML mapping
+topic -> type, QoS, depth) or of the identifier_node parameter file ``sources`` (its
+``source.*`` topics and types, its ``qos.*``), each with its own message type and QoS, so
+that ``tcs-identify --sources PARAMS.yaml BAG`` identifies the recording; with
 ``record_outputs`` also to ``estimates``, ``parameters``, ``prediction_errors``
 (JointState) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray), and with
 ``record_meta`` to ``/tcs/meta`` (latched std_msgs/String), and writes every message as
@@ -31,10 +35,13 @@ from std_msgs.msg import String
 from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.data import DataError
 from tcs_identifier.data.bagwriter import BagWriter, LIVE_META_TOPIC, META_TOPIC
-from tcs_identifier.data.jointstate import deserialize
+from tcs_identifier.data.jointstate import deserialize, JOINT_STATE, typestore
+from tcs_identifier.data.multisource import from_parameters, node_parameters
+from tcs_identifier.data.sources import SourceError
 from tcs_identifier.nodes import qos
-from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
-from tcs_identifier.nodes.params import unknown_overrides
+from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec, parse_yaml
+from tcs_identifier.nodes.params import require_mapping, unknown_overrides
+from tcs_identifier.nodes.topics import message_class
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
 from tcs_identifier.nodes.usage import usage
 
@@ -47,8 +54,16 @@ PARAMS = (
               constraints='mcap | sqlite3'),
     ParamSpec('compress', False, 'zstd-compress the MCAP chunks (mcap storage only).',
               read_only=True),
-    ParamSpec('topic', 'signals', 'The samples topic (sensor_msgs/JointState) to record.',
-              read_only=True),
+    ParamSpec('topic', 'signals', 'The samples topic (sensor_msgs/JointState) to record '
+              '(when topics and sources are empty).', read_only=True),
+    ParamSpec('topics', '', 'Several sample topics to record instead of topic: a YAML mapping '
+              "topic -> {type: pkg/msg/Name (default sensor_msgs/msg/JointState), qos: "
+              "reliable | sensor_data (default qos.profile), depth: N (default qos.depth)}; "
+              "max_samples counts the first topic's messages.", read_only=True),
+    ParamSpec('sources', '', 'Record the topics an identifier_node parameter file maps '
+              "(its source.<signal>.topic and .type; 'signals' for a signal without a "
+              'topic) with its qos.profile and qos.depth; max_samples counts the master '
+              "topic's messages (align.master). '' = none.", read_only=True),
     ParamSpec('record_outputs', False, 'Also record the identifier outputs (%s) and '
               '/diagnostics.' % ', '.join(o.topic for o in OUTPUTS), read_only=True),
     ParamSpec('record_meta', True, 'Also record /tcs/meta (latched metadata), when a '
@@ -82,6 +97,93 @@ def offered_qos(profile) -> Qos:
                QosLiveliness[profile.liveliness.name],
                _qos_time(profile.liveliness_lease_duration),
                bool(profile.avoid_ros_namespace_conventions))
+
+
+def _msgtype(text: str, where: str) -> str:
+    """Return 'pkg/msg/Name' for 'pkg/msg/Name' or 'pkg/Name'; ConfigError otherwise."""
+    parts = str(text).strip().split('/')
+    if len(parts) == 2:
+        parts = [parts[0], 'msg', parts[1]]
+    if len(parts) != 3 or parts[1] != 'msg' or not all(parts):
+        raise ConfigError('%s: message type must be pkg/msg/Name, got %r' % (where, text))
+    return '/'.join(parts)
+
+
+def _known(msgtype: str, where: str) -> str:
+    """Check that the bag's type store can describe ``msgtype`` (the bag needs it)."""
+    if msgtype not in typestore().types:
+        raise ConfigError('%s: message type %s is unknown to the bag writer (rosbags type '
+                          'store)' % (where, msgtype))
+    return msgtype
+
+
+def _profile(value, where: str) -> str:
+    if value not in qos.SAMPLE_PROFILES:
+        raise ConfigError('%s must be one of %s, got %r'
+                          % (where, ', '.join(qos.SAMPLE_PROFILES), value))
+    return value
+
+
+def recording_plan(values) -> list:
+    """
+    Return the sample topics to record: [(topic, msgtype, qos profile, depth)], first counted.
+
+    From ``sources`` (an identifier_node parameter file), else ``topics`` (a YAML mapping),
+    else ``topic`` alone; ConfigError naming the parameter.
+    """
+    profile = _profile(values['qos.profile'], "parameter 'qos.profile'")
+    depth = int(values['qos.depth'])
+    if values['sources'] and values['topics']:
+        raise ConfigError("parameters 'sources' and 'topics': give one of them, not both")
+    if values['sources']:
+        return _plan_of_sources(str(values['sources']), depth)
+    spec = parse_yaml(values['topics'], 'topics')
+    if spec is None:
+        return [(values['topic'], JOINT_STATE, profile, depth)]
+    require_mapping(spec, 'topics')
+    plan = []
+    for topic, entry in spec.items():
+        where = "parameter 'topics', topic %s" % topic
+        entry = {} if entry is None else entry
+        if isinstance(entry, str):
+            entry = {'type': entry}
+        if not isinstance(entry, dict):
+            raise ConfigError('%s: expected {type, qos, depth}, got %r' % (where, entry))
+        unknown = sorted(set(entry) - {'type', 'qos', 'depth'})
+        if unknown:
+            raise ConfigError('%s: unknown key %s (keys: type, qos, depth)'
+                              % (where, ', '.join(map(str, unknown))))
+        n = entry.get('depth', depth)
+        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 100000:
+            raise ConfigError('%s: depth must be an integer in [1, 100000], got %r' % (where, n))
+        plan.append((str(topic), _known(_msgtype(entry.get('type', JOINT_STATE), where), where),
+                     _profile(entry.get('qos', profile), where + ': qos'), n))
+    if not plan:
+        raise ConfigError("parameter 'topics' names no topic")
+    return plan
+
+
+def _plan_of_sources(path: str, depth: int) -> list:
+    """The topics, types and QoS an identifier_node parameter file maps (``sources``)."""
+    where = "parameter 'sources'"
+    try:
+        params = node_parameters(path)
+    except DataError as exc:
+        raise ConfigError('%s: %s' % (where, exc)) from None
+    signals = list(dict.fromkeys(k.split('.')[1] for k in params
+                                 if k.startswith('source.') and k.count('.') >= 2))
+    try:
+        multi = from_parameters(params, signals) if signals else None
+    except SourceError as exc:
+        raise ConfigError('%s: %s: %s' % (where, path, exc)) from None
+    if multi is None:
+        raise ConfigError('%s: %s maps no signal to a topic (no source.<signal>.topic in a '
+                          '/**/identifier_node: section)' % (where, path))
+    profile = _profile(params.get('qos.profile', 'reliable'), '%s: %s: qos.profile'
+                       % (where, path))
+    depth = int(params.get('qos.depth', depth))
+    order = [multi.master] + [t for t in multi.readers if t != multi.master]
+    return [(t, multi.readers[t].msgtype, profile, depth) for t in order]
 
 
 def clean_cdr(raw: bytes, msgtype: str) -> bytes:
@@ -123,6 +225,8 @@ class Recorder(Node):
         if values['qos.profile'] not in qos.SAMPLE_PROFILES:
             raise ConfigError("parameter 'qos.profile' must be one of %s, got %r"
                               % (', '.join(qos.SAMPLE_PROFILES), values['qos.profile']))
+        plan = [(name, message_class(msgtype), profile, n)
+                for name, msgtype, profile, n in recording_plan(values)]
         self.output = values['output'] or default_output()
         try:
             self.writer = BagWriter(self.output, values['storage'], values['compress'])
@@ -130,9 +234,10 @@ class Recorder(Node):
             raise ConfigError("parameter 'output': %s" % exc) from None
         self.max_samples = values['max_samples']
         depth = values['qos.depth']
-        self.sample_topic = self._subscribe(
-            values['topic'], JointState, qos.sample_qos(values['qos.profile'], depth),
-            counts=True)
+        for i, (name, kind, profile, topic_depth) in enumerate(plan):
+            topic = self._subscribe(name, kind, qos.sample_qos(profile, topic_depth),
+                                    counts=i == 0)
+            self.sample_topic = self.sample_topic or topic
         if values['record_outputs']:
             for name, kind in OUTPUT_TOPICS:
                 self._subscribe(name, kind, qos.output_qos(depth))
