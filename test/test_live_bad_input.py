@@ -165,8 +165,9 @@ def test_misspelt_node_section_is_warned(tmp_path, config_dir):
     rc, out = run_node('tcs_identifier.nodes.identifier_node', ['--params-file', str(path)],
                        wait_for='identifying model')
     assert rc == 0, out
-    assert ('parameter file %s has no section for identifier_node (sections: /**/plant_node, '
-            '/**/identifer_node)' % path) in out, out
+    assert ('parameter file %s has no section for node /identifier_node (sections: '
+            '/**/plant_node, /**/identifer_node): its parameters do not apply to this node; '
+            'key a section /**/identifier_node:' % path) in out, out
 
 
 def test_alias_bomb_model_stops_the_node_with_one_line(tmp_path):

@@ -24,6 +24,7 @@ PACKAGE = 'tcs_identifier'
 DEMO_DOMAINS = range(100, 120)
 NODE_MODULES = {'plant_node': 'tcs_identifier.nodes.plant_node',
                 'identifier_node': 'tcs_identifier.nodes.identifier_node',
+                'managed_identifier_node': 'tcs_identifier.nodes.managed_identifier_node',
                 'recorder': 'tcs_identifier.nodes.recorder'}
 
 
