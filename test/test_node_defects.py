@@ -19,9 +19,8 @@ from conftest import ROOT, ros_env, run_node
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 import pytest
-import yaml
-
 from tcs_identifier.nodes.sections import fallback_parameters, matches, missing_sections
+import yaml
 
 PAN_TILT = ROOT / 'config' / 'examples' / 'pan_tilt.yaml'
 IDENT = 'tcs_identifier.nodes.identifier_node'
@@ -192,7 +191,7 @@ def test_managed_node_refuses_impossible_transitions_and_keeps_running(
         assert 'Traceback' not in out and 'RCLError' not in out, out
     assert ("transition 'activate' refused: not available in state unconfigured "
             '(available: configure, shutdown)') in good, good
-    assert "transition id 77 (unknown) refused" in good
+    assert 'transition id 77 (unknown) refused' in good
     assert "transition 'configure' refused: not available in state inactive" in good
     assert 'configure failed: parameter' in broken_out
     assert "transition 'activate' refused: not available in state unconfigured" in broken_out

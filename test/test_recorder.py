@@ -230,7 +230,7 @@ def test_several_topics_record_then_tcs_identify_sources(tmp_path, nodes, execut
 @pytest.mark.parametrize('overrides, message', [
     ({'topics': '{a: {type: geometry_msgs/msg/PointStampd}}'},
      'unknown to the bag writer'),
-    ({'topics': '{a: {qos: fast}}'}, "qos must be one of"),
+    ({'topics': '{a: {qos: fast}}'}, 'qos must be one of'),
     ({'topics': '{a: {deep: 3}}'}, 'unknown key deep'),
     ({'topics': '[a, b]'}, "parameter 'topics' must be a YAML mapping"),
     ({'topics': '{a: {}}', 'sources': 'x.yaml'}, 'give one of them, not both'),

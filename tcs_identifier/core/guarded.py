@@ -399,8 +399,8 @@ class Guard:
         # Two whole windows, not two spans: the span of the Gram ring drops by a block each
         # time a block starts (45-50 s for a 50 s window), which made the verdict flicker
         # between 'too short' and a result from 2 x 45 to 2 x 50 s.
-        if ident.t is None or since is None or ident.t - since.t < 2 * max(window,
-                                                                            self.window):
+        need = 2 * max(window, self.window)
+        if ident.t is None or since is None or ident.t - since.t < need:
             return dict.fromkeys(names)
         then = None
         for ts, theta in self._snaps:

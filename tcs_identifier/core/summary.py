@@ -155,8 +155,9 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
 
     A model parameter gets the reasons of every physical parameter computed from it (or,
     if none is, its own by the same tests).  None when the run is shorter than two
-    windows (``window`` or the model's ``excitation.window``, the longer).  An identifiable parameter that is not final needs a longer run, a richer
-    input, less noise or a law with a standard deviation (``rls``).
+    windows (``window`` or the model's ``excitation.window``, the longer).  An
+    identifiable parameter that is not final needs a longer run, a richer input, less
+    noise or a law with a standard deviation (``rls``).
     """
     names = tuple(ident.parameter_names) + tuple(ident.physical_names)
     if history is None or history.t.shape[0] < 2 or not window > 0:

@@ -45,8 +45,8 @@ def write_results(path: str | os.PathLike[str], stream: SampleStream, topic: str
     ``outputs`` maps a topic (the output registry's, tcs_identifier.core.outputs) to
     ``(names, values)`` or ``(names, values, std, trusted)`` (written as the JointState's
     position, velocity and effort, as identifier_node publishes them) with one row per
-    identified sample (K rows, K <= len(stream)).  The first K input samples are copied to ``topic`` and
-    sample k of every topic is stamped ``stamps_ns[k]`` (default: the
+    identified sample (K rows, K <= len(stream)).  The first K input samples are copied
+    to ``topic`` and sample k of every topic is stamped ``stamps_ns[k]`` (default: the
     stream's stamps, ``stream.ns``) and recorded at that time.
     ``meta`` maps topics to their metadata for /tcs/meta.  The bag is written aside and
     renamed onto ``path`` when complete (:func:`~.atomic.atomic_path`): a failing or

@@ -22,9 +22,10 @@ unconfigured).  A transition the current state does not offer (activate before c
 configure twice, activate after a failed configure, an unknown transition id) is refused
 with one log line naming the state and the transitions it offers, and the node keeps
 running: rclpy 7.1.6 raises an RCLError there, out of the ``~/change_state`` service
-callback, which ended the process with a traceback.  The transitions are driven through the standard lifecycle services
-(``~/change_state``, ``~/get_state``), by ``launch_ros.actions.LifecycleNode``, or in
-process with ``trigger_configure()``, ``trigger_activate()`` and so on.
+callback, which ended the process with a traceback.  The transitions are driven through
+the standard lifecycle services (``~/change_state``, ``~/get_state``), by
+``launch_ros.actions.LifecycleNode``, or in process with ``trigger_configure()``,
+``trigger_activate()`` and so on.
 """
 
 import sys

@@ -41,8 +41,8 @@ from tcs_identifier.data.sources import SourceError
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec, parse_yaml
 from tcs_identifier.nodes.params import require_mapping, unknown_overrides
-from tcs_identifier.nodes.topics import message_class
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy
+from tcs_identifier.nodes.topics import message_class
 from tcs_identifier.nodes.usage import usage
 
 NODE_NAME = 'recorder'
@@ -57,8 +57,8 @@ PARAMS = (
     ParamSpec('topic', 'signals', 'The samples topic (sensor_msgs/JointState) to record '
               '(when topics and sources are empty).', read_only=True),
     ParamSpec('topics', '', 'Several sample topics to record instead of topic: a YAML mapping '
-              "topic -> {type: pkg/msg/Name (default sensor_msgs/msg/JointState), qos: "
-              "reliable | sensor_data (default qos.profile), depth: N (default qos.depth)}; "
+              'topic -> {type: pkg/msg/Name (default sensor_msgs/msg/JointState), qos: '
+              'reliable | sensor_data (default qos.profile), depth: N (default qos.depth)}; '
               "max_samples counts the first topic's messages.", read_only=True),
     ParamSpec('sources', '', 'Record the topics an identifier_node parameter file maps '
               "(its source.<signal>.topic and .type; 'signals' for a signal without a "
@@ -164,7 +164,7 @@ def recording_plan(values) -> list:
 
 
 def _plan_of_sources(path: str, depth: int) -> list:
-    """The topics, types and QoS an identifier_node parameter file maps (``sources``)."""
+    """Return the topics, types and QoS an identifier_node parameter file maps (sources)."""
     where = "parameter 'sources'"
     try:
         params = node_parameters(path)
