@@ -26,6 +26,7 @@ setup(
         ('share/' + package_name + '/config/examples', _files('config/examples/*.yaml')),
         ('share/' + package_name + '/config/systems', _files('config/systems/*.yaml')),
         ('share/' + package_name + '/config/dds', _files('config/dds/*.xml')),
+        ('share/' + package_name + '/config/plotjuggler', _files('config/plotjuggler/*.xml')),
         ('share/' + package_name + '/launch', _files('launch/*.launch.py')),
         ('share/' + package_name + '/bags', _files('bags/*.md')),
     ] + [('share/' + package_name + '/' + d.rstrip('/'), _files(d + '*'))

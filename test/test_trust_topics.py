@@ -161,3 +161,27 @@ def _bag_messages(bag, topic, rows):
             if i in rows:
                 out[i] = reader.deserialize(raw, con.msgtype)
     return out
+
+
+def test_plotjuggler_layout_names_the_outputs_and_their_marks():
+    # Every curve of the shipped layout is /<output topic>/<name>/<field> of the tracking
+    # model's outputs, and every estimate and parameter is shown with its trust flag.
+    import xml.etree.ElementTree as ET
+
+    from conftest import ROOT
+
+    from tcs_identifier.core.outputs import OUTPUTS
+
+    root = ET.parse(ROOT / 'config' / 'plotjuggler' / 'identifier.xml').getroot()
+    curves = {c.get('name') for c in root.iter('curve')}
+    ident = Identifier('tracking')
+    known = {'/%s/%s/%s' % (o.topic, n, f) for o in OUTPUTS for n in o.names(ident)
+             for f in ('position', 'velocity', 'effort')}
+    assert curves and curves <= known, sorted(curves - known)
+    for topic, names in (('estimates', ident.parameter_names),
+                         ('parameters', ident.physical_names),
+                         ('prediction_errors', ident.output_names)):
+        for n in names:
+            assert {'/%s/%s/position' % (topic, n), '/%s/%s/effort' % (topic, n)} <= curves
+    topics = {t.get('name') for t in root.iter('topic')}
+    assert topics == {'/estimates', '/parameters', '/prediction_errors'}
