@@ -441,6 +441,7 @@ class IdentifierNode(Node):
         self._outputs = tuple((o.topic, o.now, self.output_publishers[o.topic],
                                JointStateWriter(o.names(self.ident), frame_id, marked=True))
                               for o in OUTPUTS if o.topic in self.output_publishers)
+        self._marks = None          # new writers: their marks are set at the next publish
 
     def trust_marks(self):
         """
@@ -460,6 +461,11 @@ class IdentifierNode(Node):
                 or t - old[3] >= MARK_PERIOD * (1.0 - 1e-9)):
             self._marks = marks(self.ident, guard.verdict())
             self._marks_key = key + (t if t is not None else -np.inf,)
+            # Per topic: 1.0 where trusted, NaN where not (untrusted_as_nan: value * mask).
+            self._nan_masks = {k: np.where(ok > 0.0, 1.0, np.nan)
+                               for k, (_, ok) in self._marks.items()}
+            for topic, _, _, writer in self._outputs:
+                writer.set_marks(*self._marks[topic])
         return self._marks
 
     def _publish_outputs(self, sec, nanosec):
@@ -468,13 +474,13 @@ class IdentifierNode(Node):
         if frame != self._frame_id:
             self._make_writers(frame)
         ident = self.ident
-        marked = self.trust_marks()
+        self.trust_marks()          # the writers carry the marks (velocity, effort)
+        masks = self._nan_masks if self._as_nan else None
         for topic, now, pub, writer in self._outputs:
-            std, trusted = marked[topic]
             values = now(ident)
-            if self._as_nan:
-                values = np.where(trusted > 0.0, values, np.nan)
-            pub.publish(writer.fill_sec(sec, nanosec, values, std, trusted))
+            if masks is not None:
+                values = values * masks[topic]
+            pub.publish(writer.fill_sec(sec, nanosec, values))
         self._latency.add(time.time_ns() - (sec * NS_PER_S + nanosec))
 
     def _report(self, verdict, raw, msg):

@@ -177,21 +177,28 @@ class JointStateWriter:
              for a in arrays))
         self._template = bytearray(raw)
 
-    def fill_ns(self, ns: int, values, std=None, trusted=None) -> bytes:
-        """Return the serialized message with a stamp in integer nanoseconds."""
-        sec, nanosec = split_ns(ns)
-        return self.fill_sec(sec, nanosec, values, std, trusted)
-
-    def fill_sec(self, sec: int, nanosec: int, values, std=None, trusted=None) -> bytes:
+    def set_marks(self, std, trusted) -> None:
         """
-        Return the serialized message with the stamp ``sec``, ``nanosec``.
+        Set ``velocity`` and ``effort`` of a ``marked`` writer for every later message.
 
-        ``std`` and ``trusted`` fill ``velocity`` and ``effort`` of a ``marked`` writer.
+        They change only when the trust verdict is evaluated again, so they are written
+        into the template once, not per message.
         """
         buf = self._template
-        struct.pack_into(self._stamp_fmt, buf, self._stamp_at, sec, nanosec)
-        for (a, b), arr in zip(self._spans, (values, std, trusted)):
+        for (a, b), arr in zip(self._spans[1:], (std, trusted)):
             buf[a:b] = np.asarray(arr, dtype=self._pos_dtype).tobytes()
+
+    def fill_ns(self, ns: int, values) -> bytes:
+        """Return the serialized message with a stamp in integer nanoseconds."""
+        sec, nanosec = split_ns(ns)
+        return self.fill_sec(sec, nanosec, values)
+
+    def fill_sec(self, sec: int, nanosec: int, values) -> bytes:
+        """Return the serialized message with the stamp ``sec``, ``nanosec``."""
+        buf = self._template
+        struct.pack_into(self._stamp_fmt, buf, self._stamp_at, sec, nanosec)
+        a, b = self._spans[0]
+        buf[a:b] = np.asarray(values, dtype=self._pos_dtype).tobytes()
         return bytes(buf)
 
 
