@@ -241,3 +241,23 @@ def test_bad_several_topics_parameters(context, tmp_path, overrides, message):
     with pytest.raises(ConfigError, match=message.replace('(', r'\(')):
         Recorder(context=context, parameter_overrides=params(output=str(out), **overrides))
     assert not out.exists()
+
+
+def test_topics_mapping_subscribes_each_topic_with_its_type_and_qos(context, tmp_path):
+    from geometry_msgs.msg import PointStamped
+    from rclpy.qos import ReliabilityPolicy
+
+    rec = Recorder(context=context, parameter_overrides=params(
+        output=str(tmp_path / 'rec'), **{'qos.depth': 300},
+        topics='{/joint_states: {qos: sensor_data, depth: 50}, meas: geometry_msgs/PointStamped,'
+               ' cmd: {}}'))
+    try:
+        subs = {s.topic_name: s for s in rec.subscriptions}
+        assert rec.sample_topic == '/joint_states'          # max_samples counts the first
+        got = {t: (subs[t].msg_type, subs[t].qos_profile.reliability, subs[t].qos_profile.depth)
+               for t in ('/joint_states', '/meas', '/cmd')}
+    finally:
+        rec.destroy_node()
+    assert got == {'/joint_states': (JointState, ReliabilityPolicy.BEST_EFFORT, 50),
+                   '/meas': (PointStamped, ReliabilityPolicy.RELIABLE, 300),
+                   '/cmd': (JointState, ReliabilityPolicy.RELIABLE, 300)}
