@@ -729,7 +729,7 @@ def _latency_pairs(suffix, summary):
 
 def usage(executable=NODE_NAME):
     """Return the ``--help`` text: the parameters, those of the model for the default one."""
-    model = load_model(STATIC[0].default)
+    model = load_model(next(s.default for s in STATIC if s.name == 'model'))
     return usage_text(executable, __doc__, (
         ('', STATIC),
         ('per model (shown for the default model %s; others declare their own signals, '
