@@ -114,8 +114,8 @@ def test_subscriber_sees_untrusted_marked_then_trusted(nodes, make_collector, fe
 def test_result_bag_and_csv_carry_the_same_marks(tmp_path, capsys):
     # tcs-identify --out-bag / --out-csv: the topics' layout (velocity = std, effort =
     # trusted) per row, from the same Guard.verdict, evaluated after each second of data
-    # (live: every 0.1 s of stamps, so the first trusted row of the live test, 10000, is
-    # reached here within the next second).
+    # (at a chunk's last row; live at the first sample of each second, so the first
+    # trusted row of the live test, 10000, is reached here within the next second).
     from tcs_identifier.cli.identify import main as identify_main
     from tcs_identifier.data import read_bag, read_csv, SampleStream, write_bag
 

@@ -54,9 +54,13 @@ from tcs_identifier.nodes.usage import usage as usage_text
 
 NODE_NAME = 'identifier_node'
 
-MARK_PERIOD = 0.1
-"""Seconds of sample stamps between two evaluations of the trust marks on the outputs
-(and at once after a disturbance, a reset or a change of the law or gains)."""
+MARK_PERIOD = 1.0
+"""Least seconds of sample stamps between two evaluations of the trust marks on the outputs
+(and at once after a disturbance, a reset or a change of the law or gains); offline the
+marks are judged after each second of data too."""
+MARK_SAMPLES = 100
+"""Least processed samples between two such evaluations (one costs 0.2-0.5 ms: at most a
+few us per sample even when a 100 Hz stream is replayed at full speed)."""
 
 #: The node's own services, each switched on or off by ``services.<name>`` at start.
 SERVICES = {
@@ -467,19 +471,24 @@ class IdentifierNode(Node):
         Return per output topic (std, trusted) of the trust rule's verdict (docs/nodes.md).
 
         The verdict is :meth:`.core.guarded.Guard.verdict`, the diagnostics' own; it is
-        evaluated again every :data:`MARK_PERIOD` s of stamps, and at once when a
+        evaluated again once :data:`MARK_PERIOD` s of stamps and :data:`MARK_SAMPLES`
+        processed samples have passed, and at once when a
         disturbance (gap, loss, reset, divergence), a step back of the stamps, a new
         identifier or a parameter change makes the kept one stale.
         """
         guard = self.session.guard
+        led = guard.ledger
+        since = led.events[-1] if led.events else None
         t = self.ident.t
-        key = (guard, guard.ledger.since, guard.ledger.diverged)
+        count = self.gate.processed
         old = self._marks_key
-        if (self._marks is None or old[0] is not key[0] or old[1] is not key[1]
-                or old[2] is not key[2] or t is None or t < old[3]
-                or t - old[3] >= MARK_PERIOD * (1.0 - 1e-9)):
+        if (self._marks is None or t is None or old[0] is not guard or old[1] is not since
+                or old[2] is not led.diverged or t < old[3]
+                or (count >= old[4] and t >= old[5])):
             self._marks = marks(self.ident, guard.verdict())
-            self._marks_key = key + (t if t is not None else -np.inf,)
+            self._marks_key = (guard, since, led.diverged, -np.inf if t is None else t,
+                               count + MARK_SAMPLES,
+                               np.inf if t is None else t + MARK_PERIOD * (1.0 - 1e-9))
             # Per topic: 1.0 where trusted, NaN where not (untrusted_as_nan: value * mask).
             self._nan_masks = {k: np.where(ok > 0.0, 1.0, np.nan)
                                for k, (_, ok) in self._marks.items()}
