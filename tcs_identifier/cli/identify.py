@@ -25,8 +25,10 @@ from typing import Optional
 import numpy as np
 
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
-from .preflight import add_options, check_gap_factor, check_stream, check_truth
-from .table import format_result
+from .preflight import (add_options, check_bag_options, check_gain_option, check_gap_factor,
+                        check_map, check_stream, merge_truth)
+from .table import alignment_lines, format_result
+from ..core.align import rejection_summary
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
@@ -43,6 +45,7 @@ from ..data.atomic import check_outputs, check_target
 from ..data.bagwriter import topic_name
 from ..data.multisource import from_parameters, node_parameters, read_sources
 from ..data.outputs import write_results
+from ..data.sources import SourceError
 from ..errors import TcsError
 
 PROG = 'tcs-identify'
@@ -111,9 +114,8 @@ def _load(args, stream: SampleStream):
             raise CliError("--constant: model '%s' has no constant '%s' (constants: %s)"
                            % (model.name, unknown[0], ', '.join(model.constants) or 'none'))
         overrides['constants'] = dict(model.raw.get('constants') or {}, **consts)
+    check_gain_option(args.gamma, LAWS[args.law or model.law['type']])
     if args.gamma is not None:
-        if not args.gamma > 0:
-            raise CliError('--gamma must be > 0, got %r' % args.gamma)
         overrides['law'] = dict(model.raw.get('law') or {}, gamma=args.gamma)
     if overrides:
         model = load_model(model.source, overrides)
@@ -244,6 +246,7 @@ class Prepared:
     session: Session
     values: np.ndarray              # (N, len(signal_names)), the model's signals
     truth: Optional[dict]
+    alignment: Optional[dict] = None    # several topics: what the alignment rejected
 
 
 @dataclass
@@ -259,8 +262,13 @@ class Identified:
 
 def prepare(args, prog: str = PROG) -> Prepared:
     """Read the data and build the session (the path ``tcs-report`` shares)."""
+    mapped = list(args.map)         # every --map, also MODEL=TOPIC:TYPE:FIELD
     stream, stopped, took = _read_any(args)
     model = _load(args, stream)
+    check_map(mapped, model)
+    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
+                        tuple(model.physical), model.name)
+    saved = load_estimates(args.initial) if args.initial else None
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
@@ -268,19 +276,19 @@ def prepare(args, prog: str = PROG) -> Prepared:
     check_gap_factor(args.gap_factor)
     session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
-    if args.initial:
-        for line in resume(session, load_estimates(args.initial), where=args.initial):
+    if saved is not None:
+        for line in resume(session, saved, where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
+    alignment = None
     if isinstance(stream, _Pending):
-        stream = stream.align(ident.signal_names, args, prog)
-        values = stream.values
+        pending = stream
+        stream = pending.align(ident.signal_names, args, prog)
+        values, alignment = stream.values, pending.alignment
     else:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
-    truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
-                                                             str(args.data))
     check_stream(args, stream, session.guard, values, ident.signal_names)
-    return Prepared(stream, stopped, session, values, truth)
+    return Prepared(stream, stopped, session, values, truth, alignment)
 
 
 def identify(args, prep: Prepared, prog: str = PROG) -> Identified:
@@ -310,6 +318,8 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
                   '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
         noise = noise_check(ident, done.used.t, prep.values[done.index])
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
+    if prep.alignment is not None:
+        res['alignment'] = prep.alignment
     if done.stopped:
         res['error'] = done.error or done.stopped
     return res
@@ -347,17 +357,23 @@ class _Pending:
         self.path = path
         self.params = params
         self.meta: dict = {}
+        self.alignment: Optional[dict] = None   # rejection_summary, once aligned
 
     def __len__(self) -> int:
         return 0
 
     def align(self, signals, args, prog: str = PROG) -> SampleStream:
         """Read and align the mapped topics (data/multisource.py); print what was dropped."""
-        multi = from_parameters(self.params, signals)
+        try:
+            multi = from_parameters(self.params, signals)
+        except SourceError as exc:           # name the file the parameter came from
+            raise CliError('--sources %s: %s' % (args.sources, exc) if args.sources
+                           else str(exc)) from None
         if multi is None:
             raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
         progress = Progress(prog, 'read', enabled=not args.quiet)
         stamps, values, rejected = read_sources(self.path, multi, progress)
+        self.alignment = rejection_summary(multi.aligner, rejected)
         if not stamps.shape[0]:
             raise CliError('%s: no sample could be aligned on %s (%s)%s' % (
                 self.path, multi.master, multi.describe(),
@@ -365,10 +381,10 @@ class _Pending:
                 '; first rejection: %s' % rejected[0] if rejected else
                 '; no message on %s' % multi.master))
         if not args.quiet:
-            print('%s: aligned %d samples on %s (%s)%s' % (
-                prog, stamps.shape[0], multi.master, multi.describe(),
-                '; rejected %d: %s' % (len(rejected), rejected[0]) if rejected else ''),
-                file=sys.stderr)
+            print('%s: aligned %d samples on %s (%s)' % (
+                prog, stamps.shape[0], multi.master, multi.describe()), file=sys.stderr)
+            for line in alignment_lines(self.alignment):
+                print('%s: %s' % (prog, line), file=sys.stderr)
             if multi.missing:
                 print('%s: %d messages lacked a mapped joint: %s'
                       % (prog, multi.missing, multi.first_missing), file=sys.stderr)
@@ -378,6 +394,7 @@ class _Pending:
 
 def _source_params(args) -> dict:
     """Return the source.*/align.* parameters of --sources, --map T:T:F, --master, --max-age."""
+    check_bag_options(args, None)               # before --sources is read
     params = node_parameters(args.sources) if args.sources else {}
     plain = []
     for item in args.map:
@@ -393,8 +410,10 @@ def _source_params(args) -> dict:
     if args.max_age is not None:
         params['align.max_age'] = args.max_age
     args.map = plain
-    return params if any(k.startswith('source.') and k.endswith('.topic') and v
-                         for k, v in params.items()) else {}
+    several = any(k.startswith('source.') and k.endswith('.topic') and v
+                  for k, v in params.items())
+    check_bag_options(args, several)
+    return params if several else {}
 
 
 def _read_any(args):
