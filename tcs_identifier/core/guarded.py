@@ -38,6 +38,7 @@ import numpy as np
 from .divergence import DivergenceGuard
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
+from .outputs import marks
 from .segments import LOST_FACTOR, lost_in_step, observed_period
 from .trust import judge, Ledger, Trust
 
@@ -78,6 +79,10 @@ class Guard:
         self.reported = 0                       # messages the middleware reported lost
         self._pending_loss: Optional[str] = None
         self._stamp_losses: deque[tuple[float, int]] = deque()
+        self.rows = 0                           # rows of the batch runs so far
+        #: A list: each chunk of :meth:`run` appends (rows so far, :func:`.outputs.marks` of
+        #: :meth:`verdict`), the per-row trust of a result bag or CSV history (None: off).
+        self.verdicts: Optional[list] = None
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -250,6 +255,9 @@ class Guard:
                 bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
                 if bad is not None:
                     self._diverged(bad, hist.t)
+            self.rows += hist.t.shape[0]
+            if self.verdicts is not None:
+                self._keep_verdict(hist)
             if self.observer is not None:
                 self.observer(ident)
             if progress is not None:
@@ -302,6 +310,13 @@ class Guard:
                                          ident.errors[None, :])
                 if bad is not None:
                     self._diverged(bad, np.array([t]))
+
+    def _keep_verdict(self, hist: History) -> None:
+        """After a chunk of a batch: the live misfit's sample, then the verdict's marks."""
+        if hist.t.shape[0] >= 2:
+            self._prev_e = np.array(hist.errors[-2], dtype=float)
+        self._observe_fit(float(hist.t[-1]))
+        self.verdicts.append((self.rows, marks(self.ident, self.verdict())))
 
     def _observe_fit(self, t: float) -> None:
         """Keep the prediction error of every equation, one sample per check (live misfit)."""
@@ -381,7 +396,11 @@ class Guard:
         names = tuple(ident.parameter_names) + tuple(ident.physical_names)
         since = self.ledger.since
         window = ident.window.span or self.window     # as summarize: the Gram window's span
-        if ident.t is None or since is None or ident.t - since.t < 2 * window:
+        # Two whole windows, not two spans: the span of the Gram ring drops by a block each
+        # time a block starts (45-50 s for a 50 s window), which made the verdict flicker
+        # between 'too short' and a result from 2 x 45 to 2 x 50 s.
+        need = 2 * max(window, self.window)
+        if ident.t is None or since is None or ident.t - since.t < need:
             return dict.fromkeys(names)
         then = None
         for ts, theta in self._snaps:
@@ -395,6 +414,18 @@ class Guard:
         return out
 
     # -- the rule -------------------------------------------------------------------------
+
+    def verdict(self, identifiable: Optional[dict] = None) -> Trust:
+        """
+        Return the trust rule's verdict now: the one the diagnostics and the topics carry.
+
+        ``identifiable``: per model parameter (default: the identifier's excitation check
+        now); settling and misfits are the live forms (:meth:`settled`, :meth:`why`).
+        """
+        if identifiable is None:
+            identifiable = self.ident.identifiability().identifiable
+        why = self.why()
+        return self.trust(identifiable, self.settled(why), why)
 
     def trust(self, identifiable: dict, settled: dict, why: Optional[dict] = None) -> Trust:
         """Apply the trust rule to the identifier's current estimates (``why``: see judge)."""
@@ -463,8 +494,7 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     (middleware)`` (as reported), ``diverged``, and per model and physical parameter
     ``trusted <name>`` and, if untrusted, ``reason <name>``.
     """
-    why = guard.why()
-    trust = guard.trust(identifiable, guard.settled(why), why)
+    trust = guard.verdict(identifiable)
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
         ('lost samples', led.lost),
