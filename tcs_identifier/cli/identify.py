@@ -27,6 +27,7 @@ import numpy as np
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
 from .preflight import add_options, check_gap_factor, check_stream, check_truth
 from .table import format_result
+from ..core.delays import Compensation, estimate, settings, shift
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
@@ -66,6 +67,11 @@ def add_source_arguments(p: argparse.ArgumentParser) -> None:
                    help='skip the checks of noise-induced bias (two extra runs on the data '
                    'with added noise) and of sampling bias (runs on every second and fourth '
                    'sample; docs/laws.md)')
+    p.add_argument('--delay', action='append', metavar='[SIGNAL=]auto|SECONDS', default=[],
+                   help='sensor latency of a signal: auto (default: estimated from the data '
+                   'and compensated when significant), 0 (none), or seconds (e.g. y=0.01); '
+                   'without SIGNAL= for every signal; repeatable; over source.<s>.delay of '
+                   '--sources (docs/trust.md, "Latency")')
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -259,7 +265,47 @@ def prepare(args, prog: str = PROG) -> Prepared:
     truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
                                                              str(args.data))
     check_stream(args, stream, session.guard, values, ident.signal_names)
+    stream, values = compensate(args, stream, values, session)
     return Prepared(stream, stopped, session, values, truth)
+
+
+def delay_settings(args, model) -> dict:
+    """Return the delay setting per signal: ``source.<s>.delay`` of --sources, then --delay."""
+    given: dict = {}
+    if getattr(args, 'sources', None):
+        params = node_parameters(args.sources)
+        given.update({s: params['source.%s.delay' % s] for s in model.signals
+                      if params.get('source.%s.delay' % s) is not None})
+    for item in getattr(args, 'delay', None) or ():
+        name, sep, value = item.partition('=')
+        if not sep:
+            given.update(dict.fromkeys(model.signals, name))
+        else:
+            given[name.strip()] = value
+    try:
+        return settings(model, given)
+    except ValueError as exc:
+        raise CliError('--delay: %s' % exc) from None
+
+
+def compensate(args, stream: SampleStream, values: np.ndarray, session: Session):
+    """
+    Find each signal's delay and shift the samples by it (docs/trust.md, "Latency").
+
+    Returns the stream and values to identify: the signals shifted by the applied delays,
+    the last samples (past the data once shifted) dropped.  The session's guard keeps
+    the :class:`~..core.delays.Compensation` (``signal_delays``; ``late`` in the rule).
+    """
+    model = session.identifier.model
+    setting = delay_settings(args, model)
+    comp = Compensation.decide(estimate(model, stream.t, values), setting)
+    session.guard.compensation = comp
+    if not np.any(comp.applied):
+        return stream, values
+    hold = [model.interpolation.get(s, 'linear') == 'hold' for s in model.signals]
+    t, shifted = shift(stream.t, values, comp.applied, hold)
+    keep = np.arange(t.shape[0])
+    return stream.rows(keep), shifted
 
 
 def identify(args, prep: Prepared, prog: str = PROG) -> Identified:

@@ -51,6 +51,21 @@ def _verdict(name: str, trusted: dict, reasons: dict) -> str:
     return 'yes' if trusted.get(name) else 'n/a (%s)' % reasons.get(name, 'not trusted')
 
 
+def delays_line(delays: dict) -> str:
+    """Return the header line of ``signal_delays``: found and compensated, in ms."""
+    parts = []
+    for s, d in delays.items():
+        if not d or d.get('estimate') is None:
+            continue
+        text = '%s %.3g ms' % (s, 1e3 * d['estimate'])
+        if d['applied']:
+            text += ' (compensated %.3g ms)' % (1e3 * d['applied'])
+        if d['late']:
+            text += ' (LATE, not compensated)'
+        parts.append(text)
+    return 'signal delays: ' + (', '.join(parts) if parts else 'not judged')
+
+
 def format_result(res: dict) -> str:
     """
     Format a result object as the tables ``tcs-identify`` and ``tcs-demo`` print.
@@ -66,6 +81,9 @@ def format_result(res: dict) -> str:
                     res.get('law', '-'),
                     ' (noise-bias compensation: %s)' % res['bias_compensation']
                     if res.get('bias_compensation') else ''))
+    delays = res.get('signal_delays')
+    if delays:
+        lines.append(delays_line(delays))
     ident = res['identifiable']
     settled = res.get('settled') or {}
     lines.append('')

@@ -78,6 +78,8 @@ class Guard:
         self.reported = 0                       # messages the middleware reported lost
         self._pending_loss: Optional[str] = None
         self._stamp_losses: deque[tuple[float, int]] = deque()
+        #: The latency found and compensated (:class:`.delays.Compensation`), if judged.
+        self.compensation = None
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -344,15 +346,19 @@ class Guard:
         return out
 
     def why(self) -> dict:
-        """Return ``['misfit']`` per model and physical parameter of a misfit equation."""
+        """Return ``['misfit']``, ``['late']`` per parameter of a misfit equation or late signal."""
         bad = self.misfits()
-        if not bad:
-            return {}
         ident = self.ident
-        params = {p for e in ident.model.equations if e.name in bad for p in e.params}
-        deps = ident.model.physical_dependencies()
-        names = params | {q for q, used in deps.items() if params & set(used)}
-        return {n: ['misfit'] for n in names}
+        out: dict = {}
+        if bad:
+            params = {p for e in ident.model.equations if e.name in bad for p in e.params}
+            deps = ident.model.physical_dependencies()
+            names = params | {q for q, used in deps.items() if params & set(used)}
+            out = {n: ['misfit'] for n in names}
+        if self.compensation is not None:
+            for name, why in self.compensation.late_parameters(ident.model).items():
+                out[name] = out.get(name, []) + why
+        return out
 
     def _snapshot(self, t, theta) -> None:
         """Keep the newest estimates about window / 50 apart (live :meth:`settled`)."""

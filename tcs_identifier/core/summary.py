@@ -398,6 +398,11 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
             'threshold': ident.model.excitation['threshold'],
         }
     reasons = settled_reasons(ident, history, window, std_phys, bias, sampling, steps)
+    comp = getattr(guard, 'compensation', None)
+    if comp is not None:
+        for name, why in comp.late_parameters(ident.model).items():
+            if reasons.get(name) is not None and why[0] not in reasons[name]:
+                reasons[name] = reasons[name] + why
     out = {
         'system': ident.model.system,
         'model': ident.model.name,
@@ -417,6 +422,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'prediction_error_noise_fraction': noise_fractions(ident, history, window),
         'prediction_error_misfit': misfits(ident, history, window),
         'excitation': excitation,
+        'signal_delays': None if comp is None else comp.report(),
     }
     if noise:
         out['noise_check'] = {
