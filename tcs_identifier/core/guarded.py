@@ -9,8 +9,9 @@ the sample session drives, per batch (``tcs-identify``, the bag player) or per s
 
 * at a gap (the gate's ``gap`` verdict, the rule of :mod:`.segments`) the identifier
   keeps its estimates and restarts filters and model outputs from the new sample;
-* lost samples (steps of 1.5 ... ``gap_factor`` nominal periods) are counted, per
-  second, so the share lost in the assessment window is known;
+* lost samples (grid slots the stamps skipped, :class:`.segments.StampGrid`: stamp
+  jitter is not loss) are counted, per second, so the share lost in the assessment
+  window is known;
 * messages the middleware reports lost (:meth:`Guard.report_lost`, rclpy's
   ``message_lost`` event live) are counted with them, and the next sample is a segment
   boundary (``loss``), as after a gap: the stamps alone may not show such a loss (a
@@ -38,7 +39,7 @@ import numpy as np
 from .divergence import DivergenceGuard
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
-from .segments import LOST_FACTOR, lost_in_step, observed_period
+from .segments import observed_period, StampGrid
 from .trust import judge, Ledger, Trust
 
 __all__ = ['Guard', 'LOSS_LIMIT']
@@ -80,6 +81,7 @@ class Guard:
         self._stamp_losses: deque[tuple[float, int]] = deque()
         #: The latency found and compensated (:class:`.delays.Compensation`), if judged.
         self.compensation = None
+        self.grid = StampGrid()                 # lost samples on the stamps' grid
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -110,6 +112,7 @@ class Guard:
         self._fit.clear()
         self._stamp_losses.clear()
         self._pending_loss = None
+        self.grid.restart()
         self.ledger.lost = 0 if t is None else self.ledger.lost
         self.reported = 0 if t is None else self.reported
 
@@ -226,11 +229,10 @@ class Guard:
         self.restart()
 
     def _count_lost(self, t: np.ndarray, period: float, starts: Sequence[int]) -> None:
-        dt = np.diff(t)
-        slow = dt > LOST_FACTOR * period
-        slow[[i - 1 for i in starts]] = False       # a gap is counted as a gap
-        for i in np.nonzero(slow)[0]:
-            self._lost(float(t[i + 1]), lost_in_step(float(dt[i]), period))
+        # A gap is counted as a gap: the grid starts afresh at the sample after it.
+        lost = self.grid.run(t, period, starts)
+        for i in np.nonzero(lost)[0]:
+            self._lost(float(t[i]), int(lost[i]))
 
     def _run_segment(self, t, values, progress, offset, total) -> History:
         ident = self.ident
@@ -276,16 +278,22 @@ class Guard:
             if self.ledger.since is None:
                 self.ledger.record('start', t)
             ident.step(t, values)
+            if period:
+                self.grid.step(t, period)
             self._snapshot([t], ident.estimates[None, :])
             return
         dt = t - last
+        lost = 0
+        if boundary:
+            self.grid.restart()
+        if period:
+            lost = self.grid.step(t, period)
         if boundary:
             self._pending_loss = None
             self.boundary(float(t), float(dt))
         elif self._pending_loss is not None:
             self._loss_boundary(float(t))   # the reported loss holds the step's samples
-        elif period and dt > LOST_FACTOR * period:
-            lost = lost_in_step(dt, period)
+        elif lost:
             self._lost(float(t), lost)
             self._stamp_losses.append((float(t), lost))
             if len(self._stamp_losses) > 64:
