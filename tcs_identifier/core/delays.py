@@ -66,9 +66,9 @@ class Delays:
 
     ``delay`` and ``std`` per signal in s (NaN where not judged: no equation uses it, or
     too few samples); ``uses`` (equations, signals) says which equation a signal enters;
-    ``period`` the data's sample period; ``explained`` per equation, the share of the
-    filtered equation error's mean square that the delays remove (0: none, near 1: the
-    equation error is mostly latency).
+    ``period`` the data's sample period; ``explained`` per equation (``outputs``), the
+    RMS of the filtered equation error the delays remove, relative to the RMS of its
+    output (0: none, or worse with them).
     """
 
     signals: tuple
@@ -77,6 +77,7 @@ class Delays:
     uses: np.ndarray
     period: float
     explained: Dict[str, float]
+    outputs: tuple = ()
 
     @property
     def judged(self) -> np.ndarray:
@@ -84,11 +85,24 @@ class Delays:
         return np.isfinite(self.delay)
 
     @property
+    def credible(self) -> np.ndarray:
+        """
+        Return, per signal, whether every equation it enters fits better with the delays.
+
+        A sensor's latency is in every equation that uses the signal; a "delay" that one
+        equation wants and the others do not is that equation's own model error (a relay
+        switching between samples, corrector_paper's (41) at 20 Hz), not latency.
+        """
+        better = np.array([self.explained.get(o, 0.0) > 0 for o in self.outputs])
+        return np.array([bool(np.all(better[self.uses[:, j]])) if self.uses[:, j].any()
+                         else False for j in range(len(self.signals))])
+
+    @property
     def significant(self) -> np.ndarray:
         """Return, per signal, whether its delay is significant (module docstring)."""
         with np.errstate(invalid='ignore'):
             return self.judged & (np.abs(self.delay) > RESOLUTION * self.period) & (
-                np.abs(self.delay) > SIGNIFICANT * self.std)
+                np.abs(self.delay) > SIGNIFICANT * self.std) & self.credible
 
     def by_name(self) -> Dict[str, Optional[float]]:
         """Return the delay per signal (None where not judged)."""
@@ -100,7 +114,7 @@ def _none(model: Model, period: float) -> Delays:
     n = len(model.signals)
     return Delays(tuple(model.signals), np.full(n, np.nan), np.full(n, np.nan),
                   np.zeros((len(model.equations), n), dtype=bool), float(period),
-                  dict.fromkeys(model.output_names, 0.0))
+                  dict.fromkeys(model.output_names, 0.0), tuple(model.output_names))
 
 
 def shift(t: np.ndarray, values: np.ndarray, delays: Sequence[float],
@@ -246,18 +260,21 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
         c[free] += step[offsets[-1]:]
         if np.max(np.abs(step[offsets[-1]:])) < 1e-4 * h:
             break
-    b = b - a @ step
-    a = a[:, offsets[-1]:]
-    res = b
-    # The residual is coloured by F: count one sample per filter time constant.
+    res = b - a @ step
+    # The residual is coloured by F: count one sample per filter time constant.  The
+    # delays' covariance is taken with the parameters' (a delay the parameters can
+    # mimic, as under one sinusoid, is uncertain, not significant).
     corr = max(1.0, 1.0 / (min(e.chi for e in model.equations) * h))
-    dof = max(a.shape[0] / corr - len(free), 1.0)
-    sigma2 = float(res @ res) / a.shape[0] * a.shape[0] / corr / dof
+    dof = max(a.shape[0] / corr - a.shape[1], 1.0)
+    sigma2 = float(res @ res) / dof
     cov = np.zeros((n, n))
-    try:
-        cov[np.ix_(free, free)] = np.linalg.inv(a.T @ a) * sigma2 * corr
-    except np.linalg.LinAlgError:
-        cov[np.ix_(free, free)] = np.inf
+    norm = np.sqrt(np.einsum('ij,ij->j', a, a))
+    norm[norm == 0] = 1.0
+    an = a / norm
+    with np.errstate(all='ignore'):
+        full = np.linalg.pinv(an.T @ an) / np.outer(norm, norm) * sigma2
+    block = full[offsets[-1]:, offsets[-1]:]
+    cov[np.ix_(free, free)] = np.where(np.isfinite(block), block, np.inf)
     delay = np.full(n, np.nan)
     delay[used] = c[used]
     explained = {}
@@ -267,8 +284,8 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
         before = float(np.mean((y0 - x0 @ t0) ** 2))
         y, x = current(o)
         after = float(np.mean((y - x @ theta[o]) ** 2))
-        explained[e.name] = float(min(max(1.0 - after / before, 0.0), 1.0)) if before > 0 \
-            else 0.0
+        scale2 = float(np.mean(y0 ** 2)) or 1.0
+        explained[e.name] = math.sqrt(max(before - after, 0.0) / scale2)
     return delay, cov, explained
 
 
@@ -317,7 +334,8 @@ def estimate(model: Model, t: np.ndarray, values: np.ndarray) -> Delays:
     low = int(np.nanargmin(delay))
     var = np.diag(cov) + cov[low, low] - 2.0 * cov[:, low]
     std = np.where(np.isfinite(delay), np.sqrt(np.maximum(var, 0.0)), np.nan)
-    return Delays(tuple(model.signals), delay - delay[low], std, uses, h, explained)
+    return Delays(tuple(model.signals), delay - delay[low], std, uses, h, explained,
+                  tuple(model.output_names))
 
 
 def settings(model: Model, given: Mapping[str, object]) -> Dict[str, object]:
