@@ -408,7 +408,7 @@ class Compensation:
         left = left - np.nanmin(left)
         with np.errstate(invalid='ignore'):
             return found.judged & (np.abs(left) > RESOLUTION * found.period) & (
-                np.abs(left) > SIGNIFICANT * found.std)
+                np.abs(left) > SIGNIFICANT * found.std) & found.credible
 
     def late_parameters(self, model: Model) -> Dict[str, list]:
         """Return ``['late']`` per model and physical parameter of an equation a late signal enters."""
@@ -441,3 +441,131 @@ class Compensation:
                       'setting': setting, 'applied': float(self.applied[j]),
                       'late': bool(late[j])}
         return out
+
+    def describe(self) -> str:
+        """Return the delays in one line for the live diagnostics, e.g. ``y 10 ms (compensated)``."""
+        late = self.late()
+        parts = []
+        for j, s in enumerate(self.found.signals):
+            d = self.found.delay[j]
+            if not math.isfinite(d):
+                continue
+            text = '%s %.3g ms' % (s, 1e3 * d)
+            if self.applied[j]:
+                text += ' (compensated %.3g ms)' % (1e3 * self.applied[j])
+            if late[j]:
+                text += ' (LATE, not compensated)'
+            parts.append(text)
+        return ', '.join(parts) if parts else 'not judged'
+
+
+class Latency:
+    """
+    Latency live: estimated over a start-up window of samples, then compensated.
+
+    identifier_node cannot see the future, nor the whole run: it buffers the samples of
+    its first ``startup`` seconds (the model's excitation window; a gap starts the buffer
+    afresh), estimates the delays on them (:func:`estimate`, once: a few tenths of a
+    second for 5000 samples), decides the compensation under ``setting``
+    (:meth:`Compensation.decide`) and from then on feeds each sample once the samples
+    its delayed signals need have arrived: the identifier lags the stream by the largest
+    delay.  The first compensated sample restarts the segment (disturbance ``delay``:
+    estimates kept, warm-up plus one window of compensated data before a result).  At a
+    gap the samples waiting for their future are dropped (at most the largest delay).
+    """
+
+    def __init__(self, model: Model, setting: Mapping[str, object], startup: float):
+        self.model = model
+        self.setting = dict(setting)
+        self.startup = float(startup)
+        self.hold = [model.interpolation.get(s, 'linear') == 'hold' for s in model.signals]
+        self.clear()
+
+    def clear(self) -> None:
+        """Forget the delays and the buffers (a new run)."""
+        self.compensation: Optional[Compensation] = None
+        self._t: list = []
+        self._v: list = []
+        self._line: list = []
+        self._started = False     # the first compensated sample has been fed
+        self._boundary = False
+
+    @property
+    def active(self) -> bool:
+        """Return True once a compensation shifts some signal."""
+        return self.compensation is not None and bool(np.any(self.compensation.applied))
+
+    def status(self) -> str:
+        """Return what the latency stage is doing, in one line."""
+        if self.compensation is None:
+            have = self._t[-1] - self._t[0] if self._t else 0.0
+            return 'estimating (%.3g of %.3g s of samples)' % (have, self.startup)
+        return self.compensation.describe()
+
+    def restart(self) -> None:
+        """A reset or loop of the stream: the waiting samples are dropped, delays kept."""
+        self._line.clear()
+        self._boundary = True
+        if self.compensation is None:
+            self._t.clear()
+            self._v.clear()
+
+    def push(self, t: float, values, gap: bool) -> list:
+        """
+        Take one accepted sample; return the samples to identify as (t, values, gap).
+
+        ``gap``: the gate found a gap before it.  The first compensated sample comes
+        with ``gap`` ``'delay'`` (a segment boundary of its own).
+        """
+        if self.compensation is None:
+            if gap:
+                self._t.clear()
+                self._v.clear()
+            self._t.append(float(t))
+            self._v.append(list(values))
+            if self._t[-1] - self._t[0] >= self.startup:
+                found = estimate(self.model, np.array(self._t), np.array(self._v))
+                self.compensation = Compensation.decide(found, self.setting)
+                self._t, self._v = [], []
+            return [(t, values, gap)]
+        if not self.active:
+            return [(t, values, gap)]
+        if gap:
+            self._line.clear()
+            self._boundary = True
+        self._line.append((float(t), np.asarray(values, dtype=float)))
+        return self._emit()
+
+    def _emit(self) -> list:
+        d = self.compensation.applied
+        reach = float(np.max(d))
+        line = self._line
+        newest = line[-1][0]
+        out = []
+        while line and line[0][0] + reach <= newest:
+            t0, v0 = line[0]
+            v = v0.copy()
+            for j, dj in enumerate(d.tolist()):
+                if dj:
+                    v[j] = self._at(t0 + dj, j)
+            kind = 'delay' if not self._started else self._boundary
+            self._started = True
+            self._boundary = False
+            out.append((t0, v, kind))
+            line.pop(0)
+        return out
+
+    def _at(self, x: float, j: int) -> float:
+        """Return signal j at time x from the waiting samples (linear, or held)."""
+        line = self._line
+        for i in range(1, len(line)):
+            tb = line[i][0]
+            if tb >= x:
+                ta, va = line[i - 1][0], line[i - 1][1][j]
+                if tb == x:
+                    return float(line[i][1][j])
+                if self.hold[j]:
+                    return float(va)
+                vb = line[i][1][j]
+                return float(va + (x - ta) / (tb - ta) * (vb - va))
+        return float(line[-1][1][j])

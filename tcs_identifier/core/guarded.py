@@ -220,6 +220,16 @@ class Guard:
             return self.ident.run(t, values)
         return _join(parts)
 
+    def compensate(self, t: float, detail: str) -> None:
+        """Restart the segment at ``t``: the latency compensation starts (live, .delays)."""
+        if self.ident.t is None:
+            return
+        self.ledger.record('delay', t, detail)
+        self.messages.append('delays compensated from t=%.6g s (%s): filters restarted, '
+                             'estimates kept' % (t, detail))
+        del self.messages[:-20]
+        self.restart()
+
     def boundary(self, t: float, dt: float) -> None:
         """Record a gap of ``dt`` s before the sample at ``t`` and restart the segment."""
         self.ledger.record('gap', t, 'a step of %.6g s' % dt)
@@ -481,6 +491,8 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     trust = guard.trust(identifiable, guard.settled(why), why)
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
+        ('signal delays', 'not judged yet' if guard.compensation is None
+         else guard.compensation.describe()),
         ('lost samples', led.lost),
         ('lost messages (middleware)', guard.reported),
         ('diverged', 'no' if led.diverged is None else 'at t=%.6g s: %s'

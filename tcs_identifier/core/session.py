@@ -98,13 +98,17 @@ class Session:
     """
 
     def __init__(self, identifier: Union[Identifier, object], gate: Optional[SampleGate] = None,
-                 policy: str = 'drop', limit: float = SIGNAL_MAX) -> None:
+                 policy: str = 'drop', limit: float = SIGNAL_MAX, latency=None) -> None:
         """
         Create a session; ValueError for an unknown ``policy``.
 
         ``limit``: batches reject a value beyond it like a NaN (default the admissible
         range of :mod:`.limits`; the analysis of diverging records reads further).
+        ``latency``: a :class:`.delays.Latency` between the gate and the identifier of
+        :meth:`feed` (live: delays estimated over a start-up window, then compensated);
+        ``tcs-identify`` compensates the whole file before its batch instead.
         """
+        self.latency = latency
         self.limit = float(limit)
         ident = identifier if isinstance(identifier, Identifier) else Identifier(identifier)
         self.gate = gate or SampleGate(ident.signal_names)
@@ -129,6 +133,8 @@ class Session:
         """Start the identifier afresh (``~/reset``), recorded as a disturbance; counts kept."""
         last = self.gate.last_t
         self.guard.reset(last if last is not None else 0.0, why)
+        if self.latency is not None:
+            self.latency.restart()
 
     def report_lost(self, count: int, detail: str = '') -> int:
         """
@@ -142,6 +148,9 @@ class Session:
     def clear(self) -> None:
         """Start afresh: the identifier reset, the gate's counts and the origin forgotten."""
         self.guard.reset()
+        self.guard.compensation = None
+        if self.latency is not None:
+            self.latency.clear()
         self.gate.clear()
         self.origin_ns = None
 
@@ -171,8 +180,18 @@ class Session:
             return gate.record(verdict)
         if verdict.action == RESET:
             self.guard.reset(t, 'the stamps jumped back')
+            if self.latency is not None:
+                self.latency.restart()
+        if self.latency is None:
+            todo = [(t, verdict.values, verdict.reason == 'gap')]
+        else:
+            todo = self.latency.push(t, verdict.values, verdict.reason == 'gap')
+            self.guard.compensation = self.latency.compensation
         try:
-            self.guard.step(t, verdict.values, verdict.reason == 'gap', gate.nominal_period)
+            for tq, vq, gap in todo:
+                if gap == 'delay':
+                    self.guard.compensate(tq, self.latency.compensation.describe())
+                self.guard.step(tq, vq, gap is True, gate.nominal_period)
         except SampleError as exc:
             reason = exc.reason if exc.reason in REJECTED else 'non_finite'
             return gate.record(Verdict(reason, DROP, None, '%s; dropped' % exc))

@@ -41,7 +41,7 @@ from typing import Optional
 
 __all__ = ['Disturbance', 'judge', 'Ledger', 'RESTARTS', 'Trust']
 
-RESTARTS = ('start', 'gap', 'jump', 'loss', 'reset')
+RESTARTS = ('start', 'gap', 'jump', 'loss', 'reset', 'delay')
 """Disturbances after which the identifier needs warm-up plus one window of new data."""
 
 
@@ -56,7 +56,8 @@ class Disturbance:
     def describe(self) -> str:
         """Return the event in a few words, e.g. ``gap at t=30 s``."""
         what = {'start': 'start', 'gap': 'gap', 'jump': 'stamp jump', 'loss': 'samples lost',
-                'reset': 'reset', 'divergence': 'diverged'}.get(self.kind, self.kind)
+                'reset': 'reset', 'divergence': 'diverged',
+                'delay': 'delays compensated'}.get(self.kind, self.kind)
         return '%s at t=%s s' % (what, _fmt(self.t))
 
 

@@ -45,7 +45,8 @@ from tcs_identifier.nodes.params import add_validator, ConfigError, declare_all,
 from tcs_identifier.nodes.params import unknown_overrides, values_of
 from tcs_identifier.nodes.persistence import PERSISTENCE, resume_from, Saver
 from tcs_identifier.nodes.runtime import run_node, set_up_or_destroy, spin_with
-from tcs_identifier.nodes.topics import graph_problems, make_multisource, message_class
+from tcs_identifier.nodes.topics import graph_problems, make_latency, make_multisource
+from tcs_identifier.nodes.topics import message_class
 from tcs_identifier.nodes.topics import QosWatch, source_specs
 
 NODE_NAME = 'identifier_node'
@@ -263,7 +264,8 @@ class IdentifierNode(Node):
         self._latency = LatencyMeter()
         self._scratch = warm_up(model)
         gate = SampleGate(model.signals, values['loop_threshold'], values['gap_factor'])
-        self.session = Session(build_identifier(model, values), gate, policy='drop')
+        self.session = Session(build_identifier(model, values), gate, policy='drop',
+                               latency=make_latency(values, model))
         resume_from(self, self.session, values)
         self.analysis = LiveAnalysis(model)     # the paper's analysis, in /diagnostics
         self._publish_every = values['publish_every']

@@ -18,16 +18,18 @@ from typing import Callable, Dict, List, Optional
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import QoSPolicyKind
 
+from tcs_identifier.core.delays import Latency, settings
 from tcs_identifier.data.jointstate import JOINT_STATE
 from tcs_identifier.data.multisource import from_parameters, MultiSource
 from tcs_identifier.data.sources import SourceError
 from tcs_identifier.nodes.params import ConfigError, ParamSpec
 
-__all__ = ['QosWatch', 'graph_problems', 'make_multisource', 'message_class', 'source_specs']
+__all__ = ['QosWatch', 'graph_problems', 'make_latency', 'make_multisource', 'message_class',
+           'source_specs']
 
 
 def source_specs(model) -> tuple:
-    """Return the ParamSpecs source.<signal>.{topic,type,field} and align.*."""
+    """Return the ParamSpecs source.<signal>.{topic,type,field,delay} and align.*."""
     specs = []
     for s in model.signals:
         specs += [
@@ -42,6 +44,10 @@ def source_specs(model) -> tuple:
                       'Field of %s: a JointState joint name (optionally .position, '
                       ".velocity, .effort) or an attribute path such as point.x; '' = the "
                       "signal's name (JointState) or data." % s, read_only=True),
+            ParamSpec('source.%s.delay' % s, 'auto',
+                      "Sensor latency of %s: 'auto' (estimated over the first excitation "
+                      "window, then compensated when significant), '0' (none) or seconds "
+                      "(e.g. '0.01'); docs/trust.md, Latency." % s, read_only=True),
         ]
     specs += [
         ParamSpec('align.master', '',
@@ -58,6 +64,16 @@ def source_specs(model) -> tuple:
                   (1e-9, 1e6), read_only=True),
     ]
     return tuple(specs)
+
+
+def make_latency(values: Dict[str, object], model) -> Latency:
+    """Return the live latency stage of the source.<s>.delay parameters; ConfigError if bad."""
+    given = {s: values.get('source.%s.delay' % s, 'auto') for s in model.signals}
+    try:
+        setting = settings(model, {s: str(v) for s, v in given.items()})
+    except ValueError as exc:
+        raise ConfigError("parameter 'source.<signal>.delay': %s" % exc) from None
+    return Latency(model, setting, float(model.excitation['window']))
 
 
 def make_multisource(values: Dict[str, object], model) -> Optional[MultiSource]:
