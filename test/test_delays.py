@@ -95,7 +95,7 @@ def test_a_late_signal_is_found_and_compensated(plant, tmp_path, capsys, signal,
     path = write(tmp_path / 'late.csv', t, late(values, signal, samples))
     res = identify(capsys, path)
     delays = res['signal_delays']
-    assert delays['x1'] is None                         # no equation uses it
+    assert set(delays) == {'g', 'g1', 'x', 'y', 'y1'}   # the model's signals (not x1)
     for s, d in delays.items():
         if d is None:
             continue
