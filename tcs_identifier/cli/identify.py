@@ -35,6 +35,7 @@ from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.persist import load as load_estimates, resume, save as save_estimates
+from ..core.residuals import figures as residual_figures
 from ..core.samples import REJECTED, SampleGate
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
@@ -334,6 +335,9 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
             print('%s: checking noise and sampling bias (up to five more runs; '
                   '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
         noise = noise_check(ident, done.used.t, prep.values[done.index])
+    prep.session.guard.residual = residual_figures(
+        ident.model, done.used.t, prep.values[done.index], done.history.errors,
+        float(ident.model.excitation['window']))
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
     if done.stopped:
         res['error'] = done.error or done.stopped

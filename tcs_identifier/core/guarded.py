@@ -39,6 +39,7 @@ import numpy as np
 from .divergence import DivergenceGuard
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
+from .residuals import reasons as residual_reasons
 from .segments import observed_period, StampGrid
 from .trust import judge, Ledger, Trust
 
@@ -82,6 +83,12 @@ class Guard:
         #: The latency found and compensated (:class:`.delays.Compensation`), if judged.
         self.compensation = None
         self.grid = StampGrid()                 # lost samples on the stamps' grid
+        #: The residual test of the last window (:func:`.residuals.figures`): set by
+        #: ``tcs-identify`` after its run, computed here live (:meth:`why`).
+        self.residual = None
+        self._ring: Optional[tuple] = None      # live: (t, values, errors) of the last window
+        self._ring_count = 0
+        self._residual_at: Optional[float] = None
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -113,12 +120,51 @@ class Guard:
         self._stamp_losses.clear()
         self._pending_loss = None
         self.grid.restart()
+        self._forget_window()
         self.ledger.lost = 0 if t is None else self.ledger.lost
         self.reported = 0 if t is None else self.reported
 
     def restart(self) -> None:
         """Segment boundary: keep the estimates, restart filters and model outputs."""
         self.ident.restart()
+        self._forget_window()
+
+    def _forget_window(self) -> None:
+        """Drop the kept samples of the residual test (they span a boundary now)."""
+        self._ring_count = 0
+        self._residual_at = None
+        self.residual = None if self._ring is not None else self.residual
+
+    def _keep(self, t: float, values, period: float) -> None:
+        """Keep the sample and its prediction errors for the live residual test."""
+        ring = self._ring
+        if ring is None:
+            size = int(min(1.2 * self.window / period, 2e5)) + 2
+            ident = self.ident
+            ring = self._ring = (np.zeros(size), np.zeros((size, len(ident.signal_names))),
+                                 np.zeros((size, len(ident.output_names))))
+        i = self._ring_count % ring[0].shape[0]
+        ring[0][i] = t
+        ring[1][i] = values
+        ring[2][i] = self.ident.errors
+        self._ring_count += 1
+
+    def _residual_live(self) -> None:
+        """Run the residual test on the kept window, every fifth of a window of stamps."""
+        from .residuals import figures
+        ring, t = self._ring, self.ident.t
+        if ring is None or t is None or (self._residual_at is not None and
+                                         t - self._residual_at < self.window / 5.0):
+            return
+        size = ring[0].shape[0]
+        n = min(self._ring_count, size)
+        order = (np.arange(n) + (self._ring_count - n)) % size
+        tt = ring[0][order]
+        if not n or tt[-1] - tt[0] < 0.9 * self.window:
+            return
+        self._residual_at = t
+        self.residual = figures(self.ident.model, tt, ring[1][order], ring[2][order],
+                                self.window)
 
     def _diverged(self, at: int, t: np.ndarray) -> None:
         """Stop adaptation, restore the last good estimates, restart the segment."""
@@ -309,6 +355,8 @@ class Guard:
             if len(self._stamp_losses) > 64:
                 self._stamp_losses.popleft()
         ident.step(t, values)
+        if period:
+            self._keep(t, values, period)
         self._since_check += 1
         if self._since_check == self.check_every - 1:
             self._prev_e = ident.errors.copy()
@@ -364,7 +412,7 @@ class Guard:
         return out
 
     def why(self) -> dict:
-        """Return ``['misfit']``, ``['late']`` per parameter of a misfit equation or late signal."""
+        """Return ``['misfit']``, ``['late']``, ``['residual']`` per parameter concerned (live)."""
         bad = self.misfits()
         ident = self.ident
         out: dict = {}
@@ -376,6 +424,9 @@ class Guard:
         if self.compensation is not None:
             for name, why in self.compensation.late_parameters(ident.model).items():
                 out[name] = out.get(name, []) + why
+        self._residual_live()
+        for name, why in residual_reasons(ident.model, self.residual).items():
+            out[name] = out.get(name, []) + why
         return out
 
     def _snapshot(self, t, theta) -> None:

@@ -14,6 +14,7 @@ from typing import Dict, Mapping, Optional, Set
 import numpy as np
 
 from .identifier import History, Identifier
+from .residuals import reasons as residual_reasons
 from .trust import judge, Ledger
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
@@ -399,8 +400,11 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         }
     reasons = settled_reasons(ident, history, window, std_phys, bias, sampling, steps)
     comp = getattr(guard, 'compensation', None)
-    if comp is not None:
-        for name, why in comp.late_parameters(ident.model).items():
+    found = getattr(guard, 'residual', None)
+    more = [comp.late_parameters(ident.model) if comp is not None else {},
+            residual_reasons(ident.model, found)]
+    for extra in more:
+        for name, why in extra.items():
             if reasons.get(name) is not None and why[0] not in reasons[name]:
                 reasons[name] = reasons[name] + why
     out = {
@@ -423,6 +427,7 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'prediction_error_misfit': misfits(ident, history, window),
         'excitation': excitation,
         'signal_delays': None if comp is None else comp.report(),
+        'residual_test': found,
     }
     if noise:
         out['noise_check'] = {

@@ -133,6 +133,8 @@ UNSETTLED = {
     'misfit': 'does not fit the data: the prediction error of its equations is a smooth misfit '
               'over 5 % of their outputs in the last {window} s (the law has not converged, '
               'or the model does not describe the data)',
+    'residual': 'its prediction error is structured: correlated with a regressor of its '
+                'equation at some lag (residual_test; the model does not describe the data)',
     'late': 'a signal of its equations is late (signal_delays) and not compensated: the '
             'latency biases the estimates (delay: auto compensates it)',
 }
