@@ -47,12 +47,15 @@ import numpy as np
 from .filters import foh_filter
 from .models import Model
 
-__all__ = ['Delays', 'estimate', 'RESOLUTION', 'shift', 'SIGNIFICANT']
+__all__ = ['Compensation', 'Delays', 'estimate', 'held', 'Latency', 'RESOLUTION', 'settings',
+           'shift', 'SIGNIFICANT']
 
 RESOLUTION = 0.1
 """A delay under this many sample periods is not significant (nor compensated)."""
 SIGNIFICANT = 4.0
 """... nor one under this many standard deviations."""
+JUMP = 20.0
+"""A sample step this many times a signal's median step is a jump (:func:`held`)."""
 _ITERATIONS = 10
 _ROUNDS = 4       # further rounds at most, each on the data shifted by the delays so far
 _SPAN = 3       # samples each side of the central differences (noise: not one)
@@ -108,6 +111,25 @@ class Delays:
         """Return the delay per signal (None where not judged)."""
         return {s: (float(d) if math.isfinite(d) else None)
                 for s, d in zip(self.signals, self.delay.tolist())}
+
+
+def held(model: Model, values: np.ndarray) -> np.ndarray:
+    """
+    Return, per signal, whether it is held between samples (``hold``, or it steps).
+
+    A signal declared ``hold``, one that jumps after a sample-long hold (a PRBS or a
+    step: v[k-2] == v[k-1] != v[k], as :func:`.noisecheck.step_timing` finds them), or
+    one with a step of more than :data:`JUMP` times its median step (a state a step
+    input drives through a direct feedthrough: the corrector's x2 under a PRBS): the
+    equations it enters are not used for the delays (:func:`estimate`).
+    """
+    v = np.asarray(values, dtype=float)
+    out = np.array([model.interpolation.get(s, 'linear') == 'hold' for s in model.signals])
+    if v.shape[0] >= 3:
+        out |= np.any((v[1:-1] == v[:-2]) & (v[2:] != v[1:-1]), axis=0)
+        step = np.abs(np.diff(v, axis=0))
+        out |= np.any(step > JUMP * np.median(step, axis=0), axis=0)
+    return out
 
 
 def _none(model: Model, period: float) -> Delays:
@@ -315,6 +337,11 @@ def estimate(model: Model, t: np.ndarray, values: np.ndarray) -> Delays:
         return _none(model, h)
     probe = Probe(model)
     sens, uses = _sensitivities(model, probe, t, v, h, skip)
+    # An equation with a held (stepping) signal is left out: when its steps fell within a
+    # sample interval (up to one sample, the step check's ``steps``) and a latency of
+    # another signal cannot be told apart (a PRBS on the samples "made" x 0.47 samples late).
+    stepping = held(model, v)
+    uses[(uses & stepping[None, :]).any(axis=1), :] = False
     got = _round(model, probe, t, v, h, skip, sens, uses)
     if got is None:
         return _none(model, h)

@@ -26,6 +26,10 @@ test/test_delays.py, and the shipped bags):
 - no whiteness test of e itself: the observer (15) and the filters (35) colour the
   prediction error of a correct model (under noise it is low-passed noise; noise-free
   it is the small, smooth discretisation error), so "not white" says nothing there;
+- an equation with a relay ``sign`` (the corrector's (41)) is not tested (None): a relay
+  switching between samples leaves a structured prediction error of the size of the
+  sampling error (3e-3 of the output under a PRBS with the estimates right to 5e-5);
+  the sampling and step checks judge it;
 - structure alone is not enough: a converged noise-free run's tiny residual is smooth
   and correlates with the regressors (rho 0.7 ... 0.97) at 3e-5 ... 8.4e-4 of the
   output (tracking_rich, gradient law); so the structured part must also exceed
@@ -41,6 +45,7 @@ from typing import Dict, Optional, Sequence
 import numpy as np
 
 from .models import Model
+from .relays import relays
 
 __all__ = ['failing', 'figures', 'LAGS', 'reasons', 'RHO', 'STRUCTURED']
 
@@ -78,7 +83,10 @@ def figures(model: Model, t: np.ndarray, values: np.ndarray, errors: np.ndarray,
     if t.shape[0] - skip < 4 * LAGS:
         return out
     index = {p: i for i, p in enumerate(model.params)}
+    signs = relays(model, np.array([e.chi for e in model.equations])).signs
     for o, e in enumerate(model.equations):
+        if signs.shape[1] and signs[o].any():
+            continue                # a relay's sampled switching: the sampling checks'
         out[e.name] = _equation(errors[skip:, o], z[skip:, o],
                                 phi[skip:, o, [index[p] for p in e.params]])
     return out
