@@ -230,3 +230,33 @@ def test_live_node_delay_parameter_is_checked(context):
     from tcs_identifier.nodes.params import ConfigError
     with pytest.raises(ConfigError, match='delay of y must be'):
         IdentifierNode(context=context, parameter_overrides=params(source__y__delay='later'))
+
+
+def test_residual_test_refuses_a_structured_prediction_error(plant, tmp_path, capsys):
+    """x two samples late and not compensated: (36.1)'s error follows its regressors."""
+    t, values = plant
+    res = identify(capsys, write(tmp_path / 'late.csv', t, late(values, 'x', 2)),
+                   '--delay', '0')
+    fig = res['residual_test']['36.1']
+    assert fig['rho'] > 0.2 and fig['structured'] > 5e-3, fig
+    for name in ('ahat_x', 'bhat_x', 'a_x', 'b_x'):
+        assert 'residual' in res['settled_reasons'][name] and not res['trusted'][name]
+    assert 'prediction error is structured' in res['reasons']['a_x']
+    clean = identify(capsys, write(tmp_path / 'ok.csv', t, values), '--delay', '0')
+    assert all(f['structured'] < 5e-3 for f in clean['residual_test'].values())
+    assert all(clean['trusted'][n] for n in TRUE)
+
+
+def test_live_residual_test_is_the_offline_one(plant):
+    """Guard keeps the last window live and runs the same test (Guard.why)."""
+    t, values = plant
+    ident = Identifier('tracking', {'type': 'rls'})
+    cols = [NAMES.index(s) for s in ident.signal_names]
+    v = late(values, 'x', 2)[:8001, cols]
+    session = Session(ident)
+    for k in range(v.shape[0]):
+        session.feed(int(round(t[k] * 1e9)), v[k])
+    why = session.guard.why()
+    assert 'residual' in why['a_x'] and 'residual' in why['ahat_x']
+    fig = session.guard.residual['36.1']
+    assert fig['rho'] > 0.2 and fig['structured'] > 5e-3, fig

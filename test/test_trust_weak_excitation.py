@@ -83,7 +83,10 @@ def test_weak_direction_keeps_its_whole_equation_unsettled(runs, capsys):
     err = res['relative_errors']
     assert abs(err['mu2']) > 0.05 and res['identifiable']['muhat_2']
     for p in ('alpha2', 'mu2', 'beta2'):
-        assert res['settled_reasons'][p] == ['moving'] and not res['trusted'][p], p
+        # 'moving' first; the residual test (docs/trust.md) may see the same misfit.
+        why = res['settled_reasons'][p]
+        assert why[0] == 'moving' and set(why) <= {'moving', 'residual'}, (p, why)
+        assert not res['trusted'][p], p
         assert res['reasons'][p].startswith('still moving'), res['reasons'][p]
     # (39) is unaffected: trusted and right
     for p in ('alpha1', 'beta1'):

@@ -56,6 +56,8 @@ SIGNIFICANT = 4.0
 """... nor one under this many standard deviations."""
 JUMP = 20.0
 """A sample step this many times a signal's median step is a jump (:func:`held`)."""
+JUMPS = 3
+"""... and this many such jumps make a stepping signal."""
 _ITERATIONS = 10
 _ROUNDS = 4       # further rounds at most, each on the data shifted by the delays so far
 _SPAN = 3       # samples each side of the central differences (noise: not one)
@@ -117,18 +119,16 @@ def held(model: Model, values: np.ndarray) -> np.ndarray:
     """
     Return, per signal, whether it is held between samples (``hold``, or it steps).
 
-    A signal declared ``hold``, one that jumps after a sample-long hold (a PRBS or a
-    step: v[k-2] == v[k-1] != v[k], as :func:`.noisecheck.step_timing` finds them), or
-    one with a step of more than :data:`JUMP` times its median step (a state a step
-    input drives through a direct feedthrough: the corrector's x2 under a PRBS): the
-    equations it enters are not used for the delays (:func:`estimate`).
+    A signal declared ``hold``, or one with :data:`JUMPS` sample steps of more than
+    :data:`JUMP` times its median step (a PRBS or steps, whose median step is 0; a state
+    a step input drives through a direct feedthrough, the corrector's x2 under a PRBS):
+    the equations it enters are not used for the delays (:func:`estimate`).
     """
     v = np.asarray(values, dtype=float)
     out = np.array([model.interpolation.get(s, 'linear') == 'hold' for s in model.signals])
     if v.shape[0] >= 3:
-        out |= np.any((v[1:-1] == v[:-2]) & (v[2:] != v[1:-1]), axis=0)
         step = np.abs(np.diff(v, axis=0))
-        out |= np.any(step > JUMP * np.median(step, axis=0), axis=0)
+        out |= np.sum(step > JUMP * np.median(step, axis=0), axis=0) >= JUMPS
     return out
 
 

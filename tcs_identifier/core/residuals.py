@@ -30,11 +30,13 @@ test/test_delays.py, and the shipped bags):
   switching between samples leaves a structured prediction error of the size of the
   sampling error (3e-3 of the output under a PRBS with the estimates right to 5e-5);
   the sampling and step checks judge it;
-- structure alone is not enough: a converged noise-free run's tiny residual is smooth
-  and correlates with the regressors (rho 0.7 ... 0.97) at 3e-5 ... 8.4e-4 of the
-  output (tracking_rich, gradient law); so the structured part must also exceed
-  :data:`STRUCTURED` = 0.2 % of the output.  A signal one sample late gave 6e-3, two
-  samples 1.2e-2; 5 % noise with rls rho 0.037 (in the band).
+- structure alone is not enough: a converged noise-free run's small residual (the
+  discretisation error) is smooth and correlates with the regressors (rho 0.7 ... 0.99)
+  at 3e-5 ... 8.4e-4 of the output at 100 Hz (tracking_rich, gradient law) and 2.6e-3
+  at 20 Hz (the corrector's (39) under one sinusoid, estimates right to 0.2 %); so the
+  structured part must also exceed :data:`STRUCTURED` = 0.5 % of the output.  A signal
+  one sample late (uncompensated) gave 5.9e-3, two samples 1.2e-2; 5 % noise with rls
+  rho 0.037, well under :data:`RHO`.
 """
 
 from __future__ import annotations
@@ -53,7 +55,7 @@ LAGS = 25
 """Lags tested each side, in samples (lag 0 left out), as MATLAB's resid."""
 RHO = 0.2
 """Correlation above which the prediction error is structured by a regressor."""
-STRUCTURED = 2e-3
+STRUCTURED = 5e-3
 """... and the structured part's RMS relative to the output's above which it matters."""
 
 
