@@ -65,7 +65,7 @@ def plant():
 
 
 def late(values, signal, samples):
-    """Return ``values`` with ``signal`` ``samples`` late (its first value repeated)."""
+    """Return the values with one signal some samples late; its first value repeated."""
     v = values.copy()
     j = NAMES.index(signal)
     if samples:
@@ -233,7 +233,7 @@ def test_live_node_delay_parameter_is_checked(context):
 
 
 def test_residual_test_refuses_a_structured_prediction_error(plant, tmp_path, capsys):
-    """x two samples late and not compensated: (36.1)'s error follows its regressors."""
+    """With x two samples late and not compensated, (36.1)'s error follows its regressors."""
     t, values = plant
     res = identify(capsys, write(tmp_path / 'late.csv', t, late(values, 'x', 2)),
                    '--delay', '0')

@@ -104,7 +104,7 @@ class Delays:
 
     @property
     def significant(self) -> np.ndarray:
-        """Return, per signal, whether its delay is significant (module docstring)."""
+        """Return, per signal, whether the delay found counts (the module docstring's rule)."""
         with np.errstate(invalid='ignore'):
             return self.judged & (np.abs(self.delay) > RESOLUTION * self.period) & (
                 np.abs(self.delay) > SIGNIFICANT * self.std) & self.credible
@@ -239,7 +239,7 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
     used = [j for j in range(n) if uses[:, j].any()]
     if len(used) < 2:
         return None
-    ref, free = used[0], used[1:]
+    free = used[1:]                 # the first is the reference: its shift is 0
     scale = [1.0 / max(float(np.sqrt(np.mean(y ** 2))), 1e-300) for y, _ in base]
     c = np.zeros(n)
 
@@ -438,7 +438,7 @@ class Compensation:
                 np.abs(left) > SIGNIFICANT * found.std) & found.credible
 
     def late_parameters(self, model: Model) -> Dict[str, list]:
-        """Return ``['late']`` per model and physical parameter of an equation a late signal enters."""
+        """Return ``['late']`` per model and physical parameter a late signal's equations use."""
         late = self.late()
         if not late.any():
             return {}
@@ -470,7 +470,7 @@ class Compensation:
         return out
 
     def describe(self) -> str:
-        """Return the delays in one line for the live diagnostics, e.g. ``y 10 ms (compensated)``."""
+        """Return the delays in one line for the diagnostics, e.g. ``y 10 ms (compensated)``."""
         late = self.late()
         parts = []
         for j, s in enumerate(self.found.signals):
@@ -530,7 +530,7 @@ class Latency:
         return self.compensation.describe()
 
     def restart(self) -> None:
-        """A reset or loop of the stream: the waiting samples are dropped, delays kept."""
+        """Drop the waiting samples, keep the delays (a reset or a loop of the stream)."""
         self._line.clear()
         self._boundary = True
         if self.compensation is None:

@@ -1,7 +1,7 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
 """
-Residual test: is the prediction error structured by the regressors?  (A trust condition.)
+Residual test, a trust condition: the prediction error must not follow the regressors.
 
 System identification tools validate a model on its residuals (MATLAB ``resid``): the
 prediction error of a model that describes the data is uncorrelated with the inputs at
