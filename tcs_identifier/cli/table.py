@@ -27,6 +27,12 @@ NOT_FINAL = (
      'above 5 %% of their outputs (over the last %g s): these estimates do not describe the '
      'data, however still they stand; the law has not converged (a gain too small?) or the '
      'model does not fit the plant.'),
+    ('residual', 'STRUCTURED RESIDUAL: the prediction error of the equations of %s follows '
+     'one of their regressors at some lag (residual_test, over the last %g s): the model '
+     'does not describe the data (a late signal? a missing term?); not final.'),
+    ('late', 'LATE SIGNAL: a signal of the equations of %s is late (signal_delays, window '
+     '%g s) and not compensated (delay: 0): the latency biases them; let --delay auto '
+     'compensate it.'),
     ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
      'measurement noise (over the last %g s), so the data cannot confirm these estimates '
      'and this law gives no standard deviation; treat them as not final, or use --law rls.'),
