@@ -260,3 +260,50 @@ def test_live_residual_test_is_the_offline_one(plant):
     assert 'residual' in why['a_x'] and 'residual' in why['ahat_x']
     fig = session.guard.residual['36.1']
     assert fig['rho'] > 0.2 and fig['structured'] > 5e-3, fig
+
+
+def _two_topic_bag(path, t, values):
+    """Write /cmd (g, g1) with true stamps, /meas (x, x1, y, y1) stamped 10 ms late."""
+    from tcs_identifier.data.bagwriter import BagWriter
+    from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_ns
+    stamps = np.round(t * 1e9).astype(np.int64)
+    cmd = encode(['g', 'g1'], *split_ns(stamps), values[:, :2])
+    late_ns = stamps + 10_000_000
+    meas = encode(['x', 'x1', 'y', 'y1'], *split_ns(late_ns), values[:, 2:])
+    with BagWriter(path) as bag:
+        bag.add_topic('/cmd', JOINT_STATE)
+        bag.add_topic('/meas', JOINT_STATE)
+        for k in range(stamps.shape[0]):
+            bag.write('/cmd', int(stamps[k]) + 100_000, cmd[k])
+            bag.write('/meas', int(late_ns[k]) + 200_000, meas[k])
+    return path
+
+
+@pytest.mark.parametrize('y_delay', ['auto', "'0'"])
+def test_a_late_measurement_topic_of_several(plant, tmp_path, capsys, y_delay):
+    """Several topics, the measurement topic stamped 10 ms late; delays from --sources."""
+    t, values = plant
+    bag = _two_topic_bag(tmp_path / 'two', t, values)
+    lines = ['/**/identifier_node:', '  ros__parameters:', '    align: {master: /cmd}',
+             '    source:']
+    for s in NAMES:
+        topic = '/cmd' if s in ('g', 'g1') else '/meas'
+        delay = ', delay: %s' % y_delay if s == 'y' else ''
+        lines.append('      %s: {topic: %s, type: sensor_msgs/JointState, field: %s%s}'
+                     % (s, topic, s, delay))
+    params = tmp_path / 'p.yaml'
+    params.write_text('\n'.join(lines) + '\n')
+    truth = [a for k, v in TRUE.items() for a in ('--truth', '%s=%r' % (k, v))]
+    res = identify(capsys, bag, '--model', 'tracking', '--sources', str(params), *truth)
+    d = res['signal_delays']
+    for s in ('x', 'y', 'y1'):
+        assert abs(d[s]['estimate'] - H) < 0.5 * H, (s, d[s])
+    for s in ('g', 'g1'):
+        assert abs(d[s]['estimate']) < 0.5 * H, (s, d[s])
+    if y_delay == 'auto':
+        assert all(abs(e) < 0.01 for e in res['relative_errors'].values())
+        assert all(res['trusted'][n] for n in TRUE)
+    else:
+        assert d['y']['setting'] == 0.0 and d['y']['late'] is True
+        for name, err in res['relative_errors'].items():
+            assert abs(err) <= 0.02 or not res['trusted'][name], (name, err)
