@@ -26,6 +26,10 @@ holds for delays of several samples.  A common delay of every signal changes not
 (the equations are time-invariant): delays are **relative**, the earliest signal is 0.
 A signal no equation uses (tracking's ``x1``) is not judged.
 
+The fit uses the last :data:`SPAN` excitation windows, moves a delay by at most 2 samples
+per step, and judges nothing when a delay ends beyond :data:`MAX_DELAY` samples or the data
+cannot tell a delay from the parameters (:data:`MAX_INFLATION`).
+
 **Significant** when larger than 4 standard deviations (from the fit's residual, with
 the samples counted per time constant of the filter, since the residual is coloured)
 and than :data:`RESOLUTION` sample periods.  Cost: 1 + 2 S runs of the probe per round
@@ -54,6 +58,13 @@ RESOLUTION = 0.1
 """A delay under this many sample periods is not significant (nor compensated)."""
 SIGNIFICANT = 4.0
 """... nor one under this many standard deviations."""
+MAX_DELAY = 25.0
+"""Delays judged at most, in sample periods (a fit beyond: not judged)."""
+MAX_INFLATION = 1e4
+"""Largest variance inflation of a delay's column by the parameters' (identifiability)."""
+_STEP = 2.0     # samples a Gauss-Newton step may move a delay
+SPAN = 2.0
+"""Excitation windows of data (the last ones) the delays are estimated on."""
 JUMP = 20.0
 """A sample step this many times a signal's median step is a jump (:func:`held`)."""
 JUMPS = 3
@@ -277,9 +288,14 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
         a = np.vstack(rows)
         b = np.concatenate(target)
         step = _solve(a, b)
+        move = step[offsets[-1]:]
+        big = float(np.max(np.abs(move))) if move.size else 0.0
+        if big > _STEP * h:         # a trust region: the linearisation holds over samples
+            step = step * (_STEP * h / big)
+            move = step[offsets[-1]:]
         for o in range(m):
             theta[o] = theta[o] + step[offsets[o]:offsets[o + 1]]
-        c[free] += step[offsets[-1]:]
+        c[free] += move
         if np.max(np.abs(step[offsets[-1]:])) < 1e-4 * h:
             break
     res = b - a @ step
@@ -294,9 +310,15 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
     norm[norm == 0] = 1.0
     an = a / norm
     with np.errstate(all='ignore'):
-        full = np.linalg.pinv(an.T @ an) / np.outer(norm, norm) * sigma2
+        inverse = np.linalg.pinv(an.T @ an)
+        full = inverse / np.outer(norm, norm) * sigma2
     block = full[offsets[-1]:, offsets[-1]:]
     cov[np.ix_(free, free)] = np.where(np.isfinite(block), block, np.inf)
+    # How much of each delay's column the parameters' (and the other delays') explain: a
+    # variance inflation over MAX_INFLATION means the data cannot tell that delay from a
+    # change of the parameters (one sinusoid: a shift is a phase, a parameter does it too).
+    inflation = np.full(n, np.nan)
+    inflation[free] = np.diag(inverse)[offsets[-1]:]
     delay = np.full(n, np.nan)
     delay[used] = c[used]
     explained = {}
@@ -308,20 +330,25 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
         after = float(np.mean((y - x @ theta[o]) ** 2))
         scale2 = float(np.mean(y0 ** 2)) or 1.0
         explained[e.name] = math.sqrt(max(before - after, 0.0) / scale2)
-    return delay, cov, explained
+    return delay, cov, explained, inflation
 
 
 def estimate(model: Model, t: np.ndarray, values: np.ndarray) -> Delays:
     """
     Return the delays of ``model``'s signals in the samples ``t`` (s), ``values`` (N, signals).
 
-    Rows with a non-finite value or a stamp not after the previous one are left out.
-    Not judged (NaN) with fewer than 200 usable samples after the filters' transient.
+    Judged on the last :data:`SPAN` excitation windows (a latency is a constant of the
+    sensor; the cost grows with the samples).  Rows with a non-finite value or a stamp not
+    after the previous one are left out.  Not judged (NaN) with fewer than 200 usable
+    samples after the filters' transient.
     """
     from .analysis.recording import Probe
 
     t = np.asarray(t, dtype=float)
     v = np.asarray(values, dtype=float)
+    if t.shape[0] and np.isfinite(t[-1]):
+        first = int(np.searchsorted(t, t[-1] - SPAN * float(model.excitation['window'])))
+        t, v = t[first:], v[first:]
     ok = np.all(np.isfinite(v), axis=1) & np.isfinite(t)
     t, v = t[ok], v[ok]
     if t.shape[0] > 1:
@@ -345,7 +372,7 @@ def estimate(model: Model, t: np.ndarray, values: np.ndarray) -> Delays:
     got = _round(model, probe, t, v, h, skip, sens, uses)
     if got is None:
         return _none(model, h)
-    delay, cov, explained = got
+    delay, cov, explained, inflation = got
     for _ in range(_ROUNDS):
         move = np.nan_to_num(delay)
         if np.max(np.abs(move - np.min(move[np.isfinite(delay)]))) <= 0.05 * h:
@@ -355,9 +382,12 @@ def estimate(model: Model, t: np.ndarray, values: np.ndarray) -> Delays:
             break
         step = np.nan_to_num(again[0])
         delay = delay + step
-        cov = again[1]
+        cov, inflation = again[1], again[3]
         if np.max(np.abs(step)) <= 0.05 * h:
             break
+    if not np.all(np.abs(delay[np.isfinite(delay)]) <= MAX_DELAY * h) or np.any(
+            inflation[np.isfinite(inflation)] > MAX_INFLATION):
+        return _none(model, h)      # no fit within MAX_DELAY samples, or not identifiable
     low = int(np.nanargmin(delay))
     var = np.diag(cov) + cov[low, low] - 2.0 * cov[:, low]
     std = np.where(np.isfinite(delay), np.sqrt(np.maximum(var, 0.0)), np.nan)
