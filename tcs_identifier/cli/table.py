@@ -28,6 +28,12 @@ NOT_FINAL = (
      'above 5 %% of their outputs (over the last %g s): these estimates do not describe the '
      'data, however still they stand; the law has not converged (a gain too small?) or the '
      'model does not fit the plant.'),
+    ('residual', 'STRUCTURED RESIDUAL: the prediction error of the equations of %s follows '
+     'one of their regressors at some lag (residual_test, over the last %g s): the model '
+     'does not describe the data (a late signal? a missing term?); not final.'),
+    ('late', 'LATE SIGNAL: a signal of the equations of %s is late (signal_delays, window '
+     '%g s) and not compensated (delay: 0): the latency biases them; let --delay auto '
+     'compensate it.'),
     ('noise', 'NOISE-DOMINATED: the prediction error of the equations of %s is mostly '
      'measurement noise (over the last %g s), so the data cannot confirm these estimates '
      'and this law gives no standard deviation; treat them as not final, or use --law rls.'),
@@ -57,6 +63,21 @@ def _verdict(name: str, trusted: dict, reasons: dict) -> str:
     return 'yes' if trusted.get(name) else 'n/a (%s)' % reasons.get(name, 'not trusted')
 
 
+def delays_line(delays: dict) -> str:
+    """Return the header line of ``signal_delays``: found and compensated, in ms."""
+    parts = []
+    for s, d in delays.items():
+        if not d or d.get('estimate') is None:
+            continue
+        text = '%s %.3g ms' % (s, 1e3 * d['estimate'])
+        if d['applied']:
+            text += ' (compensated %.3g ms)' % (1e3 * d['applied'])
+        if d['late']:
+            text += ' (LATE, not compensated)'
+        parts.append(text)
+    return 'signal delays: ' + (', '.join(parts) if parts else 'not judged')
+
+
 def format_result(res: dict) -> str:
     """
     Format a result object as the tables ``tcs-identify`` and ``tcs-demo`` print.
@@ -72,6 +93,9 @@ def format_result(res: dict) -> str:
                     res.get('law', '-'),
                     ' (noise-bias compensation: %s)' % res['bias_compensation']
                     if res.get('bias_compensation') else ''))
+    delays = res.get('signal_delays')
+    if delays:
+        lines.append(delays_line(delays))
     ident = res['identifiable']
     settled = res.get('settled') or {}
     lines.append('')

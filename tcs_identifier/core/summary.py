@@ -15,6 +15,7 @@ import numpy as np
 
 from .identifiability import LEVELS, lowest_level
 from .identifier import History, Identifier
+from .residuals import reasons as residual_reasons
 from .trust import judge, Ledger
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
@@ -421,6 +422,14 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
             'seen': _num(idf.seen),
         }
     reasons = settled_reasons(ident, history, window, std_phys, bias, sampling, steps)
+    comp = getattr(guard, 'compensation', None)
+    found = getattr(guard, 'residual', None)
+    more = [comp.late_parameters(ident.model) if comp is not None else {},
+            residual_reasons(ident.model, found)]
+    for extra in more:
+        for name, why in extra.items():
+            if reasons.get(name) is not None and why[0] not in reasons[name]:
+                reasons[name] = reasons[name] + why
     out = {
         'system': ident.model.system,
         'model': ident.model.name,
@@ -441,6 +450,8 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'prediction_error_misfit': misfits(ident, history, window),
         'excitation': excitation,
         'excitation_level': excitation_levels(ident, idf),
+        'signal_delays': None if comp is None else comp.report(),
+        'residual_test': found,
     }
     if noise:
         out['noise_check'] = {
