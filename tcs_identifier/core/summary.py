@@ -26,6 +26,9 @@ MISFIT = 0.05    # a smooth prediction error above 5 % of the output's RMS: the 
 
 
 def _num(x) -> Optional[float]:
+    """Return ``x`` as a float, or None where it is None or not finite."""
+    if x is None:
+        return None
     x = float(x)
     return x if math.isfinite(x) else None
 
