@@ -202,9 +202,14 @@ def test_jitter_is_not_loss(drop):
 
 
 def test_live_node_reports_and_compensates_the_delay(plant, tmp_path, nodes, executor, spin):
-    """identifier_node with law rls, fed a bag with y one sample late by bag_player."""
+    """
+    identifier_node with law rls, fed a bag with y one sample late by bag_player.
+
+    The delay is judged at the end of the first 50 s window, and its compensation restarts
+    the segment; a verdict then needs two whole windows (docs/trust.md): 160 s of data.
+    """
     t, values = plant
-    k = int(150 * RATE) + 1
+    k = int(160 * RATE) + 1
     v = late(values, 'y', 1)[:k]
     ns = np.round(t[:k] * 1e9).astype(np.int64)
     write_bag(tmp_path / 'late', SampleStream(t[:k], NAMES, v, {'system': 'tracking'},
