@@ -17,6 +17,7 @@ law:
   gamma: 3.0        # normalised adaptation gain (gain_scaling: power)
   gain_scaling: power
   power_window: 20.0
+  sigma_bound: 100.0 # the leakage box of the paper-reproduction runs (default: no box)
 excitation:
   window: 50.0
   threshold: 1.0e-4

@@ -4,7 +4,8 @@
 # nested filt(., mu) = F^j), y' = sum_j theta_yj F^j y + sum_j theta_uj F^j u, where u
 # is the element input (1)-(2) plus its cross-links.  Equal coefficients in several
 # equations are one shared parameter (identical channels, Note 4); distinct ones make
-# per-channel models (Note 5).  Edit freely; mu, chi, gains and windows are ours.
+# per-channel models (Note 5).  Edit freely; mu, chi and the window are derived from
+# the data where they read 'auto' (docs/models.md, "Derived values").
 #
 # model parameters (true value = polynomial in the physical parameters, mu = 1.5):
 #   th1_y0    = -a1   (true -1)
@@ -43,6 +44,7 @@ law:
   gamma: 10.0
   gain_scaling: power
   power_window: 20.0
+  sigma_bound: 100.0
 excitation:
   window: 50.0
   threshold: 0.0001

@@ -28,6 +28,8 @@ inputs:              # a rich input: several frequencies per channel (near the e
   g2: {type: multisine, components: [{omega: 1.1, phase: 0.4}, {omega: 2.6}, {omega: 4.7}]}
 measured: all
 identification:
-  mu: 1.5            # filter pole of (35)
-  chi: 2.0
+  mu: 1.5            # filter pole of (35); this example keeps the paper-style numbers
+  chi: 2.0           # and the paper's gradient law explicitly (without them: auto, rls)
+  law: {type: gradient, gamma: 10.0, gain_scaling: power, power_window: 20.0, sigma_bound: 100.0}
+  excitation: {window: 50.0}
 simulation: {duration: 300.0, rate: 100.0}

@@ -27,10 +27,11 @@ import numpy as np
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
 from .preflight import add_options, check_gap_factor, check_stream, check_truth
 from .table import format_result
+from ..core.derive import DeriveError, resolve
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
-from ..core.models import load_model, ModelError
+from ..core.models import load_model, ModelError, unresolved
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
 from ..core.outputs import history_columns, OUTPUTS
 from ..core.persist import load as load_estimates, resume, save as save_estimates
@@ -223,6 +224,7 @@ class Prepared:
     session: Session
     values: np.ndarray              # (N, len(signal_names)), the model's signals
     truth: Optional[dict]
+    derived: Optional[dict] = None  # the model's auto values as derived (core/derive.py)
 
 
 @dataclass
@@ -243,23 +245,35 @@ def prepare(args, prog: str = PROG) -> Prepared:
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    ident = Identifier(model, {'type': args.law} if args.law else None)
     check_gap_factor(args.gap_factor)
+    if isinstance(stream, _Pending):
+        stream = stream.align(model.signals, args, prog)
+        values = stream.values
+    else:
+        values = stream.columns(model.signals, key_values(args.map, '--map', numeric=False))
+    model, derived = derive_model(model, stream, values)
+    ident = Identifier(model, {'type': args.law} if args.law else None)
     session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
     if args.initial:
         for line in resume(session, load_estimates(args.initial), where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
-    if isinstance(stream, _Pending):
-        stream = stream.align(ident.signal_names, args, prog)
-        values = stream.values
-    else:
-        values = stream.columns(ident.signal_names, key_values(args.map, '--map',
-                                                               numeric=False))
     truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
                                                              str(args.data))
     check_stream(args, stream, session.guard, values, ident.signal_names)
-    return Prepared(stream, stopped, session, values, truth)
+    return Prepared(stream, stopped, session, values, truth, derived)
+
+
+def derive_model(model, stream: SampleStream, values: np.ndarray):
+    """Return (model, derived): the model's ``auto`` values set from the samples (core/derive)."""
+    if not model.auto:
+        return model, None
+    good = np.all(np.isfinite(values), axis=1)
+    try:
+        return resolve(model, np.asarray(stream.t)[good], values[good])
+    except DeriveError as exc:
+        raise CliError('%s: %s (model %s: %s)' % (stream.source, exc, model.name,
+                                                   unresolved(model))) from None
 
 
 def identify(args, prep: Prepared, prog: str = PROG) -> Identified:
@@ -289,6 +303,7 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
                   '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
         noise = noise_check(ident, done.used.t, prep.values[done.index])
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
+    res['derived'] = prep.derived
     if done.stopped:
         res['error'] = done.error or done.stopped
     return res

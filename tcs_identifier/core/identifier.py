@@ -32,7 +32,7 @@ import numpy as np
 from .identifiability import assess, BLOCKS, GramWindow, Identifiability
 from .kernel import compile_kernel
 from .laws import LAWS
-from .models import load_model, Model
+from .models import load_model, Model, ModelError, unresolved
 from .relays import relays
 from .sampleloop import layout, REASONS
 from .uncertainty import standard_deviations
@@ -98,6 +98,10 @@ class Identifier:
         """Compile ``model`` (a Model, a shipped name or a path); ``law_options`` as set_law."""
         self.model = model if isinstance(model, Model) else load_model(model)
         m = self.model
+        if m.auto:
+            raise ModelError('%s: model %r: %s is auto: derive it from the data first '
+                             '(core/derive.resolve; tcs-identify does)'
+                             % (m.source, m.name, unresolved(m)))
         self.signal_names = m.signals
         self.parameter_names = m.params
         self.output_names = m.output_names
@@ -136,6 +140,7 @@ class Identifier:
             written = self.model.raw.get('law') or {}
             base = {k: v for k, v in self.model.law.items()
                     if k in own and k != 'type' and k in written}
+            base.update({k: v for k, v in self.model.derived_law.items() if k in own})
             base = law.check_options(base) if base else None
         given = {k: v for k, v in changes.items() if k != 'type'}
         return name, law.check_options(given, base)

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import expressions as ex
+from .derive import AUTO
 from .limits import SIGNAL_MAX, WINDOW_MAX
 from .lookup import find_named, read_yaml
 from .structures import compile_structures, Structures
@@ -29,12 +30,18 @@ MODEL_KEYS = {'name', 'description', 'system', 'signals', 'constants', 'law', 'e
               'bounds', 'structures'}
 INTERPOLATIONS = ('linear', 'hold', 'auto')
 EQUATION_KEYS = {'name', 'output', 'chi', 'regressors', 'description'}
-DEFAULT_LAW = 'gradient'
-EXCITATION_DEFAULTS = {'window': 50.0, 'threshold': 1.0e-4, 'direction_tolerance': 1.0e-6}
+DEFAULT_LAW = 'rls'
+"""The law of a model file without ``law.type``: least squares, right on any plant's scale
+(the paper's gradient law is ``type: gradient``; docs/laws.md)."""
+EXCITATION_DEFAULTS = {'window': AUTO, 'threshold': 1.0e-4, 'direction_tolerance': 1.0e-6}
 """The identifiability test's defaults (core/identifiability.py).  direction_tolerance: any
 real share of an unexcited direction leaves that much of the estimate undetermined, and the
 law does not move it there, so it looks settled; 0.01 let b_y pass 75 % off (tracking,
-g = g1 = 1.5 sin 0.03t) and two_layer's th2_l1_d1 48 % off (docs/models.md)."""
+g = g1 = 1.5 sin 0.03t) and two_layer's th2_l1_d1 48 % off (docs/models.md).  The window is
+derived from the data unless given (:mod:`.derive`)."""
+TIME_OPTIONS = {'power_window': 0.4, 'std_block': 0.1}
+"""Law options in seconds that follow the excitation window when the file does not set them
+(the shipped paper models' 20 s and 5 s of a 50 s window)."""
 
 
 class ModelError(TcsError, ValueError):
@@ -78,6 +85,11 @@ class Model:
     switching: List[ex.Node] = field(default_factory=list)
     raw: Dict[str, object] = field(default_factory=dict)
     structures: Optional[Structures] = None   # the analysis block (core/structures.py)
+    auto: Dict[str, object] = field(default_factory=dict)
+    """What is ``auto`` and still to be derived from data (:mod:`.derive`): ``constants``
+    (names), ``chi`` (equation names), ``window`` (True); empty when resolved."""
+    derived_law: Dict[str, float] = field(default_factory=dict)
+    """Time options of the laws that the file does not set, from the window (TIME_OPTIONS)."""
 
     @property
     def output_names(self) -> Tuple[str, ...]:
@@ -87,6 +99,15 @@ class Model:
     def physical_dependencies(self) -> Dict[str, Tuple[str, ...]]:
         """Model parameters each physical parameter is computed from."""
         return {k: tuple(sorted(v.names())) for k, v in self.physical.items()}
+
+
+def unresolved(model: Model) -> str:
+    """Return the fields of ``model`` still ``auto``, as a model file names them."""
+    out = ['constants.%s' % c for c in model.auto.get('constants', ())]
+    out += ["equation '%s': chi" % e for e in model.auto.get('chi', ())]
+    if model.auto.get('window'):
+        out.append('excitation.window')
+    return ', '.join(out)
 
 
 def model_search_path() -> List[Path]:
@@ -153,20 +174,30 @@ def _check_keys(d: Mapping[str, object], allowed: Iterable[str], where: str) -> 
                          % (where, extra[0], ', '.join(sorted(allowed))))
 
 
-def check_law(block: Mapping[str, object], where: str) -> Dict[str, object]:
+def time_options(block: Mapping[str, object], window: object) -> Dict[str, float]:
+    """Return the TIME_OPTIONS the law block leaves unset, from ``window`` (1 s if auto)."""
+    w = float(window) if isinstance(window, (int, float)) else 1.0
+    return {k: f * w for k, f in TIME_OPTIONS.items() if k not in block}
+
+
+def check_law(block: Mapping[str, object], where: str,
+              derived: Optional[Mapping[str, float]] = None) -> Dict[str, object]:
     """
     Return the checked ``law:`` block: ``type`` plus every option of that law.
 
     The options and their checks are the law's own declaration
-    (:mod:`tcs_identifier.core.laws`); ModelError names the field.
+    (:mod:`tcs_identifier.core.laws`); ModelError names the field.  ``derived`` gives
+    values of options the block does not set (the window's time options).
     """
     from .laws import LAWS
     kind = block.get('type', DEFAULT_LAW)
     if not isinstance(kind, str) or kind not in LAWS:
         raise ModelError("%s: type '%s' is not known (known: %s)"
                          % (where, kind, ', '.join(sorted(LAWS))))
+    own = {o.name for o in LAWS[kind].options}
+    given = dict({k: v for k, v in (derived or {}).items() if k in own}, **block)
     try:
-        options = LAWS[kind].check_options(block)
+        options = LAWS[kind].check_options(given)
     except ValueError as exc:
         raise ModelError('%s: %s' % (where, exc)) from None
     return dict(options, type=kind)
@@ -180,9 +211,13 @@ def compile_model(data: object, source: str) -> Model:
     where0 = '%s: model %r' % (source, name)
     _check_keys(data, MODEL_KEYS, where0)
     constants = {}
+    auto: Dict[str, object] = {}
     for k, v in _mapping(data.get('constants'), where0 + ': constants').items():
         if not str(k).isidentifier():
             raise ModelError("%s: constants: '%s' is not a valid name" % (where0, k))
+        if v == AUTO:       # a filter pole from the data's bandwidth (core/derive.py)
+            auto.setdefault('constants', []).append(str(k))
+            v = 1.0
         constants[str(k)] = _number(v, '%s: constants: %s' % (where0, k))
     signals = data.get('signals')
     if signals is not None:
@@ -197,11 +232,16 @@ def compile_model(data: object, source: str) -> Model:
     if not isinstance(eqs_raw, list) or not eqs_raw:
         raise ModelError('%s: equations: must be a non-empty list' % where0)
 
-    law = check_law(_mapping(data.get('law'), where0 + ': law'), where0 + ': law')
     exc = dict(EXCITATION_DEFAULTS)
     exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
     _check_keys(exc, set(EXCITATION_DEFAULTS), where0 + ': excitation')
+    if exc['window'] == AUTO:   # two periods of the slowest excited frequency (core/derive.py)
+        auto['window'] = True
+        exc['window'] = 1.0
     exc['window'] = _number(exc['window'], where0 + ': excitation: window', positive=True)
+    law_block = _mapping(data.get('law'), where0 + ': law')
+    derived_law = time_options(law_block, exc['window'])
+    law = check_law(law_block, where0 + ': law', derived_law)
     if exc['window'] > WINDOW_MAX:
         raise ModelError('%s: excitation: window: %r s is outside the admissible range '
                          '(at most %g s)' % (where0, exc['window'], WINDOW_MAX))
@@ -226,7 +266,11 @@ def compile_model(data: object, source: str) -> Model:
         seen_eq.add(ename)
         if 'output' not in e:
             raise ModelError('%s: output: missing' % where)
-        chi = _number(e.get('chi', 1.0), where + ': chi', positive=True)
+        chi = e.get('chi', AUTO)
+        if chi == AUTO:     # the data's bandwidth (core/derive.py)
+            auto.setdefault('chi', []).append(ename)
+            chi = 1.0
+        chi = _number(chi, where + ': chi', positive=True)
         sig_names = signals if signals is not None else _free_names(e, constants)
         out_node = ex.parse(e['output'], where + ': output', sig_names, constants)
         regs = _mapping(e.get('regressors'), where + ': regressors')
@@ -289,7 +333,7 @@ def compile_model(data: object, source: str) -> Model:
                   constants=constants, equations=tuple(equations), params=tuple(params),
                   initial=initial, gamma=gamma, law=law, excitation=exc, physical=physical,
                   physical_texts=physical_texts, interpolation=interpolation, bounds=bounds,
-                  raw=dict(data))
+                  raw=dict(data), auto=auto, derived_law=derived_law)
     model.structures = compile_structures(
         data.get('structures'), where0, tuple(signals or used_signals), constants,
         model.output_names, model.params, tuple(physical), ModelError)

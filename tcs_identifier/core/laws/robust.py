@@ -15,8 +15,9 @@ for every law through its options (docs/laws.md), bound the estimates:
   sigma always (biases the noise-free estimates by about sigma relative);
   ``switching``: sigma_i = sigma clip(u_i - 1, 0, 1), u_i the distance from the centre
   of the parameter's box in half-widths, i.e. no leakage inside the box [lo, hi]
-  (the model file's ``bounds``, else theta_ref +- ``sigma_bound``), full leakage
-  beyond twice its half-width (Ioannou's switching-sigma, per parameter);
+  (the model file's ``bounds``, else theta_ref +- ``sigma_bound`` if that is > 0, else
+  no box and no leakage: a default box would encode a scale), full leakage beyond twice
+  its half-width (Ioannou's switching-sigma, per parameter);
 - dead zone on the prediction error: the law adapts on e - clip(e, -d, d) with
   d = ``dead_zone`` times the running RMS of the output (continuous, so Heun's step
   stays second order);
@@ -54,6 +55,8 @@ def leakage(theta_i: float, lo_i: float, hi_i: float, mode: int, sigma: float) -
     if mode == SIGMA_FIXED:
         return sigma
     if mode == SIGMA_SWITCHING:
+        if not (np.isfinite(lo_i) and np.isfinite(hi_i)):
+            return 0.0      # no box (no bounds, sigma_bound 0): no switching leakage
         half = 0.5 * (hi_i - lo_i)
         if not half > 0.0:
             return sigma
@@ -87,9 +90,9 @@ ROBUST_OPTIONS = (
            "estimates by about sigma) or 'switching' (only outside the parameter box).",
            str, choices=tuple(SIGMA_MODES)),
     real('sigma', 0.1, 'Leakage sigma (>= 0), relative to the regressor power (scale-free).'),
-    real('sigma_bound', 100.0, 'Half-width of the box theta_ref +- sigma_bound outside which '
-         'switching leakage acts, for parameters without model-file bounds (> 0).',
-         strict=True),
+    real('sigma_bound', 0.0, 'Half-width of the box theta_ref +- sigma_bound outside which '
+         'switching leakage acts, for parameters without model-file bounds (>= 0; 0: no '
+         'box, so no switching leakage, for them).'),
     real('dead_zone', 0.0, 'Dead zone on the prediction error, as a fraction of the running '
          'RMS of the output (>= 0; 0: off).'),
     Option('projection', True, boolean,
@@ -114,8 +117,11 @@ def robust_params(opts, theta_ref: np.ndarray, lower: np.ndarray,
     lo = np.asarray(lower, dtype=float)
     hi = np.asarray(upper, dtype=float)
     b = float(opts['sigma_bound'])
-    box_lo = np.where(np.isfinite(lo), lo, ref - b)
-    box_hi = np.where(np.isfinite(hi), hi, ref + b)
+    if b > 0.0:
+        box_lo = np.where(np.isfinite(lo), lo, ref - b)
+        box_hi = np.where(np.isfinite(hi), hi, ref + b)
+    else:   # no box where the model gives no bounds: switching leakage off there
+        box_lo, box_hi = lo.copy(), hi.copy()
     inf = np.full(ref.shape, np.inf)
     plo, phi = (lo, hi) if opts['projection'] else (-inf, inf)
     return np.concatenate([[float(SIGMA_MODES[opts['sigma_mode']]), float(opts['sigma']),

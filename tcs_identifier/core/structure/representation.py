@@ -38,11 +38,14 @@ import numpy as np
 
 from .description import DescriptionError, Element, System
 from .poly import Poly, PolyError
+from ..derive import AUTO
 from ..models import EXCITATION_DEFAULTS     # written out in full into the generated file
 
 MU = 'mu'
-DEFAULTS = {'mu': 1.5, 'chi': 2.0}
-LAW_DEFAULTS = {'type': 'gradient', 'gamma': 10.0, 'gain_scaling': 'power', 'power_window': 20.0}
+DEFAULTS = {'mu': AUTO, 'chi': AUTO}
+"""mu and chi are derived from the data unless the description gives them (core/derive.py)."""
+NOMINAL_MU = 1.0
+"""The mu at which an ``auto`` model's comments give the true values (any mu > 0 would do)."""
 
 
 @dataclass
@@ -76,7 +79,7 @@ class Representation:
     """The generated identification model of a system, and what it can recover."""
 
     system: System
-    mu: float
+    mu: object                      # a number, or 'auto' (derived from the data)
     equations: List[ModelEquation]
     theta: Dict[str, Poly]
     truth: Dict[str, float]
@@ -216,14 +219,15 @@ def _settings(system: System) -> Tuple[float, float, dict, dict, dict]:
     mu = ident.get('mu', DEFAULTS['mu'])
     chi = ident.get('chi', DEFAULTS['chi'])
     for key, v in (('mu', mu), ('chi', chi)):
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
-            raise DescriptionError('%s.%s: must be a positive number, got %r' % (where, key, v))
-    given = dict(ident.get('law') or {})
-    # our gradient-law defaults; another law (rls, ...) takes only its own options
-    law = dict(LAW_DEFAULTS, **given) if given.get('type', 'gradient') == 'gradient' else given
+        if v != AUTO and (isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0):
+            raise DescriptionError("%s.%s: must be a positive number or 'auto', got %r"
+                                   % (where, key, v))
+    # the law's own defaults (the model format's: rls unless the description names one)
+    law = dict(ident.get('law') or {})
     exc = dict(EXCITATION_DEFAULTS, **(ident.get('excitation') or {}))
     initial = dict(ident.get('initial') or {})
-    return float(mu), float(chi), law, exc, initial
+    return (mu if mu == AUTO else float(mu)), (chi if chi == AUTO else float(chi)), law, exc, \
+        initial
 
 
 def _selected(system: System) -> List[Element]:
@@ -299,9 +303,10 @@ def build(system: System) -> Representation:
                 % (output, el.channel, el.layer, el.order, r,
                    '; output filtered for a differentiating link' if e else ''))
         equations.append(ModelEquation(el.name, output, chi, regs, el.order, r, filtered, desc))
-    values = dict(system.parameters, **{MU: mu})
+    mu_value = NOMINAL_MU if mu == AUTO else mu
+    values = dict(system.parameters, **{MU: mu_value})
     truth = {k: p.evaluate(values) for k, p in theta.items()}
-    physical, not_recovered, combos = solve(system, theta, mu)
+    physical, not_recovered, combos = solve(system, theta, mu_value)
     return Representation(system, mu, equations, theta, truth, physical, not_recovered,
                           combos, law, exc, initial)
 

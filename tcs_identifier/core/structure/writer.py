@@ -12,7 +12,8 @@ from typing import List
 
 import yaml
 
-from .representation import MU, Representation
+from .representation import MU, NOMINAL_MU, Representation
+from ..derive import AUTO
 
 
 def model_dict(rep: Representation) -> dict:
@@ -31,7 +32,7 @@ def model_dict(rep: Representation) -> dict:
                        % sys_.source,
         'signals': signals,
         'interpolation': {g: 'auto' for g in sys_.input_names if g in signals},
-        'constants': {MU: rep.mu},
+        'constants': {MU: rep.mu} if rep.mu != AUTO or _uses_mu(rep) else {},
         'law': dict(rep.law),
         'excitation': dict(rep.excitation),
         'equations': [{'name': eq.element, 'description': eq.description, 'output': eq.output,
@@ -42,6 +43,13 @@ def model_dict(rep: Representation) -> dict:
     }
 
 
+def _uses_mu(rep: Representation) -> bool:
+    """Return True when a regressor, an output or the physical map uses the filter pole."""
+    texts = [eq.output for eq in rep.equations] + list(rep.physical.values())
+    texts += [t for eq in rep.equations for t in eq.regressors.values()]
+    return any(_mentions(t, MU) for t in texts)
+
+
 def _mentions(text: str, name: str) -> bool:
     import re
     return re.search(r'\b%s\b' % re.escape(name), text) is not None
@@ -49,8 +57,13 @@ def _mentions(text: str, name: str) -> bool:
 
 def summary_lines(rep: Representation) -> List[str]:
     """Human-readable lines: model parameters, what is recovered and what is not."""
-    out = ['model parameters (true value = polynomial in the physical parameters, mu = %g):'
-           % rep.mu]
+    if rep.mu == AUTO:
+        head = ('model parameters (true value = polynomial in the physical parameters; mu is '
+                'auto, derived from the data: true values shown at mu = %g):' % NOMINAL_MU)
+    else:
+        head = ('model parameters (true value = polynomial in the physical parameters, '
+                'mu = %g):' % rep.mu)
+    out = [head]
     width = max(len(k) for k in rep.theta)
     for k, p in rep.theta.items():
         out.append('  %-*s = %s   (true %.10g)' % (width, k, p.text(), rep.truth[k]))
@@ -80,7 +93,8 @@ def model_text(rep: Representation) -> str:
         "nested filt(., mu) = F^j), y' = sum_j theta_yj F^j y + sum_j theta_uj F^j u, where u",
         'is the element input (1)-(2) plus its cross-links.  Equal coefficients in several',
         'equations are one shared parameter (identical channels, Note 4); distinct ones make',
-        'per-channel models (Note 5).  Edit freely; mu, chi, gains and windows are ours.',
+        'per-channel models (Note 5).  Edit freely; mu, chi and the window are derived from',
+        "the data where they read 'auto' (docs/models.md, \"Derived values\").",
         '',
     ] + summary_lines(rep)
     body = yaml.safe_dump(model_dict(rep), sort_keys=False, default_flow_style=False,
