@@ -13,8 +13,9 @@ from tcs_identifier.data import (
 HEADER = 't,u,y\n'
 #: A one-equation model of the two columns u, y.
 LINEAR = {'name': 'linear', 'signals': ['u', 'y'],
-          'equations': [{'name': 'e1', 'output': 'y', 'regressors': {'a': 'u'}}],
-          'parameters': {'a_phys': 'a'}}
+          'equations': [{'name': 'e1', 'output': 'y', 'chi': 1.0, 'regressors': {'a': 'u'}}],
+          'parameters': {'a_phys': 'a'}, 'law': {'type': 'gradient'},
+          'excitation': {'window': 50.0}}
 
 
 def stream(n=50, meta=None):

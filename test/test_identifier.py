@@ -11,6 +11,9 @@ from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs
 
 RICH = inputs('tracking', 'rich')
+#: The law and window of the sample-mechanics tests below (written before rls became the
+#: default and the window was derived from the data; the mechanics do not depend on them).
+MECHANICS = {'law': {'type': 'gradient'}, 'excitation': {'window': 50.0}}
 
 
 def data(system, duration, inputs=None, rate=100.0, jitter=False):
@@ -114,8 +117,8 @@ def test_set_gains_validates_before_changing_anything():
 
 
 def test_division_by_zero_in_a_model_is_a_sample_error(tmp_path):
-    model = load_model({'name': 'div', 'signals': ['u', 'z'], 'equations': [
-        {'name': 'e', 'output': 'z', 'regressors': {'a': '1 / u'}}]})
+    model = load_model(dict(MECHANICS, name='div', signals=['u', 'z'], equations=[
+        {'name': 'e', 'output': 'z', 'chi': 1.0, 'regressors': {'a': '1 / u'}}]))
     ident = Identifier(model)
     ident.step(0.0, [1.0, 0.0])
     ident.step(0.1, [2.0, 0.1])
@@ -127,9 +130,10 @@ def test_division_by_zero_in_a_model_is_a_sample_error(tmp_path):
 
 def test_hold_interpolation_is_exact_for_inputs_switched_at_samples():
     """A filter of a zero-order-hold input, compared with its closed form."""
-    model = load_model({'name': 'zoh', 'signals': ['u', 'z'], 'interpolation': {'u': 'hold'},
-                        'equations': [{'name': 'e', 'output': 'filt(u, 2.0)',
-                                       'regressors': {'a': 'z'}}]})
+    model = load_model(dict(MECHANICS, name='zoh', signals=['u', 'z'],
+                            interpolation={'u': 'hold'},
+                            equations=[{'name': 'e', 'output': 'filt(u, 2.0)', 'chi': 1.0,
+                                        'regressors': {'a': 'z'}}]))
     ident = Identifier(model)
     t = np.arange(0, 201) * 0.05
     u = np.where((t // 1.0) % 2 == 0, 1.0, -1.0)       # switches at t = 1, 2, ... (samples)
@@ -143,8 +147,9 @@ def test_hold_interpolation_is_exact_for_inputs_switched_at_samples():
 
 def test_relay_output_is_integrated_piecewise_between_samples():
     """filt(|u| sign(w)) with u, w linear between samples crossing zero inside an interval."""
-    model = load_model({'name': 'relay', 'signals': ['u', 'w', 'z'], 'equations': [
-        {'name': 'e', 'output': 'filt(abs(u) * sign(w), 1.0)', 'regressors': {'a': 'z'}}]})
+    model = load_model(dict(MECHANICS, name='relay', signals=['u', 'w', 'z'], equations=[
+        {'name': 'e', 'output': 'filt(abs(u) * sign(w), 1.0)', 'chi': 1.0,
+         'regressors': {'a': 'z'}}]))
     ident = Identifier(model)
     # u goes 1 -> -1 (zero at t = 0.5), w goes -1 -> 3 (zero at t = 0.25) over one interval.
     ident.run(np.array([0.0, 1.0]), np.array([[1.0, -1.0, 0.0], [-1.0, 3.0, 0.0]]))

@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
           'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
-          'matplotlib': 'python3-matplotlib'}
+          'matplotlib': 'python3-matplotlib', 'mujoco': 'python3-mujoco-pip'}
 #: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
 OPTIONAL = {'compression', 'backports', 'lz4'}
 #: Used without an import: the pytest.ini timeout setting needs pytest-timeout; the launch

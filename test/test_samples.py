@@ -149,8 +149,8 @@ def test_backwards_jump_resets(stream):
 def test_non_finite_regressor_from_the_identifier():
     model = load_model({
         'name': 'ratio', 'signals': ['u', 'z'],
-        'equations': [{'name': 'e1', 'output': 'z', 'regressors': {'a': 'u / z'}}],
-        'parameters': {'a_phys': 'a'},
+        'equations': [{'name': 'e1', 'output': 'z', 'chi': 1.0, 'regressors': {'a': 'u / z'}}],
+        'parameters': {'a_phys': 'a'}, 'law': {'type': 'gradient'}, 'excitation': {'window': 50.0},
     })
     ident = Identifier(model)
     gate = SampleGate(ident.signal_names)

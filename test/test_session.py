@@ -100,8 +100,8 @@ def test_stop_policy_stops_at_the_first_bad_sample(rich, at, reason):
 def test_non_finite_regressor_dropped_alike():
     model = load_model({
         'name': 'ratio', 'signals': ['u', 'z'],
-        'equations': [{'name': 'e1', 'output': 'z', 'regressors': {'a': 'u / z'}}],
-        'parameters': {'a_phys': 'a'},
+        'equations': [{'name': 'e1', 'output': 'z', 'chi': 1.0, 'regressors': {'a': 'u / z'}}],
+        'parameters': {'a_phys': 'a'}, 'law': {'type': 'gradient'}, 'excitation': {'window': 50.0},
     })
     stamps = np.arange(40, dtype=np.int64) * 10_000_000 + WALL
     values = np.column_stack([np.ones(40), 1.0 + np.sin(np.arange(40))])

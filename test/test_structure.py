@@ -189,8 +189,8 @@ TRACKING = {
                {'tf': {'num': ['b_y'], 'den': [1, 'a_y', 0]}}],
     'links': [{'to': 'y1_2', 'from': 'g2 - y2_2', 'type': 'derivative', 'gain': -1, 'kd': '-k'},
               {'to': 'y2_2', 'from': 'g1 - y1_2', 'type': 'derivative', 'gain': 1, 'kd': 'k'}],
-    'identification': {'elements': ['y1_1', 'y1_2']},       # one channel (Note 4)
-}
+    'identification': {'elements': ['y1_1', 'y1_2'], 'mu': 1.5},   # one channel (Note 4),
+}                                                                  # the paper's mu1
 
 
 def test_generated_model_of_example_1_is_the_papers_36():

@@ -20,7 +20,7 @@ import json
 import sys
 
 from .common import add_data_arguments, CliError, key_values, Progress, run_main
-from .identify import _read
+from .identify import _read, derive_model
 from .preflight import add_options, check_gap_factor, check_stream
 from ..core.analysis import AnalysisError, analyze_stream
 from ..core.expressions import ExpressionError
@@ -131,6 +131,7 @@ def run(args) -> int:
     mapping = key_values(args.map, '--map', numeric=False)
     truth = key_values(args.truth, '--truth') or None
     check_gap_factor(args.gap_factor)
+    model = derive_model(model, stream, stream.columns(model.signals, mapping))[0]
     # The analysis reads a diverging record up to where it diverges: no range on values.
     check_stream(args, stream, Guard(Identifier(model)), limit=None)
     progress = Progress(PROG, 'traced', enabled=not args.quiet)

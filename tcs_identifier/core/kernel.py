@@ -232,6 +232,20 @@ def model_functions(model: Model) -> List[str]:
     return lines
 
 
+def _package_sources(module: str) -> str:
+    """
+    Return the text of every module beside the law step's (the helpers it calls).
+
+    numba links a cached function with the compiled code of the functions it calls
+    (:mod:`.laws.robust`, say) and does not see when only those change: the kernel's
+    hash covers them, so a change there compiles a new kernel.
+    """
+    path = getattr(sys.modules.get(module), '__file__', None)
+    if not path:
+        return ''
+    return ''.join(p.read_text() for p in sorted(Path(path).parent.glob('*.py')))
+
+
 def source(model: Model, law_step: Callable, switching: bool = False,
            signals: bool = False) -> str:
     """
@@ -242,7 +256,7 @@ def source(model: Model, law_step: Callable, switching: bool = False,
     """
     fn = getattr(law_step, 'py_func', law_step)
     try:
-        law_text = inspect.getsource(fn)
+        law_text = inspect.getsource(fn) + _package_sources(fn.__module__)
     except (OSError, TypeError):
         law_text = fn.__qualname__
     law_hash = hashlib.sha256(law_text.encode()).hexdigest()[:16]

@@ -14,6 +14,7 @@ about once a second ``/diagnostics``.  Services: ``~/reset`` (std_srvs/Trigger) 
 that can be changed while it runs.  Parameters and topics: ``docs/nodes.md``.
 """
 
+import os
 import sys
 import time
 
@@ -30,13 +31,17 @@ from tcs_identifier.core.analysis.live import LiveAnalysis
 from tcs_identifier.core.guarded import admissible, health
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
-from tcs_identifier.core.models import load_model, ModelError
+from tcs_identifier.core.derive import DeriveError, resolve
+from tcs_identifier.core.models import compile_model, load_model, ModelError, unresolved
 from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import DROP, REJECTED, SampleGate, Verdict
 from tcs_identifier.core.segments import DEFAULT_GAP_FACTOR
 from tcs_identifier.core.session import Session
 from tcs_identifier.core.summary import physical_identifiable
+from tcs_identifier.data.errors import DataError
 from tcs_identifier.data.jointstate import split_ns, stamp_ns
+from tcs_identifier.data.multisource import SourceError
+from tcs_identifier.data.recording import read_for_model
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.latency import LatencyMeter
 from tcs_identifier.nodes.messages import diagnostic_status, ERROR, JointStateWriter, NS_PER_S
@@ -54,6 +59,11 @@ STATIC = (
     ParamSpec('model', 'tracking',
               'Identification model: a shipped name (tracking, corrector) or the path of a '
               'model file (docs/models.md).', read_only=True),
+    ParamSpec('derive_from', '',
+              "A recording (CSV or bag) from which the model's auto values (mu, chi, the "
+              'excitation window; docs/models.md, "Derived values") are derived, as '
+              "tcs-identify derives them from its data; '' and such a model: refused.",
+              read_only=True),
     ParamSpec('qos.profile', 'reliable',
               "QoS of the signals subscription: 'reliable' (RELIABLE) or 'sensor_data' "
               '(BEST_EFFORT, as qos_profile_sensor_data); both KEEP_LAST qos.depth.',
@@ -184,20 +194,49 @@ def check_gains(scratch, values, changes=None):
         scratch.set_gains(law_options=saved)
 
 
-def build_model(name, constants=None):
-    """Load the model, with ``constants`` replacing the file's; ConfigError on failure."""
+def build_model(name, constants=None, resolved=None):
+    """
+    Load the model, with ``constants`` replacing the file's; ConfigError on failure.
+
+    ``resolved``: the model with its auto values derived (:func:`derive_model`), whose
+    file content the constants then change.
+    """
     try:
-        model = load_model(name)
+        model = resolved or load_model(name)
     except ModelError as exc:
         raise ConfigError('parameter %r: %s' % ('model', exc)) from None
     changed = sorted(c for c, v in (constants or {}).items() if model.constants.get(c) != v)
     if changed:
         try:
-            model = load_model(name, overrides={'constants': dict(constants)})
+            if resolved is not None:
+                model = compile_model(dict(resolved.raw, constants=dict(constants)),
+                                      resolved.source)
+            else:
+                model = load_model(name, overrides={'constants': dict(constants)})
         except ValueError as exc:   # ModelError or ExpressionError
             raise ConfigError('parameter %s: %s' % (', '.join(
                 "'constants.%s'" % c for c in changed), exc)) from None
     return model
+
+
+def derive_model(model, values):
+    """
+    Return ``model`` with its auto values derived from the recording ``derive_from``.
+
+    The same rules as ``tcs-identify`` on the same data (:mod:`..core.derive`); ConfigError
+    naming the parameter when there is no recording or it cannot give them.
+    """
+    path = values.get('derive_from') or ''
+    if not path:
+        raise ConfigError("parameter 'model': model '%s' has auto values (%s): give "
+                          "derive_from (a recording of the plant, CSV or bag) or set them in "
+                          'the model file (docs/models.md, "Derived values")'
+                          % (model.name, unresolved(model)))
+    try:
+        t, v = read_for_model(os.path.expanduser(path), model.signals, values)
+        return resolve(model, t, v)[0]
+    except (DataError, DeriveError, SourceError) as exc:
+        raise ConfigError("parameter 'derive_from': %s" % exc) from None
 
 
 def warm_up(model):
@@ -251,12 +290,19 @@ class IdentifierNode(Node):
         values = self._declare(STATIC)
         self._model_name = values['model']
         model = build_model(self._model_name)
+        self._resolved = None
+        if model.auto:
+            # The signal map and sources do not depend on the auto values: read the
+            # recording with them, then declare the rest from the resolved model.
+            first = [s for s in model_specs(model) if s.name.startswith('signal_map.')]
+            values.update(self._declare(first + list(source_specs(model))))
+            model = self._resolved = derive_model(model, values)
         specs = model_specs(model) + source_specs(model)
         values.update(self._declare(specs))
         self._names = [s.name for s in STATIC + specs]
         constants = _group(values, 'constants.')
         if constants != model.constants:
-            model = build_model(self._model_name, constants)
+            model = build_model(self._model_name, constants, self._resolved)
         self._signal_map = self._make_map(model, values)
         self._reader = RawSampleReader(self._signal_map)
         self._multi = make_multisource(values, model)
@@ -493,7 +539,7 @@ class IdentifierNode(Node):
         signal_map = self._make_map(model, values)
         rebuild = any(k.startswith('constants.') for k in changes)
         if rebuild:
-            model = build_model(self._model_name, _group(values, 'constants.'))
+            model = build_model(self._model_name, _group(values, 'constants.'), self._resolved)
             new = build_identifier(model, values)
             new.adaptation = self.ident.adaptation
         else:

@@ -49,14 +49,18 @@ class Trace:
 def probe_model(model: Model) -> Model:
     """Return the probe: one equation per regressor ('o:p') and per output ('o')."""
     raw = {k: v for k, v in model.raw.items()
-           if k in ('name', 'system', 'signals', 'constants', 'interpolation', 'excitation')}
+           if k in ('name', 'system', 'signals', 'interpolation')}
+    # the model's numbers (its auto values derived), a fixed-gain law that never adapts
+    raw.update({'constants': dict(model.constants), 'excitation': dict(model.excitation)})
     eqs = []
     for e in model.equations:
-        eqs.append({'name': e.name, 'output': e.output_text, 'regressors': {_UNUSED: '0'}})
+        eqs.append({'name': e.name, 'output': e.output_text, 'chi': 1.0,
+                    'regressors': {_UNUSED: '0'}})
         for p, text in zip(e.params, e.regressor_texts):
-            eqs.append({'name': '%s:%s' % (e.name, p), 'output': text,
+            eqs.append({'name': '%s:%s' % (e.name, p), 'output': text, 'chi': 1.0,
                         'regressors': {_UNUSED: '0'}})
-    raw.update({'equations': eqs, 'law': {'gain_scaling': 'none', 'warmup': 0.0}})
+    raw.update({'equations': eqs,
+                'law': {'type': 'gradient', 'gain_scaling': 'none', 'warmup': 0.0}})
     return load_model(raw)
 
 

@@ -29,6 +29,9 @@ The law runs in continuous time; between samples a Heun (trapezoidal) step uses 
 regressors at both ends of each segment (method notes: hold-and-Euler biases the
 estimates by about 7 % at 100 Hz).
 
+The robust modifications (:mod:`.robust`) have no leakage box by default (``sigma_bound``
+0): a box of a fixed size would encode a scale, and a servo's gain of 400 is not large.
+
 The class :class:`GradientLaw` declares the options of the model file's ``law:`` block
 for ``type: gradient`` (the contract of a law: :mod:`.base`).
 """

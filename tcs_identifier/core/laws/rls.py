@@ -61,6 +61,8 @@ Uncertainty: Cov(thetahat) = R^-1 M R^-1 with M the forgetting-weighted sum of g
 g_k = int_block psi (y - psi^T thetahat) over consecutive blocks of ``std_block``
 seconds (batch means: valid for residuals correlated over less than a block, and for
 noise in the regressors too).  :meth:`RLSLaw.covariance` computes it from the state.
+A model file that does not set ``std_block`` or ``power_window`` gets 0.1 and 0.4 of its
+excitation window (:data:`..models.TIME_OPTIONS`); the leakage box is off by default.
 """
 
 from typing import Optional, Tuple
