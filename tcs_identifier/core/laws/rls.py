@@ -16,9 +16,13 @@ inputs linear between the piece's ends, like the model's filters (35)
 
     int e^{-lambda (t - s)} sum_o (y_o - theta^T psi_o)^2 ds  (+ the prior P0),
 
-in information form: R' = -lambda (R - R0) + sum_o psi_o psi_o^T, R(t0) = R0 = P0^-1,
-and thetahat' = R^-1 sum_o psi_o (y_o - psi_o^T thetahat).  Forgetting pulls R
-towards R0 rather than towards 0, so the covariance P = R^-1 never exceeds P0: when
+in information form: R' = -lambda (R - R0) + sum_o psi_o psi_o^T, R(t0) = R0,
+and thetahat' = R^-1 sum_o psi_o (y_o - psi_o^T thetahat).  The prior is relative to the
+data: R0 = diag(P_psi,i) / P0, with P_psi,i the power of psi_i over the start-up hold, set
+at the segment's first live piece (until then, and for a regressor without power,
+1 / P0): so P0 = 1e8 weighs as 1e-8 s of data whatever the signals' scale (an absolute
+1 / P0 held estimates of signals 1000 times smaller 95 % off).  Forgetting pulls R
+towards R0 rather than towards 0, so the covariance P = R^-1 never exceeds R0^-1: when
 excitation is lost P returns to P0 instead of winding up, thetahat stays put (its rate
 is zero without excitation), and adaptation restarts with the initial gain when
 excitation returns.
@@ -152,6 +156,7 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt):
     bcnt = nzs + nsig * NOISE_SIZE
     iv = bcnt + 1
     bst = iv + 1
+    r0o = bst + 1
     for i in range(n):
         ls[i] = ls[tl + i]
     ls[iv] += h
@@ -185,6 +190,14 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt):
     for o in range(m):
         ls[sz + o] = lw * ls[sz + o] + 0.5 * h * (lw * za[o] * za[o] + zb[o] * zb[o])
     ls[co] += h
+    if live and ls[r0o] < 0.0:
+        # The segment's first live piece (R0 still unset, < 0): the prior in units of the
+        # regressors' power.
+        for i in range(n):
+            pw = ls[sp + i] / ls[wo] if ls[wo] > 0.0 else 0.0
+            ls[r0o + i] = r0 * pw if pw > 0.0 else r0
+            for k in range(n):
+                ls[rr + i * n + k] = ls[r0o + i] if i == k else 0.0
     # Window weights ww (1: the equation's piece counts) and the nuisance dimension (all
     # nuisance terms while a window is open; none otherwise: closed blocks are inert).
     ww = np.ones(m)
@@ -217,7 +230,7 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt):
                 for k in range(n):
                     a[i, k] = ee * ls[rr + i * n + k]
         for i in range(d):
-            a[i, i] += (1.0 - ee) * r0
+            a[i, i] += (1.0 - ee) * (abs(ls[r0o + i]) if i < n else r0)
         g = np.zeros(d)
         va = np.zeros(d)
         vb = np.zeros(d)
@@ -564,7 +577,7 @@ class RLSLaw(Law):
                 ('R_cc', k * k), ('snapshot_on', 1), ('snapshot_owner', 1),
                 ('snapshot', n + n * n + n * k + k * k + k), ('theta_ls', n), ('delta', n),
                 ('signal_noise', self._nsig * NOISE_SIZE), ('noise_count', 1),
-                ('interval', 1), ('bias_status', 1))
+                ('interval', 1), ('bias_status', 1), ('R0', n))
 
     def _offset(self, part: str) -> int:
         """Return the offset of a part of the state."""
@@ -589,6 +602,8 @@ class RLSLaw(Law):
         s[tl:tl + n] = theta0
         # Until its first live sample the compensation waits (hold, noise levels).
         s[self._offset('bias_status')] = 2.0 if self.opts['bias_compensation'] else 0.0
+        r0 = self._offset('R0')
+        s[r0:r0 + n] = -1.0 / self.opts['initial_covariance']     # < 0: not set yet
         return s
 
     def params(self) -> np.ndarray:
