@@ -97,8 +97,8 @@ def samples(reference, rate):
 
 def identify(ts, cols, law='gradient', record=False, **options):
     model = load_model('tracking', {'constants': {'mu1': MU},
-                                    'law': {'gamma': GAMMA, 'gain_scaling': 'power',
-                                            'power_window': TAU_P}})
+                                    'law': {'type': 'gradient', 'gamma': GAMMA,
+                                            'gain_scaling': 'power', 'power_window': TAU_P}})
     assert [e.chi for e in model.equations] == [CHI_X, CHI_Y]
     ident = Identifier(model, dict(type=law, **options))
     hist = ident.run(ts, np.column_stack([cols[s] for s in ident.signal_names]), record=record)

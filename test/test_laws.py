@@ -167,9 +167,14 @@ def test_rls_does_not_wind_up_over_a_long_silence_and_recovers():
     offset = sum(size for _, size in layout[:4])
     r = ident._ls[offset:offset + n * n].reshape(n, n)
     p = np.linalg.inv(r)
-    cov_bound = ident.law.opts['initial_covariance']
-    assert np.max(np.linalg.eigvalsh(p)) <= cov_bound * (1 + 1e-9)
-    assert np.max(np.linalg.eigvalsh(p)) > 0.5 * cov_bound      # excitation was really lost
+    # The bound is the prior R0 = diag(P_psi) / P0 (relative to the regressors' power,
+    # docs/laws.md): in its metric, R0^(1/2) P R0^(1/2) <= I.
+    start = ident.law._offset('R0')
+    r0 = ident._ls[start:start + n]
+    assert np.all(r0 > 0) and np.any(r0 != 1.0 / ident.law.opts['initial_covariance'])
+    scaled = np.sqrt(r0)[:, None] * p * np.sqrt(r0)[None, :]
+    assert np.max(np.linalg.eigvalsh(scaled)) <= 1 + 1e-9
+    assert np.max(np.linalg.eigvalsh(scaled)) > 0.5             # excitation was really lost
     hist = ident.run(t[cuts[1]:], vals[cuts[1]:])
     err = worst(ident, hist.theta, plant.parameters)
     assert np.all(err[hist.t >= hist.t[0] + 30.0] < 0.01)

@@ -174,19 +174,34 @@ def test_best_effort_publisher_is_reported(context, executor, spin):
         ident.destroy_node()
 
 
-def test_shipped_pan_tilt_example_loads(context):
+def test_shipped_pan_tilt_example_loads(context, tmp_path):
+    import yaml
+    from tcs_identifier.core.plants import make_plant, simulate
+    from tcs_identifier.data import SampleStream, write_csv
     from tcs_identifier.nodes.params import unknown_overrides
-    path = CONFIG.parent / 'examples' / 'pan_tilt.yaml'
+    # The example derives its auto values from a recording of the robot (derive_from): here
+    # 40 s of the pan_tilt plant, its columns named as the model's signals.
+    plant = make_plant('pan_tilt')
+    t, v = simulate(plant, 40.0, 200.0)
+    write_csv(tmp_path / 'first.csv', SampleStream(t, plant.signal_names, v))
+    raw = yaml.safe_load((CONFIG.parent / 'examples' / 'pan_tilt.yaml').read_text())
+    raw['/**/identifier_node']['ros__parameters']['derive_from'] = str(tmp_path / 'first.csv')
+    path = tmp_path / 'pan_tilt.yaml'
+    path.write_text(yaml.safe_dump(raw))
     ident = IdentifierNode(context=context, cli_args=['--ros-args', '-r', '__ns:=/robot1',
                                                       '--params-file', str(path)])
     try:
         assert unknown_overrides(ident) == []
+        assert ident.ident.model.name == 'pan_tilt' and not ident.ident.model.auto
         assert sorted(s.topic_name for s in ident._source_subs.values()) == [
             '/joint_states', '/pan_tilt/cmd']
         assert ident._multi.master == '/joint_states'
         assert ident._multi.aligner.max_age_ns == 50_000_000
-        assert 'x <- /joint_states sensor_msgs/msg/JointState pan.velocity' in (
-            ident._multi.describe())
+        described = ident._multi.describe()
+        for line in ('g1 <- /pan_tilt/cmd sensor_msgs/msg/JointState pan.position',
+                     'y1_1 <- /joint_states sensor_msgs/msg/JointState pan.velocity',
+                     'y2_2 <- /joint_states sensor_msgs/msg/JointState tilt.position'):
+            assert line in described, described
     finally:
         ident.destroy_node()
 

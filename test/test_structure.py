@@ -288,7 +288,7 @@ def test_shipped_examples_identified_within_one_percent(which, shared):
         assert set(rep.not_recovered) == {'km', 'ks'}
 
 
-@pytest.mark.parametrize('which', ['two_layer', 'three_channel'])
+@pytest.mark.parametrize('which', ['two_layer', 'three_channel', 'pan_tilt'])
 def test_shipped_model_files_are_the_generated_ones(which):
     text = (ROOT / 'config' / 'models' / ('%s.yaml' % which)).read_text()
     generated = model_text(build(load_system(which)))

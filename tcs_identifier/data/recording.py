@@ -4,14 +4,16 @@
 A recording read for a model: its stamps and the model's signals, one call for every reader.
 
 identifier_node derives a model's ``auto`` values (:mod:`tcs_identifier.core.derive`) from a
-recording of the robot (``derive_from``): a CSV, a bag of one JointState topic (names
-through ``signal_map``) or a bag of several topics (the node's ``source.*`` parameters,
-aligned as live).  ``tcs-identify`` reads its data the same way.
+recording of the robot (``derive_from``): a CSV (columns named as the model's signals, or
+as ``signal_map`` names them), a bag of one JointState topic (names through
+``signal_map``) or, when the node reads several topics (``source.*``), a bag of them,
+aligned as live.
 """
 
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -30,7 +32,7 @@ def read_for_model(path: str | os.PathLike[str], signals: Sequence[str],
     ``align.*``).  DataError (one line) when the file cannot give the signals.
     """
     multi = from_parameters(params, signals)
-    if multi is not None:
+    if multi is not None and Path(path).is_dir():     # a bag of the node's topics
         ns, values, _ = read_sources(path, multi)
         t = ns / 1e9
     else:

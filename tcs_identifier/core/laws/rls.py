@@ -19,8 +19,9 @@ inputs linear between the piece's ends, like the model's filters (35)
 in information form: R' = -lambda (R - R0) + sum_o psi_o psi_o^T, R(t0) = R0,
 and thetahat' = R^-1 sum_o psi_o (y_o - psi_o^T thetahat).  The prior is relative to the
 data: R0 = diag(P_psi,i) / P0, with P_psi,i the power of psi_i over the start-up hold, set
-at the segment's first live piece (until then, and for a regressor without power,
-1 / P0): so P0 = 1e8 weighs as 1e-8 s of data whatever the signals' scale (an absolute
+at the segment's first live piece (until then, without a hold, and for a regressor
+without power, 1 / P0): so P0 = 1e8 weighs as 1e-8 s of data whatever the signals' scale
+(an absolute
 1 / P0 held estimates of signals 1000 times smaller 95 % off).  Forgetting pulls R
 towards R0 rather than towards 0, so the covariance P = R^-1 never exceeds R0^-1: when
 excitation is lost P returns to P0 instead of winding up, thetahat stays put (its rate
@@ -194,7 +195,7 @@ def rls_piece(h, pa, pb, za, zb, xa, xb, last, v, ls, lp, adapt):
         # The segment's first live piece (R0 still unset, < 0): the prior in units of the
         # regressors' power.
         for i in range(n):
-            pw = ls[sp + i] / ls[wo] if ls[wo] > 0.0 else 0.0
+            pw = ls[sp + i] / ls[wo] if ls[wo] > 0.0 and warm > 0.0 else 0.0
             ls[r0o + i] = r0 * pw if pw > 0.0 else r0
             for k in range(n):
                 ls[rr + i * n + k] = ls[r0o + i] if i == k else 0.0
