@@ -21,10 +21,9 @@ from pathlib import Path
 import sys
 import tempfile
 
-from tcs_identifier.cli import identify
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-import mujoco_pan_tilt as mp  # noqa: E402 - the test folder's helper, found through sys.path
+import mujoco_pan_tilt as mp  # noqa: E402, I100 - the test folder's helper, through sys.path
+from tcs_identifier.cli import identify  # noqa: E402, I100
 
 
 def run(folder, t, signals, truth, ts=1.0, amplitude=1.0, law=None):

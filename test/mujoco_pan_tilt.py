@@ -22,9 +22,9 @@ import numpy as np
 
 SETS = {
     # inertias [kg m^2]: pan link about z, tilt link (isotropic), rotor armatures
-    'light': dict(i_pan=0.0015, j_tilt=0.0003, arm_pan=0.0002, arm_tilt=0.0012,
-                  kp_pan=0.8, kp_tilt=0.7, d_pan=0.056, d_tilt=0.042,
-                  k_pan=0.1, k_tilt=0.05, k_between=0.1),
+    'light': {'i_pan': 0.0015, 'j_tilt': 0.0003, 'arm_pan': 0.0002, 'arm_tilt': 0.0012,
+              'kp_pan': 0.8, 'kp_tilt': 0.7, 'd_pan': 0.056, 'd_tilt': 0.042,
+              'k_pan': 0.1, 'k_tilt': 0.05, 'k_between': 0.1},
 }
 SETS['heavy'] = dict(SETS['light'], **{k: 10.0 * SETS['light'][k]
                                        for k in ('i_pan', 'j_tilt', 'arm_pan', 'arm_tilt')})

@@ -69,7 +69,8 @@ def test_bad_description_is_one_line(tmp_path, capsys):
     assert err.count('\n') == 1
     assert err.startswith("tcs-model: error: %s: measured: signal 'y1_1' is not measured" % src)
     assert main(['show', 'no_such_system']) == 2
-    assert "unknown system 'no_such_system' (shipped systems: pan_tilt, three_channel, two_layer" in \
+    assert ("unknown system 'no_such_system' (shipped systems: pan_tilt, three_channel, "
+            'two_layer') in \
         capsys.readouterr().err
     src.write_text('layers: [{A: [[-1]], B: [1], C: [1]}]\nparameters: {mu: 1.0}\n')
     assert main(['show', str(src)]) == 2

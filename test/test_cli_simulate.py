@@ -92,7 +92,7 @@ def test_config_file_and_flag_precedence(tmp_path, capsys):
 
 @pytest.mark.parametrize('argv, message', [
     (['tracker', '-o', 'x.csv'], "unknown system 'tracker' (one of: tracking, corrector, layered, "
-     'three_channel, two_layer; or a system description file'),
+     'pan_tilt, three_channel, two_layer; or a system description file'),
     (['tracking'], 'required: -o/--output'),
     (['-o', 'x.csv'], 'no SYSTEM given'),
     (['tracking', '--rate', 'fast', '-o', 'x.csv'], 'argument --rate: invalid float value'),

@@ -20,8 +20,10 @@ from .common import CliError, Progress, run_main
 from .live import add_live_options, LIVE_OPTIONS
 from .report import check_out, write_report
 from .table import format_result
+from ..core.derive import resolve
 from ..core.identifier import Identifier
 from ..core.laws import LAWS
+from ..core.models import load_model
 from ..core.plants import check_run, make_plant, PlantConfigError, simulate
 from ..core.presets import inputs as preset_inputs
 from ..core.session import Session
@@ -90,7 +92,14 @@ def run_offline(args) -> int:
     check_run(duration, args.rate, args.noise, args.noise_relative or 0.0)
     out = check_out(args.report) if args.report else None
     plant = make_plant(args.system, None, inputs)
-    session = Session(Identifier(args.system, {'type': args.law} if args.law else None))
+    model = load_model(args.system)
+    run = None
+    if model.auto:      # its auto values come from the data: this run's (docs/models.md)
+        run = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1,
+                       noise_relative=args.noise_relative or 0.0)
+        cols = dict(zip(plant.signal_names, run[1].T))
+        model = resolve(model, run[0], np.column_stack([cols[s] for s in model.signals]))[0]
+    session = Session(Identifier(model, {'type': args.law} if args.law else None))
     ident = session.identifier
     problem = session.guard.check_period(1.0 / args.rate, hint=False)   # the preflight
     if problem:
@@ -100,8 +109,8 @@ def run_offline(args) -> int:
     print('%s: simulating %s for %g s at %g Hz (%s input), then identifying with the %s '
           'model' % (PROG, args.system, duration, args.rate, args.input or 'rich', args.system),
           file=sys.stderr)
-    t, v = simulate(plant, duration, args.rate, noise_std=args.noise, seed=1,
-                    noise_relative=args.noise_relative or 0.0)
+    t, v = run or simulate(plant, duration, args.rate, noise_std=args.noise, seed=1,
+                           noise_relative=args.noise_relative or 0.0)
     cols = dict(zip(plant.signal_names, v.T))
     values = np.column_stack([cols[s] for s in ident.signal_names])
     trace = None

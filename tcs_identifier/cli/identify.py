@@ -272,8 +272,8 @@ def derive_model(model, stream: SampleStream, values: np.ndarray):
     try:
         return resolve(model, np.asarray(stream.t)[good], values[good])
     except DeriveError as exc:
-        raise CliError('%s: %s (model %s: %s)' % (stream.source, exc, model.name,
-                                                   unresolved(model))) from None
+        raise CliError('%s: %s (model %s: %s)'
+                       % (stream.source, exc, model.name, unresolved(model))) from None
 
 
 def identify(args, prep: Prepared, prog: str = PROG) -> Identified:

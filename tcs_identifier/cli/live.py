@@ -25,6 +25,7 @@ import time
 from typing import Optional
 
 from tcs_identifier.cli.common import CliError, fail, run_main
+from tcs_identifier.core.models import load_model
 from tcs_identifier.core.safeyaml import load_yaml_file, YamlError
 from tcs_identifier.core.systems import SYSTEMS
 from tcs_identifier.nodes.processes import claim_domain, DEMO_DOMAINS, NodeProcess, ros_env
@@ -360,6 +361,10 @@ def _run(args, env, log_dir):
     if args.report:
         from .report import check_out
         check_out(args.report)
+    if args.params_file is None and load_model(SYSTEMS[args.system].model).auto:
+        raise CliError('--system %s: its model derives values from a recording of the plant '
+                       '(derive_from, docs/robot.md); run it with --offline, or give '
+                       '--params-file' % args.system)
     params = args.params_file or share_file('config/%s.yaml' % args.system)
     plant_cfg, _ = read_params_file(params)
     system = plant_cfg.get('system', args.system)

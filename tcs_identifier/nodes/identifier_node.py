@@ -28,10 +28,10 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool, Trigger
 
 from tcs_identifier.core.analysis.live import LiveAnalysis
+from tcs_identifier.core.derive import DeriveError, resolve
 from tcs_identifier.core.guarded import admissible, health
 from tcs_identifier.core.identifier import Identifier, SampleError
 from tcs_identifier.core.laws import LAWS, parameter_options
-from tcs_identifier.core.derive import DeriveError, resolve
 from tcs_identifier.core.models import compile_model, load_model, ModelError, unresolved
 from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.core.samples import DROP, REJECTED, SampleGate, Verdict
@@ -229,7 +229,7 @@ def derive_model(model, values):
     path = values.get('derive_from') or ''
     if not path:
         raise ConfigError("parameter 'model': model '%s' has auto values (%s): give "
-                          "derive_from (a recording of the plant, CSV or bag) or set them in "
+                          'derive_from (a recording of the plant, CSV or bag) or set them in '
                           'the model file (docs/models.md, "Derived values")'
                           % (model.name, unresolved(model)))
     try:
