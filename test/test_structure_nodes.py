@@ -87,7 +87,7 @@ def test_unknown_described_system_is_one_line(context, tmp_path):
         PlantNode(context=context, parameter_overrides=[Parameter('system', value='nope')])
     text = str(info.value)
     assert "parameter 'system' must be one of tracking, corrector, layered, pan_tilt, " \
-        "three_channel, two_layer or a system description file (docs/systems.md), " \
+        'three_channel, two_layer or a system description file (docs/systems.md), ' \
         "got 'nope'" in text
     assert '\n' not in text
     bad = tmp_path / 'bad.yaml'
