@@ -24,9 +24,12 @@ from typing import Optional
 
 import numpy as np
 
+from .batch import add_batch_arguments, is_batch, run_batch
 from .common import add_data_arguments, CliError, fail, key_values, Progress, run_main
-from .preflight import add_options, check_gap_factor, check_stream, check_truth
-from .table import format_result
+from .preflight import (add_options, check_bag_options, check_gain_option, check_gap_factor,
+                        check_map, check_stream, merge_truth)
+from .table import alignment_lines, format_result
+from ..core.align import rejection_summary
 from ..core.derive import DeriveError, resolve
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
@@ -34,22 +37,25 @@ from ..core.laws import LAWS
 from ..core.models import load_model, ModelError, unresolved
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
 from ..core.outputs import history_columns, OUTPUTS
-from ..core.persist import load as load_estimates, resume, save as save_estimates
+from ..core.persist import check_save_target, load as load_estimates, resume
+from ..core.persist import save as save_estimates
 from ..core.samples import REJECTED, SampleGate
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
 from ..data import DataError, PartialDataError, read_data, SampleStream, write_csv
-from ..data.atomic import check_outputs
+from ..data.atomic import check_outputs, check_target
 from ..data.bagwriter import topic_name
 from ..data.multisource import from_parameters, node_parameters, read_sources
 from ..data.outputs import write_results
+from ..data.sources import SourceError
+from ..errors import TcsError
 
 PROG = 'tcs-identify'
 
 
-def add_source_arguments(p: argparse.ArgumentParser) -> None:
+def add_source_arguments(p: argparse.ArgumentParser, data_nargs=None) -> None:
     """Add the options that say what to identify and how (shared with ``tcs-report``)."""
-    add_data_arguments(p, 'for the error column')
+    add_data_arguments(p, 'for the error column', data_nargs)
     p.add_argument('--sources', metavar='PARAMS.yaml',
                    help='take the signal sources (source.*, signal_map.*, align.*) from '
                    "identifier_node's section of a ROS parameter file, as the node does; "
@@ -81,7 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog=PROG, description='Identify an interconnected system from recorded samples '
         '(CSV with header t,<signals>, or a rosbag2 bag with a sensor_msgs/JointState topic).')
-    add_source_arguments(p)
+    add_source_arguments(p, '+')
+    add_batch_arguments(p)
     p.add_argument('--save', metavar='FILE', help='write the final estimates and state to FILE '
                    '(usable as --initial and as initial_estimates)')
     p.add_argument('--out-csv', metavar='FILE', help='write t and every output (estimates, '
@@ -110,9 +117,8 @@ def _load(args, stream: SampleStream):
             raise CliError("--constant: model '%s' has no constant '%s' (constants: %s)"
                            % (model.name, unknown[0], ', '.join(model.constants) or 'none'))
         overrides['constants'] = dict(model.raw.get('constants') or {}, **consts)
+    check_gain_option(args.gamma, LAWS[args.law or model.law['type']])
     if args.gamma is not None:
-        if not args.gamma > 0:
-            raise CliError('--gamma must be > 0, got %r' % args.gamma)
         overrides['law'] = dict(model.raw.get('law') or {}, gamma=args.gamma)
     if overrides:
         model = load_model(model.source, overrides)
@@ -198,6 +204,12 @@ def _check_outputs(args) -> None:
     from .report import inputs_of
     check_outputs({'--out-csv': args.out_csv, '--out-bag': args.out_bag, '--save': args.save},
                   inputs_of(args))
+    # Before any work: a target that is a symbolic link, a device, a FIFO, a folder, in a
+    # folder that cannot be written (or, for --save, a file that is not a save) is refused.
+    if args.out_csv:
+        _option('--out-csv', check_target, args.out_csv)
+    if args.save:
+        _option('--save', check_save_target, args.save)
     if args.out_bag and (Path(args.out_bag).exists() or Path(args.out_bag).is_symlink()):
         raise CliError('--out-bag: %s already exists; not overwriting' % args.out_bag)
     results = [topic_name(o.topic) for o in OUTPUTS]
@@ -206,6 +218,14 @@ def _check_outputs(args) -> None:
                        % (topic_name(args.topic), ', '.join(results)))
     if args.out_compress and args.out_storage != 'mcap':
         raise CliError('--out-compress needs --out-storage mcap')
+
+
+def _option(name: str, check, path: str) -> None:
+    """Run ``check(path, probe=True)``; CliError naming the option ``name`` if it refuses."""
+    try:
+        check(path, probe=True)
+    except TcsError as exc:
+        raise CliError('%s: %s (nothing was written)' % (name, exc)) from None
 
 
 def _where(hist, used: SampleStream) -> str:
@@ -224,7 +244,8 @@ class Prepared:
     session: Session
     values: np.ndarray              # (N, len(signal_names)), the model's signals
     truth: Optional[dict]
-    derived: Optional[dict] = None  # the model's auto values as derived (core/derive.py)
+    alignment: Optional[dict] = None    # several topics: what the alignment rejected
+    derived: Optional[dict] = None      # the model's auto values as derived (core/derive.py)
 
 
 @dataclass
@@ -240,28 +261,33 @@ class Identified:
 
 def prepare(args, prog: str = PROG) -> Prepared:
     """Read the data and build the session (the path ``tcs-report`` shares)."""
+    mapped = list(args.map)         # every --map, also MODEL=TOPIC:TYPE:FIELD
     stream, stopped, took = _read_any(args)
     model = _load(args, stream)
+    check_map(mapped, model)
+    truth = merge_truth(args.truth, stream.meta.get('parameters'), str(args.data),
+                        tuple(model.physical), model.name)
+    saved = load_estimates(args.initial) if args.initial else None
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
     check_gap_factor(args.gap_factor)
+    alignment = None
     if isinstance(stream, _Pending):
-        stream = stream.align(model.signals, args, prog)
-        values = stream.values
+        pending = stream
+        stream = pending.align(model.signals, args, prog)
+        values, alignment = stream.values, pending.alignment
     else:
         values = stream.columns(model.signals, key_values(args.map, '--map', numeric=False))
     model, derived = derive_model(model, stream, values)
     ident = Identifier(model, {'type': args.law} if args.law else None)
     session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
-    if args.initial:
-        for line in resume(session, load_estimates(args.initial), where=args.initial):
+    if saved is not None:
+        for line in resume(session, saved, where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
-    truth = key_values(args.truth, '--truth') or check_truth(stream.meta.get('parameters'),
-                                                             str(args.data))
     check_stream(args, stream, session.guard, values, ident.signal_names)
-    return Prepared(stream, stopped, session, values, truth, derived)
+    return Prepared(stream, stopped, session, values, truth, alignment, derived)
 
 
 def derive_model(model, stream: SampleStream, values: np.ndarray):
@@ -304,12 +330,17 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
         noise = noise_check(ident, done.used.t, prep.values[done.index])
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
     res['derived'] = prep.derived
+    if prep.alignment is not None:
+        res['alignment'] = prep.alignment
     if done.stopped:
         res['error'] = done.error or done.stopped
     return res
 
 
 def run(args) -> int:
+    if is_batch(args):
+        return run_batch(args, PROG)
+    args.data = args.data[0]
     _check_outputs(args)
     prep = prepare(args)
     ident = prep.session.identifier
@@ -338,17 +369,23 @@ class _Pending:
         self.path = path
         self.params = params
         self.meta: dict = {}
+        self.alignment: Optional[dict] = None   # rejection_summary, once aligned
 
     def __len__(self) -> int:
         return 0
 
     def align(self, signals, args, prog: str = PROG) -> SampleStream:
         """Read and align the mapped topics (data/multisource.py); print what was dropped."""
-        multi = from_parameters(self.params, signals)
+        try:
+            multi = from_parameters(self.params, signals)
+        except SourceError as exc:           # name the file the parameter came from
+            raise CliError('--sources %s: %s' % (args.sources, exc) if args.sources
+                           else str(exc)) from None
         if multi is None:
             raise CliError('--sources: %s maps no model signal to a topic' % args.sources)
         progress = Progress(prog, 'read', enabled=not args.quiet)
         stamps, values, rejected = read_sources(self.path, multi, progress)
+        self.alignment = rejection_summary(multi.aligner, rejected)
         if not stamps.shape[0]:
             raise CliError('%s: no sample could be aligned on %s (%s)%s' % (
                 self.path, multi.master, multi.describe(),
@@ -356,10 +393,10 @@ class _Pending:
                 '; first rejection: %s' % rejected[0] if rejected else
                 '; no message on %s' % multi.master))
         if not args.quiet:
-            print('%s: aligned %d samples on %s (%s)%s' % (
-                prog, stamps.shape[0], multi.master, multi.describe(),
-                '; rejected %d: %s' % (len(rejected), rejected[0]) if rejected else ''),
-                file=sys.stderr)
+            print('%s: aligned %d samples on %s (%s)' % (
+                prog, stamps.shape[0], multi.master, multi.describe()), file=sys.stderr)
+            for line in alignment_lines(self.alignment):
+                print('%s: %s' % (prog, line), file=sys.stderr)
             if multi.missing:
                 print('%s: %d messages lacked a mapped joint: %s'
                       % (prog, multi.missing, multi.first_missing), file=sys.stderr)
@@ -369,6 +406,7 @@ class _Pending:
 
 def _source_params(args) -> dict:
     """Return the source.*/align.* parameters of --sources, --map T:T:F, --master, --max-age."""
+    check_bag_options(args, None)               # before --sources is read
     params = node_parameters(args.sources) if args.sources else {}
     plain = []
     for item in args.map:
@@ -384,8 +422,10 @@ def _source_params(args) -> dict:
     if args.max_age is not None:
         params['align.max_age'] = args.max_age
     args.map = plain
-    return params if any(k.startswith('source.') and k.endswith('.topic') and v
-                         for k, v in params.items()) else {}
+    several = any(k.startswith('source.') and k.endswith('.topic') and v
+                  for k, v in params.items())
+    check_bag_options(args, several)
+    return params if several else {}
 
 
 def _read_any(args):

@@ -20,7 +20,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Uni
 
 from . import expressions as ex
 from .derive import AUTO
-from .limits import SIGNAL_MAX, WINDOW_MAX
+from .limits import MODEL_TERMS_MAX, SIGNAL_MAX, WINDOW_MAX
 from .lookup import find_named, read_yaml
 from .structures import compile_structures, Structures
 from ..errors import TcsError
@@ -231,6 +231,13 @@ def compile_model(data: object, source: str) -> Model:
     eqs_raw = data.get('equations')
     if not isinstance(eqs_raw, list) or not eqs_raw:
         raise ModelError('%s: equations: must be a non-empty list' % where0)
+    terms = sum(len(e.get('regressors') or ()) for e in eqs_raw
+                if isinstance(e, Mapping) and isinstance(e.get('regressors'), Mapping))
+    if terms > MODEL_TERMS_MAX:
+        raise ModelError('%s: equations: %d regressor terms, more than the %d a model may '
+                         'have (its kernel compiles in about a minute at %d, the time growing '
+                         'with the square; docs/models.md)'
+                         % (where0, terms, MODEL_TERMS_MAX, MODEL_TERMS_MAX))
 
     exc = dict(EXCITATION_DEFAULTS)
     exc.update(_mapping(data.get('excitation'), where0 + ': excitation'))
