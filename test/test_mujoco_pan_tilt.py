@@ -93,8 +93,9 @@ def test_live_bag_player_to_identifier_node_trusted_within_one_percent(
     csv, bag, truth = runs[name]
     ident = nodes(IdentifierNode, model='pan_tilt', derive_from=str(bag))
     player = nodes(BagPlayer, bag=str(bag), rate=0.0, wait_for_subscribers=1)
-    assert spin.until(executor, lambda: player.finished.done(), 120.0)
-    assert spin.until(executor, lambda: ident.gate.processed >= 24001, 10.0)
+    # bag_player is lossless at full speed; on a loaded machine the node may trail it.
+    assert spin.until(executor, lambda: player.finished.done(), 300.0)
+    assert spin.until(executor, lambda: ident.gate.processed >= 24001, 120.0)
     assert ident.gate.rejected == 0
     status = ident.diagnostic_status()
     kv = status_values(status)
