@@ -41,7 +41,7 @@ from typing import Optional
 
 __all__ = ['Disturbance', 'judge', 'Ledger', 'RESTARTS', 'Trust']
 
-RESTARTS = ('start', 'gap', 'jump', 'loss', 'reset')
+RESTARTS = ('start', 'gap', 'jump', 'loss', 'reset', 'delay')
 """Disturbances after which the identifier needs warm-up plus one window of new data."""
 
 
@@ -56,7 +56,8 @@ class Disturbance:
     def describe(self) -> str:
         """Return the event in a few words, e.g. ``gap at t=30 s``."""
         what = {'start': 'start', 'gap': 'gap', 'jump': 'stamp jump', 'loss': 'samples lost',
-                'reset': 'reset', 'divergence': 'diverged'}.get(self.kind, self.kind)
+                'reset': 'reset', 'divergence': 'diverged',
+                'delay': 'delays compensated'}.get(self.kind, self.kind)
         return '%s at t=%s s' % (what, _fmt(self.t))
 
 
@@ -132,6 +133,10 @@ UNSETTLED = {
     'misfit': 'does not fit the data: the prediction error of its equations is a smooth misfit '
               'over 5 % of their outputs in the last {window} s (the law has not converged, '
               'or the model does not describe the data)',
+    'residual': 'its prediction error is structured: correlated with a regressor of its '
+                'equation at some lag (residual_test; the model does not describe the data)',
+    'late': 'a signal of its equations is late (signal_delays) and not compensated: the '
+            'latency biases the estimates (delay: auto compensates it)',
 }
 """Rule 5's reason per reason of :func:`.summary.settled_reasons`."""
 
