@@ -30,11 +30,21 @@ def _section(path, key='/**/identifier_node'):
     return yaml.safe_load(Path(path).read_text())[key]['ros__parameters']
 
 
-def test_renamed_node_keeps_the_parameter_file():
+def test_renamed_node_keeps_the_parameter_file(tmp_path):
     # The shipped robot example keys its section /**/identifier_node; renamed, the node
     # still takes it: its signal sources (several topics) and master topic, not 'signals'.
-    master = _section(PAN_TILT)['align']['master']
-    rc, out = run_node(IDENT, ['-r', '__node:=pan_identifier', '--params-file', str(PAN_TILT)],
+    # Its model's auto values come from a recording (derive_from): 40 s of the pan_tilt plant.
+    from tcs_identifier.core.plants import make_plant, simulate
+    from tcs_identifier.data import SampleStream, write_csv
+    plant = make_plant('pan_tilt')
+    t, v = simulate(plant, 40.0, 200.0)
+    write_csv(tmp_path / 'first.csv', SampleStream(t, plant.signal_names, v))
+    raw = yaml.safe_load(PAN_TILT.read_text())
+    raw['/**/identifier_node']['ros__parameters']['derive_from'] = str(tmp_path / 'first.csv')
+    example = tmp_path / 'pan_tilt.yaml'
+    example.write_text(yaml.safe_dump(raw))
+    master = _section(example)['align']['master']
+    rc, out = run_node(IDENT, ['-r', '__node:=pan_identifier', '--params-file', str(example)],
                        wait_for='identifying model')
     assert rc == 0, out
     assert '[pan_identifier]: identifying model' in out, out

@@ -12,7 +12,8 @@ ROOT = Path(__file__).resolve().parents[1]
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
           'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
-          'matplotlib': 'python3-matplotlib', 'xmlschema': 'python3-xmlschema'}
+          'matplotlib': 'python3-matplotlib', 'xmlschema': 'python3-xmlschema',
+          'mujoco': 'python3-mujoco-pip'}
 #: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags');
 #: Dask distributed, imported only by tcs-identify --scheduler (one line without it,
 #: docs/fleet.md): rosdep has no key for it, so a buildfarm could not resolve it.

@@ -31,10 +31,11 @@ from .preflight import (add_options, check_bag_options, check_gain_option, check
 from .table import alignment_lines, format_result
 from ..core.align import rejection_summary
 from ..core.delays import Compensation, estimate, settings, shift
+from ..core.derive import DeriveError, resolve
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
-from ..core.models import load_model, ModelError
+from ..core.models import load_model, ModelError, unresolved
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
 from ..core.outputs import history_columns, marked_rows, OUTPUTS
 from ..core.persist import check_save_target, load as load_estimates, resume
@@ -256,6 +257,7 @@ class Prepared:
     values: np.ndarray              # (N, len(signal_names)), the model's signals
     truth: Optional[dict]
     alignment: Optional[dict] = None    # several topics: what the alignment rejected
+    derived: Optional[dict] = None      # the model's auto values as derived (core/derive.py)
 
 
 @dataclass
@@ -281,24 +283,36 @@ def prepare(args, prog: str = PROG) -> Prepared:
     if not args.quiet and took > 1.0:       # after the model: no progress before an error
         print('%s: read %d samples from %s in %.1f s' % (prog, len(stream), args.data, took),
               file=sys.stderr, flush=True)
-    ident = Identifier(model, {'type': args.law} if args.law else None)
     check_gap_factor(args.gap_factor)
+    alignment = None
+    if isinstance(stream, _Pending):
+        pending = stream
+        stream = pending.align(model.signals, args, prog)
+        values, alignment = stream.values, pending.alignment
+    else:
+        values = stream.columns(model.signals, key_values(args.map, '--map', numeric=False))
+    model, derived = derive_model(model, stream, values)
+    ident = Identifier(model, {'type': args.law} if args.law else None)
     session = Session(ident, SampleGate(ident.signal_names, gap_factor=args.gap_factor),
                       policy=args.on_bad_sample)
     if saved is not None:
         for line in resume(session, saved, where=args.initial):
             print('%s: warning: %s' % (prog, line), file=sys.stderr)
-    alignment = None
-    if isinstance(stream, _Pending):
-        pending = stream
-        stream = pending.align(ident.signal_names, args, prog)
-        values, alignment = stream.values, pending.alignment
-    else:
-        values = stream.columns(ident.signal_names, key_values(args.map, '--map',
-                                                               numeric=False))
     check_stream(args, stream, session.guard, values, ident.signal_names)
     stream, values = compensate(args, stream, values, session)
-    return Prepared(stream, stopped, session, values, truth, alignment)
+    return Prepared(stream, stopped, session, values, truth, alignment, derived)
+
+
+def derive_model(model, stream: SampleStream, values: np.ndarray):
+    """Return (model, derived): the model's ``auto`` values set from the samples (core/derive)."""
+    if not model.auto:
+        return model, None
+    good = np.all(np.isfinite(values), axis=1)
+    try:
+        return resolve(model, np.asarray(stream.t)[good], values[good])
+    except DeriveError as exc:
+        raise CliError('%s: %s (model %s: %s)'
+                       % (stream.source, exc, model.name, unresolved(model))) from None
 
 
 def delay_settings(args, model) -> dict:
@@ -370,6 +384,7 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
         ident.model, done.used.t, prep.values[done.index], done.history.errors,
         float(ident.model.excitation['window']))
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
+    res['derived'] = prep.derived
     if prep.alignment is not None:
         res['alignment'] = prep.alignment
     if done.stopped:
