@@ -12,6 +12,7 @@ is not there is one error line.
 
 import json
 from pathlib import Path
+import subprocess
 import sys
 
 import pytest
@@ -69,8 +70,25 @@ def test_the_cluster_gives_the_serial_lines(capsys, cluster, monkeypatch):
         loaded = client.run(kernel.loaded)
     finally:
         client.close()
-    # one tracking kernel per worker however many inputs it ran (4 tasks on 2 workers)
-    assert len(loaded) == 2 and set(loaded.values()) <= {0, 1} and 1 in loaded.values(), loaded
+    # Each worker loads the kernels of one tracking run once, however many inputs it ran
+    # (4 tasks on 2 workers): as many as one run needs in a fresh process.
+    need = _kernels_of_one_run('bags/tracking_rich')
+    assert need >= 1
+    assert len(loaded) == 2 and max(loaded.values()) == need, (loaded, need)
+
+
+def _kernels_of_one_run(source: str) -> int:
+    """Return how many generated kernels one ``tcs-identify SOURCE`` loads in a new process."""
+    script = ('import contextlib, io, sys\n'
+              'from tcs_identifier.cli import identify\n'
+              'from tcs_identifier.core import kernel\n'
+              'with contextlib.redirect_stdout(io.StringIO()):\n'
+              '    identify.main([%r, "--json", "--quiet"])\n'
+              'print(kernel.loaded())\n' % source)
+    run = subprocess.run([sys.executable, '-c', script], cwd=ROOT, capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    return int(run.stdout.split()[-1])
 
 
 def test_no_scheduler_is_one_line(capsys, monkeypatch):
