@@ -21,9 +21,15 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-numba</exec_depend>
+  <!-- version_gte: the lowest supported versions, the lower bounds of requirements.txt
+       (constraints-lowest.txt, README "Supported versions"; test/test_versions.py). -->
+  <exec_depend version_gte="1.26.4">python3-numpy</exec_depend>
+  <exec_depend version_gte="6.0.1">python3-yaml</exec_depend>
+  <exec_depend version_gte="0.59.0">python3-numba</exec_depend>
+  <!-- numba's np.linalg (the rls law) calls LAPACK through scipy -->
+  <exec_depend version_gte="1.11.4">python3-scipy</exec_depend>
+  <!-- matplotlib: no version_gte; the lowest tested is 3.7.3 (the lowest with a Python 3.12
+       wheel), Ubuntu 24.04 has 3.6.3 (untested; only tcs-report and tcs-demo report draw). -->
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 
@@ -33,7 +39,6 @@
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>
-  <test_depend>python3-scipy</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

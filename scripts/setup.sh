@@ -76,6 +76,14 @@ vendor="${TCS_LAUNCH_VENDOR:-$root/../shared/vendor/ros2-launch-jazzy}"
 if [ "$test_tools" -eq 1 ] && [ -f "$vendor/install.sh" ]; then
   have="$(cat "$vendor"/wheels/*.whl "$constraints" | sha256sum | cut -c1-16)"
   if [ ! -f "$venv/.tcs_launch_stamp" ] || [ "$(cat "$venv/.tcs_launch_stamp")" != "$have" ]; then
+    # The vendored composition_interfaces wheel is built for Python 3.11 only, and launch_ros
+    # imports it: on another interpreter (.venv-lowest) the launch tests skip, saying so.
+    if ls "$vendor"/wheels/*-cp*.whl 2> /dev/null | grep -qv "cp$("$venv/bin/python" -c \
+        'import sys; print("%d%d" % sys.version_info[:2])')-"; then
+      echo "[setup] the vendored launch wheels are not built for $("$venv/bin/python" --version)" \
+        "(composition_interfaces): no launch, launch_ros, launch_testing in $venv"
+      exit 0
+    fi
     echo "[setup] installing launch, launch_ros, launch_testing from $vendor"
     bash "$vendor/install.sh" "$venv" "$constraints" > "$venv/launch-install.log" 2>&1 || {
       cat "$venv/launch-install.log" >&2; exit 1; }

@@ -36,6 +36,7 @@ from .models import load_model, Model
 from .relays import relays
 from .sampleloop import layout, REASONS
 from .uncertainty import standard_deviations
+from ..dependencies import require
 from ..errors import TcsError
 
 
@@ -161,6 +162,8 @@ class Identifier:
         step = type(self.law).step      # the class's function (an instance would bind it)
         self._kernel = self._kernels.get(step)
         if self._kernel is None:
+            for module in type(self.law).requires:
+                require(module, 'the %s law' % self.law_name)
             self._kernel = self._kernels[step] = compile_kernel(
                 m, step, type(self.law).switching, type(self.law).signals)
         self.law.bind_interval(self._interval, self._kernel)

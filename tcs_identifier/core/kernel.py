@@ -22,12 +22,14 @@ them compiles nothing.  The same kernel serves one sample (the ROS node) and a m
 (a bag): both give the same numbers, and fast.
 
 Generated sources are written to a cache folder (``$TCS_KERNEL_CACHE``, default
-``~/.cache/tcs_identifier/kernels``) under a name made from the hash of their text (no
-path in it: the key does not depend on where the checkout is) and imported from there,
-so numba's on-disk cache spares later processes the compilation.
+``~/.cache/tcs_identifier/kernels``; a subfolder per :func:`environment_tag`) under a
+name made from the hash of their text (no path in it: the key does not depend on where
+the checkout is) and imported from there, so numba's on-disk cache spares later
+processes the compilation.
 """
 
 import hashlib
+from importlib import metadata
 import importlib.util
 import inspect
 import os
@@ -37,6 +39,7 @@ import tempfile
 from types import ModuleType
 from typing import Callable, Dict, List, Optional, Tuple
 
+import numba
 import numpy as np
 
 from . import expressions as ex
@@ -269,13 +272,28 @@ def source(model: Model, law_step: Callable, switching: bool = False,
     return '\n'.join(lines) + '\n' + loop
 
 
+def environment_tag() -> str:
+    """
+    Name the numeric environment a compiled kernel belongs to (numba, numpy, scipy versions).
+
+    numba's cache checks the source and its own version, not what the machine code links
+    to: a kernel compiled where scipy provides LAPACK and loaded where it does not ends the
+    process (``numba_fatal_error``).  One cache folder per environment keeps them apart.
+    """
+    try:
+        scipy = metadata.version('scipy')
+    except metadata.PackageNotFoundError:
+        scipy = 'none'
+    return 'numba%s-numpy%s-scipy%s' % (numba.__version__, np.__version__, scipy)
+
+
 def cache_dir() -> Path:
     """Folder for generated kernel sources (and numba's cache next to them)."""
     env = os.environ.get('TCS_KERNEL_CACHE')
     if env:
-        return Path(env)
+        return Path(env) / environment_tag()
     base = os.environ.get('XDG_CACHE_HOME') or os.path.join(os.path.expanduser('~'), '.cache')
-    return Path(base) / 'tcs_identifier' / 'kernels'
+    return Path(base) / 'tcs_identifier' / 'kernels' / environment_tag()
 
 
 def compile_kernel(model: Model, law_step: Callable, switching: bool = False,

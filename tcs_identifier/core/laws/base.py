@@ -32,6 +32,10 @@ A law is one class in one file, registered with :func:`register`.  The class dec
   values ``v`` of the sample (after ``last`` if ``switching``, else after ``zb``); such a
   law learns the sample interval and the model's noise response through
   :meth:`Law.bind_interval`;
+- ``requires`` (optional, default none): modules the step needs besides numba and numpy
+  (rls: scipy, through which numba's ``np.linalg`` calls LAPACK); the identifier checks
+  them before it compiles the kernel, so a missing one is one line
+  (:func:`tcs_identifier.dependencies.require`), not a numba fatal error;
 - ``state_layout``: the parts of ``state``.  The first n entries are the estimates
   thetahat and the next m the model outputs zhat (the identifier reads them there, and
   keeps them when the law is switched at run time); what follows is the law's own.
@@ -147,6 +151,7 @@ class Law:
     step: ClassVar[Callable]
     switching: ClassVar[bool] = False
     signals: ClassVar[bool] = False
+    requires: ClassVar[Tuple[str, ...]] = ()
 
     def __init__(self, n_params: int, n_outputs: int, chi: np.ndarray, gamma: np.ndarray,
                  chi_per_param: np.ndarray, options: Mapping[str, object]) -> None:

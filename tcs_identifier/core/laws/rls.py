@@ -451,6 +451,7 @@ class RLSLaw(Law):
     step = rls_piece
     switching = True
     signals = True
+    requires = ('scipy',)     # numba's np.linalg (the nuisance elimination) needs it
     options = (
         Option('forgetting', 0.0, number(0.0),
                'Forgetting rate lambda [1/s] (>= 0; memory about 1/lambda seconds; 0: '
