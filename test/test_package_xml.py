@@ -1,9 +1,10 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
-"""package.xml declares what the package imports, and nothing it does not."""
+"""package.xml and requirements.txt declare what the package imports, and nothing else."""
 
 import ast
 from pathlib import Path
+import re
 import sys
 import xml.etree.ElementTree as ET
 
@@ -17,8 +18,17 @@ ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-nu
 OPTIONAL = {'compression', 'backports', 'lz4'}
 #: Used without an import: the pytest.ini timeout setting needs pytest-timeout; the launch
 #: test runs under launch_testing; test_flake8.py imports ament_flake8 in the script of a
-#: subprocess.
-INDIRECT = {'python3-pytest-timeout', 'launch_testing', 'ament_flake8'}
+#: subprocess; numba's np.linalg (the rls law) calls LAPACK through scipy.
+INDIRECT = {'python3-pytest-timeout', 'launch_testing', 'ament_flake8', 'python3-scipy'}
+#: Distribution names on the package registry where they differ from the module's; ROS
+#: packages (the modules not in ROSDEP) are ``ros-`` + their name with dashes.
+PIP = {'yaml': 'PyYAML'}
+#: ROS packages not on the package registry (the vendored wheels or a ROS install):
+#: launch/*.launch.py and tcs_identifier/launchers.py import them, so launch files need them.
+NOT_ON_PIP = {'launch', 'launch_ros', 'launch_testing'}
+#: Run-time requirements used without an import: the only RMW on the registry (rclpy does
+#: not pull one in) and scipy (numba's np.linalg).
+PIP_INDIRECT = {'ros-rmw-fastrtps-cpp', 'scipy'}
 
 
 def imported(paths):
@@ -55,3 +65,39 @@ def test_test_depends_cover_the_tests():
     assert declared('test_depend') - need - INDIRECT == set()
     assert declared('license') == {'Apache-2.0'}
     assert 'Apache License' in (ROOT / 'LICENSE').read_text()
+
+
+def pip_name(module):
+    """Return the package-registry distribution of a top-level module."""
+    if module in ROSDEP:
+        return PIP.get(module, module)
+    return 'ros-' + module.replace('_', '-')
+
+
+def required(name):
+    """Return the distribution names a requirements file lists (without versions)."""
+    out = set()
+    for line in (ROOT / name).read_text().splitlines():
+        line = line.split('#')[0].strip()
+        if line:
+            out.add(re.split(r'[<>=!~;\[ ]', line, maxsplit=1)[0])
+    return out
+
+
+def test_requirements_cover_the_runtime_imports():
+    """Every module tcs_identifier/ and launch/ import is in requirements.txt, and only those."""
+    files = list((ROOT / 'tcs_identifier').rglob('*.py')) + list((ROOT / 'launch').glob('*.py'))
+    need = {pip_name(m) for m in imported(files) - NOT_ON_PIP}
+    have = required('requirements.txt')
+    assert need - have == set(), 'imported but not in requirements.txt'
+    assert have - need - PIP_INDIRECT == set(), 'in requirements.txt but not imported'
+    assert PIP_INDIRECT - have == set(), 'needed without an import, not in requirements.txt'
+    assert required('requirements-test.txt') & have == set(), 'run-time needs in the test file'
+
+
+def test_test_requirements_cover_the_tests():
+    """Every module the tests import is in requirements.txt or requirements-test.txt."""
+    files = list((ROOT / 'test').rglob('*.py'))
+    local = {p.stem for p in files}
+    need = {pip_name(m) for m in imported(files) - local - NOT_ON_PIP}
+    assert need - required('requirements.txt') - required('requirements-test.txt') == set()
