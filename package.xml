@@ -31,12 +31,16 @@
   <!-- matplotlib: no version_gte; the lowest tested is 3.7.3 (the lowest with a Python 3.12
        wheel), Ubuntu 24.04 has 3.6.3 (untested; only tcs-report and tcs-demo report draw). -->
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- rosbags (bag support) is not declared: its only rosdep key is python3-rosbags-pip,
+       which a binary buildfarm cannot resolve.  Without it the package works on CSV data
+       and live topics, and the bag features say "bag support needs rosbags: pip install
+       rosbags" (docs/release.md); requirements.txt installs it. -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>launch_testing</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-packaging</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-timeout</test_depend>
 

@@ -10,7 +10,6 @@ the user reads ``the rls law needs scipy: pip install scipy`` instead of a numba
 """
 
 import importlib
-import importlib.util
 from types import ModuleType
 
 from .errors import TcsError
@@ -28,15 +27,8 @@ def require(module: str, feature: str, package: str = '') -> ModuleType:
 
     ``package`` is the name to pip-install (default: the module's top-level name).
     """
-    top = module.split('.')[0]
     try:
-        found = importlib.util.find_spec(top) is not None
-    except (ImportError, ValueError):
-        found = False
-    if found:
-        try:
-            return importlib.import_module(module)
-        except ImportError:
-            pass
-    name = package or top
-    raise MissingDependency('%s needs %s: pip install %s' % (feature, name, name))
+        return importlib.import_module(module)
+    except ImportError:
+        name = package or module.split('.')[0]
+        raise MissingDependency('%s needs %s: pip install %s' % (feature, name, name)) from None

@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 
+from checkout import fresh_copy
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -16,14 +17,7 @@ colcon = shutil.which('colcon', path=os.path.dirname(sys.executable))
 
 @pytest.mark.skipif(colcon is None, reason='colcon is not installed in this environment')
 def test_colcon_build_installs_the_ament_layout(tmp_path):
-    src = tmp_path / 'src' / 'tcs_identifier'
-    subprocess.run(['git', 'clone', '-q', str(ROOT), str(src)], check=True, timeout=60)
-    # Uncommitted work of the checkout under test goes along (CI tests a clean clone anyway).
-    for rel in subprocess.run(['git', 'ls-files', '-m', '-o', '--exclude-standard'], cwd=ROOT,
-                              capture_output=True, text=True, check=True).stdout.split():
-        if (ROOT / rel).is_file():
-            (src / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / rel, src / rel)
+    fresh_copy(tmp_path / 'src' / 'tcs_identifier')
     r = subprocess.run([colcon, 'build', '--packages-select', 'tcs_identifier'], cwd=tmp_path,
                        capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stdout + r.stderr

@@ -13,9 +13,12 @@ ROOT = Path(__file__).resolve().parents[1]
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
           'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
-          'matplotlib': 'python3-matplotlib'}
+          'matplotlib': 'python3-matplotlib', 'packaging': 'python3-packaging'}
 #: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
 OPTIONAL = {'compression', 'backports', 'lz4'}
+#: In requirements.txt but not in package.xml: rosbags' only rosdep key is a pip one, which
+#: a binary buildfarm cannot resolve; bag support is optional (tcs_identifier/data/rosbagsapi.py).
+NOT_ROSDEP = {'python3-rosbags-pip'}
 #: Used without an import: the pytest.ini timeout setting needs pytest-timeout; the launch
 #: test runs under launch_testing; test_flake8.py imports ament_flake8 in the script of a
 #: subprocess; numba's np.linalg (the rls law) calls LAPACK through scipy.
@@ -50,7 +53,7 @@ def declared(tag):
 
 def test_exec_depends_match_the_imports():
     files = list((ROOT / 'tcs_identifier').rglob('*.py')) + list((ROOT / 'launch').glob('*.py'))
-    need = {ROSDEP.get(m, m) for m in imported(files)}
+    need = {ROSDEP.get(m, m) for m in imported(files)} - NOT_ROSDEP
     exec_deps = declared('exec_depend')
     assert need - exec_deps == set()
     assert exec_deps - need - INDIRECT == set()
@@ -59,7 +62,7 @@ def test_exec_depends_match_the_imports():
 def test_test_depends_cover_the_tests():
     files = list((ROOT / 'test').rglob('*.py'))
     local = {p.stem for p in files}
-    need = {ROSDEP.get(m, m) for m in imported(files)} - local
+    need = {ROSDEP.get(m, m) for m in imported(files)} - local - NOT_ROSDEP
     have = declared('exec_depend') | declared('test_depend')
     assert need - have == set()
     assert declared('test_depend') - need - INDIRECT == set()

@@ -16,10 +16,9 @@ from pathlib import Path
 import re
 from typing import Any, NamedTuple, TYPE_CHECKING
 
-from rosbags.rosbag2 import Reader
-
 from .errors import DataError
 from .mcapscan import scan_mcap
+from .rosbagsapi import need_rosbags, Reader
 
 if TYPE_CHECKING:
     from collections.abc import Collection, Iterator
@@ -155,6 +154,7 @@ def _salvage(path: Path, reason: str) -> Bag:
 @contextmanager
 def open_bag(path: Path) -> Iterator[Bag]:
     """Open a bag, or the readable part of a damaged one; raise DataError if neither."""
+    need_rosbags()
     if not path.exists():
         raise DataError(f'{path}: no such file or directory')
     if not path.is_dir() and path.suffix not in ('.mcap', '.db3'):

@@ -19,14 +19,13 @@ from pathlib import Path
 from typing import Any, TYPE_CHECKING
 
 import numpy as np
-from rosbags.interfaces import (
-    Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
-from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 
 from .bagsource import one_line
 from .errors import DataError
 from .jointstate import encode, JOINT_STATE, split_ns, STRING, typestore
+from .rosbagsapi import (
+    CompressionFormat, CompressionMode, need_rosbags, Qos, QosDurability, QosHistory,
+    QosLiveliness, QosReliability, QosTime, StoragePlugin, Writer)
 from .streams import json_default
 
 if TYPE_CHECKING:
@@ -66,6 +65,7 @@ class BagWriter:
     def __init__(self, path: str | os.PathLike[str], storage: str = 'mcap',
                  compress: bool = False) -> None:
         """Create the bag directory and open its storage file; raise DataError if impossible."""
+        need_rosbags()
         self.path = Path(path)
         if storage not in STORAGES:
             raise DataError(f'{self.path}: unknown storage {storage!r}; use '

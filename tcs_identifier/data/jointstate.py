@@ -22,8 +22,8 @@ import struct
 from typing import Any, TYPE_CHECKING
 
 import numpy as np
-from rosbags.serde import SerdeError
-from rosbags.typesys import get_typestore, Stores
+
+from .rosbagsapi import get_typestore, SerdeError, Stores
 
 if TYPE_CHECKING:
     from collections.abc import Sequence

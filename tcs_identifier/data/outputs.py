@@ -15,11 +15,11 @@ import os
 from typing import Any, TYPE_CHECKING
 
 import numpy as np
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
 
 from .atomic import atomic_path
 from .bagwriter import BagWriter, INFINITE, META_TOPIC, topic_name
 from .errors import DataError
+from .rosbagsapi import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Mapping, Sequence

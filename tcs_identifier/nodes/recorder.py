@@ -24,14 +24,14 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.task import Future
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability
-from rosbags.interfaces import QosTime
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tcs_identifier.core.outputs import OUTPUTS
 from tcs_identifier.data import DataError
 from tcs_identifier.data.bagwriter import BagWriter, LIVE_META_TOPIC, META_TOPIC
 from tcs_identifier.data.jointstate import deserialize
+from tcs_identifier.data.rosbagsapi import Qos, QosDurability, QosHistory, QosLiveliness
+from tcs_identifier.data.rosbagsapi import QosReliability, QosTime
 from tcs_identifier.nodes import qos
 from tcs_identifier.nodes.params import ConfigError, declare_all, ParamSpec
 from tcs_identifier.nodes.params import unknown_overrides

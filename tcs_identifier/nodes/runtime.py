@@ -23,6 +23,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 
 from .params import ConfigError, missing_sections
+from ..dependencies import MissingDependency
 
 
 def init_rclpy(args, node_name: str) -> bool:
@@ -118,8 +119,8 @@ def run_node(args, node_name: str, make_node, spin) -> int:
     """
     Run one node with the Jazzy ``main()`` pattern and return the exit status.
 
-    ``make_node()`` builds the node (a :class:`ConfigError` becomes one error line and
-    status 2); ``spin(node)`` runs it and returns its status (None means 0).  Ctrl-C and
+    ``make_node()`` builds the node (a :class:`ConfigError` or a missing dependency becomes
+    one error line and status 2); ``spin(node)`` runs it and returns its status (None means 0).  Ctrl-C and
     an external shutdown end the run cleanly, without a traceback.
     """
     if not init_rclpy(args, node_name):
@@ -132,7 +133,7 @@ def run_node(args, node_name: str, make_node, spin) -> int:
         node = make_node()
         freeze_heap()
         status = spin(node) or 0
-    except ConfigError as exc:
+    except (ConfigError, MissingDependency) as exc:
         rclpy.logging.get_logger(node_name).error(str(exc))
         status = 2
     except (KeyboardInterrupt, ExternalShutdownException):
