@@ -1,9 +1,10 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
-"""The package builds with colcon as an ament_python package and its install tree works."""
+"""The package builds and tests with colcon as an ament_python package; its install tree works."""
 
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
@@ -43,3 +44,15 @@ def test_colcon_build_installs_the_ament_layout(tmp_path):
     mod, model = r.stdout.split()
     assert mod.startswith(str(site))
     assert model == str(share / 'config' / 'models' / 'tracking.yaml')
+
+    # colcon test runs the package's pytest suite from the build (here two quick files:
+    # the whole suite is the main CI run); colcon test-result fails on a failed test.
+    r = subprocess.run([colcon, 'test', '--packages-select', 'tcs_identifier', '--pytest-args',
+                        'test/test_versions.py', 'test/test_package_xml.py'], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = subprocess.run([colcon, 'test-result', '--verbose'], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    summary = re.search(r'Summary: (\d+) tests, 0 errors, 0 failures, 0 skipped', r.stdout)
+    assert summary and int(summary.group(1)) >= 8, r.stdout
