@@ -36,7 +36,8 @@ def test_without_rosbags_csv_works_and_bags_say_what_is_missing(csv, tmp_path):
     assert '"samples": 6001' in run.stdout
     for argv in (('identify', str(BAG)), ('analyze', str(BAG), '--model', 'tracking'),
                  ('identify', str(csv), '--out-bag', str(tmp_path / 'out')),
-                 ('simulate', 'tracking', '--bag', '-o', str(tmp_path / 'bag'), '--duration', '5')):
+                 ('simulate', 'tracking', '--bag', '-o', str(tmp_path / 'bag'),
+                  '--duration', '5')):
         run = without('rosbags', *argv, cwd=tmp_path)
         assert run.returncode == 2, (argv, run.stdout, run.stderr)
         assert run.stderr.splitlines() == [

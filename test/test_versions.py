@@ -70,8 +70,8 @@ def test_setup_py_and_package_xml_name_the_same_maintainer_and_licence():
     root = package_xml()
     kw = setup_keywords()
     maintainer = root.find('maintainer')
-    assert (kw['maintainer'], kw['maintainer_email']) == (maintainer.text,
-                                                         maintainer.get('email'))
+    assert (kw['maintainer'], kw['maintainer_email']) == (
+        maintainer.text, maintainer.get('email'))
     assert kw['license'] == root.findtext('license')
 
 

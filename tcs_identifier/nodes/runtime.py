@@ -120,8 +120,8 @@ def run_node(args, node_name: str, make_node, spin) -> int:
     Run one node with the Jazzy ``main()`` pattern and return the exit status.
 
     ``make_node()`` builds the node (a :class:`ConfigError` or a missing dependency becomes
-    one error line and status 2); ``spin(node)`` runs it and returns its status (None means 0).  Ctrl-C and
-    an external shutdown end the run cleanly, without a traceback.
+    one error line and status 2); ``spin(node)`` runs it and returns its status (None means
+    0).  Ctrl-C and an external shutdown end the run cleanly, without a traceback.
     """
     if not init_rclpy(args, node_name):
         return 2
