@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from typing import Mapping, Optional, Sequence, Tuple
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 import numpy as np
@@ -163,9 +164,13 @@ def _figure(rows: int, cols: int = 1, height: Optional[float] = None,
 
 
 def pixel_size(fig: Figure) -> Tuple[int, int]:
-    """Return the (width, height) in pixels that :func:`save` writes for ``fig``."""
-    w, h = fig.get_size_inches()
-    return int(round(w * fig.dpi)), int(round(h * fig.dpi))
+    """
+    Return the (width, height) in pixels that :func:`save` writes for ``fig``.
+
+    The Agg canvas's own figure (matplotlib 3.7 truncates 509.99999 px to 509, newer
+    releases round it to 510).
+    """
+    return FigureCanvasAgg(fig).get_width_height()
 
 
 def save(fig: Figure, path: str, fmt: str = 'png') -> Tuple[int, int]:
