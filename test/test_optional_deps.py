@@ -54,3 +54,22 @@ def test_without_scipy_rls_says_what_is_missing_and_gradient_works(csv, tmp_path
     run = without('scipy', 'identify', str(csv), '--law', 'gradient', '--json', cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert '"law": "gradient"' in run.stdout
+
+
+def test_kernels_of_environments_with_and_without_scipy_never_share_a_cache(monkeypatch,
+                                                                            tmp_path):
+    """Shared, numba's cache would load LAPACK-linked code where scipy is gone: fatal."""
+    import numba
+    import numpy as np
+    from tcs_identifier.core import kernel
+    monkeypatch.setenv('TCS_KERNEL_CACHE', str(tmp_path))
+    with_scipy = kernel.cache_dir()
+    assert with_scipy.parent == tmp_path
+    assert with_scipy.name == 'numba%s-numpy%s-scipy%s' % (
+        numba.__version__, np.__version__, kernel.metadata.version('scipy'))
+
+    def absent(name):
+        raise kernel.metadata.PackageNotFoundError(name)
+    monkeypatch.setattr(kernel.metadata, 'version', absent)
+    assert kernel.cache_dir() == tmp_path / ('numba%s-numpy%s-scipynone' % (
+        numba.__version__, np.__version__))
