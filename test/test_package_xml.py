@@ -13,9 +13,14 @@ ROOT = Path(__file__).resolve().parents[1]
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'numba': 'python3-numba',
           'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
           'pytest': 'python3-pytest', 'hypothesis': 'python3-hypothesis',
-          'matplotlib': 'python3-matplotlib', 'packaging': 'python3-packaging'}
-#: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags').
-OPTIONAL = {'compression', 'backports', 'lz4'}
+          'matplotlib': 'python3-matplotlib', 'packaging': 'python3-packaging',
+          'xmlschema': 'python3-xmlschema'}
+#: Optional decompressors of MCAP chunks, imported only when a bag needs them (rosbags');
+#: Dask distributed, imported only by tcs-identify --scheduler (one line without it,
+#: docs/fleet.md): rosdep has no key for it, so a buildfarm could not resolve it.
+OPTIONAL = {'compression', 'backports', 'lz4', 'distributed'}
+#: Of those, the ones requirements.txt installs all the same.
+OPTIONAL_PIP = {'distributed'}
 #: In requirements.txt but not in package.xml: rosbags' only rosdep key is a pip one, which
 #: a binary buildfarm cannot resolve; bag support is optional (tcs_identifier/data/rosbagsapi.py).
 NOT_ROSDEP = {'python3-rosbags-pip'}
@@ -93,8 +98,8 @@ def test_requirements_cover_the_runtime_imports():
     need = {pip_name(m) for m in imported(files) - NOT_ON_PIP}
     have = required('requirements.txt')
     assert need - have == set(), 'imported but not in requirements.txt'
-    assert have - need - PIP_INDIRECT == set(), 'in requirements.txt but not imported'
-    assert PIP_INDIRECT - have == set(), 'needed without an import, not in requirements.txt'
+    assert have - need - PIP_INDIRECT - OPTIONAL_PIP == set(), 'not imported'
+    assert PIP_INDIRECT | OPTIONAL_PIP <= have, 'needed, not in requirements.txt'
     assert required('requirements-test.txt') & have == set(), 'run-time needs in the test file'
 
 

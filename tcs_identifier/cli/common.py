@@ -106,19 +106,35 @@ def run_main(prog: str, fn, args, errors=()) -> int:
         return fail(prog, 'internal error: %s: %s' % (type(exc).__name__, exc))
 
 
-def add_data_arguments(parser, truth_use: str) -> None:
+class _Default(str):
+    """The default of an option, told apart from the same text given on the command line."""
+
+
+#: The default ``--topic``: 'signals' (:func:`topic_given` tells it from a given one).
+DEFAULT_TOPIC = _Default('signals')
+
+
+def topic_given(args) -> bool:
+    """Return True if ``--topic`` was given on the command line (not its default)."""
+    return not isinstance(getattr(args, 'topic', DEFAULT_TOPIC), _Default)
+
+
+def add_data_arguments(parser, truth_use: str, data_nargs=None) -> None:
     """
     Add the options every command reading recorded data takes (tcs-identify, tcs-analyze).
 
     DATA, ``--model``, ``--json``, ``--topic``, ``--map`` and ``--truth`` (``truth_use`` says
-    what the truth is for).
+    what the truth is for).  ``data_nargs``: argparse's ``nargs`` of DATA (``'+'``: several,
+    a list; ``'?'``: optional; default one).
     """
-    parser.add_argument('data', help='CSV file, bag directory, or .mcap/.db3 file')
+    parser.add_argument('data', nargs=data_nargs,
+                        help='CSV file, bag directory, or .mcap/.db3 file%s'
+                        % (' (several: a batch, docs/fleet.md)' if data_nargs == '+' else ''))
     parser.add_argument('--model', '-m', help="model: 'tracking', 'corrector' (shipped) or a "
                         "path to a model file; default: the data's recorded system")
     parser.add_argument('--json', action='store_true',
                         help='print one JSON object instead of tables')
-    parser.add_argument('--topic', default='signals',
+    parser.add_argument('--topic', default=DEFAULT_TOPIC,
                         help='JointState topic of a bag (default: signals)')
     parser.add_argument('--map', action='append', metavar='MODEL=DATA', default=[],
                         help='take model signal MODEL from data column/name DATA (repeatable)')
