@@ -471,14 +471,19 @@ def test_density_caption_states_the_mu2_choice():
     assert CORRECTOR_DEFAULTS['mu2'] == 2.7 and 'mu2 = 2.7' in mu2_note(None)
 
 
+def span_x(patch):
+    """Return the x range of an axvspan patch (matplotlib 3.7: a Polygon; newer: a Rectangle)."""
+    x = patch.get_patch_transform().transform(patch.get_path().vertices)[:, 0]
+    return round(float(x.min()), 9), round(float(x.max()), 9)
+
+
 def test_excitation_scale_is_shaded_in_three_shades():
     # not excited: red; weakly excited: pale red; excited: no shading (docs/report.md)
     t = np.linspace(0.0, 100.0, 1001)
     checks = np.linspace(0.0, 100.0, 11)
     levels = np.array([0, 0, 0, 1, 1, 1, 2, 2, 2, 2, 2])[:, None]
     fig = F.parameter_adaptation(t, np.sin(t)[:, None], ['a'], checks=checks, levels=levels)
-    spans = [(round(p.get_alpha(), 2), p.get_x(), p.get_x() + p.get_width())
-             for p in fig.axes[0].patches]
+    spans = [(round(p.get_alpha(), 2), *span_x(p)) for p in fig.axes[0].patches]
     assert sorted(spans) == [(0.06, 20.0, 50.0), (0.18, 0.0, 20.0)]
     labels = [h.get_label() for h in fig.legends[0].legend_handles]
     assert 'not excited (not identifiable)' in labels
