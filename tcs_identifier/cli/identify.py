@@ -30,14 +30,16 @@ from .preflight import (add_options, check_bag_options, check_gain_option, check
                         check_map, check_stream, merge_truth)
 from .table import alignment_lines, format_result
 from ..core.align import rejection_summary
+from ..core.delays import Compensation, estimate, settings, shift
 from ..core.expressions import ExpressionError
 from ..core.identifier import History, Identifier
 from ..core.laws import LAWS
 from ..core.models import load_model, ModelError
 from ..core.noisecheck import noise_bias, noise_levels, sampling_bias, step_timing
-from ..core.outputs import history_columns, OUTPUTS
+from ..core.outputs import history_columns, marked_rows, OUTPUTS
 from ..core.persist import check_save_target, load as load_estimates, resume
 from ..core.persist import save as save_estimates
+from ..core.residuals import figures as residual_figures
 from ..core.samples import REJECTED, SampleGate
 from ..core.session import POLICIES, Session
 from ..core.summary import summarize
@@ -72,6 +74,11 @@ def add_source_arguments(p: argparse.ArgumentParser, data_nargs=None) -> None:
                    help='skip the checks of noise-induced bias (two extra runs on the data '
                    'with added noise) and of sampling bias (runs on every second and fourth '
                    'sample; docs/laws.md)')
+    p.add_argument('--delay', action='append', metavar='[SIGNAL=]auto|SECONDS', default=[],
+                   help='sensor latency of a signal: auto (default: estimated from the data '
+                   'and compensated when significant), 0 (none), or seconds (e.g. y=0.01); '
+                   'without SIGNAL= for every signal; repeatable; over source.<s>.delay of '
+                   '--sources (docs/trust.md, "Latency")')
     p.add_argument('--gamma', type=float, help="override the model's adaptation gain law.gamma")
     p.add_argument('--constant', action='append', metavar='NAME=VALUE', default=[],
                    help='override a model constant, e.g. mu1=2.0 (repeatable)')
@@ -124,15 +131,18 @@ def _load(args, stream: SampleStream):
     return model
 
 
-def write_history(path, ident, hist, used: SampleStream) -> None:
+def write_history(path, ident, hist, used: SampleStream, verdicts=None) -> None:
     """
     Write the per-sample results as CSV: ``t, est_<param>..., par_<physical>..., err_<eq>...``.
+
+    With ``verdicts`` (the guard's, :func:`.core.outputs.marked_rows`) also the std and
+    trust flag of every value: ``sd_est_<param>``, ``trusted_est_<param>``, ...
 
     ``t`` is the stamp of each identified input sample (``used``), as in the input.  A
     physical parameter that is undefined at a sample (say k = -th4/th3 while th3 = 0)
     is written as ``nan``.
     """
-    names, values = history_columns(ident, hist)
+    names, values = history_columns(ident, hist, verdicts)
     meta = {'model': ident.model.name, 'system': ident.model.system}
     write_csv(path, SampleStream(used.t, names, values, meta, str(path)), samples=False)
 
@@ -177,7 +187,7 @@ def _read(args):
     return stream, stopped, time.monotonic() - start
 
 
-def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
+def write_bag(args, ident, hist, used: SampleStream, stopped, verdicts=None) -> None:
     """
     Write the --out-bag result bag: the input samples, estimates, parameters, prediction errors.
 
@@ -193,7 +203,9 @@ def write_bag(args, ident, hist, used: SampleStream, stopped) -> None:
         info['stopped'] = stopped
     meta = {topic: used.meta}
     meta.update({topic_name(o.topic): info for o in OUTPUTS})
-    outputs = {o.topic: (tuple(o.names(ident)), o.rows(ident, hist)) for o in OUTPUTS}
+    marked = marked_rows(ident, verdicts or [], hist.t.shape[0])
+    outputs = {o.topic: (tuple(o.names(ident)), o.rows(ident, hist), *marked[o.topic])
+               for o in OUTPUTS}
     progress = Progress(PROG, 'writing %s:' % args.out_bag, enabled=not args.quiet)
     write_results(args.out_bag, used, topic, outputs, meta, stamps_ns=used.ns,
                   storage=args.out_storage, compress=args.out_compress, progress=progress)
@@ -285,7 +297,47 @@ def prepare(args, prog: str = PROG) -> Prepared:
         values = stream.columns(ident.signal_names, key_values(args.map, '--map',
                                                                numeric=False))
     check_stream(args, stream, session.guard, values, ident.signal_names)
+    stream, values = compensate(args, stream, values, session)
     return Prepared(stream, stopped, session, values, truth, alignment)
+
+
+def delay_settings(args, model) -> dict:
+    """Return the delay setting per signal: ``source.<s>.delay`` of --sources, then --delay."""
+    given: dict = {}
+    if getattr(args, 'sources', None):
+        params = node_parameters(args.sources)
+        given.update({s: params['source.%s.delay' % s] for s in model.signals
+                      if params.get('source.%s.delay' % s) is not None})
+    for item in getattr(args, 'delay', None) or ():
+        name, sep, value = item.partition('=')
+        if not sep:
+            given.update(dict.fromkeys(model.signals, name))
+        else:
+            given[name.strip()] = value
+    try:
+        return settings(model, given)
+    except ValueError as exc:
+        raise CliError('--delay: %s' % exc) from None
+
+
+def compensate(args, stream: SampleStream, values: np.ndarray, session: Session):
+    """
+    Find each signal's delay and shift the samples by it (docs/trust.md, "Latency").
+
+    Returns the stream and values to identify: the signals shifted by the applied delays,
+    the last samples (past the data once shifted) dropped.  The session's guard keeps
+    the :class:`~..core.delays.Compensation` (``signal_delays``; ``late`` in the rule).
+    """
+    model = session.identifier.model
+    setting = delay_settings(args, model)
+    comp = Compensation.decide(estimate(model, stream.t, values), setting)
+    session.guard.compensation = comp
+    if not np.any(comp.applied):
+        return stream, values
+    hold = [model.interpolation.get(s, 'linear') == 'hold' for s in model.signals]
+    t, shifted = shift(stream.t, values, comp.applied, hold)
+    keep = np.arange(t.shape[0])
+    return stream.rows(keep), shifted
 
 
 def identify(args, prep: Prepared, prog: str = PROG) -> Identified:
@@ -314,6 +366,9 @@ def result(args, prep: Prepared, done: Identified, prog: str = PROG) -> dict:
             print('%s: checking noise and sampling bias (up to five more runs; '
                   '--no-noise-check skips them)' % prog, file=sys.stderr, flush=True)
         noise = noise_check(ident, done.used.t, prep.values[done.index])
+    prep.session.guard.residual = residual_figures(
+        ident.model, done.used.t, prep.values[done.index], done.history.errors,
+        float(ident.model.excitation['window']))
     res = summarize(ident, done.history, prep.truth, noise, prep.session.guard)
     if prep.alignment is not None:
         res['alignment'] = prep.alignment
@@ -329,12 +384,15 @@ def run(args) -> int:
     _check_outputs(args)
     prep = prepare(args)
     ident = prep.session.identifier
+    if args.out_csv or args.out_bag:      # per-row trust of the outputs (docs/bags.md)
+        prep.session.guard.verdicts = []
     done = identify(args, prep)
     hist, used, stopped = done.history, done.used, done.stopped
+    verdicts = prep.session.guard.verdicts
     if args.out_csv:
-        write_history(args.out_csv, ident, hist, used)
+        write_history(args.out_csv, ident, hist, used, verdicts)
     if args.out_bag:
-        write_bag(args, ident, hist, used, stopped)
+        write_bag(args, ident, hist, used, stopped, verdicts)
     res = result(args, prep, done)
     if args.json:
         print(json.dumps(res, indent=2))

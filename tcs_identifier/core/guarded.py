@@ -9,8 +9,9 @@ the sample session drives, per batch (``tcs-identify``, the bag player) or per s
 
 * at a gap (the gate's ``gap`` verdict, the rule of :mod:`.segments`) the identifier
   keeps its estimates and restarts filters and model outputs from the new sample;
-* lost samples (steps of 1.5 ... ``gap_factor`` nominal periods) are counted, per
-  second, so the share lost in the assessment window is known;
+* lost samples (grid slots the stamps skipped, :class:`.segments.StampGrid`: stamp
+  jitter is not loss) are counted, per second, so the share lost in the assessment
+  window is known;
 * messages the middleware reports lost (:meth:`Guard.report_lost`, rclpy's
   ``message_lost`` event live) are counted with them, and the next sample is a segment
   boundary (``loss``), as after a gap: the stamps alone may not show such a loss (a
@@ -38,7 +39,9 @@ import numpy as np
 from .divergence import DivergenceGuard
 from .identifier import History, Identifier
 from .limits import check_gains, check_period, fastest_rate
-from .segments import LOST_FACTOR, lost_in_step, observed_period
+from .outputs import marks
+from .residuals import reasons as residual_reasons
+from .segments import observed_period, StampGrid
 from .trust import judge, Ledger, Trust
 
 __all__ = ['Guard', 'LOSS_LIMIT']
@@ -78,6 +81,19 @@ class Guard:
         self.reported = 0                       # messages the middleware reported lost
         self._pending_loss: Optional[str] = None
         self._stamp_losses: deque[tuple[float, int]] = deque()
+        self.rows = 0                           # rows of the batch runs so far
+        #: A list: each chunk of :meth:`run` appends (rows so far, :func:`.outputs.marks` of
+        #: :meth:`verdict`), the per-row trust of a result bag or CSV history (None: off).
+        self.verdicts: Optional[list] = None
+        #: The latency found and compensated (:class:`.delays.Compensation`), if judged.
+        self.compensation = None
+        self.grid = StampGrid()                 # lost samples on the stamps' grid
+        #: The residual test of the last window (:func:`.residuals.figures`): set by
+        #: ``tcs-identify`` after its run, computed here live (:meth:`why`).
+        self.residual = None
+        self._ring: Optional[tuple] = None      # live: (t, values, errors) of the last window
+        self._ring_count = 0
+        self._residual_at: Optional[float] = None
 
     # -- facts of the model ------------------------------------------------------------------
 
@@ -108,12 +124,52 @@ class Guard:
         self._fit.clear()
         self._stamp_losses.clear()
         self._pending_loss = None
+        self.grid.restart()
+        self._forget_window()
         self.ledger.lost = 0 if t is None else self.ledger.lost
         self.reported = 0 if t is None else self.reported
 
     def restart(self) -> None:
         """Segment boundary: keep the estimates, restart filters and model outputs."""
         self.ident.restart()
+        self._forget_window()
+
+    def _forget_window(self) -> None:
+        """Drop the kept samples of the residual test (they span a boundary now)."""
+        self._ring_count = 0
+        self._residual_at = None
+        self.residual = None if self._ring is not None else self.residual
+
+    def _keep(self, t: float, values, period: float) -> None:
+        """Keep the sample and its prediction errors for the live residual test."""
+        ring = self._ring
+        if ring is None:
+            size = int(min(1.2 * self.window / period, 2e5)) + 2
+            ident = self.ident
+            ring = self._ring = (np.zeros(size), np.zeros((size, len(ident.signal_names))),
+                                 np.zeros((size, len(ident.output_names))))
+        i = self._ring_count % ring[0].shape[0]
+        ring[0][i] = t
+        ring[1][i] = values
+        ring[2][i] = self.ident.errors
+        self._ring_count += 1
+
+    def _residual_live(self) -> None:
+        """Run the residual test on the kept window, every fifth of a window of stamps."""
+        from .residuals import figures
+        ring, t = self._ring, self.ident.t
+        if ring is None or t is None or (self._residual_at is not None and
+                                         t - self._residual_at < self.window / 5.0):
+            return
+        size = ring[0].shape[0]
+        n = min(self._ring_count, size)
+        order = (np.arange(n) + (self._ring_count - n)) % size
+        tt = ring[0][order]
+        if not n or tt[-1] - tt[0] < 0.9 * self.window:
+            return
+        self._residual_at = t
+        self.residual = figures(self.ident.model, tt, ring[1][order], ring[2][order],
+                                self.window)
 
     def _diverged(self, at: int, t: np.ndarray) -> None:
         """Stop adaptation, restore the last good estimates, restart the segment."""
@@ -215,6 +271,16 @@ class Guard:
             return self.ident.run(t, values)
         return _join(parts)
 
+    def compensate(self, t: float, detail: str) -> None:
+        """Restart the segment at ``t``: the latency compensation starts (live, .delays)."""
+        if self.ident.t is None:
+            return
+        self.ledger.record('delay', t, detail)
+        self.messages.append('delays compensated from t=%.6g s (%s): filters restarted, '
+                             'estimates kept' % (t, detail))
+        del self.messages[:-20]
+        self.restart()
+
     def boundary(self, t: float, dt: float) -> None:
         """Record a gap of ``dt`` s before the sample at ``t`` and restart the segment."""
         self.ledger.record('gap', t, 'a step of %.6g s' % dt)
@@ -224,11 +290,10 @@ class Guard:
         self.restart()
 
     def _count_lost(self, t: np.ndarray, period: float, starts: Sequence[int]) -> None:
-        dt = np.diff(t)
-        slow = dt > LOST_FACTOR * period
-        slow[[i - 1 for i in starts]] = False       # a gap is counted as a gap
-        for i in np.nonzero(slow)[0]:
-            self._lost(float(t[i + 1]), lost_in_step(float(dt[i]), period))
+        # A gap is counted as a gap: the grid starts afresh at the sample after it.
+        lost = self.grid.run(t, period, starts)
+        for i in np.nonzero(lost)[0]:
+            self._lost(float(t[i]), int(lost[i]))
 
     def _run_segment(self, t, values, progress, offset, total) -> History:
         ident = self.ident
@@ -250,6 +315,9 @@ class Guard:
                 bad = self.guard.observe(hist.t, hist.theta, hist.zhat, hist.errors)
                 if bad is not None:
                     self._diverged(bad, hist.t)
+            self.rows += hist.t.shape[0]
+            if self.verdicts is not None:
+                self._keep_verdict(hist)
             if self.observer is not None:
                 self.observer(ident)
             if progress is not None:
@@ -274,21 +342,29 @@ class Guard:
             if self.ledger.since is None:
                 self.ledger.record('start', t)
             ident.step(t, values)
+            if period:
+                self.grid.step(t, period)
             self._snapshot([t], ident.estimates[None, :])
             return
         dt = t - last
+        lost = 0
+        if boundary:
+            self.grid.restart()
+        if period:
+            lost = self.grid.step(t, period)
         if boundary:
             self._pending_loss = None
             self.boundary(float(t), float(dt))
         elif self._pending_loss is not None:
             self._loss_boundary(float(t))   # the reported loss holds the step's samples
-        elif period and dt > LOST_FACTOR * period:
-            lost = lost_in_step(dt, period)
+        elif lost:
             self._lost(float(t), lost)
             self._stamp_losses.append((float(t), lost))
             if len(self._stamp_losses) > 64:
                 self._stamp_losses.popleft()
         ident.step(t, values)
+        if period:
+            self._keep(t, values, period)
         self._since_check += 1
         if self._since_check == self.check_every - 1:
             self._prev_e = ident.errors.copy()
@@ -302,6 +378,13 @@ class Guard:
                                          ident.errors[None, :])
                 if bad is not None:
                     self._diverged(bad, np.array([t]))
+
+    def _keep_verdict(self, hist: History) -> None:
+        """After a chunk of a batch: the live misfit's sample, then the verdict's marks."""
+        if hist.t.shape[0] >= 2:
+            self._prev_e = np.array(hist.errors[-2], dtype=float)
+        self._observe_fit(float(hist.t[-1]))
+        self.verdicts.append((self.rows, marks(self.ident, self.verdict())))
 
     def _observe_fit(self, t: float) -> None:
         """Keep the prediction error of every equation, one sample per check (live misfit)."""
@@ -344,15 +427,22 @@ class Guard:
         return out
 
     def why(self) -> dict:
-        """Return ``['misfit']`` per model and physical parameter of a misfit equation."""
+        """Return ``['misfit']``, ``['late']``, ``['residual']`` per parameter concerned (live)."""
         bad = self.misfits()
-        if not bad:
-            return {}
         ident = self.ident
-        params = {p for e in ident.model.equations if e.name in bad for p in e.params}
-        deps = ident.model.physical_dependencies()
-        names = params | {q for q, used in deps.items() if params & set(used)}
-        return {n: ['misfit'] for n in names}
+        out: dict = {}
+        if bad:
+            params = {p for e in ident.model.equations if e.name in bad for p in e.params}
+            deps = ident.model.physical_dependencies()
+            names = params | {q for q, used in deps.items() if params & set(used)}
+            out = {n: ['misfit'] for n in names}
+        if self.compensation is not None:
+            for name, why in self.compensation.late_parameters(ident.model).items():
+                out[name] = out.get(name, []) + why
+        self._residual_live()
+        for name, why in residual_reasons(ident.model, self.residual).items():
+            out[name] = out.get(name, []) + why
+        return out
 
     def _snapshot(self, t, theta) -> None:
         """Keep the newest estimates about window / 50 apart (live :meth:`settled`)."""
@@ -381,7 +471,11 @@ class Guard:
         names = tuple(ident.parameter_names) + tuple(ident.physical_names)
         since = self.ledger.since
         window = ident.window.span or self.window     # as summarize: the Gram window's span
-        if ident.t is None or since is None or ident.t - since.t < 2 * window:
+        # Two whole windows, not two spans: the span of the Gram ring drops by a block each
+        # time a block starts (45-50 s for a 50 s window), which made the verdict flicker
+        # between 'too short' and a result from 2 x 45 to 2 x 50 s.
+        need = 2 * max(window, self.window)
+        if ident.t is None or since is None or ident.t - since.t < need:
             return dict.fromkeys(names)
         then = None
         for ts, theta in self._snaps:
@@ -395,6 +489,18 @@ class Guard:
         return out
 
     # -- the rule -------------------------------------------------------------------------
+
+    def verdict(self, identifiable: Optional[dict] = None) -> Trust:
+        """
+        Return the trust rule's verdict now: the one the diagnostics and the topics carry.
+
+        ``identifiable``: per model parameter (default: the identifier's excitation check
+        now); settling and misfits are the live forms (:meth:`settled`, :meth:`why`).
+        """
+        if identifiable is None:
+            identifiable = self.ident.identifiability().identifiable
+        why = self.why()
+        return self.trust(identifiable, self.settled(why), why)
 
     def trust(self, identifiable: dict, settled: dict, why: Optional[dict] = None) -> Trust:
         """Apply the trust rule to the identifier's current estimates (``why``: see judge)."""
@@ -463,10 +569,11 @@ def health(guard: Guard, identifiable: dict) -> tuple[str, str, list[tuple[str, 
     (middleware)`` (as reported), ``diverged``, and per model and physical parameter
     ``trusted <name>`` and, if untrusted, ``reason <name>``.
     """
-    why = guard.why()
-    trust = guard.trust(identifiable, guard.settled(why), why)
+    trust = guard.verdict(identifiable)
     led = guard.ledger
     pairs: list[tuple[str, object]] = [
+        ('signal delays', 'not judged yet' if guard.compensation is None
+         else guard.compensation.describe()),
         ('lost samples', led.lost),
         ('lost messages (middleware)', guard.reported),
         ('diverged', 'no' if led.diverged is None else 'at t=%.6g s: %s'

@@ -15,6 +15,7 @@ import numpy as np
 
 from .identifiability import LEVELS, lowest_level
 from .identifier import History, Identifier
+from .residuals import reasons as residual_reasons
 from .trust import judge, Ledger
 
 RMS_TAIL = 0.1   # prediction-error RMS over the last 10 % of the run
@@ -25,6 +26,9 @@ MISFIT = 0.05    # a smooth prediction error above 5 % of the output's RMS: the 
 
 
 def _num(x) -> Optional[float]:
+    """Return ``x`` as a float, or None where it is None or not finite."""
+    if x is None:
+        return None
     x = float(x)
     return x if math.isfinite(x) else None
 
@@ -173,14 +177,17 @@ def settled_reasons(ident: Identifier, history: Optional[History], window: float
 
     A model parameter gets the reasons of every physical parameter computed from it (or,
     if none is, its own by the same tests).  None when the run is shorter than two
-    windows.  An identifiable parameter that is not final needs a longer run, a richer
-    input, less noise or a law with a standard deviation (``rls``).
+    windows (``window`` or the model's ``excitation.window``, the longer).  An
+    identifiable parameter that is not final needs a longer run, a richer input, less
+    noise or a law with a standard deviation (``rls``).
     """
     names = tuple(ident.parameter_names) + tuple(ident.physical_names)
     if history is None or history.t.shape[0] < 2 or not window > 0:
         return dict.fromkeys(names)
     t = history.t
-    if t[-1] - t[0] < 2 * window:
+    # Two whole windows of the model: the Gram window's span (``window`` here) drops by a
+    # block each time one starts, and a verdict must not come and go with it.
+    if t[-1] - t[0] < 2 * max(window, float(ident.model.excitation['window'])):
         return dict.fromkeys(names)
     k = int(np.searchsorted(t, t[-1] - window))
     with np.errstate(all='ignore'):
@@ -418,6 +425,14 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
             'seen': _num(idf.seen),
         }
     reasons = settled_reasons(ident, history, window, std_phys, bias, sampling, steps)
+    comp = getattr(guard, 'compensation', None)
+    found = getattr(guard, 'residual', None)
+    more = [comp.late_parameters(ident.model) if comp is not None else {},
+            residual_reasons(ident.model, found)]
+    for extra in more:
+        for name, why in extra.items():
+            if reasons.get(name) is not None and why[0] not in reasons[name]:
+                reasons[name] = reasons[name] + why
     out = {
         'system': ident.model.system,
         'model': ident.model.name,
@@ -438,6 +453,8 @@ def _result(ident: Identifier, history: Optional[History], theta: np.ndarray, sa
         'prediction_error_misfit': misfits(ident, history, window),
         'excitation': excitation,
         'excitation_level': excitation_levels(ident, idf),
+        'signal_delays': None if comp is None else comp.report(),
+        'residual_test': found,
     }
     if noise:
         out['noise_check'] = {
