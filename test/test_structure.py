@@ -189,8 +189,8 @@ TRACKING = {
                {'tf': {'num': ['b_y'], 'den': [1, 'a_y', 0]}}],
     'links': [{'to': 'y1_2', 'from': 'g2 - y2_2', 'type': 'derivative', 'gain': -1, 'kd': '-k'},
               {'to': 'y2_2', 'from': 'g1 - y1_2', 'type': 'derivative', 'gain': 1, 'kd': 'k'}],
-    'identification': {'elements': ['y1_1', 'y1_2']},       # one channel (Note 4)
-}
+    'identification': {'elements': ['y1_1', 'y1_2'], 'mu': 1.5},   # one channel (Note 4),
+}                                                                  # the paper's mu1
 
 
 def test_generated_model_of_example_1_is_the_papers_36():
@@ -288,7 +288,7 @@ def test_shipped_examples_identified_within_one_percent(which, shared):
         assert set(rep.not_recovered) == {'km', 'ks'}
 
 
-@pytest.mark.parametrize('which', ['two_layer', 'three_channel'])
+@pytest.mark.parametrize('which', ['two_layer', 'three_channel', 'pan_tilt'])
 def test_shipped_model_files_are_the_generated_ones(which):
     text = (ROOT / 'config' / 'models' / ('%s.yaml' % which)).read_text()
     generated = model_text(build(load_system(which)))

@@ -20,7 +20,7 @@ import json
 import sys
 
 from .common import add_data_arguments, CliError, key_values, Progress, run_main
-from .identify import _read
+from .identify import _read, derive_model
 from .preflight import (add_options, check_bag_options, check_gap_factor, check_map,
                         check_stream, merge_truth)
 from ..core.analysis import AnalysisError, analyze_stream
@@ -151,6 +151,7 @@ def run(args) -> int:
               file=sys.stderr, flush=True)
     mapping = key_values(args.map, '--map', numeric=False)
     check_gap_factor(args.gap_factor)
+    model = derive_model(model, stream, stream.columns(model.signals, mapping))[0]
     # The analysis reads a diverging record up to where it diverges: no range on values.
     check_stream(args, stream, Guard(Identifier(model)), limit=None)
     progress = Progress(PROG, 'traced', enabled=not args.quiet)
