@@ -1,13 +1,15 @@
 # Copyright 2026 tcs_identifier developers
 # Licensed under the Apache License, Version 2.0.
-"""The package builds with colcon as an ament_python package and its install tree works."""
+"""The package builds and tests with colcon as an ament_python package; its install tree works."""
 
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
 
+from checkout import fresh_copy
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -16,14 +18,7 @@ colcon = shutil.which('colcon', path=os.path.dirname(sys.executable))
 
 @pytest.mark.skipif(colcon is None, reason='colcon is not installed in this environment')
 def test_colcon_build_installs_the_ament_layout(tmp_path):
-    src = tmp_path / 'src' / 'tcs_identifier'
-    subprocess.run(['git', 'clone', '-q', str(ROOT), str(src)], check=True, timeout=60)
-    # Uncommitted work of the checkout under test goes along (CI tests a clean clone anyway).
-    for rel in subprocess.run(['git', 'ls-files', '-m', '-o', '--exclude-standard'], cwd=ROOT,
-                              capture_output=True, text=True, check=True).stdout.split():
-        if (ROOT / rel).is_file():
-            (src / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / rel, src / rel)
+    fresh_copy(tmp_path / 'src' / 'tcs_identifier')
     r = subprocess.run([colcon, 'build', '--packages-select', 'tcs_identifier'], cwd=tmp_path,
                        capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -49,3 +44,15 @@ def test_colcon_build_installs_the_ament_layout(tmp_path):
     mod, model = r.stdout.split()
     assert mod.startswith(str(site))
     assert model == str(share / 'config' / 'models' / 'tracking.yaml')
+
+    # colcon test runs the package's pytest suite from the build (here two quick files:
+    # the whole suite is the main CI run); colcon test-result fails on a failed test.
+    r = subprocess.run([colcon, 'test', '--packages-select', 'tcs_identifier', '--pytest-args',
+                        'test/test_versions.py', 'test/test_package_xml.py'], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    r = subprocess.run([colcon, 'test-result', '--verbose'], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0, r.stdout + r.stderr
+    summary = re.search(r'Summary: (\d+) tests, 0 errors, 0 failures, 0 skipped', r.stdout)
+    assert summary and int(summary.group(1)) >= 8, r.stdout

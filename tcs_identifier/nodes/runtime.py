@@ -25,6 +25,7 @@ from rclpy.experimental import EventsExecutor
 
 from .params import ConfigError, set_fallback
 from .sections import fallback_parameters, missing_sections
+from ..dependencies import MissingDependency
 
 
 def init_rclpy(args, node_name: str) -> bool:
@@ -134,9 +135,9 @@ def run_node(args, node_name: str, make_node, spin, usage=None) -> int:
     The node's default name's parameter-file sections apply to it when it is renamed
     (:mod:`.sections`).
 
-    ``make_node()`` builds the node (a :class:`ConfigError` becomes one error line and
-    status 2); ``spin(node)`` runs it and returns its status (None means 0).  Ctrl-C and
-    an external shutdown end the run cleanly, without a traceback.
+    ``make_node()`` builds the node (a :class:`ConfigError` or a missing dependency becomes
+    one error line and status 2); ``spin(node)`` runs it and returns its status (None means
+    0).  Ctrl-C and an external shutdown end the run cleanly, without a traceback.
     """
     argv = sys.argv if args is None else args
     if usage is not None and wants_help(argv):
@@ -156,7 +157,7 @@ def run_node(args, node_name: str, make_node, spin, usage=None) -> int:
         node = make_node()
         freeze_heap()
         status = spin(node) or 0
-    except ConfigError as exc:
+    except (ConfigError, MissingDependency) as exc:
         rclpy.logging.get_logger(node_name).error(str(exc))
         status = 2
     except (KeyboardInterrupt, ExternalShutdownException):
