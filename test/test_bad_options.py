@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 import time
 
+from cli_helpers import POINT, point_raw
 import numpy as np
 import pytest
 
@@ -24,11 +25,10 @@ from tcs_identifier.core.presets import inputs
 from tcs_identifier.core.safeyaml import load_yaml, YamlError
 from tcs_identifier.data import SampleStream, write_csv
 from tcs_identifier.data.bagwriter import BagWriter
-from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_ns, typestore
+from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_ns
 
 TRUTH = {'a_x': 1.2, 'b_x': 2.0, 'a_y': 5.95, 'b_y': 1.0, 'k': 5.0}
 ROOT = Path(__file__).resolve().parents[1]
-POINT = 'geometry_msgs/msg/PointStamped'
 MAPS = ['g=/cmd:sensor_msgs/JointState:g', 'g1=/cmd:sensor_msgs/JointState:g1',
         'x=/cmd:sensor_msgs/JointState:x', 'y=/meas:geometry_msgs/PointStamped:point.x',
         'y1=/meas:geometry_msgs/PointStamped:point.y']
@@ -206,15 +206,6 @@ def test_shipped_yaml_files_have_no_duplicate_keys():
 
 
 # -- alignment of several topics -----------------------------------------------------------
-
-def point_raw(stamp, x, y):
-    types = typestore().types
-    sec, nsec = split_ns(int(stamp))
-    msg = types[POINT](header=types['std_msgs/msg/Header'](
-        stamp=types['builtin_interfaces/msg/Time'](sec=int(sec), nanosec=int(nsec)),
-        frame_id='meas'), point=types['geometry_msgs/msg/Point'](x=float(x), y=float(y), z=0.0))
-    return bytes(typestore().serialize_cdr(msg, POINT))
-
 
 def two_topic_bag(path, missing):
     """Tracking, 200 s at 100 Hz: /cmd (g g1 x x1) throughout, /meas (y y1) not in ``missing``."""

@@ -5,6 +5,7 @@
 import json
 from pathlib import Path
 
+from cli_helpers import POINT, point_raw
 import numpy as np
 import pytest
 from tcs_identifier.cli.identify import main
@@ -13,25 +14,15 @@ from tcs_identifier.core.plants import make_plant, simulate
 from tcs_identifier.core.presets import inputs
 from tcs_identifier.core.session import Session
 from tcs_identifier.data.bagwriter import BagWriter
-from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_ns, typestore
+from tcs_identifier.data.jointstate import encode, JOINT_STATE, split_ns
 import yaml
 
-POINT = 'geometry_msgs/msg/PointStamped'
 MAPS = ['g=/cmd:sensor_msgs/JointState:g', 'g1=/cmd:sensor_msgs/JointState:g1',
         'y=/meas:geometry_msgs/PointStamped:point.x',
         'y1=/meas:geometry_msgs/PointStamped:point.y',
         'x=/internal:sensor_msgs/JointState:x.position']
 #: As in test_multitopic.py and docs/nodes.md: x interpolated from 66.7 Hz.
 INTERPOLATION_TOLERANCE = 2e-3
-
-
-def point_raw(stamp, x, y):
-    types = typestore().types
-    sec, nsec = split_ns(int(stamp))
-    msg = types[POINT](header=types['std_msgs/msg/Header'](
-        stamp=types['builtin_interfaces/msg/Time'](sec=int(sec), nanosec=int(nsec)),
-        frame_id='meas'), point=types['geometry_msgs/msg/Point'](x=float(x), y=float(y), z=0.0))
-    return bytes(typestore().serialize_cdr(msg, POINT))
 
 
 @pytest.fixture(scope='module')

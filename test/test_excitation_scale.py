@@ -8,12 +8,12 @@ windowed Gram matrix, the window and the data seen since the filters started; in
 for the user: the trust rule does not change with it.
 """
 
-import json
 
+from cli_helpers import identify_json
 import numpy as np
 import pytest
 
-from tcs_identifier.cli import identify, simulate
+from tcs_identifier.cli import simulate
 from tcs_identifier.cli.table import format_result
 from tcs_identifier.core.identifiability import assess, EPS, LEVELS, weak_threshold
 from tcs_identifier.core.identifier import Identifier
@@ -68,13 +68,6 @@ def paper_runs(tmp_path_factory):
         assert simulate.run(argv) == 0
         out[system] = path
     return out
-
-
-def identify_json(capsys, *argv):
-    rc = identify.main([str(a) for a in argv] + ['--json', '--quiet', '--no-noise-check'])
-    out = capsys.readouterr()
-    assert rc == 0, out.err
-    return json.loads(out.out)
 
 
 def test_corrector_41_with_the_paper_input_reads_weakly_excited(paper_runs, capsys):

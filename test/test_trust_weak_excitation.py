@@ -17,11 +17,11 @@ Two cases where the shipped models once labelled a wrong estimate right (docs/mo
 Noise-free, 20 Hz (cheap); without the noise checks, which only add reasons.
 """
 
-import json
 
+from cli_helpers import identify_json
 import pytest
 
-from tcs_identifier.cli import identify, simulate
+from tcs_identifier.cli import simulate
 
 CASES = {
     'tracking_slow': ('tracking', 300, 'g={type: sine, amplitude: 1.5, omega: 0.03}',
@@ -44,13 +44,6 @@ def runs(tmp_path_factory):
         assert simulate.run(argv) == 0
         out[name] = path
     return out
-
-
-def identify_json(capsys, *argv):
-    rc = identify.main([str(a) for a in argv] + ['--json', '--quiet', '--no-noise-check'])
-    out = capsys.readouterr()
-    assert rc == 0, out.err
-    return json.loads(out.out)
 
 
 def assert_nothing_far_off_trusted(res):
