@@ -211,12 +211,32 @@ def _moved(values: np.ndarray, j: int, step: int) -> np.ndarray:
     return v
 
 
+# Products of the tall regression matrices by einsum's own loops, not BLAS: BLAS splits
+# them over its threads, and the rounding then depends on how many there are (a Dask
+# worker has one, a command as many as cores), so the same data would give delays that
+# differ in their last digits from one machine or worker to the next.
+
+def _gram(a: np.ndarray) -> np.ndarray:
+    """Return a^T a, the same to the last bit whatever BLAS's threads."""
+    return np.einsum('ij,ik->jk', a, a)
+
+
+def _tmv(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return a^T b (``b`` a vector), the same to the last bit whatever BLAS's threads."""
+    return np.einsum('ij,i->j', a, b)
+
+
+def _mv(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Return a x (``x`` a vector), the same to the last bit whatever BLAS's threads."""
+    return np.einsum('ij,j->i', a, x)
+
+
 def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Return the least-squares solution of a x = b (normal equations, columns scaled)."""
     norm = np.sqrt(np.einsum('ij,ij->j', a, a))
     norm[norm == 0] = 1.0
     an = a / norm
-    return np.linalg.lstsq(an.T @ an, an.T @ b, rcond=None)[0] / norm
+    return np.linalg.lstsq(_gram(an), _tmv(an, b), rcond=None)[0] / norm
 
 
 def _sensitivities(model: Model, probe, t, values, h, skip):
@@ -276,13 +296,13 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
         rows, target = [], []
         for o in range(m):
             y, x = current(o)
-            r = y - x @ theta[o]
+            r = y - _mv(x, theta[o])
             jac = np.zeros((y.shape[0], width))
             jac[:, offsets[o]:offsets[o + 1]] = -x
             for i, j in enumerate(free):
                 if sens[o][j] is not None:
                     dy, dx = sens[o][j]
-                    jac[:, offsets[-1] + i] = dy - dx @ theta[o]
+                    jac[:, offsets[-1] + i] = dy - _mv(dx, theta[o])
             rows.append(jac * scale[o])
             target.append(-r * scale[o])
         a = np.vstack(rows)
@@ -298,19 +318,19 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
         c[free] += move
         if np.max(np.abs(step[offsets[-1]:])) < 1e-4 * h:
             break
-    res = b - a @ step
+    res = b - _mv(a, step)
     # The residual is coloured by F: count one sample per filter time constant.  The
     # delays' covariance is taken with the parameters' (a delay the parameters can
     # mimic, as under one sinusoid, is uncertain, not significant).
     corr = max(1.0, 1.0 / (min(e.chi for e in model.equations) * h))
     dof = max(a.shape[0] / corr - a.shape[1], 1.0)
-    sigma2 = float(res @ res) / dof
+    sigma2 = float(np.einsum('i,i->', res, res)) / dof
     cov = np.zeros((n, n))
     norm = np.sqrt(np.einsum('ij,ij->j', a, a))
     norm[norm == 0] = 1.0
     an = a / norm
     with np.errstate(all='ignore'):
-        inverse = np.linalg.pinv(an.T @ an)
+        inverse = np.linalg.pinv(_gram(an))
         full = inverse / np.outer(norm, norm) * sigma2
     block = full[offsets[-1]:, offsets[-1]:]
     cov[np.ix_(free, free)] = np.where(np.isfinite(block), block, np.inf)
@@ -325,9 +345,9 @@ def _round(model: Model, probe, t, values, h, skip, sens, uses):
     for o, e in enumerate(model.equations):
         y0, x0 = base[o]
         t0 = _solve(x0, y0) if x0.shape[1] else np.zeros(0)
-        before = float(np.mean((y0 - x0 @ t0) ** 2))
+        before = float(np.mean((y0 - _mv(x0, t0)) ** 2))
         y, x = current(o)
-        after = float(np.mean((y - x @ theta[o]) ** 2))
+        after = float(np.mean((y - _mv(x, theta[o])) ** 2))
         scale2 = float(np.mean(y0 ** 2)) or 1.0
         explained[e.name] = math.sqrt(max(before - after, 0.0) / scale2)
     return delay, cov, explained, inflation

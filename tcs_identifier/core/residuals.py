@@ -101,7 +101,7 @@ def _equation(e: np.ndarray, z: np.ndarray, phi: np.ndarray) -> Optional[dict]:
         return None
     k = e.shape[0]
     core = e[LAGS:k - LAGS] - np.mean(e[LAGS:k - LAGS])
-    ce = float(core @ core)
+    ce = float(np.einsum('i,i->', core, core))
     best, at = 0.0, 0
     if ce > 0:
         for j in range(phi.shape[1]):
@@ -110,9 +110,9 @@ def _equation(e: np.ndarray, z: np.ndarray, phi: np.ndarray) -> Optional[dict]:
                     continue
                 p = phi[LAGS - lag:k - LAGS - lag, j]
                 p = p - np.mean(p)
-                cp = float(p @ p)
+                cp = float(np.einsum('i,i->', p, p))
                 if cp > 0:
-                    r = abs(float(core @ p)) / math.sqrt(ce * cp)
+                    r = abs(float(np.einsum('i,i->', core, p))) / math.sqrt(ce * cp)
                     if r > best:
                         best, at = r, lag
     return {'rho': best, 'lag': at, 'structured': best * ez / zz}
